@@ -1,0 +1,42 @@
+# terrafis: design, tune and deploy fuzzy systems for outdoor robot terrain assessment and steering.
+cmake_minimum_required(VERSION 3.25)
+project(terrafis VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
+include(TerrafisWarnings)
+include(GNUInstallDirs)
+
+option(TERRAFIS_BUILD_TESTS "Build the tests" ON)
+option(TERRAFIS_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+set(TERRAFIS_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(fis)
+add_subdirectory(tuner)
+add_subdirectory(terrain)
+add_subdirectory(tools)
+
+if(TERRAFIS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Installation: headers, libraries and a terrafisConfig.cmake for find_package(terrafis).
+include(CMakePackageConfigHelpers)
+install(EXPORT terrafisTargets NAMESPACE terrafis:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terrafis)
+configure_package_config_file(tools/cmake/terrafisConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/terrafisConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terrafis)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/terrafisConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/terrafisConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/terrafisConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terrafis)

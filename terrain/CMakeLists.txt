@@ -1,0 +1,1 @@
+# terrafis::terrain — perception, simulator and navigation (OpenCV, PCL, Eigen); later issues.

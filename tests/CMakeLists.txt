@@ -1,0 +1,19 @@
+# Every test runs through ctest; GoogleTest from Debian's libgtest-dev.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per area; sources are globbed so that each area owns its folder.
+function(terrafis_test_area name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}"
+    TERRAFIS_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  terrafis_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endfunction()
+
+terrafis_test_area(fis_tests ${CMAKE_CURRENT_SOURCE_DIR}/fis terrafis::fis)
