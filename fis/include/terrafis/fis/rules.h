@@ -43,6 +43,7 @@ class RulesFile {
 
  private:
   friend RulesFile ParseRules(std::string_view text, std::string name);
+  friend RulesFile ReadRulesFile(const std::string& path);
   std::string name_;
   std::string text_;
   Model model_;

@@ -1,0 +1,172 @@
+// The parse tree of a .rules file and the internal entry points of its front end (lexer, parser,
+// checker, printer). The tree keeps every word with its position and byte span and every comment,
+// so that the canonical printer can keep comments and the tuner can rewrite numbers in place.
+//
+// The parser is deliberately shallow: a file is a list of items (statements, `{ … }` blocks, rules
+// and tables) and it knows the syntax of rules and tables only; what a statement means (`type`,
+// `term`, `default`, …) is the checker's business, so that keyword errors come with "did you mean".
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "terrafis/fis/diagnostic.h"
+#include "terrafis/fis/model.h"
+
+namespace terrafis::fis::detail {
+
+enum class TokenKind : std::uint8_t {
+  kIdentifier,
+  kNumber,
+  kString,
+  kNewline,
+  kSemicolon,
+  kLBrace,
+  kRBrace,
+  kLBracket,
+  kRBracket,
+  kLParen,
+  kRParen,
+  kComma,
+  kEquals,
+  kArrow,  // ->
+  kDash,   // a lone '-' (table: "no rule" / "don't care")
+  kAt,     // @ (table cell weight)
+  kComment,
+  kError,  // a lexical error; the message is in Lexed::errors[error_index]
+  kEnd,
+};
+
+struct Token {
+  TokenKind kind = TokenKind::kEnd;
+  std::uint32_t offset = 0;
+  std::uint32_t length = 0;
+  std::int32_t line = 0;
+  std::int32_t column = 0;
+  std::uint32_t error_index = 0;  // kError only
+};
+
+struct Lexed {
+  std::vector<Token> tokens;  // always ends with kEnd
+  std::vector<std::string> errors;
+};
+
+// Splits `text` into tokens; never fails (errors become kError tokens).
+Lexed Lex(std::string_view text);
+
+// One word of a statement, a block header or a table row.
+struct Word {
+  TokenKind kind = TokenKind::kIdentifier;
+  std::string text;     // as written; for strings the unescaped value
+  double number = 0.0;  // kNumber only
+  SourcePos pos;
+  SourceSpan span;
+};
+
+struct Comment {
+  std::string text;  // from '#' to the end of the line, trailing blanks removed
+  bool blank_line_before = false;
+};
+
+// The comments that belong to an item: whole-line comments before it (and any written inside a
+// multi-line rule), and the comment at the end of its (last) line.
+struct Comments {
+  std::vector<Comment> leading;
+  std::string trailing;
+  bool blank_line_before = false;
+};
+
+// A rule antecedent as written: and/or are n-ary (a chain of `and` is one node), parentheses are
+// remembered so that the printer writes them back.
+struct ExprNode {
+  enum class Kind { kProposition, kAnd, kOr, kNot };
+  Kind kind = Kind::kProposition;
+  bool parenthesized = false;
+  // kProposition: `variable is hedges… term` or `activation(variable) is hedges… term`; the term
+  // word is `any` for "is any".
+  bool activation = false;
+  Word variable;
+  std::vector<Word> hedges;
+  Word term;
+  std::vector<ExprNode> children;
+  SourcePos pos;
+};
+
+struct ConsequentNode {
+  Word variable;
+  std::vector<Word> hedges;
+  Word term;
+};
+
+struct RuleNode {
+  ExprNode antecedent;
+  std::vector<ConsequentNode> consequents;
+  bool has_weight = false;
+  Word weight;
+};
+
+struct TableRow {
+  std::vector<Word> words;
+  Comments comments;
+};
+
+struct Item {
+  enum class Kind { kStatement, kBlock, kRule, kTable };
+  Kind kind = Kind::kStatement;
+  Comments comments;
+  SourcePos pos;
+  // kStatement: its words (keyword first); kBlock and kTable: the header before '{'.
+  std::vector<Word> words;
+  // kBlock.
+  std::vector<Item> children;
+  // kBlock and kTable: the comment after '{' on its line, comments before '}', the comment
+  // after '}'.
+  std::string open_trailing;
+  std::vector<Comment> closing_comments;
+  std::string close_trailing;
+  // kRule.
+  RuleNode rule;
+  // kTable.
+  std::vector<TableRow> rows;
+};
+
+struct RulesDocument {
+  std::vector<Item> items;
+  std::vector<Comment> closing_comments;  // comments after the last item
+};
+
+// Collects diagnostics and stops the front end after too many errors.
+class Reporter {
+ public:
+  static constexpr int kMaxErrors = 20;
+  explicit Reporter(DiagnosticSink& sink) : sink_(sink) {}
+  void Error(SourcePos pos, std::string message);
+  void Warning(SourcePos pos, std::string message);
+  void Note(SourcePos pos, std::string message);
+  bool stopped() const { return stopped_; }
+  bool has_errors() const { return sink_.has_errors(); }
+
+ private:
+  DiagnosticSink& sink_;
+  bool stopped_ = false;
+};
+
+// Parses `text` into `document`; syntax errors go to `reporter`.
+void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter,
+           RulesDocument& document);
+
+// Checks the tree and builds the model (with positions and number spans).
+void Check(const RulesDocument& document, Reporter& reporter, Model& model);
+
+// The canonical text of a tree.
+std::string Print(const RulesDocument& document);
+
+// Spelling helpers shared by the printer and the checker.
+std::string QuoteString(std::string_view value);
+bool IsHedgeWord(std::string_view word);
+// A rule on one line in canonical form ("if a is X and b is Y then z is Z with 0.5").
+std::string PrintRule(const RuleNode& rule);
+
+}  // namespace terrafis::fis::detail

@@ -1,0 +1,619 @@
+// The .rules parser: tokens to the parse tree (items, blocks, rules, tables) with comments.
+//
+// Recursive descent with explicit limits, so that no input can overflow the stack: `{ … }` blocks
+// nest at most kMaxBlockDepth deep (the language needs two levels), rule conditions at most
+// kMaxExpressionDepth levels of parentheses and `not`, and a rule joins at most kMaxConditions
+// propositions. On a syntax error the parser reports it and resumes at the next line.
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "rules_document.h"
+
+namespace terrafis::fis::detail {
+namespace {
+
+constexpr int kMaxBlockDepth = 8;
+constexpr int kMaxExpressionDepth = 256;
+constexpr int kMaxConditions = 1024;
+
+struct PendingComment {
+  Comment comment;
+  int line = 0;
+};
+
+std::string TrimRight(std::string_view s) {
+  std::size_t n = s.size();
+  while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r')) --n;
+  return std::string(s.substr(0, n));
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, const Lexed& lexed, Reporter& reporter)
+      : text_(text), lexed_(lexed), reporter_(reporter) {}
+
+  void Run(RulesDocument& document) {
+    while (true) {
+      ParseItems(document.items, 0);
+      const Token& t = Peek();
+      if (t.kind == TokenKind::kEnd) break;
+      // Only a stray '}' stops ParseItems at the top level.
+      reporter_.Error(PosOf(t), "unexpected '}' with no open block");
+      Consume();
+    }
+    for (PendingComment& p : pending_) document.closing_comments.push_back(std::move(p.comment));
+    pending_.clear();
+  }
+
+ private:
+  // --- Token access -----------------------------------------------------------------------------
+
+  const Token& End() const { return lexed_.tokens.back(); }
+
+  // The current significant token; comments are collected into pending_, lexical errors reported.
+  const Token& Peek() {
+    while (true) {
+      if (reporter_.stopped()) return End();
+      const Token& t = lexed_.tokens[index_];
+      if (t.kind == TokenKind::kComment) {
+        PendingComment p;
+        p.comment.text = TrimRight(text_.substr(t.offset, t.length));
+        p.comment.blank_line_before = t.line > last_line_ + 1;
+        p.line = t.line;
+        pending_.push_back(std::move(p));
+        last_line_ = t.line;
+        ++index_;
+        continue;
+      }
+      if (t.kind == TokenKind::kError) {
+        reporter_.Error(PosOf(t), lexed_.errors[t.error_index]);
+        ++index_;
+        continue;
+      }
+      return t;
+    }
+  }
+
+  const Token& Consume() {
+    const Token& t = Peek();
+    if (t.kind != TokenKind::kEnd) ++index_;
+    if (t.kind != TokenKind::kNewline && t.kind != TokenKind::kEnd) last_line_ = t.line;
+    return t;
+  }
+
+  // The kind of the first token after any newlines and comments, without consuming anything.
+  const Token& LookPastNewlines() const {
+    std::size_t j = index_;
+    while (lexed_.tokens[j].kind == TokenKind::kNewline ||
+           lexed_.tokens[j].kind == TokenKind::kComment) {
+      ++j;
+    }
+    return lexed_.tokens[j];
+  }
+  const Token& LookAt(const Token& from, int ahead) const {
+    std::size_t j = static_cast<std::size_t>(&from - lexed_.tokens.data());
+    for (int k = 0; k < ahead && lexed_.tokens[j].kind != TokenKind::kEnd; ++k) {
+      ++j;
+      while (lexed_.tokens[j].kind == TokenKind::kComment) ++j;
+    }
+    return lexed_.tokens[j];
+  }
+
+  void SkipNewlines() {
+    while (Peek().kind == TokenKind::kNewline) Consume();
+  }
+
+  std::string_view TextOf(const Token& t) const { return text_.substr(t.offset, t.length); }
+  static SourcePos PosOf(const Token& t) { return SourcePos{t.line, t.column}; }
+  bool IsWord(const Token& t, std::string_view word) const {
+    return t.kind == TokenKind::kIdentifier && TextOf(t) == word;
+  }
+
+  std::string Describe(const Token& t) const {
+    switch (t.kind) {
+      case TokenKind::kNewline: return "end of line";
+      case TokenKind::kEnd: return "end of file";
+      case TokenKind::kString: return "a string";
+      default: {
+        std::string quoted = "'";
+        quoted += TextOf(t);
+        quoted += '\'';
+        return quoted;
+      }
+    }
+  }
+
+  Word MakeWord(const Token& t) const {
+    Word w;
+    w.kind = t.kind;
+    w.pos = PosOf(t);
+    w.span = SourceSpan{t.offset, t.length};
+    const std::string_view s = TextOf(t);
+    if (t.kind == TokenKind::kString) {
+      for (std::size_t i = 1; i + 1 < s.size(); ++i) {
+        if (s[i] == '\\' && i + 2 < s.size()) ++i;
+        w.text += s[i];
+      }
+      return w;
+    }
+    w.text = std::string(s);
+    if (t.kind == TokenKind::kNumber) {
+      if (s == "inf") {
+        w.number = std::numeric_limits<double>::infinity();
+      } else if (s == "-inf") {
+        w.number = -std::numeric_limits<double>::infinity();
+      } else {
+        std::from_chars(s.data(), s.data() + s.size(), w.number);
+      }
+    }
+    return w;
+  }
+
+  // --- Comments -----------------------------------------------------------------------------
+
+  void StartItem(Item& item, const Token& first) {
+    item.pos = PosOf(first);
+    for (PendingComment& p : pending_) item.comments.leading.push_back(std::move(p.comment));
+    pending_.clear();
+    item.comments.blank_line_before = item.comments.leading.empty()
+                                          ? first.line > last_line_ + 1
+                                          : item.comments.leading.front().blank_line_before;
+  }
+
+  // Moves pending comments into `comments`: the one on `line` is the trailing comment, any
+  // others (written inside a multi-line item) go before it.
+  void TakeComments(std::vector<Comment>& leading, std::string& trailing, int line) {
+    for (PendingComment& p : pending_) {
+      if (p.line == line && trailing.empty()) {
+        trailing = std::move(p.comment.text);
+      } else {
+        leading.push_back(std::move(p.comment));
+      }
+    }
+    pending_.clear();
+  }
+
+  // After an item: the next token must end the line (or the block).
+  void EndItem(Item& item) {
+    const Token& t = Peek();
+    TakeComments(item.comments.leading, item.comments.trailing, last_line_);
+    switch (t.kind) {
+      case TokenKind::kNewline:
+      case TokenKind::kRBrace:
+      case TokenKind::kEnd:
+        return;
+      case TokenKind::kSemicolon:
+        Consume();
+        return;
+      default:
+        reporter_.Error(PosOf(t), "expected the end of the line, found " + Describe(t));
+        SkipLine();
+    }
+  }
+
+  // Error recovery: drop the rest of the line (not the newline, nor a closing brace).
+  void SkipLine() {
+    while (true) {
+      const Token& t = Peek();
+      if (t.kind == TokenKind::kNewline || t.kind == TokenKind::kEnd ||
+          t.kind == TokenKind::kRBrace) {
+        return;
+      }
+      Consume();
+    }
+  }
+
+  // Error recovery for a block that cannot be parsed: skip to its matching '}'.
+  void SkipBalanced() {
+    int depth = 1;
+    while (depth > 0) {
+      const Token& t = Consume();
+      if (t.kind == TokenKind::kEnd) return;
+      if (t.kind == TokenKind::kLBrace) ++depth;
+      if (t.kind == TokenKind::kRBrace) --depth;
+    }
+  }
+
+  // --- Items --------------------------------------------------------------------------------
+
+  void ParseItems(std::vector<Item>& out, int depth) {
+    while (true) {
+      const Token& t = Peek();
+      if (t.kind == TokenKind::kNewline || t.kind == TokenKind::kSemicolon) {
+        Consume();
+        continue;
+      }
+      if (t.kind == TokenKind::kEnd || t.kind == TokenKind::kRBrace) return;
+      Item item;
+      StartItem(item, t);
+      if (IsWord(t, "if")) {
+        ParseRule(item);
+      } else if (IsWord(t, "table")) {
+        ParseTable(item);
+      } else {
+        ParseStatement(item, depth);
+      }
+      out.push_back(std::move(item));
+    }
+  }
+
+  void ParseStatement(Item& item, int depth) {
+    while (true) {
+      const Token& t = Peek();
+      if (t.kind == TokenKind::kNewline) {
+        if (LookPastNewlines().kind != TokenKind::kLBrace) break;
+        SkipNewlines();
+        continue;
+      }
+      if (t.kind == TokenKind::kSemicolon || t.kind == TokenKind::kRBrace ||
+          t.kind == TokenKind::kEnd) {
+        break;
+      }
+      if (t.kind == TokenKind::kLBrace) {
+        ParseBlockBody(item, depth);
+        return;
+      }
+      item.words.push_back(MakeWord(t));
+      Consume();
+    }
+    EndItem(item);
+  }
+
+  // At the '{' of a block whose header is in item.words.
+  void ParseBlockBody(Item& item, int depth) {
+    item.kind = Item::Kind::kBlock;
+    const Token& open = Consume();
+    const SourcePos open_pos = PosOf(open);
+    const int open_line = open.line;
+    std::string unused;
+    TakeComments(item.comments.leading, unused, -1);
+    if (depth + 1 >= kMaxBlockDepth) {
+      reporter_.Error(open_pos, "blocks nested too deeply (at most " +
+                                    std::to_string(kMaxBlockDepth) + " levels)");
+      SkipBalanced();
+      return;
+    }
+    Peek();
+    TakeComments(item.comments.leading, item.open_trailing, open_line);
+    ParseItems(item.children, depth + 1);
+    FinishBraces(item, open_pos);
+  }
+
+  // At the expected '}' of a block or table.
+  void FinishBraces(Item& item, SourcePos open_pos) {
+    const Token& t = Peek();
+    std::string unused;
+    TakeComments(item.closing_comments, unused, -1);
+    if (t.kind != TokenKind::kRBrace) {
+      reporter_.Error(open_pos, "this '{' is never closed");
+      return;
+    }
+    const int close_line = t.line;
+    Consume();
+    Peek();
+    TakeComments(item.closing_comments, item.close_trailing, close_line);
+  }
+
+  void ParseTable(Item& item) {
+    item.kind = Item::Kind::kTable;
+    while (true) {
+      const Token& t = Peek();
+      if (t.kind == TokenKind::kLBrace) break;
+      if (t.kind == TokenKind::kNewline && LookPastNewlines().kind == TokenKind::kLBrace) {
+        SkipNewlines();
+        continue;
+      }
+      if (t.kind == TokenKind::kNewline || t.kind == TokenKind::kSemicolon ||
+          t.kind == TokenKind::kRBrace || t.kind == TokenKind::kEnd) {
+        reporter_.Error(PosOf(t), "expected '{' to start the table, found " + Describe(t));
+        EndItem(item);
+        return;
+      }
+      item.words.push_back(MakeWord(t));
+      Consume();
+    }
+    const Token& open = Consume();
+    const SourcePos open_pos = PosOf(open);
+    const int open_line = open.line;
+    std::string unused;
+    TakeComments(item.comments.leading, unused, -1);
+    Peek();
+    TakeComments(item.comments.leading, item.open_trailing, open_line);
+    while (true) {
+      const Token& t = Peek();
+      if (t.kind == TokenKind::kNewline || t.kind == TokenKind::kSemicolon) {
+        Consume();
+        continue;
+      }
+      if (t.kind == TokenKind::kRBrace || t.kind == TokenKind::kEnd) break;
+      if (t.kind == TokenKind::kLBrace) {
+        reporter_.Error(PosOf(t), "unexpected '{' in a table");
+        Consume();
+        continue;
+      }
+      TableRow row;
+      for (PendingComment& p : pending_) row.comments.leading.push_back(std::move(p.comment));
+      pending_.clear();
+      row.comments.blank_line_before = row.comments.leading.empty()
+                                           ? t.line > last_line_ + 1
+                                           : row.comments.leading.front().blank_line_before;
+      while (true) {
+        const Token& c = Peek();
+        if (c.kind == TokenKind::kNewline || c.kind == TokenKind::kSemicolon ||
+            c.kind == TokenKind::kRBrace || c.kind == TokenKind::kEnd ||
+            c.kind == TokenKind::kLBrace) {
+          break;
+        }
+        row.words.push_back(MakeWord(c));
+        Consume();
+      }
+      TakeComments(row.comments.leading, row.comments.trailing, last_line_);
+      item.rows.push_back(std::move(row));
+    }
+    FinishBraces(item, open_pos);
+  }
+
+  // --- Rules --------------------------------------------------------------------------------
+
+  void ParseRule(Item& item) {
+    item.kind = Item::Kind::kRule;
+    Consume();  // if
+    conditions_ = 0;
+    paren_depth_ = 0;
+    bool ok = ParseCondition(item.rule.antecedent);
+    if (ok) {
+      ContinueAntecedent();
+      const Token& t = Peek();
+      if (!IsWord(t, "then")) {
+        reporter_.Error(PosOf(t), "expected 'then' after the condition, found " + Describe(t));
+        ok = false;
+      } else {
+        Consume();
+        SkipNewlines();
+      }
+    }
+    while (ok) {
+      ConsequentNode c;
+      ok = ParseProposition(c.variable, c.hedges, c.term, nullptr, "a conclusion");
+      if (!ok) break;
+      item.rule.consequents.push_back(std::move(c));
+      // "and" continues the conclusion, also at the start of the next line if a proposition
+      // follows (a block-level `and prod` has no `is`).
+      const Token& t = Peek();
+      const Token& next = t.kind == TokenKind::kNewline ? LookPastNewlines() : t;
+      if (IsWord(next, "and") && LookAt(next, 1).kind == TokenKind::kIdentifier &&
+          IsWord(LookAt(next, 2), "is")) {
+        SkipNewlines();
+        Consume();
+        SkipNewlines();
+        continue;
+      }
+      if (IsWord(next, "with")) {
+        SkipNewlines();
+        Consume();
+        SkipNewlines();
+        const Token& w = Peek();
+        if (w.kind == TokenKind::kNumber || IsWord(w, "nan") || IsWord(w, "inf")) {
+          item.rule.has_weight = true;
+          item.rule.weight = MakeWord(w);
+          Consume();
+        } else {
+          reporter_.Error(PosOf(w), "expected a number after 'with', found " + Describe(w));
+          ok = false;
+        }
+      }
+      break;
+    }
+    if (!ok) {
+      paren_depth_ = 0;
+      SkipLine();
+    }
+    EndItem(item);
+  }
+
+  // Inside parentheses newlines are ignored; at the top level of a condition a line starting
+  // with `and`, `or` or `then` continues it.
+  void ContinueAntecedent() {
+    if (Peek().kind != TokenKind::kNewline) return;
+    const Token& next = LookPastNewlines();
+    if (paren_depth_ > 0 || IsWord(next, "and") || IsWord(next, "or") || IsWord(next, "then")) {
+      SkipNewlines();
+    }
+  }
+
+  bool ParseCondition(ExprNode& out) { return ParseOr(out, 0); }
+
+  bool ParseOr(ExprNode& out, int depth) {
+    ExprNode first;
+    if (!ParseAnd(first, depth)) return false;
+    ContinueAntecedent();
+    if (!IsWord(Peek(), "or")) {
+      out = std::move(first);
+      return true;
+    }
+    out.kind = ExprNode::Kind::kOr;
+    out.pos = first.pos;
+    out.children.push_back(std::move(first));
+    while (IsWord(Peek(), "or")) {
+      Consume();
+      SkipNewlines();
+      ExprNode next;
+      if (!ParseAnd(next, depth)) return false;
+      out.children.push_back(std::move(next));
+      ContinueAntecedent();
+    }
+    return true;
+  }
+
+  bool ParseAnd(ExprNode& out, int depth) {
+    ExprNode first;
+    if (!ParseUnary(first, depth)) return false;
+    ContinueAntecedent();
+    if (!IsWord(Peek(), "and")) {
+      out = std::move(first);
+      return true;
+    }
+    out.kind = ExprNode::Kind::kAnd;
+    out.pos = first.pos;
+    out.children.push_back(std::move(first));
+    while (IsWord(Peek(), "and")) {
+      Consume();
+      SkipNewlines();
+      ExprNode next;
+      if (!ParseUnary(next, depth)) return false;
+      out.children.push_back(std::move(next));
+      ContinueAntecedent();
+    }
+    return true;
+  }
+
+  bool ParseUnary(ExprNode& out, int depth) {
+    const Token& t = Peek();
+    if (depth >= kMaxExpressionDepth) {
+      reporter_.Error(PosOf(t), "condition nested too deeply (more than " +
+                                    std::to_string(kMaxExpressionDepth) +
+                                    " levels of parentheses and 'not')");
+      return false;
+    }
+    out.pos = PosOf(t);
+    if (IsWord(t, "not")) {
+      Consume();
+      SkipNewlines();
+      out.kind = ExprNode::Kind::kNot;
+      out.children.emplace_back();
+      return ParseUnary(out.children.back(), depth + 1);
+    }
+    if (t.kind == TokenKind::kLParen) {
+      const SourcePos open = PosOf(t);
+      Consume();
+      ++paren_depth_;
+      SkipNewlines();
+      if (!ParseOr(out, depth + 1)) return false;
+      SkipNewlines();
+      const Token& close = Peek();
+      if (close.kind != TokenKind::kRParen) {
+        reporter_.Error(PosOf(close), "expected ')' to close the '(' at line " +
+                                          std::to_string(open.line) + ", column " +
+                                          std::to_string(open.column) + ", found " +
+                                          Describe(close));
+        return false;
+      }
+      Consume();
+      --paren_depth_;
+      out.parenthesized = true;
+      return true;
+    }
+    out.kind = ExprNode::Kind::kProposition;
+    if (++conditions_ > kMaxConditions) {
+      reporter_.Error(PosOf(t), "a rule may have at most " + std::to_string(kMaxConditions) +
+                                    " conditions");
+      return false;
+    }
+    return ParseProposition(out.variable, out.hedges, out.term, &out.activation, "a condition");
+  }
+
+  // `variable is hedges… term`, or with `activation` non-null also `activation(variable) is …`.
+  bool ParseProposition(Word& variable, std::vector<Word>& hedges, Word& term, bool* activation,
+                        const char* what) {
+    const Token& t = Peek();
+    if (activation != nullptr && IsWord(t, "activation") &&
+        LookAt(t, 1).kind == TokenKind::kLParen) {
+      Consume();
+      Consume();
+      const Token& name = Peek();
+      if (name.kind != TokenKind::kIdentifier) {
+        reporter_.Error(PosOf(name),
+                        "expected an output name after 'activation(', found " + Describe(name));
+        return false;
+      }
+      variable = MakeWord(name);
+      Consume();
+      const Token& close = Peek();
+      if (close.kind != TokenKind::kRParen) {
+        reporter_.Error(PosOf(close), "expected ')' after 'activation(" + variable.text +
+                                          "', found " + Describe(close));
+        return false;
+      }
+      Consume();
+      *activation = true;
+    } else if (t.kind == TokenKind::kIdentifier && !IsReserved(TextOf(t))) {
+      variable = MakeWord(t);
+      Consume();
+    } else {
+      reporter_.Error(PosOf(t), std::string("expected ") + what + " ('variable is TERM'), found " +
+                                    Describe(t));
+      return false;
+    }
+    if (paren_depth_ > 0) SkipNewlines();
+    const Token& is = Peek();
+    if (!IsWord(is, "is")) {
+      reporter_.Error(PosOf(is),
+                      "expected 'is' after '" + variable.text + "', found " + Describe(is));
+      return false;
+    }
+    Consume();
+    SkipNewlines();
+    while (true) {
+      const Token& h = Peek();
+      if (h.kind != TokenKind::kIdentifier || !IsHedgeWord(TextOf(h))) break;
+      hedges.push_back(MakeWord(h));
+      Consume();
+      SkipNewlines();
+    }
+    const Token& name = Peek();
+    if (name.kind != TokenKind::kIdentifier || (IsReserved(TextOf(name)) && !IsWord(name, "any"))) {
+      reporter_.Error(PosOf(name), "expected a term name after '" +
+                                       (hedges.empty() ? std::string("is") : hedges.back().text) +
+                                       "', found " + Describe(name));
+      return false;
+    }
+    term = MakeWord(name);
+    Consume();
+    return true;
+  }
+
+  static bool IsReserved(std::string_view word) {
+    return word == "if" || word == "then" || word == "and" || word == "or" || word == "is" ||
+           word == "with" || word == "any" || IsHedgeWord(word);
+  }
+
+  std::string_view text_;
+  const Lexed& lexed_;
+  Reporter& reporter_;
+  std::size_t index_ = 0;
+  int last_line_ = 0;
+  int paren_depth_ = 0;
+  int conditions_ = 0;
+  std::vector<PendingComment> pending_;
+};
+
+}  // namespace
+
+bool IsHedgeWord(std::string_view word) {
+  return word == "not" || word == "very" || word == "somewhat" || word == "extremely" ||
+         word == "seldom";
+}
+
+void Reporter::Error(SourcePos pos, std::string message) {
+  if (stopped_) return;
+  if (sink_.error_count() >= kMaxErrors) {
+    sink_.Note(pos, "too many errors; stopping after " + std::to_string(kMaxErrors));
+    stopped_ = true;
+    return;
+  }
+  sink_.Error(pos, std::move(message));
+}
+void Reporter::Warning(SourcePos pos, std::string message) {
+  if (!stopped_) sink_.Warning(pos, std::move(message));
+}
+void Reporter::Note(SourcePos pos, std::string message) {
+  if (!stopped_) sink_.Note(pos, std::move(message));
+}
+
+void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter,
+           RulesDocument& document) {
+  Parser(text, lexed, reporter).Run(document);
+}
+
+}  // namespace terrafis::fis::detail
