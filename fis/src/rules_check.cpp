@@ -117,7 +117,9 @@ std::string Join(const std::vector<std::string>& names, const char* separator) {
 
 std::string DidYouMean(std::string_view name, const std::vector<std::string>& candidates) {
   const std::string best = ClosestMatch(name, candidates);
-  return best.empty() ? std::string() : "; did you mean '" + best + "'?";
+  // Any one-letter name is one edit from any other: that is no hint.
+  if (best.empty() || (best.size() == 1 && name.size() == 1)) return {};
+  return "; did you mean '" + best + "'?";
 }
 
 bool IsPiecewiseLinear(TermType type) {
@@ -168,6 +170,7 @@ class Checker {
   void Run() {
     for (const Item& item : document_.items) {
       if (reporter_.stopped()) return;
+      if (item.syntax_error) continue;
       if (item.kind == Kind::kBlock && !item.words.empty() && item.words[0].text == "system") {
         CheckSystem(item);
       } else if (item.kind == Kind::kStatement && !item.words.empty() &&
@@ -237,7 +240,7 @@ class Checker {
       if (allow_none || std::string_view(s.name) != "none") names.emplace_back(s.name);
     }
     if (item.words.size() < 2) {
-      Error(item.pos, "'" + keyword + "' needs " + what + ": " + Join(names, ", "));
+      Error(item.pos, "'" + keyword + "' needs one of: " + Join(names, ", "));
       return std::nullopt;
     }
     const Word& value = item.words[1];
@@ -262,7 +265,7 @@ class Checker {
     spec.pos = item.pos;
     const std::vector<std::string> names = NamesOf(Defuzzifiers());
     if (item.words.size() < 2) {
-      Error(item.pos, "'defuzzifier' needs a defuzzifier: " + Join(names, ", "));
+      Error(item.pos, "'defuzzifier' needs one of: " + Join(names, ", "));
       return std::nullopt;
     }
     const Word& name = item.words[1];
@@ -373,6 +376,7 @@ class Checker {
         Error(item.words[1].pos, "a system named '" + system.name +
                                      "' is already defined at line " +
                                      std::to_string(model_.systems[s].pos.line));
+        return;
       }
     }
 
@@ -381,9 +385,21 @@ class Checker {
     static const std::vector<std::string> kSystemWords = {
         "description", "type",  "and",   "or",    "implication", "aggregation",
         "defuzzifier", "allow", "input", "output", "rules",      "table"};
+    std::unordered_map<std::string, SourcePos> names;  // variable names, in source order
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return;
+      if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
+      if ((word == "input" || word == "output") && child.words.size() >= 2 &&
+          child.words[1].kind == TokenKind::kIdentifier) {
+        const Word& name = child.words[1];
+        if (auto [it, fresh] = names.emplace(name.text, name.pos); !fresh) {
+          Error(name.pos, "a variable named '" + name.text + "' is already defined at line " +
+                              std::to_string(it->second.line) + " in system '" + system.name +
+                              "'");
+          continue;
+        }
+      }
       if (child.kind == Kind::kRule) {
         Error(child.pos, "a rule must be inside a 'rules { … }' block");
       } else if (child.kind == Kind::kTable) {
@@ -435,11 +451,10 @@ class Checker {
     }
 
     // Variables: inputs first, so that a linear term can count the system's inputs.
-    std::unordered_map<std::string, SourcePos> names;
     for (const Item* v : inputs) {
       if (reporter_.stopped()) return;
       Variable variable;
-      if (CheckVariable(*v, false, system, &variable, nullptr, names)) {
+      if (CheckVariable(*v, false, system, &variable, nullptr)) {
         system.inputs.push_back(std::move(variable));
       }
     }
@@ -448,7 +463,7 @@ class Checker {
       if (reporter_.stopped()) return;
       Variable variable;
       OutputSettings own;
-      if (CheckVariable(*v, true, system, &variable, &own, names)) {
+      if (CheckVariable(*v, true, system, &variable, &own)) {
         system.outputs.push_back(std::move(variable));
         output_settings.push_back(own);
       }
@@ -576,7 +591,7 @@ class Checker {
   }
 
   bool CheckVariable(const Item& item, bool is_output, const System& system, Variable* variable,
-                     OutputSettings* own, std::unordered_map<std::string, SourcePos>& names) {
+                     OutputSettings* own) {
     const char* kind = is_output ? "output" : "input";
     const auto& w = item.words;
     if (w.size() < 2 || w[1].kind != TokenKind::kIdentifier) {
@@ -586,10 +601,6 @@ class Checker {
     }
     variable->name = w[1].text;
     variable->pos = w[1].pos;
-    if (auto [it, fresh] = names.emplace(variable->name, w[1].pos); !fresh) {
-      Error(w[1].pos, "a variable named '" + variable->name + "' is already defined at line " +
-                          std::to_string(it->second.line) + " in system '" + system.name + "'");
-    }
     std::size_t next = 2;
     bool has_range = false;
     if (next < w.size() && w[next].kind == TokenKind::kLBracket) {
@@ -642,6 +653,7 @@ class Checker {
         "description", "clamp", "disabled", "term", "default", "aggregation", "defuzzifier"};
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return false;
+      if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
       if (child.kind != Kind::kStatement) {
         Error(child.pos, "unexpected '" + word + "' in " + kind + " '" + variable->name +
@@ -770,13 +782,22 @@ class Checker {
         return false;
       }
     }
+    if (!is_output && (term->type == TermType::kLinear || term->type == TermType::kFunction)) {
+      Error(w[2].pos, "'" + type_name + "' terms belong to outputs (TSK consequents)");
+      return false;
+    }
+    if (is_output && system.type == SystemType::kMamdani &&
+        (term->type == TermType::kLinear || term->type == TermType::kFunction)) {
+      Error(w[2].pos, "'" + type_name + "' terms need a 'type tsk' system");
+      return false;
+    }
     const int count = static_cast<int>(term->params.size());
     const int expected = ParameterCount(term->type);
     if (term->type == TermType::kLinear) {
       const int want = static_cast<int>(system.inputs.size()) + 1;
       if (count != want) {
-        Error(w[2].pos, "'linear' takes " + std::to_string(want) +
-                            " parameters here (one per input of system '" + system.name +
+        Error(w[2].pos, "'linear' takes " + std::to_string(want) + " parameter" +
+                            (want == 1 ? "" : "s") + " here (one per input of system '" + system.name +
                             "' and a constant), found " + std::to_string(count));
         return false;
       }
@@ -789,15 +810,6 @@ class Checker {
     } else if (count != expected) {
       Error(w[2].pos, "'" + type_name + "' takes " + std::to_string(expected) + " parameter" +
                           (expected == 1 ? "" : "s") + ", found " + std::to_string(count));
-      return false;
-    }
-    if (!is_output && (term->type == TermType::kLinear || term->type == TermType::kFunction)) {
-      Error(w[2].pos, "'" + type_name + "' terms belong to outputs (TSK consequents)");
-      return false;
-    }
-    if (is_output && system.type == SystemType::kMamdani &&
-        (term->type == TermType::kLinear || term->type == TermType::kFunction)) {
-      Error(w[2].pos, "'" + type_name + "' terms need a 'type tsk' system");
       return false;
     }
     CheckTermShape(*term, type_name, variable);
@@ -859,6 +871,7 @@ class Checker {
                                                           "table"};
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return;
+      if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
       if (child.kind == Kind::kRule) {
         Rule rule;
@@ -1227,6 +1240,13 @@ class Checker {
     }
     const TableRow& head = item.rows[0];
     std::vector<int> inputs, outputs;
+    int arrows = 0;
+    for (const Word& word : head.words) arrows += word.kind == TokenKind::kArrow ? 1 : 0;
+    if (arrows == 0) {
+      Error(head.words.empty() ? item.pos : head.words[0].pos,
+            "the header row of a list table is 'input … -> output …'");
+      return;
+    }
     bool arrow = false;
     for (const Word& word : head.words) {
       if (word.kind == TokenKind::kArrow) {

@@ -115,6 +115,7 @@ struct TableRow {
 struct Item {
   enum class Kind { kStatement, kBlock, kRule, kTable };
   Kind kind = Kind::kStatement;
+  bool syntax_error = false;  // already reported; the checker skips it
   Comments comments;
   SourcePos pos;
   // kStatement: its words (keyword first); kBlock and kTable: the header before '{'.
@@ -147,6 +148,7 @@ class Reporter {
   void Note(SourcePos pos, std::string message);
   bool stopped() const { return stopped_; }
   bool has_errors() const { return sink_.has_errors(); }
+  int error_count() const { return sink_.error_count(); }
 
  private:
   DiagnosticSink& sink_;

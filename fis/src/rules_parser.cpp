@@ -227,12 +227,17 @@ class Parser {
       if (t.kind == TokenKind::kEnd || t.kind == TokenKind::kRBrace) return;
       Item item;
       StartItem(item, t);
+      const int errors = reporter_.error_count();
       if (IsWord(t, "if")) {
         ParseRule(item);
       } else if (IsWord(t, "table")) {
         ParseTable(item);
       } else {
         ParseStatement(item, depth);
+      }
+      // A broken rule or table is not checked again (its errors would only repeat this one).
+      if (item.kind == Item::Kind::kRule || item.kind == Item::Kind::kTable) {
+        item.syntax_error = item.syntax_error || reporter_.error_count() > errors;
       }
       out.push_back(std::move(item));
     }
@@ -271,6 +276,7 @@ class Parser {
     if (depth + 1 >= kMaxBlockDepth) {
       reporter_.Error(open_pos, "blocks nested too deeply (at most " +
                                     std::to_string(kMaxBlockDepth) + " levels)");
+      item.syntax_error = true;
       SkipBalanced();
       return;
     }
