@@ -198,9 +198,7 @@ class Checker {
 
  private:
   void Error(SourcePos pos, std::string message) { reporter_.Error(pos, std::move(message)); }
-  void Warn(SourcePos pos, std::string message) {
-    warnings_.emplace_back(pos, std::move(message));
-  }
+  void Warn(SourcePos pos, std::string message) { warnings_.emplace_back(pos, std::move(message)); }
 
   static std::string ItemWord(const Item& item) {
     if (item.kind == Kind::kRule) return "if";
@@ -232,8 +230,8 @@ class Checker {
 
   // `keyword VALUE` where VALUE is one of `table`; reports and returns nullopt otherwise.
   template <typename T>
-  std::optional<T> OneOf(const Item& item, const std::vector<Spelling<T>>& table,
-                         const char* what, bool allow_none = true) {
+  std::optional<T> OneOf(const Item& item, const std::vector<Spelling<T>>& table, const char* what,
+                         bool allow_none = true) {
     const std::string& keyword = item.words[0].text;
     std::vector<std::string> names;
     for (const auto& s : table) {
@@ -245,8 +243,8 @@ class Checker {
     }
     const Word& value = item.words[1];
     if (item.words.size() > 2) {
-      Error(item.words[2].pos, "unexpected " + Quote(item.words[2]) + " after '" + keyword +
-                                   " " + value.text + "'");
+      Error(item.words[2].pos,
+            "unexpected " + Quote(item.words[2]) + " after '" + keyword + " " + value.text + "'");
       return std::nullopt;
     }
     for (const auto& s : table) {
@@ -326,7 +324,8 @@ class Checker {
       }
     }
     if (next < item.words.size()) {
-      Error(item.words[next].pos, "unexpected " + Quote(item.words[next]) + " after the defuzzifier");
+      Error(item.words[next].pos,
+            "unexpected " + Quote(item.words[next]) + " after the defuzzifier");
       return std::nullopt;
     }
     return spec;
@@ -334,8 +333,8 @@ class Checker {
 
   bool ExpectNoArgs(const Item& item) {
     if (item.words.size() > 1) {
-      Error(item.words[1].pos, "unexpected " + Quote(item.words[1]) + " after '" +
-                                   item.words[0].text + "'");
+      Error(item.words[1].pos,
+            "unexpected " + Quote(item.words[1]) + " after '" + item.words[0].text + "'");
       return false;
     }
     return true;
@@ -383,8 +382,8 @@ class Checker {
     SystemSettings settings;
     std::vector<const Item*> inputs, outputs, blocks;
     static const std::vector<std::string> kSystemWords = {
-        "description", "type",  "and",   "or",    "implication", "aggregation",
-        "defuzzifier", "allow", "input", "output", "rules",      "table"};
+        "description", "type",  "and",   "or",     "implication", "aggregation",
+        "defuzzifier", "allow", "input", "output", "rules",       "table"};
     std::unordered_map<std::string, SourcePos> names;  // variable names, in source order
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return;
@@ -395,8 +394,7 @@ class Checker {
         const Word& name = child.words[1];
         if (auto [it, fresh] = names.emplace(name.text, name.pos); !fresh) {
           Error(name.pos, "a variable named '" + name.text + "' is already defined at line " +
-                              std::to_string(it->second.line) + " in system '" + system.name +
-                              "'");
+                              std::to_string(it->second.line) + " in system '" + system.name + "'");
           continue;
         }
       }
@@ -445,8 +443,8 @@ class Checker {
                 "expected 'allow gap' or 'allow contradiction'");
         }
       } else {
-        Error(child.pos, "unknown keyword '" + word + "' in a system" +
-                             DidYouMean(word, kSystemWords));
+        Error(child.pos,
+              "unknown keyword '" + word + "' in a system" + DidYouMean(word, kSystemWords));
       }
     }
 
@@ -524,10 +522,10 @@ class Checker {
     const bool weighted = spec.type == DefuzzifierType::kWeightedAverage ||
                           spec.type == DefuzzifierType::kWeightedSum;
     if (system.type != SystemType::kMamdani && !weighted) {
-      Error(spec.pos, "a " + std::string(system.type == SystemType::kTakagiSugeno ? "tsk"
-                                                                                 : "tsukamoto") +
-                          " system needs 'defuzzifier weighted_average' or 'weighted_sum', not '" +
-                          spec.spelling + "'");
+      Error(spec.pos,
+            "a " + std::string(system.type == SystemType::kTakagiSugeno ? "tsk" : "tsukamoto") +
+                " system needs 'defuzzifier weighted_average' or 'weighted_sum', not '" +
+                spec.spelling + "'");
       return;
     }
     if (weighted) {
@@ -648,7 +646,7 @@ class Checker {
 
     std::unordered_map<std::string, int> term_lines;
     static const std::vector<std::string> kInputWords = {"description", "clamp", "disabled",
-                                                          "term"};
+                                                         "term"};
     static const std::vector<std::string> kOutputWords = {
         "description", "clamp", "disabled", "term", "default", "aggregation", "defuzzifier"};
     for (const Item& child : item.children) {
@@ -680,12 +678,12 @@ class Checker {
         if (auto s = OneOf(child, SNorms(), "aggregation (S-norm)")) own->aggregation = *s;
       } else if (is_output && word == "defuzzifier") {
         if (auto d = ParseDefuzzifier(child)) own->defuzzifier = *d;
-      } else if (!is_output && (word == "default" || word == "aggregation" ||
-                                word == "defuzzifier")) {
+      } else if (!is_output &&
+                 (word == "default" || word == "aggregation" || word == "defuzzifier")) {
         Error(child.pos, "'" + word + "' applies to outputs only");
       } else {
-        Error(child.pos, "unknown keyword '" + word + "' in " + kind + " '" + variable->name +
-                             "'" + DidYouMean(word, is_output ? kOutputWords : kInputWords));
+        Error(child.pos, "unknown keyword '" + word + "' in " + kind + " '" + variable->name + "'" +
+                             DidYouMean(word, is_output ? kOutputWords : kInputWords));
       }
     }
     return true;
@@ -725,9 +723,8 @@ class Checker {
     term->pos = w[1].pos;
     const std::vector<std::string> type_names = NamesOf(TermTypes());
     if (w.size() < 3 || w[2].kind != TokenKind::kIdentifier) {
-      Error(w.size() < 3 ? w[1].pos : w[2].pos,
-            "expected a term type after 'term " + term->name + "' (" + Join(type_names, ", ") +
-                ")");
+      Error(w.size() < 3 ? w[1].pos : w[2].pos, "expected a term type after 'term " + term->name +
+                                                    "' (" + Join(type_names, ", ") + ")");
       return false;
     }
     bool found = false;
@@ -739,8 +736,7 @@ class Checker {
       }
     }
     if (!found) {
-      Error(w[2].pos, "unknown term type '" + w[2].text + "'" +
-                          DidYouMean(w[2].text, type_names));
+      Error(w[2].pos, "unknown term type '" + w[2].text + "'" + DidYouMean(w[2].text, type_names));
       return false;
     }
     const std::string type_name = w[2].text;
@@ -797,14 +793,14 @@ class Checker {
       const int want = static_cast<int>(system.inputs.size()) + 1;
       if (count != want) {
         Error(w[2].pos, "'linear' takes " + std::to_string(want) + " parameter" +
-                            (want == 1 ? "" : "s") + " here (one per input of system '" + system.name +
-                            "' and a constant), found " + std::to_string(count));
+                            (want == 1 ? "" : "s") + " here (one per input of system '" +
+                            system.name + "' and a constant), found " + std::to_string(count));
         return false;
       }
     } else if (term->type == TermType::kDiscrete) {
       if (count < 2 || count % 2 != 0) {
-        Error(w[2].pos, "'discrete' takes pairs of numbers 'x y', found " +
-                            std::to_string(count) + " number" + (count == 1 ? "" : "s"));
+        Error(w[2].pos, "'discrete' takes pairs of numbers 'x y', found " + std::to_string(count) +
+                            " number" + (count == 1 ? "" : "s"));
         return false;
       }
     } else if (count != expected) {
@@ -866,9 +862,8 @@ class Checker {
         Error(w[2].pos, "unexpected " + Quote(w[2]) + " after 'rules " + w[1].text + "'");
       }
     }
-    static const std::vector<std::string> kBlockWords = {"description", "disabled", "and",
-                                                          "or",          "implication", "if",
-                                                          "table"};
+    static const std::vector<std::string> kBlockWords = {"description", "disabled", "and",  "or",
+                                                         "implication", "if",       "table"};
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return;
       if (child.syntax_error) continue;
@@ -892,8 +887,7 @@ class Checker {
         if (auto t = OneOf(child, TNorms(), "implication (T-norm)")) block.implication = *t;
       } else {
         Error(child.pos, "unknown keyword '" + word + "' in a rule block" +
-                             DidYouMean(word, kBlockWords) +
-                             " (rules start with 'if')");
+                             DidYouMean(word, kBlockWords) + " (rules start with 'if')");
       }
     }
   }
@@ -930,8 +924,8 @@ class Checker {
       if (o < 0) {
         std::vector<std::string> outputs;
         for (const Variable& v : system.outputs) outputs.push_back(v.name);
-        Error(node.variable.pos, "'" + name + "' is not an output of system '" + system.name +
-                                     "'" + DidYouMean(name, outputs));
+        Error(node.variable.pos, "'" + name + "' is not an output of system '" + system.name + "'" +
+                                     DidYouMean(name, outputs));
         return false;
       }
       out->variable = VariableRef{true, o};
@@ -942,7 +936,8 @@ class Checker {
         if (system.FindOutput(name) >= 0) {
           Error(node.variable.pos, "'" + name + "' is an output of system '" + system.name +
                                        "'; to read the activation degree of its term write "
-                                       "'activation(" + name + ") is " + node.term.text + "'");
+                                       "'activation(" +
+                                       name + ") is " + node.term.text + "'");
         } else {
           Error(node.variable.pos, "unknown variable '" + name + "' in system '" + system.name +
                                        "'" + DidYouMean(name, VariableNames(system)));
@@ -1407,7 +1402,7 @@ class Checker {
 
   void CheckDuplicates(const System& system, bool allow_contradiction) {
     struct Seen {
-      std::unordered_map<std::string, int> conclusions;  // full conclusion key -> line
+      std::unordered_map<std::string, int> conclusions;        // full conclusion key -> line
       std::unordered_map<int, std::pair<int, int>> by_output;  // output -> (term, line)
     };
     std::unordered_map<std::string, Seen> seen;
@@ -1441,7 +1436,8 @@ class Checker {
               Warn(rule.pos, "contradictory rule: the rule at line " +
                                  std::to_string(it->second.second) +
                                  " has the same condition but concludes '" + out.name + " is " +
-                                 out.terms[it->second.first].name + "' (mark the system 'allow "
+                                 out.terms[it->second.first].name +
+                                 "' (mark the system 'allow "
                                  "contradiction' if this is deliberate)");
             }
           }
@@ -1467,21 +1463,27 @@ class Checker {
   // about whether a degree is zero, except for products of tiny degrees).
   static double HedgeDegree(Hedge h, double x) {
     switch (h) {
-      case Hedge::kNot: return 1.0 - x;
-      case Hedge::kVery: return x * x;
-      case Hedge::kSomewhat: return std::sqrt(x);
-      case Hedge::kExtremely: return x <= 0.5 ? 2 * x * x : 1 - 2 * (1 - x) * (1 - x);
-      case Hedge::kSeldom: return x <= 0.5 ? std::sqrt(x / 2) : 1 - std::sqrt((1 - x) / 2);
-      case Hedge::kAny: return 1.0;
+      case Hedge::kNot:
+        return 1.0 - x;
+      case Hedge::kVery:
+        return x * x;
+      case Hedge::kSomewhat:
+        return std::sqrt(x);
+      case Hedge::kExtremely:
+        return x <= 0.5 ? 2 * x * x : 1 - 2 * (1 - x) * (1 - x);
+      case Hedge::kSeldom:
+        return x <= 0.5 ? std::sqrt(x / 2) : 1 - std::sqrt((1 - x) / 2);
+      case Hedge::kAny:
+        return 1.0;
     }
     return x;
   }
 
   struct Grid {
-    std::vector<int> sampled;                    // input index -> grid axis, -1 when not read
-    std::vector<std::vector<double>> points;     // axis -> sample values
+    std::vector<int> sampled;                 // input index -> grid axis, -1 when not read
+    std::vector<std::vector<double>> points;  // axis -> sample values
     std::vector<std::vector<std::vector<double>>> degree;  // input -> term -> sample
-    std::vector<int> at;                         // axis -> current sample
+    std::vector<int> at;                                   // axis -> current sample
   };
 
   static double Degree(const Expression& e, const Grid& g) {
@@ -1557,8 +1559,7 @@ class Checker {
       const Variable& v = system.inputs[i];
       std::vector<double>& xs = g.points[g.sampled[i]];
       for (int k = 0; k < per_axis; ++k) {
-        xs.push_back(k == per_axis - 1 ? v.max
-                                       : v.min + (v.max - v.min) * k / (per_axis - 1));
+        xs.push_back(k == per_axis - 1 ? v.max : v.min + (v.max - v.min) * k / (per_axis - 1));
       }
       for (const Term& t : v.terms) {
         std::vector<double> d;

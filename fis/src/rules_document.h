@@ -156,8 +156,7 @@ class Reporter {
 };
 
 // Parses `text` into `document`; syntax errors go to `reporter`.
-void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter,
-           RulesDocument& document);
+void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter, RulesDocument& document);
 
 // Checks the tree and builds the model (with positions and number spans).
 void Check(const RulesDocument& document, Reporter& reporter, Model& model);

@@ -1,7 +1,7 @@
 // RulesFile: reading, parsing and checking a .rules file, and rewriting its numbers in place.
 #include <algorithm>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>

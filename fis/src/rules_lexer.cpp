@@ -11,9 +11,7 @@
 namespace terrafis::fis::detail {
 namespace {
 
-bool IsIdentStart(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
-}
+bool IsIdentStart(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 bool IsIdentChar(char c) { return IsIdentStart(c) || (c >= '0' && c <= '9'); }
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
@@ -100,17 +98,28 @@ class Lexer {
       return Single(TokenKind::kIdentifier, j - i_);
     }
     switch (c) {
-      case ';': return Single(TokenKind::kSemicolon, 1);
-      case '{': return Single(TokenKind::kLBrace, 1);
-      case '}': return Single(TokenKind::kRBrace, 1);
-      case '[': return Single(TokenKind::kLBracket, 1);
-      case ']': return Single(TokenKind::kRBracket, 1);
-      case '(': return Single(TokenKind::kLParen, 1);
-      case ')': return Single(TokenKind::kRParen, 1);
-      case ',': return Single(TokenKind::kComma, 1);
-      case '=': return Single(TokenKind::kEquals, 1);
-      case '@': return Single(TokenKind::kAt, 1);
-      default: break;
+      case ';':
+        return Single(TokenKind::kSemicolon, 1);
+      case '{':
+        return Single(TokenKind::kLBrace, 1);
+      case '}':
+        return Single(TokenKind::kRBrace, 1);
+      case '[':
+        return Single(TokenKind::kLBracket, 1);
+      case ']':
+        return Single(TokenKind::kRBracket, 1);
+      case '(':
+        return Single(TokenKind::kLParen, 1);
+      case ')':
+        return Single(TokenKind::kRParen, 1);
+      case ',':
+        return Single(TokenKind::kComma, 1);
+      case '=':
+        return Single(TokenKind::kEquals, 1);
+      case '@':
+        return Single(TokenKind::kAt, 1);
+      default:
+        break;
     }
     LexBadRun();
   }
@@ -174,10 +183,10 @@ class Lexer {
       if (c == '\\') {
         const char e = j + 1 < text_.size() ? text_[j + 1] : '\0';
         if (e != '"' && e != '\\') {
-          PushError(j, 2, e == '\n' || e == '\0'
-                              ? std::string("unterminated string")
-                              : "unknown escape '\\" + std::string(1, e) +
-                                    "' in a string (only \\\" and \\\\ are allowed)");
+          PushError(j, 2,
+                    e == '\n' || e == '\0' ? std::string("unterminated string")
+                                           : "unknown escape '\\" + std::string(1, e) +
+                                                 "' in a string (only \\\" and \\\\ are allowed)");
           SkipToLineEnd();
           return;
         }

@@ -112,9 +112,12 @@ class Parser {
 
   std::string Describe(const Token& t) const {
     switch (t.kind) {
-      case TokenKind::kNewline: return "end of line";
-      case TokenKind::kEnd: return "end of file";
-      case TokenKind::kString: return "a string";
+      case TokenKind::kNewline:
+        return "end of line";
+      case TokenKind::kEnd:
+        return "end of file";
+      case TokenKind::kString:
+        return "a string";
       default: {
         std::string quoted = "'";
         quoted += TextOf(t);
@@ -235,8 +238,9 @@ class Parser {
       } else {
         ParseStatement(item, depth);
       }
-      // A broken rule or table is not checked again (its errors would only repeat this one).
-      if (item.kind == Item::Kind::kRule || item.kind == Item::Kind::kTable) {
+      // A broken statement, rule or table is not checked again (its errors would only repeat this
+      // one).
+      if (item.kind != Item::Kind::kBlock) {
         item.syntax_error = item.syntax_error || reporter_.error_count() > errors;
       }
       out.push_back(std::move(item));
@@ -512,8 +516,8 @@ class Parser {
     }
     out.kind = ExprNode::Kind::kProposition;
     if (++conditions_ > kMaxConditions) {
-      reporter_.Error(PosOf(t), "a rule may have at most " + std::to_string(kMaxConditions) +
-                                    " conditions");
+      reporter_.Error(PosOf(t),
+                      "a rule may have at most " + std::to_string(kMaxConditions) + " conditions");
       return false;
     }
     return ParseProposition(out.variable, out.hedges, out.term, &out.activation, "a condition");
@@ -617,8 +621,7 @@ void Reporter::Note(SourcePos pos, std::string message) {
   if (!stopped_) sink_.Note(pos, std::move(message));
 }
 
-void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter,
-           RulesDocument& document) {
+void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter, RulesDocument& document) {
   Parser(text, lexed, reporter).Run(document);
 }
 

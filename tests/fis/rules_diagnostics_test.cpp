@@ -31,8 +31,8 @@ const char* kOut = "output y [0, 1] { term A triangle 0 0.25 0.5; term B triangl
 const char* kRules = "rules { if x is LOW then y is A; if x is HIGH then y is B }";
 
 // A valid system with `body` added at its end, or with one of its parts replaced.
-std::string Sys(const std::string& body, const std::string& in = kIn,
-                const std::string& out = kOut, const std::string& rules = kRules) {
+std::string Sys(const std::string& body, const std::string& in = kIn, const std::string& out = kOut,
+                const std::string& rules = kRules) {
   return "system s {\n  " + in + "\n  " + out + "\n  " + rules + "\n" + body + "}\n";
 }
 
@@ -84,7 +84,8 @@ TEST(RulesDiagnostics, LexicalErrors) {
 }
 
 TEST(RulesDiagnostics, SyntaxErrors) {
-  const std::string deep_braces = Sys("  rules { { { { { { { { if x is LOW then y is A } } } } } } } }\n");
+  const std::string deep_braces =
+      Sys("  rules { { { { { { { { if x is LOW then y is A } } } } } } } }\n");
   const std::vector<Case> cases = {
       {"}\n", "}", "unexpected '}' with no open block"},
       {Sys("", kIn, kOut, "rules { if x is LOW then y is A B; if x is HIGH then y is B }"), "B;",
@@ -170,8 +171,7 @@ TEST(RulesDiagnostics, TooManyErrorsStop) {
   ASSERT_EQ(f.diagnostics().size(), 21u);
   EXPECT_EQ(f.diagnostics()[19].Header(),
             "t.rules:24:3: error: unknown keyword 'typ' in a system; did you mean 'type'?");
-  EXPECT_EQ(f.diagnostics()[20].Header(),
-            "t.rules:25:3: note: too many errors; stopping after 20");
+  EXPECT_EQ(f.diagnostics()[20].Header(), "t.rules:25:3: note: too many errors; stopping after 20");
 }
 
 TEST(RulesDiagnostics, TopLevelAndSystemErrors) {
@@ -186,7 +186,8 @@ TEST(RulesDiagnostics, TopLevelAndSystemErrors) {
       {Sys("  if x is LOW then y is A\n"), "if x is LOW then y is A\n",
        "a rule must be inside a 'rules { … }' block"},
       {Sys("  rules\n"), "rules\n", "expected '{' after 'rules'"},
-      {Sys("  inputs z { }\n"), "inputs", "unknown block 'inputs' in a system; did you mean 'input'?"},
+      {Sys("  inputs z { }\n"), "inputs",
+       "unknown block 'inputs' in a system; did you mean 'input'?"},
       {Sys("  allow gaps\n"), "gaps", "expected 'allow gap' or 'allow contradiction'"},
       {Sys("  allow\n"), "allow", "expected 'allow gap' or 'allow contradiction'"},
       {Sys("  typ mamdani\n"), "typ", "unknown keyword 'typ' in a system; did you mean 'type'?"},
@@ -235,8 +236,9 @@ TEST(RulesDiagnostics, DefuzzifierErrors) {
       {Sys("  defuzzifier centroid fast\n"), "fast",
        "expected 'exact' or 'resolution N' after 'centroid', found 'fast'"},
       {Sys("  defuzzifier centroid exact 5\n"), "5\n", "unexpected '5' after the defuzzifier"},
-      {Sys("  type tsk\n  defuzzifier centroid\n"), "defuzzifier", "a tsk system needs 'defuzzifier weighted_average' or "
-                                   "'weighted_sum', not 'centroid'"},
+      {Sys("  type tsk\n  defuzzifier centroid\n"), "defuzzifier",
+       "a tsk system needs 'defuzzifier weighted_average' or "
+       "'weighted_sum', not 'centroid'"},
       {Sys("  type tsukamoto\n  defuzzifier mom\n"), "defuzzifier",
        "a tsukamoto system needs 'defuzzifier weighted_average' or 'weighted_sum', not 'mom'"},
       {Sys("  defuzzifier centroid exact\n", kIn,
@@ -289,22 +291,30 @@ TEST(RulesDiagnostics, VariableErrors) {
        "output may leave it out)"},
       {Sys("", "input x [0, 10] { if x is HIGH then y is A" + rest), "if x is HIGH then y is A;",
        "unexpected 'if' in input 'x' (rules go in a 'rules { … }' block of the system)"},
-      {Sys("", "input x [0, 10] { term LOW left_shoulder 2 8; term LOW right_shoulder 2 8; term HIGH right_shoulder 2 8 }"),
+      {Sys("",
+           "input x [0, 10] { term LOW left_shoulder 2 8; term LOW right_shoulder 2 8; term HIGH "
+           "right_shoulder 2 8 }"),
        "LOW right", "a term named 'LOW' is already defined at line 2 in 'x'"},
-      {Sys("", "input x [0, 10] { default 3" + rest), "default", "'default' applies to outputs only"},
+      {Sys("", "input x [0, 10] { default 3" + rest), "default",
+       "'default' applies to outputs only"},
       {Sys("", "input x [0, 10] { aggregation max" + rest), "aggregation max",
        "'aggregation' applies to outputs only"},
       {Sys("", "input x [0, 10] { trm MID left_shoulder 2 8" + rest), "trm",
        "unknown keyword 'trm' in input 'x'; did you mean 'term'?"},
       {Sys("", "input x [0, 10] { clamp yes" + rest), "yes", "unexpected 'yes' after 'clamp'"},
       {Sys("", "input x [0, 10] { disabled 1" + rest), "1;", "unexpected '1' after 'disabled'"},
-      {Sys("", kIn, "output y [0, 1] { defaults 3; term A triangle 0 0.25 0.5; term B triangle 0.5 0.75 1 }"),
+      {Sys("", kIn,
+           "output y [0, 1] { defaults 3; term A triangle 0 0.25 0.5; term B triangle 0.5 0.75 1 "
+           "}"),
        "defaults", "unknown keyword 'defaults' in output 'y'; did you mean 'default'?"},
-      {Sys("", kIn, "output y [0, 1] { default; term A triangle 0 0.25 0.5; term B triangle 0.5 0.75 1 }"),
+      {Sys("", kIn,
+           "output y [0, 1] { default; term A triangle 0 0.25 0.5; term B triangle 0.5 0.75 1 }"),
        "default",
        "expected 'default NUMBER', 'default nan', 'default previous' or 'default previous or "
        "NUMBER'"},
-      {Sys("", kIn, "output y [0, 1] { default previous and 3; term A triangle 0 0.25 0.5; term B triangle 0.5 0.75 1 }"),
+      {Sys("", kIn,
+           "output y [0, 1] { default previous and 3; term A triangle 0 0.25 0.5; term B triangle "
+           "0.5 0.75 1 }"),
        "previous",
        "expected 'default NUMBER', 'default nan', 'default previous' or 'default previous or "
        "NUMBER'"},
@@ -327,20 +337,22 @@ TEST(RulesDiagnostics, TermErrors) {
        "discrete, constant, linear, function, singleton)"},
       {in("term T trapezoi 1 2 3 4"), "trapezoi",
        "unknown term type 'trapezoi'; did you mean 'trapezoid'?"},
-      {in("term T triangle 1 2"), "triangle",
-       "'triangle' takes 3 parameters, found 2"},
+      {in("term T triangle 1 2"), "triangle", "'triangle' takes 3 parameters, found 2"},
       {in("term T constant"), "constant", "'constant' takes 1 parameter, found 0"},
-      {in("term T discrete 1 2 3"), "discrete", "'discrete' takes pairs of numbers 'x y', found 3 numbers"},
-      {in("term T discrete"), "discrete", "'discrete' takes pairs of numbers 'x y', found 0 numbers"},
-      {in("term T triangle 1 nan 3"), "nan",
-       "parameter 'nan' of term 'T' is not a finite number"},
+      {in("term T discrete 1 2 3"), "discrete",
+       "'discrete' takes pairs of numbers 'x y', found 3 numbers"},
+      {in("term T discrete"), "discrete",
+       "'discrete' takes pairs of numbers 'x y', found 0 numbers"},
+      {in("term T triangle 1 nan 3"), "nan", "parameter 'nan' of term 'T' is not a finite number"},
       {in("term T triangle 1 2 3 height"), "height", "expected a number after 'height'"},
       {in("term T triangle 1 2 3 wide"), "wide",
        "unexpected 'wide' in term 'T' (after the parameters come only 'height H' and 'tune')"},
       {in("term T linear 1 2"), "linear", "'linear' terms belong to outputs (TSK consequents)"},
       {in("term T function \"x\""), "function",
        "'function' terms belong to outputs (TSK consequents)"},
-      {Sys("", kIn, "output y [0, 1] { term L linear 1 2; term A triangle 0 0.25 0.5; term B triangle 0.5 0.75 1 }"),
+      {Sys("", kIn,
+           "output y [0, 1] { term L linear 1 2; term A triangle 0 0.25 0.5; term B triangle 0.5 "
+           "0.75 1 }"),
        "linear", "'linear' terms need a 'type tsk' system"},
       {Sys("  type tsk\n  defuzzifier weighted_average\n", kIn,
            "output y [0, 1] { term L linear 1; term A constant 1; term B constant 1 }"),
@@ -348,15 +360,15 @@ TEST(RulesDiagnostics, TermErrors) {
        "'linear' takes 2 parameters here (one per input of system 's' and a constant), found 1"},
       {Sys("  type tsk\n  defuzzifier weighted_average\n", kIn,
            "output y [0, 1] { term F function 3; term A constant 1; term B constant 1 }"),
-       "3;",
-       "a function term needs its formula as a string, e.g. term F function \"2*x + 1\""},
+       "3;", "a function term needs its formula as a string, e.g. term F function \"2*x + 1\""},
   };
   for (const Case& c : cases) ExpectError(c);
 }
 
 TEST(RulesDiagnostics, RuleErrors) {
   const auto rules = [](const std::string& first) {
-    return Sys("", kIn, kOut, "rules { " + first + "; if x is LOW then y is A; if x is HIGH then y is B }");
+    return Sys("", kIn, kOut,
+               "rules { " + first + "; if x is LOW then y is A; if x is HIGH then y is B }");
   };
   const std::vector<Case> cases = {
       {rules("if xx is LOW then y is A"), "xx",
@@ -365,15 +377,16 @@ TEST(RulesDiagnostics, RuleErrors) {
       {rules("if y is A then y is B"), "y is A then",
        "'y' is an output of system 's'; to read the activation degree of its term write "
        "'activation(y) is A'"},
-      {rules("if activation(x) is LOW then y is A"), "x) is",
-       "'x' is not an output of system 's'"},
-      {rules("if activation(yy) is A then y is A"), "yy", "'yy' is not an output of system 's'; did you mean 'y'?"},
+      {rules("if activation(x) is LOW then y is A"), "x) is", "'x' is not an output of system 's'"},
+      {rules("if activation(yy) is A then y is A"), "yy",
+       "'yy' is not an output of system 's'; did you mean 'y'?"},
       {rules("if x is very any then y is A"), "very", "'any' takes no hedges"},
-      {rules("if x is LOWW then y is A"), "LOWW", "'LOWW' is not a term of 'x'; did you mean 'LOW'?"},
+      {rules("if x is LOWW then y is A"), "LOWW",
+       "'LOWW' is not a term of 'x'; did you mean 'LOW'?"},
       {rules("if x is MEDIUM then y is A"), "MEDIUM", "'MEDIUM' is not a term of 'x'"},
-      {rules("if x is LOW then x is LOW"), "x is LOW;",
-       "'x' is not an output of system 's'"},
-      {rules("if x is LOW then yy is A"), "yy", "'yy' is not an output of system 's'; did you mean 'y'?"},
+      {rules("if x is LOW then x is LOW"), "x is LOW;", "'x' is not an output of system 's'"},
+      {rules("if x is LOW then yy is A"), "yy",
+       "'yy' is not an output of system 's'; did you mean 'y'?"},
       {rules("if x is LOW then y is any"), "any", "'any' cannot be a conclusion"},
       {rules("if x is LOW then y is C"), "C;", "'C' is not a term of 'y'"},
       {rules("if x is LOW then y is A and y is B"), "y is B;",
@@ -386,9 +399,11 @@ TEST(RulesDiagnostics, RuleErrors) {
        "expected a block name or '{' after 'rules', found '5'"},
       {Sys("", kIn, kOut, "rules r q { if x is LOW then y is A; if x is HIGH then y is B }"), "q",
        "unexpected 'q' after 'rules r'"},
-      {Sys("  rules r {}\n", kIn, kOut, "rules r { if x is LOW then y is A; if x is HIGH then y is B }"),
+      {Sys("  rules r {}\n", kIn, kOut,
+           "rules r { if x is LOW then y is A; if x is HIGH then y is B }"),
        "r {}", "a rule block named 'r' is already defined in system 's'"},
-      {rules("if x is LOW then y is A; rules { }"), "rules {", "unexpected block 'rules' in a rule block", 1},
+      {rules("if x is LOW then y is A; rules { }"), "rules {",
+       "unexpected block 'rules' in a rule block", 1},
       {rules("iff x is LOW then y is A"), "iff",
        "unknown keyword 'iff' in a rule block; did you mean 'if'? (rules start with 'if')"},
       {rules("and"), "and",
@@ -405,8 +420,8 @@ TEST(RulesDiagnostics, TableErrors) {
   const auto table = [&](const std::string& t) { return Sys("  " + t + "\n", two); };
   const std::vector<Case> cases = {
       {table("table y = x x w {\n  LOW\n  LOW A\n  }"), "w {", "'w' is not an input of system 's'"},
-      {table("table q = x x z {\n  LOW\n  LOW A\n  }"), "q =",
-       "'q' is not an output of system 's'"},
+      {table("table q = x x z {\n  LOW\n  LOW A\n  }"),
+       "q =", "'q' is not an output of system 's'"},
       {table("table y = x by z {\n  LOW\n  LOW A\n  }"), "y = x by",
        "expected 'table OUTPUT = ROW_INPUT x COLUMN_INPUT {' (a matrix) or 'table {' (a list)"},
       {table("table y = x x z {\n  }"), "table y",
@@ -421,15 +436,14 @@ TEST(RulesDiagnostics, TableErrors) {
        "'->' belongs in a list table ('table {')"},
       {table("table y = x x z {\n  LOW HIGH\n  LOW A 5\n  }"), "5\n",
        "expected a term name, '-' or '->' in the table, found '5'"},
-      {table("table y = x x z {\n  LOW HIGH\n  LOW A B@\n  }"), "@",
-       "expected a weight after '@'"},
+      {table("table y = x x z {\n  LOW HIGH\n  LOW A B@\n  }"), "@", "expected a weight after '@'"},
       {table("table y = x x z {\n  LOW HIGH\n  LOW A B@2\n  }"), "2\n",
        "a rule weight must be a number from 0 to 1, found '2'"},
-      {table("table y = x x z {\n  LOW MID\n  LOW A B\n  }"), "MID",
-       "'MID' is not a term of 'z'"},
+      {table("table y = x x z {\n  LOW MID\n  LOW A B\n  }"), "MID", "'MID' is not a term of 'z'"},
       {table("table {\n  }"), "table {", "the table has no header row ('input … -> output …')"},
       {table("table {\n  x z -> y -> y\n  }"), "-> y\n", "the header row has more than one '->'"},
-      {table("table {\n  x 5 -> y\n  }"), "5 ->", "expected a variable name in the table header, found '5'"},
+      {table("table {\n  x 5 -> y\n  }"), "5 ->",
+       "expected a variable name in the table header, found '5'"},
       {table("table {\n  x z y\n  }"), "x z y",
        "the header row of a list table is 'input … -> output …'"},
       {table("table {\n  x z -> y\n  LOW -> A\n  }"), "LOW -> A",
@@ -475,11 +489,13 @@ TEST(RulesDiagnostics, UnreadableFile) {
   EXPECT_EQ(Headers(f),
             "/nonexistent/dir/x.rules: error: cannot read the file: No such file or directory");
   const RulesFile d = ReadRulesFile(TERRAFIS_SOURCE_DIR "/rules");
-  EXPECT_EQ(Headers(d), TERRAFIS_SOURCE_DIR "/rules: error: cannot read the file: it is a directory");
+  EXPECT_EQ(Headers(d),
+            TERRAFIS_SOURCE_DIR "/rules: error: cannot read the file: it is a directory");
 }
 
 TEST(RulesDiagnostics, FormattedWithSourceLineAndCaret) {
-  const std::string text = Sys("", kIn, kOut, "rules { if x is LOWW then y is A; if x is HIGH then y is B }");
+  const std::string text =
+      Sys("", kIn, kOut, "rules { if x is LOWW then y is A; if x is HIGH then y is B }");
   const RulesFile f = Parse(text);
   ASSERT_EQ(f.diagnostics().size(), 1u);
   EXPECT_EQ(f.diagnostics()[0].Format(),
@@ -503,29 +519,40 @@ std::string Warnings(const std::string& text) {
 }
 
 TEST(RulesDiagnostics, UnusedTerms) {
-  const std::string text = Sys("", "input x [0, 10] { term LOW left_shoulder 2 8; term HIGH right_shoulder 2 8; term MID triangle 2 5 8 }",
-                               "output y [0, 1] { term A triangle 0 0.25 0.5; term B triangle 0.5 0.75 1; term C triangle 0 0.5 1 }");
-  EXPECT_EQ(Warnings(text),
-            At(text, "MID") + ": warning: term 'MID' of input 'x' is not used by any rule\n" +
-                At(text, "C triangle") + ": warning: term 'C' of output 'y' is not used by any rule");
+  const std::string text = Sys("",
+                               "input x [0, 10] { term LOW left_shoulder 2 8; term HIGH "
+                               "right_shoulder 2 8; term MID triangle 2 5 8 }",
+                               "output y [0, 1] { term A triangle 0 0.25 0.5; term B triangle 0.5 "
+                               "0.75 1; term C triangle 0 0.5 1 }");
+  EXPECT_EQ(Warnings(text), At(text, "MID") +
+                                ": warning: term 'MID' of input 'x' is not used by any rule\n" +
+                                At(text, "C triangle") +
+                                ": warning: term 'C' of output 'y' is not used by any rule");
 }
 
 TEST(RulesDiagnostics, TermShapes) {
-  const std::string text = Sys("  allow gap\n", "input x [0, 10] { term LOW trapezoid 0 3 2 8; term HIGH triangle 2 8 12 }",
-                               "output y [0, 1] { term A triangle 0.3 0.2 0.5; term B left_shoulder 0.9 0.5 }");
+  const std::string text = Sys(
+      "  allow gap\n", "input x [0, 10] { term LOW trapezoid 0 3 2 8; term HIGH triangle 2 8 12 }",
+      "output y [0, 1] { term A triangle 0.3 0.2 0.5; term B left_shoulder 0.9 0.5 }");
   EXPECT_EQ(Warnings(text),
-            At(text, "LOW") + ": warning: the points of trapezoid 'LOW' are out of order (expected a <= b <= c <= d)\n" +
-            At(text, "HIGH") + ": warning: point 12 of triangle 'HIGH' lies outside the range [0, 10] of 'x'\n" +
-            At(text, "A triangle") + ": warning: the points of triangle 'A' are out of order (expected a <= b <= c)\n" +
-            At(text, "B left") + ": warning: the points of left_shoulder 'B' are out of order (expected a <= b)");
+            At(text, "LOW") +
+                ": warning: the points of trapezoid 'LOW' are out of order (expected a <= b <= c "
+                "<= d)\n" +
+                At(text, "HIGH") +
+                ": warning: point 12 of triangle 'HIGH' lies outside the range [0, 10] of 'x'\n" +
+                At(text, "A triangle") +
+                ": warning: the points of triangle 'A' are out of order (expected a <= b <= c)\n" +
+                At(text, "B left") +
+                ": warning: the points of left_shoulder 'B' are out of order (expected a <= b)");
 }
 
 TEST(RulesDiagnostics, DuplicateAndContradictoryRules) {
-  const std::string text = Sys("", kIn, kOut,
-                               "rules { if x is LOW then y is A; if x is HIGH then y is B\n"
-                               "    if x is LOW then y is A with 0.5\n"
-                               "    if x is HIGH and x is LOW then y is A; if x is LOW and x is HIGH then y is A\n"
-                               "    if x is HIGH then y is A }");
+  const std::string text =
+      Sys("", kIn, kOut,
+          "rules { if x is LOW then y is A; if x is HIGH then y is B\n"
+          "    if x is LOW then y is A with 0.5\n"
+          "    if x is HIGH and x is LOW then y is A; if x is LOW and x is HIGH then y is A\n"
+          "    if x is HIGH then y is A }");
   EXPECT_EQ(Warnings(text),
             "t.rules:5:5: warning: duplicate rule: the rule at line 4 says the same\n"
             "t.rules:6:44: warning: duplicate rule: the rule at line 6 says the same\n"
@@ -554,12 +581,15 @@ TEST(RulesDiagnostics, ManyDuplicatesAreSummarised) {
 TEST(RulesDiagnostics, CoverageGaps) {
   // LOW covers [0, 4), HIGH covers (6, 10]: nothing fires for 4 <= x <= 6 (21 of 101 samples
   // of a 101-point grid with step 0.1).
-  const std::string text = Sys("", "input x [0, 10] { term LOW left_shoulder 2 4; term HIGH right_shoulder 6 8 }");
+  const std::string text =
+      Sys("", "input x [0, 10] { term LOW left_shoulder 2 4; term HIGH right_shoulder 6 8 }");
   EXPECT_EQ(Warnings(text),
             "t.rules:1:8: warning: coverage gap in system 's': no rule fires at 21 of 101 sampled "
             "points, within x in [4, 6] (e.g. at x = 4); mark the system 'allow gap' if this is "
             "deliberate");
-  const std::string allowed = Sys("  allow gap\n", "input x [0, 10] { term LOW left_shoulder 2 4; term HIGH right_shoulder 6 8 }");
+  const std::string allowed =
+      Sys("  allow gap\n",
+          "input x [0, 10] { term LOW left_shoulder 2 4; term HIGH right_shoulder 6 8 }");
   EXPECT_EQ(Warnings(allowed), "");
   // Two inputs: only the corner where both are high is uncovered.
   const std::string two =
@@ -584,7 +614,9 @@ TEST(RulesDiagnostics, CoverageGaps) {
 }
 
 TEST(RulesDiagnostics, WarningsWaitForErrorsToBeFixed) {
-  const std::string text = Sys("  typ tsk\n", "input x [0, 10] { term LOW left_shoulder 2 4; term HIGH right_shoulder 6 8; term MID triangle 9 8 7 }");
+  const std::string text = Sys("  typ tsk\n",
+                               "input x [0, 10] { term LOW left_shoulder 2 4; term HIGH "
+                               "right_shoulder 6 8; term MID triangle 9 8 7 }");
   EXPECT_EQ(Headers(Parse(text)),
             At(text, "typ") + ": error: unknown keyword 'typ' in a system; did you mean 'type'?");
 }

@@ -240,7 +240,8 @@ TEST(RulesFormat, FormatNumberIsShortestRoundTrip) {
     EXPECT_EQ(back, v) << text;
   }
   // Every such spelling reads back through the language too.
-  const RulesFile f = Parse("system s {\n  input x [1e-07, 1e+21] {}\n  output y [-0, 5e-324] {}\n}\n");
+  const RulesFile f =
+      Parse("system s {\n  input x [1e-07, 1e+21] {}\n  output y [-0, 5e-324] {}\n}\n");
   ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
   EXPECT_EQ(f.model().systems[0].inputs[0].max, 1e21);
   EXPECT_EQ(f.model().systems[0].outputs[0].max, 5e-324);
@@ -250,7 +251,8 @@ TEST(RulesFormat, WriteRulesRoundTrips) {
   const char* text =
       "system a {\n"
       "  description \"first \\\"stage\\\"\"\n"
-      "  input r [0, 1] tune { description \"rocks\"; clamp; term T triangle 0 0.5 1 height 0.5 tune;"
+      "  input r [0, 1] tune { description \"rocks\"; clamp; term T triangle 0 0.5 1 height 0.5 "
+      "tune;"
       " term U gaussian 0.5 0.2 }\n"
       "  output y [0, 1] { term T triangle 0 0.5 1; default previous or 0.25; aggregation probor;"
       " defuzzifier bisector resolution 300 }\n"
@@ -267,7 +269,8 @@ TEST(RulesFormat, WriteRulesRoundTrips) {
       "  input q [0, 2] { disabled; term Q rectangle 0 2 }\n"
       "  output z [0, 10] { term C constant 3; term L linear 1 2 3; term F function \"y + q\";"
       " default 1; defuzzifier weighted_sum tsk }\n"
-      "  output w [0, 10] { term W discrete 0 0 5 1 10 0; defuzzifier weighted_average tsukamoto }\n"
+      "  output w [0, 10] { term W discrete 0 0 5 1 10 0; defuzzifier weighted_average tsukamoto "
+      "}\n"
       "  rules { if y is T then z is C and w is W; if q is Q then z is L; if activation(z) is C "
       "then z is F }\n"
       "}\n";

@@ -114,8 +114,9 @@ TEST(RulesParse, NumberSpansPointAtTheNumbers) {
   EXPECT_EQ(text.substr(b.param_spans[0].offset, b.param_spans[0].length), "0.5");
   EXPECT_EQ(text.substr(b.param_spans[1].offset, b.param_spans[1].length), "0.75");
   EXPECT_EQ(text.substr(b.param_spans[2].offset, b.param_spans[2].length), "1");
-  const RulesFile g = Parse("system s {\n  input x [-1e-3, .5] {\n    term A triangle -inf 0 1\n"
-                            "  }\n}\n");
+  const RulesFile g = Parse(
+      "system s {\n  input x [-1e-3, .5] {\n    term A triangle -inf 0 1\n"
+      "  }\n}\n");
   // -inf is not a finite parameter: the point is that "-1e-3" and ".5" are single numbers.
   EXPECT_EQ(Headers(g), "t.rules:3:21: error: parameter '-inf' of term 'A' is not a finite number");
   const RulesFile h = Parse("system s {\n  input x [-1e-3, .5] {}\n  output y [0, 1] {}\n}\n");
@@ -125,24 +126,24 @@ TEST(RulesParse, NumberSpansPointAtTheNumbers) {
 }
 
 TEST(RulesParse, SystemLevelOperatorsAndOverrides) {
-  const RulesFile f = Parse(Wrap(
-      "  rules careful {\n"
-      "    and prod\n"
-      "    or probor\n"
-      "    implication prod\n"
-      "    if x is LOW and x is HIGH then y is A\n"
-      "    if x is LOW or x is HIGH then z is C\n"
-      "  }\n"
-      "  output z [0, 1] {\n"
-      "    term C triangle 0 0.5 1\n"
-      "    aggregation bounded_sum\n"
-      "    defuzzifier bisector resolution 50\n"
-      "  }\n",
-      "  and bounded_difference\n"
-      "  or einstein_sum\n"
-      "  implication hamacher_product\n"
-      "  aggregation unbounded_sum\n"
-      "  defuzzifier lom resolution 300\n"));
+  const RulesFile f =
+      Parse(Wrap("  rules careful {\n"
+                 "    and prod\n"
+                 "    or probor\n"
+                 "    implication prod\n"
+                 "    if x is LOW and x is HIGH then y is A\n"
+                 "    if x is LOW or x is HIGH then z is C\n"
+                 "  }\n"
+                 "  output z [0, 1] {\n"
+                 "    term C triangle 0 0.5 1\n"
+                 "    aggregation bounded_sum\n"
+                 "    defuzzifier bisector resolution 50\n"
+                 "  }\n",
+                 "  and bounded_difference\n"
+                 "  or einstein_sum\n"
+                 "  implication hamacher_product\n"
+                 "  aggregation unbounded_sum\n"
+                 "  defuzzifier lom resolution 300\n"));
   const System& s = OnlySystem(f);
   ASSERT_EQ(s.blocks.size(), 2u);
   EXPECT_EQ(s.blocks[0].name, "");
@@ -165,17 +166,17 @@ TEST(RulesParse, SystemLevelOperatorsAndOverrides) {
 TEST(RulesParse, EveryNormSpelling) {
   for (int i = 1; i <= static_cast<int>(TNorm::kNilpotentMinimum); ++i) {
     const TNorm norm = static_cast<TNorm>(i);
-    const RulesFile f = Parse(Wrap("", std::string("  and ") + ToString(norm) +
-                                           "\n  implication " + ToString(norm) + "\n"));
+    const RulesFile f = Parse(Wrap(
+        "", std::string("  and ") + ToString(norm) + "\n  implication " + ToString(norm) + "\n"));
     const System& s = OnlySystem(f);
     EXPECT_EQ(s.blocks[0].conjunction, norm) << ToString(norm);
     EXPECT_EQ(s.blocks[0].implication, norm) << ToString(norm);
   }
   for (int i = 1; i <= static_cast<int>(SNorm::kUnboundedSum); ++i) {
     const SNorm norm = static_cast<SNorm>(i);
-    const RulesFile f = Parse(Wrap("", std::string("  or ") + ToString(norm) +
-                                           "\n  aggregation " + ToString(norm) +
-                                           "\n  defuzzifier centroid resolution 10\n"));
+    const RulesFile f =
+        Parse(Wrap("", std::string("  or ") + ToString(norm) + "\n  aggregation " + ToString(norm) +
+                           "\n  defuzzifier centroid resolution 10\n"));
     const System& s = OnlySystem(f);
     EXPECT_EQ(s.blocks[0].disjunction, norm) << ToString(norm);
     EXPECT_EQ(s.outputs[0].aggregation, norm) << ToString(norm);
@@ -205,12 +206,10 @@ TEST(RulesParse, EveryDefuzzifierSpelling) {
       {"som exact", DefuzzifierType::kSmallestOfMaximum, 0, WeightedType::kAutomatic},
       {"lom resolution 1", DefuzzifierType::kLargestOfMaximum, 1, WeightedType::kAutomatic},
       {"max_criterion", DefuzzifierType::kMeanOfMaximum, 0, WeightedType::kAutomatic},
-      {"max_criterion resolution 9", DefuzzifierType::kMeanOfMaximum, 9,
-       WeightedType::kAutomatic},
+      {"max_criterion resolution 9", DefuzzifierType::kMeanOfMaximum, 9, WeightedType::kAutomatic},
       {"weighted_average", DefuzzifierType::kWeightedAverage, 0, WeightedType::kAutomatic},
       {"weighted_average auto", DefuzzifierType::kWeightedAverage, 0, WeightedType::kAutomatic},
-      {"weighted_average tsk", DefuzzifierType::kWeightedAverage, 0,
-       WeightedType::kTakagiSugeno},
+      {"weighted_average tsk", DefuzzifierType::kWeightedAverage, 0, WeightedType::kTakagiSugeno},
       {"weighted_sum tsukamoto", DefuzzifierType::kWeightedSum, 0, WeightedType::kTsukamoto},
       {"weighted_sum", DefuzzifierType::kWeightedSum, 0, WeightedType::kAutomatic},
   };
@@ -226,11 +225,10 @@ TEST(RulesParse, EveryDefuzzifierSpelling) {
 
 TEST(RulesParse, DefuzzifierWithoutModeIsExactOnlyForPiecewiseLinearSets) {
   const auto resolution = [](const std::string& output_body, const std::string& head) {
-    const RulesFile f = Parse(
-        "system s {\n" + head +
-        "  input x [0, 1] {\n    term A triangle 0 0.5 1\n  }\n"
-        "  output y [0, 1] {\n" + output_body +
-        "  }\n  rules {\n    if x is A then y is T\n  }\n}\n");
+    const RulesFile f = Parse("system s {\n" + head +
+                              "  input x [0, 1] {\n    term A triangle 0 0.5 1\n  }\n"
+                              "  output y [0, 1] {\n" +
+                              output_body + "  }\n  rules {\n    if x is A then y is T\n  }\n}\n");
     EXPECT_TRUE(f.ok()) << FormatAll(f.diagnostics());
     return f.ok() ? f.model().systems[0].outputs[0].defuzzifier.resolution : -1;
   };
@@ -280,8 +278,8 @@ TEST(RulesParse, DefaultForms) {
   const auto output = [](const std::string& line) {
     const RulesFile f = Parse(
         "system s {\n  input x [0, 1] {\n    term A triangle 0 0.5 1\n  }\n"
-        "  output y [0, 1] {\n    term B triangle 0 0.5 1\n    " + line +
-        "\n  }\n  rules {\n    if x is A then y is B\n  }\n}\n");
+        "  output y [0, 1] {\n    term B triangle 0 0.5 1\n    " +
+        line + "\n  }\n  rules {\n    if x is A then y is B\n  }\n}\n");
     EXPECT_TRUE(f.ok()) << line << "\n" << FormatAll(f.diagnostics());
     return f.ok() ? f.model().systems[0].outputs[0] : Variable{};
   };
@@ -314,9 +312,9 @@ TEST(RulesParse, EveryTermType) {
       params += std::to_string(p + 1);
       expected.push_back(p + 1);
     }
-    const RulesFile f = Parse("system s {\n  input x [0, 10] {\n    term T " +
-                              std::string(ToString(type)) + params +
-                              "\n  }\n  output y [0, 1] {}\n}\n");
+    const RulesFile f =
+        Parse("system s {\n  input x [0, 10] {\n    term T " + std::string(ToString(type)) +
+              params + "\n  }\n  output y [0, 1] {}\n}\n");
     ASSERT_TRUE(f.ok()) << ToString(type) << "\n" << FormatAll(f.diagnostics());
     const Term& t = f.model().systems[0].inputs[0].terms[0];
     EXPECT_EQ(t.type, type) << ToString(type);
@@ -443,10 +441,11 @@ TEST(RulesParse, AnySeveralConsequentsAndWeight) {
 }
 
 TEST(RulesParse, ActivationReadsAnOutputsTerm) {
-  const RulesFile f = Parse(RuleSystem("    if a is A1 then y is Y1\n"
-                                       "    if activation(y) is Y1 then z is Z1\n"
-                                       "    if a is A2 and b is B1 then y is Y2\n"
-                                       "    if b is B2 then y is Y2\n"));
+  const RulesFile f =
+      Parse(RuleSystem("    if a is A1 then y is Y1\n"
+                       "    if activation(y) is Y1 then z is Z1\n"
+                       "    if a is A2 and b is B1 then y is Y2\n"
+                       "    if b is B2 then y is Y2\n"));
   ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
   const Expression& e = f.model().systems[0].blocks[0].rules[1].antecedent;
   EXPECT_EQ(e.variable, (VariableRef{true, 0}));
@@ -454,15 +453,15 @@ TEST(RulesParse, ActivationReadsAnOutputsTerm) {
 }
 
 TEST(RulesParse, MultiLineRules) {
-  const RulesFile f = Parse(RuleSystem(
-      "    if a is A1\n"
-      "       and b is B1\n"
-      "       or (b is B2 and\n"
-      "           a is A2)\n"
-      "      then y is Y1\n"
-      "       and z is Z1\n"
-      "      with 0.5\n"
-      "    if a is A2 then y is Y2; if b is B2 then y is Y2\n"));
+  const RulesFile f =
+      Parse(RuleSystem("    if a is A1\n"
+                       "       and b is B1\n"
+                       "       or (b is B2 and\n"
+                       "           a is A2)\n"
+                       "      then y is Y1\n"
+                       "       and z is Z1\n"
+                       "      with 0.5\n"
+                       "    if a is A2 then y is Y2; if b is B2 then y is Y2\n"));
   ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
   const auto& rules = f.model().systems[0].blocks[0].rules;
   ASSERT_EQ(rules.size(), 3u);
@@ -475,11 +474,12 @@ TEST(RulesParse, MultiLineRules) {
 
 TEST(RulesParse, BlockSettingsDoNotContinueARule) {
   // `and prod` after a rule is the block's operator, not a second conclusion.
-  const RulesFile f = Parse(RuleSystem("    if a is A1 then y is Y1\n"
-                                       "    and prod\n"
-                                       "    if a is A2 then y is Y2\n"
-                                       "    if b is B1 then y is Y1\n"
-                                       "    if b is B2 then z is Z1\n"));
+  const RulesFile f =
+      Parse(RuleSystem("    if a is A1 then y is Y1\n"
+                       "    and prod\n"
+                       "    if a is A2 then y is Y2\n"
+                       "    if b is B1 then y is Y1\n"
+                       "    if b is B2 then z is Z1\n"));
   ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
   EXPECT_EQ(f.model().systems[0].blocks[0].conjunction, TNorm::kAlgebraicProduct);
   EXPECT_EQ(f.model().systems[0].blocks[0].rules.size(), 4u);
@@ -487,8 +487,9 @@ TEST(RulesParse, BlockSettingsDoNotContinueARule) {
 }
 
 TEST(RulesParse, BlockDescriptionAndDisabled) {
-  const RulesFile f = Parse(Wrap("  rules off {\n    description \"spare\"\n    disabled\n"
-                                 "    if x is LOW then y is B\n  }\n"));
+  const RulesFile f =
+      Parse(Wrap("  rules off {\n    description \"spare\"\n    disabled\n"
+                 "    if x is LOW then y is B\n  }\n"));
   const System& s = OnlySystem(f);
   ASSERT_EQ(s.blocks.size(), 2u);
   EXPECT_EQ(s.blocks[1].description, "spare");
@@ -543,15 +544,15 @@ TEST(RulesParse, MatrixTable) {
 }
 
 TEST(RulesParse, ListTable) {
-  const RulesFile f = Parse(RuleSystem(
-      "    table {\n"
-      "      a   b   -> y      z\n"
-      "      A1  B1  -> Y1     Z1@0.5\n"
-      "      A2  -   -> Y2     -\n"
-      "      -   B2  -> -      Z1\n"
-      "      -   -   -> Y1     -\n"
-      "    }\n",
-      "  allow contradiction\n"));
+  const RulesFile f =
+      Parse(RuleSystem("    table {\n"
+                       "      a   b   -> y      z\n"
+                       "      A1  B1  -> Y1     Z1@0.5\n"
+                       "      A2  -   -> Y2     -\n"
+                       "      -   B2  -> -      Z1\n"
+                       "      -   -   -> Y1     -\n"
+                       "    }\n",
+                       "  allow contradiction\n"));
   const System& s = OnlySystem(f);
   const auto& rules = s.blocks[0].rules;
   ASSERT_EQ(rules.size(), 5u);

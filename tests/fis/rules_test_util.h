@@ -23,9 +23,7 @@ inline std::string Headers(const RulesFile& file) {
   return out;
 }
 
-inline bool SameNumber(double a, double b) {
-  return a == b || (std::isnan(a) && std::isnan(b));
-}
+inline bool SameNumber(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
 // The first difference between two models, or "" when they evaluate alike.
 inline std::string ModelDifference(const Model& a, const Model& b);
@@ -47,7 +45,8 @@ inline std::string ExpressionDifference(const Expression& a, const Expression& b
   }
   if (a.children.size() != b.children.size()) return Diff(where, "children");
   for (std::size_t i = 0; i < a.children.size(); ++i) {
-    std::string d = ExpressionDifference(a.children[i], b.children[i], where + "." + std::to_string(i));
+    std::string d =
+        ExpressionDifference(a.children[i], b.children[i], where + "." + std::to_string(i));
     if (!d.empty()) return d;
   }
   return {};
