@@ -1,0 +1,697 @@
+// The evaluator: Evaluate(), EvaluateBatch() and Explain() over a compiled ProgramData.
+//
+// One evaluation, per system in file order: clamp and copy the system's inputs, compute the
+// membership degrees its rules read, run every enabled rule block in order (a rule fires when its
+// weighted degree exceeds fuzzylite's 1e-6 tolerance; later rules see the activation degrees of
+// earlier ones, fuzzylite's Aggregated::activationDegree), then defuzzify its outputs in order.
+// No allocation, no exceptions, no virtual calls: the program is a set of flat arrays and the
+// working memory is the caller's Scratch.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "eval_internal.h"
+#include "eval_program.h"
+#include "formula.h"
+#include "terrafis/fis/program.h"
+
+namespace terrafis::fis {
+namespace detail {
+namespace {
+
+struct View {
+  double* values;
+  double* mu;
+  double* stack;
+  double* fstack;
+  double* act;
+  std::int32_t* fired;
+  std::int32_t* count;
+  Firing* firings;
+  double* buffer;
+  double* points;
+};
+
+View MakeView(const ProgramData& pd, void* scratch) {
+  char* base = static_cast<char*>(scratch);
+  View v;
+  v.values = reinterpret_cast<double*>(base + pd.off_values);
+  v.mu = reinterpret_cast<double*>(base + pd.off_mu);
+  v.stack = reinterpret_cast<double*>(base + pd.off_stack);
+  v.fstack = reinterpret_cast<double*>(base + pd.off_fstack);
+  v.act = reinterpret_cast<double*>(base + pd.off_act);
+  v.fired = reinterpret_cast<std::int32_t*>(base + pd.off_fired);
+  v.count = reinterpret_cast<std::int32_t*>(base + pd.off_count);
+  v.firings = reinterpret_cast<Firing*>(base + pd.off_firings);
+  v.buffer = reinterpret_cast<double*>(base + pd.off_buffer);
+  v.points = reinterpret_cast<double*>(base + pd.off_points);
+  return v;
+}
+
+// The value of any term at x: shapes by their membership, Constant by its value, Linear over the
+// system's inputs (fuzzylite's Linear::membership), Function by its formula with `x` bound.
+inline double TermValue(const ProgramData& pd, const CTerm& t, double x, const View& v) {
+  const double* p = pd.params.data() + t.param_offset;
+  switch (t.type) {
+    case TermType::kConstant:
+      return p[0];
+    case TermType::kLinear: {
+      const CSystem& sys = pd.systems[t.system];
+      const int inputs = sys.input_end - sys.input_begin;
+      const int coefficients = t.param_count;
+      double result = 0.0;
+      for (int i = 0; i < inputs && i < coefficients; ++i) {
+        result += p[i] * v.values[pd.system_inputs[sys.input_begin + i].local_slot];
+      }
+      if (coefficients > inputs) result += p[coefficients - 1];
+      return result;
+    }
+    case TermType::kFunction: {
+      const Formula& f = pd.formulas[t.formula];
+      return EvaluateFormula(f.ops.data(), f.ops.size(), v.values, x, v.fstack);
+    }
+    default:
+      return ShapeMembership(t.type, p, t.param_count, t.height, x);
+  }
+}
+
+inline double RunOps(const COp* op, const COp* end, const double* mu, const double* act,
+                     double* stack) {
+  int top = -1;
+  for (; op != end; ++op) {
+    switch (op->code) {
+      case COp::kLoadMu:
+        stack[++top] = mu[op->index];
+        break;
+      case COp::kLoadZero:
+        stack[++top] = 0.0;
+        break;
+      case COp::kLoadOne:
+        stack[++top] = 1.0;
+        break;
+      case COp::kLoadAct:
+        stack[++top] = act[op->index];
+        break;
+      case COp::kHedge:
+        stack[top] = ApplyHedge(static_cast<Hedge>(op->sub), stack[top]);
+        break;
+      case COp::kAnd: {
+        const double b = stack[top--];
+        stack[top] = ApplyTNorm(static_cast<TNorm>(op->sub), stack[top], b);
+        break;
+      }
+      case COp::kOr: {
+        const double b = stack[top--];
+        stack[top] = ApplySNorm(static_cast<SNorm>(op->sub), stack[top], b);
+        break;
+      }
+      case COp::kNot:
+        stack[top] = 1.0 - stack[top];
+        break;
+    }
+  }
+  return top >= 0 ? stack[0] : kNaN;
+}
+
+inline double Implication(TNorm implication, double mu, double degree) {
+  if (implication == TNorm::kMinimum) return FlMin(mu, degree);
+  if (implication == TNorm::kAlgebraicProduct) return mu * degree;
+  return ApplyTNorm(implication, mu, degree);
+}
+
+// The vectorisable inner loops of sampled Mamdani aggregation (max of clipped/scaled terms).
+__attribute__((target_clones("avx2", "default"))) void AggregateMaxMin(double* y,
+                                                                       const double* table,
+                                                                       double clip, int n) {
+  for (int i = 0; i < n; ++i) {
+    const double m = table[i] < clip ? table[i] : clip;
+    y[i] = y[i] < m ? m : y[i];
+  }
+}
+__attribute__((target_clones("avx2", "default"))) void AggregateMaxProd(double* y,
+                                                                        const double* table,
+                                                                        double scale, int n) {
+  for (int i = 0; i < n; ++i) {
+    const double m = table[i] * scale;
+    y[i] = y[i] < m ? m : y[i];
+  }
+}
+// Σ y_i x_i and Σ y_i with four independent accumulators (no -ffast-math needed).
+__attribute__((target_clones("avx2", "default"))) void CentroidSums(const double* y,
+                                                                    const double* x, int n,
+                                                                    double* sum_xy, double* sum_y) {
+  double a0 = 0, a1 = 0, a2 = 0, a3 = 0, b0 = 0, b1 = 0, b2 = 0, b3 = 0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    a0 += y[i] * x[i];
+    a1 += y[i + 1] * x[i + 1];
+    a2 += y[i + 2] * x[i + 2];
+    a3 += y[i + 3] * x[i + 3];
+    b0 += y[i];
+    b1 += y[i + 1];
+    b2 += y[i + 2];
+    b3 += y[i + 3];
+  }
+  for (; i < n; ++i) {
+    a0 += y[i] * x[i];
+    b0 += y[i];
+  }
+  *sum_xy = (a0 + a1) + (a2 + a3);
+  *sum_y = (b0 + b1) + (b2 + b3);
+}
+
+// ----- sampled (resolution N) defuzzification, as fuzzylite 6 samples -----
+
+void AggregateSampled(const ProgramData& pd, const COutput& co, const View& v) {
+  const int n = co.resolution;
+  double* y = v.buffer;
+  std::fill(y, y + n, 0.0);
+  const double* xs = pd.samples.data() + co.sample_offset;
+  const double* tables = pd.tables.data() + co.table_offset;
+  if (co.merged && !co.dynamic_terms) {
+    const int terms = co.term_end - co.term_begin;
+    for (int t = 0; t < terms; ++t) {
+      const double a = v.act[co.term_begin + t];
+      if (!(a > 0.0)) continue;  // a zero clip level adds nothing to a max
+      if (co.merged_implication == TNorm::kMinimum)
+        AggregateMaxMin(y, tables + t * n, a, n);
+      else
+        AggregateMaxProd(y, tables + t * n, a, n);
+    }
+    return;
+  }
+  const int count = v.count[&co - pd.out.data()];
+  const Firing* firings = v.firings + co.firing_offset;
+  for (int f = 0; f < count; ++f) {
+    const Firing& firing = firings[f];
+    const CTerm& term = pd.terms[pd.out_terms[co.term_begin + firing.local_term]];
+    const bool dynamic = term.type == TermType::kLinear || term.type == TermType::kFunction;
+    const double* table = tables + firing.local_term * n;
+    for (int i = 0; i < n; ++i) {
+      const double mu = dynamic ? TermValue(pd, term, xs[i], v) : table[i];
+      y[i] = ApplySNorm(co.aggregation, y[i], Implication(firing.implication, mu, firing.degree));
+    }
+  }
+}
+
+double DefuzzifySampled(const ProgramData& pd, const COutput& co, const View& v) {
+  const double minimum = co.min, maximum = co.max;
+  if (!IsFinite(minimum + maximum)) return kNaN;
+  AggregateSampled(pd, co, v);
+  const int n = co.resolution;
+  const double* y = v.buffer;
+  const double* xs = pd.samples.data() + co.sample_offset;
+  switch (co.defuzzifier) {
+    case DefuzzifierType::kCentroid: {
+      double sxy, sy;
+      CentroidSums(y, xs, n, &sxy, &sy);
+      return sxy / sy;
+    }
+    case DefuzzifierType::kBisector: {
+      const double dx = (maximum - minimum) / n;
+      int counter = n, left = 0, right = 0;
+      double left_area = 0, right_area = 0, x_left = minimum, x_right = maximum;
+      while (counter-- > 0) {
+        if (IsLE(left_area, right_area)) {
+          x_left = minimum + (left + 0.5) * dx;
+          left_area += y[left];
+          ++left;
+        } else {
+          x_right = maximum - (right + 0.5) * dx;
+          right_area += y[n - 1 - right];
+          ++right;
+        }
+      }
+      return (left_area * x_right + right_area * x_left) / (left_area + right_area);
+    }
+    case DefuzzifierType::kMeanOfMaximum: {
+      double ymax = -1.0, xsmallest = minimum, xlargest = maximum;
+      bool same_plateau = false;
+      for (int i = 0; i < n; ++i) {
+        if (IsGt(y[i], ymax)) {
+          ymax = y[i];
+          xsmallest = xs[i];
+          xlargest = xs[i];
+          same_plateau = true;
+        } else if (same_plateau && IsEq(y[i], ymax)) {
+          xlargest = xs[i];
+        } else if (IsLt(y[i], ymax)) {
+          same_plateau = false;
+        }
+      }
+      return 0.5 * (xlargest + xsmallest);
+    }
+    case DefuzzifierType::kSmallestOfMaximum: {
+      double ymax = -1.0, xsmallest = minimum;
+      for (int i = 0; i < n; ++i) {
+        if (IsGt(y[i], ymax)) {
+          xsmallest = xs[i];
+          ymax = y[i];
+        }
+      }
+      return xsmallest;
+    }
+    case DefuzzifierType::kLargestOfMaximum: {
+      double ymax = -1.0, xlargest = maximum;
+      for (int i = 0; i < n; ++i) {
+        if (IsGE(y[i], ymax)) {
+          ymax = y[i];
+          xlargest = xs[i];
+        }
+      }
+      return xlargest;
+    }
+    default:
+      return kNaN;
+  }
+}
+
+// ----- exact defuzzification: the aggregated set as a polyline -----
+
+struct Line {
+  double y0, slope;  // y = y0 + slope * (x - x0) on the interval
+};
+
+inline void AddCandidate(double* cand, int* n, double x, double x0, double x1) {
+  if (x > x0 && x < x1) cand[(*n)++] = x;
+}
+inline void Intersect(const Line& a, const Line& b, double x0, double x1, double* cand, int* n) {
+  if (a.slope == b.slope) return;
+  AddCandidate(cand, n, x0 + (b.y0 - a.y0) / (a.slope - b.slope), x0, x1);
+}
+inline void SortSmall(double* a, int n) {
+  for (int i = 1; i < n; ++i) {
+    const double key = a[i];
+    int j = i - 1;
+    while (j >= 0 && a[j] > key) {
+      a[j + 1] = a[j];
+      --j;
+    }
+    a[j + 1] = key;
+  }
+}
+
+struct ActivePiece {
+  double y0, slope, degree;
+  TNorm implication;
+};
+inline double PieceValue(const ActivePiece& p, double x, double x0) {
+  const double mu = p.y0 + p.slope * (x - x0);
+  return p.implication == TNorm::kMinimum ? (mu < p.degree ? mu : p.degree) : mu * p.degree;
+}
+
+// Builds the aggregated set of an exact output as points (x, y), interleaved, in x order; the set
+// is linear between consecutive points (a repeated x marks a jump). Returns the point count.
+int BuildPolyline(const ProgramData& pd, const COutput& co, const View& v) {
+  double* out = v.points;
+  int points = 0;
+  auto emit = [&](double x, double y) {
+    out[2 * points] = x;
+    out[2 * points + 1] = y;
+    ++points;
+  };
+  // Scratch for one interval lives after the polyline's worst case: the candidates are few.
+  constexpr int kLocal = 64;
+  ActivePiece local_pieces[kLocal];
+  double local_cand[512];  // candidates are capped below this (see the pairwise loop)
+  const bool sum = !co.merged;
+  const int output_index = static_cast<int>(&co - pd.out.data());
+  const Firing* firings = v.firings + co.firing_offset;
+  const int firing_count = v.count[output_index];
+  for (int k = co.interval_begin; k < co.interval_end; ++k) {
+    const CInterval& in = pd.intervals[k];
+    int active = 0;
+    for (int p = in.piece_begin; p < in.piece_end && active < kLocal; ++p) {
+      const CPiece& piece = pd.pieces[p];
+      if (!sum) {
+        const double a = v.act[co.term_begin + piece.local_term];
+        if (a > 0.0) local_pieces[active++] = {piece.alpha, piece.beta, a, co.merged_implication};
+      } else {
+        for (int f = 0; f < firing_count && active < kLocal; ++f) {
+          if (firings[f].local_term == piece.local_term && firings[f].degree > 0.0) {
+            local_pieces[active++] = {piece.alpha, piece.beta, firings[f].degree,
+                                      firings[f].implication};
+          }
+        }
+      }
+    }
+    if (active == 0) {
+      emit(in.x0, 0.0);
+      emit(in.x1, 0.0);
+      continue;
+    }
+    auto value = [&](double x) {
+      double g = 0.0;
+      for (int j = 0; j < active; ++j) {
+        const double f = PieceValue(local_pieces[j], x, in.x0);
+        g = sum ? g + f : (g < f ? f : g);
+      }
+      if (co.aggregation == SNorm::kBoundedSum && g > 1.0) g = 1.0;
+      return g;
+    };
+    if (in.flat) {
+      const double g = value(in.x0);
+      emit(in.x0, g);
+      emit(in.x1, g);
+      continue;
+    }
+    int n = 0;
+    double* cand = local_cand;
+    cand[n++] = in.x0;
+    for (int j = 0; j < active; ++j) {
+      const ActivePiece& p = local_pieces[j];
+      if (p.implication == TNorm::kMinimum && p.slope != 0.0) {
+        AddCandidate(cand, &n, in.x0 + (p.degree - p.y0) / p.slope, in.x0, in.x1);
+      }
+    }
+    if (!sum) {
+      for (int j = 0; j < active && n < 480; ++j) {
+        const ActivePiece& a = local_pieces[j];
+        const bool clip_a = a.implication == TNorm::kMinimum;
+        const Line la = clip_a ? Line{a.y0, a.slope} : Line{a.y0 * a.degree, a.slope * a.degree};
+        for (int i = j + 1; i < active && n < 480; ++i) {
+          const ActivePiece& b = local_pieces[i];
+          const bool clip_b = b.implication == TNorm::kMinimum;
+          const Line lb = clip_b ? Line{b.y0, b.slope} : Line{b.y0 * b.degree, b.slope * b.degree};
+          Intersect(la, lb, in.x0, in.x1, cand, &n);
+          if (clip_b) Intersect(la, Line{b.degree, 0.0}, in.x0, in.x1, cand, &n);
+          if (clip_a) Intersect(Line{a.degree, 0.0}, lb, in.x0, in.x1, cand, &n);
+        }
+      }
+    }
+    cand[n++] = in.x1;
+    SortSmall(cand + 1, n - 2);
+    if (co.aggregation == SNorm::kBoundedSum) {
+      // Between candidates the unbounded sum is linear: add its crossings of 1.
+      double prev_x = cand[0];
+      double prev_s = 0.0;
+      for (int j = 0; j < active; ++j) prev_s += PieceValue(local_pieces[j], prev_x, in.x0);
+      emit(prev_x, prev_s > 1.0 ? 1.0 : prev_s);
+      for (int c = 1; c < n; ++c) {
+        const double x = cand[c];
+        double s = 0.0;
+        for (int j = 0; j < active; ++j) s += PieceValue(local_pieces[j], x, in.x0);
+        if ((prev_s - 1.0) * (s - 1.0) < 0.0) {
+          emit(prev_x + (1.0 - prev_s) / (s - prev_s) * (x - prev_x), 1.0);
+        }
+        emit(x, s > 1.0 ? 1.0 : s);
+        prev_x = x;
+        prev_s = s;
+      }
+    } else {
+      for (int c = 0; c < n; ++c) emit(cand[c], value(cand[c]));
+    }
+  }
+  return points;
+}
+
+double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
+  const int n = BuildPolyline(pd, co, v);
+  const double* p = v.points;
+  const double origin = co.min;  // moments about the range start, for accuracy
+  double area = 0.0, moment = 0.0;
+  for (int i = 0; i + 1 < n; ++i) {
+    const double xa = p[2 * i] - origin, ya = p[2 * i + 1];
+    const double xb = p[2 * i + 2] - origin, yb = p[2 * i + 3];
+    const double w = xb - xa;
+    if (w <= 0.0) continue;
+    area += 0.5 * w * (ya + yb);
+    moment += w / 6.0 * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
+  }
+  switch (co.defuzzifier) {
+    case DefuzzifierType::kCentroid:
+      return origin + moment / area;
+    case DefuzzifierType::kBisector: {
+      if (!(area > 0.0)) return kNaN;
+      double remaining = 0.5 * area;
+      for (int i = 0; i + 1 < n; ++i) {
+        const double xa = p[2 * i], ya = p[2 * i + 1];
+        const double xb = p[2 * i + 2], yb = p[2 * i + 3];
+        const double w = xb - xa;
+        if (w <= 0.0) continue;
+        const double piece = 0.5 * w * (ya + yb);
+        if (piece < remaining) {
+          remaining -= piece;
+          continue;
+        }
+        // Solve ya*s + (yb-ya)/(2w) s^2 = remaining for s in [0, w].
+        const double k = (yb - ya) / w;
+        double s;
+        if (std::abs(k) < 1e-300) {
+          s = remaining / ya;
+        } else {
+          const double disc = std::max(0.0, ya * ya + 2.0 * k * remaining);
+          s = 2.0 * remaining / (ya + std::sqrt(disc));
+        }
+        return xa + std::min(std::max(s, 0.0), w);
+      }
+      return co.max;
+    }
+    case DefuzzifierType::kMeanOfMaximum:
+    case DefuzzifierType::kSmallestOfMaximum:
+    case DefuzzifierType::kLargestOfMaximum: {
+      double ymax = -1.0;
+      for (int i = 0; i < n; ++i) ymax = std::max(ymax, p[2 * i + 1]);
+      int first = -1, last = -1;
+      for (int i = 0; i < n; ++i) {
+        if (IsEq(p[2 * i + 1], ymax)) {
+          if (first < 0) first = i;
+          last = i;
+        }
+      }
+      if (first < 0) return kNaN;
+      if (co.defuzzifier == DefuzzifierType::kSmallestOfMaximum) return p[2 * first];
+      if (co.defuzzifier == DefuzzifierType::kLargestOfMaximum) return p[2 * last];
+      // Mean of the first maximal plateau (as fuzzylite's MeanOfMaximum keeps the first one).
+      int end = first;
+      while (end + 1 < n && IsEq(p[2 * (end + 1) + 1], ymax)) ++end;
+      return 0.5 * (p[2 * first] + p[2 * end]);
+    }
+    default:
+      return kNaN;
+  }
+}
+
+double DefuzzifyWeighted(const ProgramData& pd, const COutput& co, const View& v) {
+  const int output_index = static_cast<int>(&co - pd.out.data());
+  const int count = v.count[output_index];
+  const Firing* firings = v.firings + co.firing_offset;
+  double sum = 0.0, weights = 0.0;
+  for (int f = 0; f < count; ++f) {
+    const double w = firings[f].degree;
+    const CTerm& term = pd.terms[pd.out_terms[co.term_begin + firings[f].local_term]];
+    double z;
+    if (co.tsukamoto && term.type != TermType::kConstant && term.type != TermType::kLinear &&
+        term.type != TermType::kFunction) {
+      z = ShapeTsukamoto(term.type, pd.params.data() + term.param_offset, term.param_count,
+                         term.height, w, co.min, co.max);
+    } else {
+      z = TermValue(pd, term, w, v);
+    }
+    sum += w * z;
+    weights += w;
+  }
+  return co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
+}
+
+struct NoRecorder {
+  void Rule(int, double) {}
+};
+struct RuleRecorder {
+  std::vector<double>* degrees;
+  void Rule(int rule, double degree) { (*degrees)[rule] = degree; }
+};
+
+template <typename Recorder>
+void Run(const ProgramData& pd, const double* inputs, double* outputs, void* scratch, State* state,
+         Recorder& recorder) noexcept {
+  const View v = MakeView(pd, scratch);
+  const std::size_t num_inputs = pd.inputs.size();
+  std::copy(inputs, inputs + num_inputs, v.values);
+  std::fill(v.values + num_inputs, v.values + num_inputs + pd.outputs.size(), kNaN);
+  double* previous = state ? state->previous().data() : nullptr;
+
+  for (const CSystem& sys : pd.systems) {
+    for (int i = sys.input_begin; i < sys.input_end; ++i) {
+      const CInput& in = pd.system_inputs[i];
+      const double x = v.values[in.source_slot];
+      v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
+    }
+    for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
+      const CMu& mu = pd.mus[m];
+      v.mu[m] = TermValue(pd, pd.terms[mu.term], v.values[mu.slot], v);
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      std::fill(v.act + co.term_begin, v.act + co.term_end, 0.0);
+      v.fired[o] = 0;
+      v.count[o] = 0;
+    }
+    for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+      const CRule& rule = pd.rules[r];
+      const double degree = rule.weight * RunOps(pd.ops.data() + rule.op_begin,
+                                                 pd.ops.data() + rule.op_end, v.mu, v.act, v.stack);
+      recorder.Rule(r, degree);
+      if (!Fires(degree)) continue;
+      for (int c = rule.consequent_begin; c < rule.consequent_end; ++c) {
+        const CConsequent& cons = pd.consequents[c];
+        double d = degree;
+        for (int h = cons.hedge_end - 1; h >= cons.hedge_begin; --h) {
+          d = ApplyHedge(static_cast<Hedge>(pd.hedges[h]), d);
+        }
+        const COutput& co = pd.out[cons.output];
+        double& a = v.act[cons.out_term];
+        a = co.aggregation == SNorm::kNone ? a + d : ApplySNorm(co.aggregation, a, d);
+        v.fired[cons.output] = 1;
+        if (!co.merged) {
+          v.firings[co.firing_offset + v.count[cons.output]++] =
+              Firing{cons.local_term, cons.implication, d};
+        }
+      }
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      double value;
+      bool nan_input = false;
+      for (int d = co.dep_begin; d < co.dep_end; ++d) {
+        if (IsNaN(v.values[pd.deps[d]])) nan_input = true;
+      }
+      if (!co.enabled) {
+        value = kNaN;
+      } else if (nan_input) {
+        value = kNaN;  // the NaN rule: NaN in, NaN out
+      } else {
+        if (v.fired[o]) {
+          value = co.weighted          ? DefuzzifyWeighted(pd, co, v)
+                  : co.resolution == 0 ? DefuzzifyExact(pd, co, v)
+                                       : DefuzzifySampled(pd, co, v);
+        } else {
+          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
+                                                                        : co.default_value;
+        }
+        if (co.clamp) value = FlBound(value, co.min, co.max);
+        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+      }
+      v.values[co.slot] = value;
+      outputs[o] = value;
+    }
+  }
+}
+
+}  // namespace
+
+double AggregatedMembership(const ProgramData& pd, int output, const void* scratch, double x) {
+  const View v = MakeView(pd, const_cast<void*>(scratch));
+  const COutput& co = pd.out[output];
+  if (co.weighted || !v.fired[output]) return 0.0;
+  double y = 0.0;
+  if (co.merged) {
+    for (int t = co.term_begin; t < co.term_end; ++t) {
+      const double a = v.act[t];
+      if (!(a > 0.0)) continue;
+      const double mu = TermValue(pd, pd.terms[pd.out_terms[t]], x, v);
+      y = FlMax(y, Implication(co.merged_implication, mu, a));
+    }
+    return y;
+  }
+  const Firing* firings = v.firings + co.firing_offset;
+  for (int f = 0; f < v.count[output]; ++f) {
+    const CTerm& term = pd.terms[pd.out_terms[co.term_begin + firings[f].local_term]];
+    y = ApplySNorm(
+        co.aggregation, y,
+        Implication(firings[f].implication, TermValue(pd, term, x, v), firings[f].degree));
+  }
+  return y;
+}
+
+}  // namespace detail
+
+void Evaluate(const Program& program, const double* inputs, double* outputs, Scratch& scratch,
+              State* state) noexcept {
+  detail::NoRecorder recorder;
+  detail::Run(program.data(), inputs, outputs, scratch.data(), state, recorder);
+}
+
+void EvaluateBatch(const Program& program, const double* inputs, std::size_t rows, double* outputs,
+                   Scratch& scratch, State* state) noexcept {
+  const detail::ProgramData& pd = program.data();
+  const std::size_t ni = pd.inputs.size(), no = pd.outputs.size();
+  detail::NoRecorder recorder;
+  for (std::size_t r = 0; r < rows; ++r) {
+    detail::Run(pd, inputs + r * ni, outputs + r * no, scratch.data(), state, recorder);
+  }
+}
+
+Explanation Explain(const Program& program, const double* inputs, State* state) {
+  const detail::ProgramData& pd = program.data();
+  Scratch scratch(program);
+  std::vector<double> outputs(pd.outputs.size());
+  std::vector<double> degrees(pd.rules.size(), 0.0);
+  detail::RuleRecorder recorder{&degrees};
+  detail::Run(pd, inputs, outputs.data(), scratch.data(), state, recorder);
+  const detail::View v = detail::MakeView(pd, scratch.data());
+
+  Explanation e;
+  const Model& model = pd.model;
+  int global_output = 0;
+  for (std::size_t s = 0; s < model.systems.size(); ++s) {
+    const System& system = model.systems[s];
+    const detail::CSystem& cs = pd.systems[s];
+    for (std::size_t i = 0; i < system.inputs.size(); ++i) {
+      const Variable& var = system.inputs[i];
+      Explanation::InputDegrees in;
+      in.system = system.name;
+      in.variable = var.name;
+      in.value = v.values[pd.system_inputs[cs.input_begin + i].local_slot];
+      for (const Term& t : var.terms) {
+        double mu;
+        if (t.type == TermType::kConstant || t.type == TermType::kLinear ||
+            t.type == TermType::kFunction) {
+          mu = detail::kNaN;  // consequent-only types have no membership of their own
+        } else {
+          mu = Membership(t, in.value);
+        }
+        in.degrees.emplace_back(t.name, mu);
+      }
+      e.inputs.push_back(std::move(in));
+    }
+    int rule = cs.rule_begin;
+    for (const RuleBlock& block : system.blocks) {
+      if (!block.enabled) continue;
+      for (const Rule& r : block.rules) {
+        if (rule >= cs.rule_end) break;
+        Explanation::FiredRule fr;
+        fr.system = system.name;
+        fr.block = block.name;
+        fr.text = r.text;
+        fr.degree = degrees[rule++];
+        e.rules.push_back(std::move(fr));
+      }
+    }
+    for (std::size_t o = 0; o < system.outputs.size(); ++o, ++global_output) {
+      const Variable& var = system.outputs[o];
+      const detail::COutput& co = pd.out[global_output];
+      Explanation::OutputSet os;
+      os.system = system.name;
+      os.variable = var.name;
+      os.value = outputs[global_output];
+      os.no_rule_fired = !v.fired[global_output];
+      for (std::size_t t = 0; t < var.terms.size(); ++t) {
+        os.activations.emplace_back(var.terms[t].name, v.act[co.term_begin + t]);
+      }
+      if (!co.weighted && v.fired[global_output]) {
+        const int n = co.resolution > 0 ? co.resolution : 200;
+        const double dx = (co.max - co.min) / n;
+        for (int i = 0; i < n; ++i) {
+          const double x = co.min + (i + 0.5) * dx;
+          os.samples.emplace_back(
+              x, detail::AggregatedMembership(pd, global_output, scratch.data(), x));
+        }
+      }
+      e.outputs.push_back(std::move(os));
+    }
+  }
+  return e;
+}
+
+}  // namespace terrafis::fis

@@ -1,0 +1,174 @@
+// Internal building blocks of the evaluator: fuzzylite 6.0 comparison tolerance, norms, hedges,
+// term shapes and Tsukamoto inverses, shared by Membership(), the compiler and the evaluator.
+//
+// Everything here is header-inline and allocation-free so that the evaluator's hot path can use it
+// without virtual calls. The semantics follow fuzzylite 6.0 (Rada-Vilela 2017) exactly, including
+// its 1e-6 comparison tolerance and its NaN-ignoring min/max.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+#include "terrafis/fis/model.h"
+
+namespace terrafis::fis::detail {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+// fuzzylite's machine epsilon for comparisons (fuzzylite::_macheps).
+inline constexpr double kMachEps = 1e-6;
+
+inline bool IsNaN(double x) { return x != x; }
+inline bool IsEq(double a, double b) {
+  return a == b || std::abs(a - b) < kMachEps || (IsNaN(a) && IsNaN(b));
+}
+inline bool IsLt(double a, double b) { return !IsEq(a, b) && a < b; }
+inline bool IsGt(double a, double b) { return !IsEq(a, b) && a > b; }
+inline bool IsLE(double a, double b) { return IsEq(a, b) || a < b; }
+inline bool IsGE(double a, double b) { return IsEq(a, b) || a > b; }
+inline bool IsFinite(double x) { return !(IsNaN(x) || x == kInf || x == -kInf); }
+
+// fuzzylite's Op::min/Op::max: a NaN operand is ignored.
+inline double FlMin(double a, double b) {
+  if (IsNaN(a)) return b;
+  if (IsNaN(b)) return a;
+  return a < b ? a : b;
+}
+inline double FlMax(double a, double b) {
+  if (IsNaN(a)) return b;
+  if (IsNaN(b)) return a;
+  return a > b ? a : b;
+}
+inline double FlBound(double x, double lo, double hi) {
+  if (x > hi) return hi;
+  if (x < lo) return lo;
+  return x;
+}
+inline double FlScale(double x, double from_min, double from_max, double to_min, double to_max) {
+  return (to_max - to_min) / (from_max - from_min) * (x - from_min) + to_min;
+}
+
+// A rule fires when its activation degree is greater than zero beyond the tolerance
+// (fuzzylite's Rule::trigger uses Op::isGt(degree, 0.0)).
+inline bool Fires(double degree) { return IsGt(degree, 0.0); }
+
+inline double ApplyTNorm(TNorm norm, double a, double b) {
+  switch (norm) {
+    case TNorm::kMinimum:
+      return FlMin(a, b);
+    case TNorm::kAlgebraicProduct:
+      return a * b;
+    case TNorm::kBoundedDifference:
+      return FlMax(0.0, a + b - 1.0);
+    case TNorm::kDrasticProduct:
+      return IsEq(FlMax(a, b), 1.0) ? FlMin(a, b) : 0.0;
+    case TNorm::kEinsteinProduct:
+      return (a * b) / (2.0 - (a + b - a * b));
+    case TNorm::kHamacherProduct:
+      return IsEq(a + b, 0.0) ? 0.0 : (a * b) / (a + b - a * b);
+    case TNorm::kNilpotentMinimum:
+      return IsGt(a + b, 1.0) ? FlMin(a, b) : 0.0;
+    case TNorm::kNone:
+      break;
+  }
+  return kNaN;
+}
+
+inline double ApplySNorm(SNorm norm, double a, double b) {
+  switch (norm) {
+    case SNorm::kMaximum:
+      return FlMax(a, b);
+    case SNorm::kAlgebraicSum:
+      return a + b - a * b;
+    case SNorm::kBoundedSum:
+      return FlMin(1.0, a + b);
+    case SNorm::kDrasticSum:
+      return IsEq(FlMin(a, b), 0.0) ? FlMax(a, b) : 1.0;
+    case SNorm::kEinsteinSum:
+      return (a + b) / (1.0 + a * b);
+    case SNorm::kHamacherSum:
+      return IsEq(a * b, 1.0) ? 1.0 : (a + b - 2.0 * a * b) / (1.0 - a * b);
+    case SNorm::kNilpotentMaximum:
+      return IsLt(a + b, 1.0) ? FlMax(a, b) : 1.0;
+    case SNorm::kNormalizedSum:
+      return (a + b) / FlMax(1.0, a + b);
+    case SNorm::kUnboundedSum:
+      return a + b;
+    case SNorm::kNone:
+      break;
+  }
+  return kNaN;
+}
+
+inline double ApplyHedge(Hedge hedge, double x) {
+  switch (hedge) {
+    case Hedge::kNot:
+      return 1.0 - x;
+    case Hedge::kVery:
+      return x * x;
+    case Hedge::kSomewhat:
+      return std::sqrt(x);
+    case Hedge::kExtremely:
+      return IsLE(x, 0.5) ? 2.0 * x * x : 1.0 - 2.0 * (1.0 - x) * (1.0 - x);
+    case Hedge::kSeldom:
+      return IsLE(x, 0.5) ? std::sqrt(0.5 * x) : 1.0 - std::sqrt(0.5 * (1.0 - x));
+    case Hedge::kAny:
+      return 1.0;
+  }
+  return kNaN;
+}
+
+// fuzzylite's Trapezoid::membership (shoulders are trapezoids with infinite vertices).
+inline double TrapezoidShape(double a, double b, double c, double d, double x) {
+  if (IsLt(x, a) || IsGt(x, d)) return 0.0;
+  if (IsLt(x, b)) {
+    if (a == -kInf) return 1.0;
+    return FlMin(1.0, (x - a) / (b - a));
+  }
+  if (IsLE(x, c)) return 1.0;
+  if (IsLt(x, d)) {
+    if (d == kInf) return 1.0;
+    return (d - x) / (d - c);
+  }
+  if (d == kInf) return 1.0;
+  return 0.0;
+}
+
+// Membership of a shape term (every type except Constant, Linear and Function, which need the
+// evaluation context) at x, parameters p[0..n). NaN in, NaN out. Parameter counts are checked by
+// the compiler; Membership() checks them itself.
+double ShapeMembership(TermType type, const double* p, std::size_t n, double height, double x);
+
+// fuzzylite's Term::tsukamoto for the monotonic shapes it overrides (Ramp, Sigmoid, SShape, ZShape,
+// Concave); every other shape returns its membership at `w`, as fuzzylite's Term::tsukamoto does.
+double ShapeTsukamoto(TermType type, const double* p, std::size_t n, double height, double w,
+                      double minimum, double maximum);
+
+// Whether a shape is piecewise linear (so that the exact defuzzifiers apply), and its knots: the
+// x positions where its linear pieces meet (appended to `out`, unsorted, may include infinities).
+bool IsPiecewiseLinear(TermType type);
+template <typename Sink>
+void PiecewiseLinearKnots(TermType type, const double* p, std::size_t n, Sink&& sink) {
+  switch (type) {
+    case TermType::kTrapezoid:
+    case TermType::kTriangle:
+    case TermType::kLeftShoulder:
+    case TermType::kRightShoulder:
+    case TermType::kRectangle:
+    case TermType::kRamp:
+    case TermType::kBinary:
+      for (std::size_t i = 0; i < n && i < 4; ++i) {
+        if (type == TermType::kBinary && i > 0) break;
+        sink(p[i]);
+      }
+      break;
+    case TermType::kDiscrete:
+      for (std::size_t i = 0; i + 1 < n; i += 2) sink(p[i]);
+      break;
+    default:
+      break;
+  }
+}
+
+}  // namespace terrafis::fis::detail

@@ -1,0 +1,170 @@
+// The flat, immutable representation of a compiled model (detail::ProgramData) and the layout of
+// the per-thread scratch memory. Compile() (program.cpp) fills it; the evaluator (eval.cpp) reads
+// it. Everything the hot path touches is in contiguous vectors of small structs, addressed by
+// index.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formula.h"
+#include "terrafis/fis/model.h"
+#include "terrafis/fis/program.h"
+
+namespace terrafis::fis::detail {
+
+// A term of any variable. Shape terms read params[param_offset, +param_count) of
+// ProgramData::params; Constant reads params[param_offset]; Linear reads its coefficients there and
+// the values of its system's inputs; Function runs formulas[formula].
+struct CTerm {
+  TermType type = TermType::kTrapezoid;
+  std::int32_t param_offset = 0;
+  std::int32_t param_count = 0;
+  std::int32_t formula = -1;
+  std::int32_t system = 0;
+  double height = 1.0;
+};
+
+// An input variable of one system. Its value lives in `local_slot`: the value of `source_slot`
+// (an external input or an earlier system's output), clamped to [min, max] if `clamp`.
+struct CInput {
+  std::int32_t source_slot = 0;
+  std::int32_t local_slot = 0;
+  bool clamp = false;
+  bool enabled = true;
+  double min = 0.0, max = 1.0;
+};
+
+// One membership degree to compute before the rules run: term `term` at the value of `slot`.
+struct CMu {
+  std::int32_t term = 0;
+  std::int32_t slot = 0;
+};
+
+// Rule antecedents are compiled to a postfix program over a small stack.
+struct COp {
+  enum Code : std::uint8_t { kLoadMu, kLoadZero, kLoadOne, kLoadAct, kHedge, kAnd, kOr, kNot };
+  Code code = kLoadZero;
+  std::uint8_t sub = 0;    // kHedge: Hedge; kAnd: TNorm; kOr: SNorm
+  std::int32_t index = 0;  // kLoadMu: mu index; kLoadAct: output-term index
+};
+
+struct CConsequent {
+  std::int32_t output = 0;    // global output index
+  std::int32_t out_term = 0;  // global output-term index (into act[] and out_terms)
+  std::int32_t local_term = 0;
+  std::int32_t hedge_begin = 0, hedge_end = 0;  // into ProgramData::hedges, applied last to first
+  TNorm implication = TNorm::kMinimum;
+};
+
+struct CRule {
+  std::int32_t op_begin = 0, op_end = 0;
+  std::int32_t consequent_begin = 0, consequent_end = 0;
+  double weight = 1.0;
+};
+
+struct CBlock {
+  std::int32_t rule_begin = 0, rule_end = 0;
+};
+
+// A linear piece of one output term on one interval between the output's static knots:
+// membership = alpha + beta * x there (used by the exact defuzzifiers).
+struct CPiece {
+  std::int32_t local_term = 0;
+  double alpha = 0.0, beta = 0.0;
+};
+struct CInterval {
+  double x0 = 0.0, x1 = 0.0;
+  std::int32_t piece_begin = 0, piece_end = 0;
+  bool flat = true;  // every piece has beta == 0
+};
+
+// A rule's contribution to an output: the activated term, its degree and its implication.
+struct Firing {
+  std::int32_t local_term;
+  TNorm implication;
+  double degree;
+};
+
+struct COutput {
+  std::int32_t system = 0;
+  std::int32_t slot = 0;
+  double min = 0.0, max = 1.0;
+  bool clamp = false;
+  bool enabled = true;
+  double default_value = 0.0;
+  bool lock_previous = false;
+  DefuzzifierType defuzzifier = DefuzzifierType::kCentroid;
+  int resolution = 100;
+  bool weighted = false;
+  bool tsukamoto = false;  // weighted: use Term::tsukamoto rather than the term's value
+  SNorm aggregation = SNorm::kMaximum;
+  // Max aggregation with one min/prod implication: the rules of each term merge exactly into one
+  // clip level (act[term]), so aggregation needs no per-firing list.
+  bool merged = false;
+  TNorm merged_implication = TNorm::kMinimum;
+  bool dynamic_terms = false;  // some term depends on the inputs (Linear/Function): no table
+  std::int32_t term_begin = 0, term_end = 0;  // global output-term range (act[] and out_terms)
+  std::int32_t firing_offset = 0, firing_capacity = 0;
+  std::int32_t dep_begin = 0, dep_end = 0;            // value slots whose NaN makes this output NaN
+  std::int32_t table_offset = 0;                      // sampled: terms x resolution memberships
+  std::int32_t sample_offset = 0;                     // sampled: the resolution sample positions
+  std::int32_t interval_begin = 0, interval_end = 0;  // exact: static intervals
+  std::int32_t polyline_capacity = 0;                 // exact: points of the aggregated set
+};
+
+struct CSystem {
+  std::int32_t input_begin = 0, input_end = 0;
+  std::int32_t mu_begin = 0, mu_end = 0;
+  std::int32_t block_begin = 0, block_end = 0;
+  std::int32_t output_begin = 0, output_end = 0;
+  std::int32_t rule_begin = 0, rule_end = 0;
+};
+
+struct ProgramData {
+  Model model;
+  std::vector<VariableInfo> inputs, outputs;
+
+  std::vector<double> params;
+  std::vector<CTerm> terms;
+  std::vector<Formula> formulas;
+  std::vector<CInput> system_inputs;
+  std::vector<CMu> mus;
+  std::vector<COp> ops;
+  std::vector<std::uint8_t> hedges;
+  std::vector<CConsequent> consequents;
+  std::vector<CRule> rules;
+  std::vector<CBlock> blocks;
+  std::vector<COutput> out;
+  std::vector<std::int32_t> out_terms;  // output-term index -> CTerm index
+  std::vector<std::int32_t> deps;
+  std::vector<double> tables;   // sampled memberships
+  std::vector<double> samples;  // sample positions
+  std::vector<CInterval> intervals;
+  std::vector<CPiece> pieces;
+  std::vector<CSystem> systems;
+  // For Explain(): rule index -> (system, block) and the system/variable of each mu.
+  std::vector<std::int32_t> rule_block;
+  std::vector<std::int32_t> block_system;
+
+  std::size_t num_slots = 0;
+  int max_stack = 1;
+  int max_formula_stack = 1;
+  int max_resolution = 0;
+
+  // Scratch layout, in bytes from the (64-byte aligned) start.
+  std::size_t off_values = 0, off_mu = 0, off_stack = 0, off_fstack = 0, off_act = 0, off_fired = 0,
+              off_count = 0, off_firings = 0, off_buffer = 0, off_points = 0, scratch_size = 0;
+
+  static void Install(Program& program, std::shared_ptr<const ProgramData> data) {
+    program.data_ = std::move(data);
+  }
+};
+
+// Aggregated membership of an output at x from the current scratch contents (for Explain()).
+double AggregatedMembership(const ProgramData& pd, int output, const void* scratch, double x);
+
+}  // namespace terrafis::fis::detail

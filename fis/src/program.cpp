@@ -1,0 +1,689 @@
+// Compile(): flattens a model into a ProgramData (see eval_program.h); Program, Scratch and State.
+//
+// What the compiler decides once so that evaluation does not have to:
+//  - chaining by name: which value slot every system input reads;
+//  - which (input, term) membership degrees the rules need;
+//  - rule antecedents as a postfix program;
+//  - per output: how it aggregates (merged clip levels for max + min/prod, per-rule firings
+//    otherwise), the membership table of its terms at the sample points of `resolution N`
+//    (they do not depend on the inputs), or, for `exact`, the linear pieces of its terms between
+//    their knots;
+//  - which value slots an output depends on (the NaN rule).
+#include "terrafis/fis/program.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <new>
+#include <set>
+#include <string>
+
+#include "eval_internal.h"
+#include "eval_program.h"
+#include "formula.h"
+
+namespace terrafis::fis {
+namespace detail {
+namespace {
+
+constexpr int kMaxExpressionDepth = 2000;
+
+std::size_t AlignUp(std::size_t n) { return (n + 63) & ~std::size_t{63}; }
+
+class Compiler {
+ public:
+  explicit Compiler(const Model& model) : model_(model) {}
+
+  CompileResult Run() {
+    auto pd = std::make_shared<ProgramData>();
+    pd_ = pd.get();
+    pd_->model = model_;
+    if (model_.systems.empty()) Error(SourcePos{}, "the model has no system");
+    if (!has_errors_) AssignSlots();
+    for (std::size_t s = 0; s < model_.systems.size() && !has_errors_; ++s) CompileSystem(s);
+    CompileResult result;
+    if (!has_errors_) {
+      Layout();
+      ProgramData::Install(result.program, std::move(pd));
+      result.ok = true;
+    }
+    result.diagnostics = std::move(diagnostics_);
+    return result;
+  }
+
+ private:
+  void Error(SourcePos pos, std::string message) {
+    Diagnostic d;
+    d.severity = Severity::kError;
+    d.file = model_.source_name;
+    d.pos = pos;
+    d.message = std::move(message);
+    diagnostics_.push_back(std::move(d));
+    has_errors_ = true;
+  }
+
+  // External inputs (deduplicated by name, in order of first appearance) and outputs.
+  void AssignSlots() {
+    std::map<std::string, int> ext, outs;
+    for (const System& system : model_.systems) {
+      for (const Variable& v : system.inputs) {
+        if (outs.count(v.name) || ext.count(v.name)) continue;
+        ext[v.name] = static_cast<int>(pd_->inputs.size());
+        pd_->inputs.push_back(VariableInfo{v.name, v.min, v.max});
+      }
+      for (const Variable& v : system.outputs) {
+        if (outs.count(v.name)) {
+          Error(v.pos, "output '" + v.name + "' of system '" + system.name +
+                           "' is already an output of an earlier system");
+          continue;
+        }
+        if (ext.count(v.name) || system.FindInput(v.name) >= 0) {
+          Error(v.pos,
+                "output '" + v.name + "' of system '" + system.name + "' has the name of an input");
+          continue;
+        }
+        outs[v.name] = static_cast<int>(pd_->outputs.size());
+        pd_->outputs.push_back(VariableInfo{v.name, v.min, v.max});
+      }
+    }
+    ext_index_ = std::move(ext);
+    out_index_ = std::move(outs);
+    num_ext_ = static_cast<int>(pd_->inputs.size());
+    next_slot_ = num_ext_ + static_cast<int>(pd_->outputs.size());
+  }
+  int OutputSlot(int global_output) const { return num_ext_ + global_output; }
+
+  int AddTerm(const Term& term, int system, const SlotResolver& resolve) {
+    CTerm ct;
+    ct.type = term.type;
+    ct.system = system;
+    ct.height = term.height;
+    ct.param_offset = static_cast<int>(pd_->params.size());
+    ct.param_count = static_cast<int>(term.params.size());
+    const int required = ParameterCount(term.type);
+    const std::size_t n = term.params.size();
+    if (term.type == TermType::kDiscrete) {
+      if (n < 2 || n % 2 != 0) {
+        Error(term.pos, "discrete term '" + term.name + "' needs pairs of x y values");
+      } else {
+        for (std::size_t i = 2; i < n; i += 2) {
+          if (term.params[i] < term.params[i - 2]) {
+            Error(term.pos, "discrete term '" + term.name + "' has x values out of order");
+            break;
+          }
+        }
+      }
+    } else if (term.type == TermType::kFunction) {
+      Formula formula;
+      std::string error;
+      std::size_t offset = 0;
+      if (!CompileFormula(term.formula, resolve, &formula, &error, &offset)) {
+        Error(term.pos, "in the formula of term '" + term.name + "': " + error);
+      } else {
+        ct.formula = static_cast<int>(pd_->formulas.size());
+        pd_->max_formula_stack = std::max(pd_->max_formula_stack, formula.max_stack);
+        pd_->formulas.push_back(std::move(formula));
+      }
+    } else if (required >= 0 && n != static_cast<std::size_t>(required)) {
+      Error(term.pos, std::string(ToString(term.type)) + " term '" + term.name + "' takes " +
+                          std::to_string(required) + " parameter" + (required == 1 ? "" : "s") +
+                          ", not " + std::to_string(n));
+    }
+    pd_->params.insert(pd_->params.end(), term.params.begin(), term.params.end());
+    pd_->terms.push_back(ct);
+    return static_cast<int>(pd_->terms.size()) - 1;
+  }
+
+  // Whether a term's membership can change from one evaluation to the next.
+  bool IsDynamic(const CTerm& t) const {
+    if (t.type == TermType::kLinear) return true;
+    if (t.type == TermType::kFunction)
+      return t.formula < 0 || !pd_->formulas[t.formula].slots.empty();
+    return false;
+  }
+  double StaticValue(const CTerm& t, double x) const {
+    const double* p = pd_->params.data() + t.param_offset;
+    if (t.type == TermType::kConstant) return p[0];
+    if (t.type == TermType::kFunction) {
+      std::vector<double> stack(pd_->formulas[t.formula].max_stack + 1);
+      const Formula& f = pd_->formulas[t.formula];
+      return EvaluateFormula(f.ops.data(), f.ops.size(), nullptr, x, stack.data());
+    }
+    return ShapeMembership(t.type, p, t.param_count, t.height, x);
+  }
+
+  struct SystemContext {
+    int index = 0;
+    const System* system = nullptr;
+    int input_base = 0;             // index of the system's first CInput
+    std::vector<int> input_terms;   // CTerm index of the first term of each input
+    std::vector<int> output_terms;  // global output-term index of the first term of each output
+    std::map<std::pair<int, int>, int> mu_index;  // (input, term) -> mu
+    std::vector<std::set<int>> direct_deps;       // per output: slots
+    std::vector<std::set<int>> output_refs;       // per output: outputs whose activation it reads
+  };
+
+  void CompileSystem(std::size_t s) {
+    const System& system = model_.systems[s];
+    SystemContext ctx;
+    ctx.index = static_cast<int>(s);
+    ctx.system = &system;
+    CSystem cs;
+    cs.input_begin = static_cast<int>(pd_->system_inputs.size());
+    ctx.input_base = cs.input_begin;
+    for (const Variable& v : system.inputs) {
+      CInput in;
+      auto o = out_index_.find(v.name);
+      // Chaining: an input named like an earlier system's output reads its crisp value.
+      if (o != out_index_.end() && FindOutputSystem(o->second) < static_cast<int>(s)) {
+        in.source_slot = OutputSlot(o->second);
+      } else {
+        in.source_slot = ext_index_.at(v.name);
+      }
+      in.local_slot = next_slot_++;
+      in.clamp = v.clamp;
+      in.enabled = v.enabled;
+      in.min = v.min;
+      in.max = v.max;
+      if (v.clamp && !(v.min <= v.max)) Error(v.pos, "input '" + v.name + "' has an empty range");
+      pd_->system_inputs.push_back(in);
+    }
+    cs.input_end = static_cast<int>(pd_->system_inputs.size());
+
+    // Formula names: the system's own inputs (as it sees them), then any output, then any input.
+    const SlotResolver resolve = [this, &system, &cs](std::string_view name) -> int {
+      for (std::size_t i = 0; i < system.inputs.size(); ++i) {
+        if (system.inputs[i].name == name) return pd_->system_inputs[cs.input_begin + i].local_slot;
+      }
+      auto o = out_index_.find(std::string(name));
+      if (o != out_index_.end()) return OutputSlot(o->second);
+      auto e = ext_index_.find(std::string(name));
+      if (e != ext_index_.end()) return e->second;
+      return -1;
+    };
+
+    for (const Variable& v : system.inputs) {
+      ctx.input_terms.push_back(static_cast<int>(pd_->terms.size()));
+      for (const Term& t : v.terms) AddTerm(t, ctx.index, resolve);
+    }
+    for (const Variable& v : system.outputs) {
+      ctx.output_terms.push_back(static_cast<int>(pd_->out_terms.size()));
+      for (const Term& t : v.terms) pd_->out_terms.push_back(AddTerm(t, ctx.index, resolve));
+    }
+    ctx.direct_deps.resize(system.outputs.size());
+    ctx.output_refs.resize(system.outputs.size());
+
+    cs.mu_begin = static_cast<int>(pd_->mus.size());
+    cs.block_begin = static_cast<int>(pd_->blocks.size());
+    cs.rule_begin = static_cast<int>(pd_->rules.size());
+    std::vector<int> firing_counts(system.outputs.size(), 0);
+    std::vector<std::set<TNorm>> implications(system.outputs.size());
+    for (const RuleBlock& block : system.blocks) {
+      CBlock cb;
+      cb.rule_begin = static_cast<int>(pd_->rules.size());
+      if (block.enabled) {
+        for (const Rule& rule : block.rules) {
+          CompileRule(ctx, block, rule, &firing_counts, &implications);
+        }
+      }
+      cb.rule_end = static_cast<int>(pd_->rules.size());
+      pd_->block_system.push_back(ctx.index);
+      pd_->blocks.push_back(cb);
+    }
+    cs.block_end = static_cast<int>(pd_->blocks.size());
+    cs.rule_end = static_cast<int>(pd_->rules.size());
+    cs.mu_end = static_cast<int>(pd_->mus.size());
+
+    cs.output_begin = static_cast<int>(pd_->out.size());
+    for (std::size_t o = 0; o < system.outputs.size(); ++o) {
+      CompileOutput(ctx, o, firing_counts[o], implications[o]);
+    }
+    cs.output_end = static_cast<int>(pd_->out.size());
+    pd_->systems.push_back(cs);
+  }
+
+  int FindOutputSystem(int global_output) const {
+    int g = 0;
+    for (std::size_t s = 0; s < model_.systems.size(); ++s) {
+      g += static_cast<int>(model_.systems[s].outputs.size());
+      if (global_output < g) return static_cast<int>(s);
+    }
+    return static_cast<int>(model_.systems.size());
+  }
+
+  void CompileRule(SystemContext& ctx, const RuleBlock& block, const Rule& rule,
+                   std::vector<int>* firing_counts, std::vector<std::set<TNorm>>* implications) {
+    const System& system = *ctx.system;
+    CRule cr;
+    cr.weight = rule.weight;
+    cr.op_begin = static_cast<int>(pd_->ops.size());
+    std::set<int> deps;
+    std::set<int> refs;
+    int depth = 0, max_depth = 0;
+    if (!CompileExpression(ctx, block, rule, rule.antecedent, 0, &deps, &refs, &depth,
+                           &max_depth)) {
+      return;
+    }
+    cr.op_end = static_cast<int>(pd_->ops.size());
+    pd_->max_stack = std::max(pd_->max_stack, max_depth);
+    cr.consequent_begin = static_cast<int>(pd_->consequents.size());
+    if (rule.consequents.empty()) Error(rule.pos, "rule has no consequent");
+    for (const Consequent& c : rule.consequents) {
+      if (c.output < 0 || c.output >= static_cast<int>(system.outputs.size())) {
+        Error(c.pos, "consequent refers to an output that does not exist");
+        continue;
+      }
+      const Variable& var = system.outputs[c.output];
+      if (c.term < 0 || c.term >= static_cast<int>(var.terms.size())) {
+        Error(c.pos, "consequent refers to a term that output '" + var.name + "' does not have");
+        continue;
+      }
+      if (!var.enabled) continue;
+      CConsequent cc;
+      cc.output = out_index_.at(var.name);
+      cc.local_term = c.term;
+      cc.out_term = ctx.output_terms[c.output] + c.term;
+      cc.implication = block.implication;
+      cc.hedge_begin = static_cast<int>(pd_->hedges.size());
+      for (Hedge h : c.hedges) pd_->hedges.push_back(static_cast<std::uint8_t>(h));
+      cc.hedge_end = static_cast<int>(pd_->hedges.size());
+      pd_->consequents.push_back(cc);
+      (*firing_counts)[c.output]++;
+      (*implications)[c.output].insert(block.implication);
+      ctx.direct_deps[c.output].insert(deps.begin(), deps.end());
+      ctx.output_refs[c.output].insert(refs.begin(), refs.end());
+    }
+    cr.consequent_end = static_cast<int>(pd_->consequents.size());
+    pd_->rule_block.push_back(static_cast<int>(pd_->blocks.size()));
+    pd_->rules.push_back(cr);
+  }
+
+  void Push(COp op, int delta, int* depth, int* max_depth) {
+    pd_->ops.push_back(op);
+    *depth += delta;
+    *max_depth = std::max(*max_depth, *depth);
+  }
+
+  bool CompileExpression(SystemContext& ctx, const RuleBlock& block, const Rule& rule,
+                         const Expression& e, int level, std::set<int>* deps, std::set<int>* refs,
+                         int* depth, int* max_depth) {
+    const System& system = *ctx.system;
+    if (level > kMaxExpressionDepth) {
+      Error(rule.pos, "rule antecedent is nested too deeply");
+      return false;
+    }
+    const SourcePos pos = e.pos.line ? e.pos : rule.pos;
+    switch (e.kind) {
+      case Expression::Kind::kProposition: {
+        const bool is_output = e.variable.output;
+        const auto& vars = is_output ? system.outputs : system.inputs;
+        if (e.variable.index < 0 || e.variable.index >= static_cast<int>(vars.size())) {
+          Error(pos, "proposition refers to a variable that does not exist");
+          return false;
+        }
+        const Variable& var = vars[e.variable.index];
+        std::vector<Hedge> hedges = e.hedges;
+        bool any = e.term < 0;
+        if (!hedges.empty() && hedges.back() == Hedge::kAny) {
+          any = true;
+          hedges.pop_back();
+        }
+        for (Hedge h : hedges) {
+          if (h == Hedge::kAny) {
+            Error(pos, "'any' must be the last hedge of a proposition");
+            return false;
+          }
+        }
+        if (!any && e.term >= static_cast<int>(var.terms.size())) {
+          Error(pos, "proposition refers to a term that variable '" + var.name + "' does not have");
+          return false;
+        }
+        COp load;
+        if (!var.enabled) {
+          // fuzzylite: a proposition on a disabled variable is 0, hedges and all.
+          load.code = COp::kLoadZero;
+          Push(load, 1, depth, max_depth);
+          return true;
+        }
+        if (any) {
+          load.code = COp::kLoadOne;
+        } else if (is_output) {
+          load.code = COp::kLoadAct;
+          load.index = ctx.output_terms[e.variable.index] + e.term;
+          refs->insert(e.variable.index);
+        } else {
+          const auto key = std::make_pair(e.variable.index, e.term);
+          auto it = ctx.mu_index.find(key);
+          if (it == ctx.mu_index.end()) {
+            CMu mu;
+            mu.term = ctx.input_terms[e.variable.index] + e.term;
+            mu.slot = pd_->system_inputs[ctx.input_base + e.variable.index].local_slot;
+            it = ctx.mu_index.emplace(key, static_cast<int>(pd_->mus.size())).first;
+            pd_->mus.push_back(mu);
+          }
+          load.code = COp::kLoadMu;
+          load.index = it->second;
+          deps->insert(pd_->system_inputs[ctx.input_base + e.variable.index].local_slot);
+        }
+        Push(load, 1, depth, max_depth);
+        for (auto h = hedges.rbegin(); h != hedges.rend(); ++h) {
+          COp op;
+          op.code = COp::kHedge;
+          op.sub = static_cast<std::uint8_t>(*h);
+          Push(op, 0, depth, max_depth);
+        }
+        return true;
+      }
+      case Expression::Kind::kAnd:
+      case Expression::Kind::kOr: {
+        if (e.children.size() != 2) {
+          Error(pos, "malformed rule antecedent");
+          return false;
+        }
+        const bool is_and = e.kind == Expression::Kind::kAnd;
+        if (is_and && block.conjunction == TNorm::kNone) {
+          Error(pos, "rule uses 'and' but rule block '" + block.name + "' has no conjunction");
+          return false;
+        }
+        if (!is_and && block.disjunction == SNorm::kNone) {
+          Error(pos, "rule uses 'or' but rule block '" + block.name + "' has no disjunction");
+          return false;
+        }
+        for (const Expression& child : e.children) {
+          if (!CompileExpression(ctx, block, rule, child, level + 1, deps, refs, depth, max_depth))
+            return false;
+        }
+        COp op;
+        op.code = is_and ? COp::kAnd : COp::kOr;
+        op.sub = is_and ? static_cast<std::uint8_t>(block.conjunction)
+                        : static_cast<std::uint8_t>(block.disjunction);
+        Push(op, -1, depth, max_depth);
+        return true;
+      }
+      case Expression::Kind::kNot: {
+        if (e.children.size() != 1) {
+          Error(pos, "malformed rule antecedent");
+          return false;
+        }
+        if (!CompileExpression(ctx, block, rule, e.children[0], level + 1, deps, refs, depth,
+                               max_depth))
+          return false;
+        COp op;
+        op.code = COp::kNot;
+        Push(op, 0, depth, max_depth);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void CompileOutput(SystemContext& ctx, std::size_t o, int firing_count,
+                     const std::set<TNorm>& implications) {
+    const System& system = *ctx.system;
+    const Variable& var = system.outputs[o];
+    COutput co;
+    co.system = ctx.index;
+    const int global = out_index_.at(var.name);
+    co.slot = OutputSlot(global);
+    co.min = var.min;
+    co.max = var.max;
+    co.clamp = var.clamp;
+    co.enabled = var.enabled;
+    co.default_value = var.default_value;
+    co.lock_previous = var.lock_previous;
+    co.defuzzifier = var.defuzzifier.type;
+    co.resolution = var.defuzzifier.resolution;
+    co.aggregation = var.aggregation;
+    co.term_begin = ctx.output_terms[o];
+    co.term_end = co.term_begin + static_cast<int>(var.terms.size());
+    co.firing_capacity = firing_count;
+    if (!(var.min <= var.max) || !std::isfinite(var.min) || !std::isfinite(var.max)) {
+      Error(var.pos, "output '" + var.name + "' needs a finite range");
+      return;
+    }
+    if (var.terms.empty()) Error(var.pos, "output '" + var.name + "' has no terms");
+    for (int t = co.term_begin; t < co.term_end; ++t) {
+      if (IsDynamic(pd_->terms[pd_->out_terms[t]])) co.dynamic_terms = true;
+    }
+
+    // Dependencies (the NaN rule): the inputs its rules read, through chained activations too.
+    std::set<int> deps;
+    std::set<int> seen;
+    std::vector<int> todo{static_cast<int>(o)};
+    while (!todo.empty()) {
+      const int k = todo.back();
+      todo.pop_back();
+      if (!seen.insert(k).second) continue;
+      deps.insert(ctx.direct_deps[k].begin(), ctx.direct_deps[k].end());
+      for (int r : ctx.output_refs[k]) todo.push_back(r);
+    }
+    for (int t = co.term_begin; t < co.term_end; ++t) {
+      if (pd_->terms[pd_->out_terms[t]].type == TermType::kLinear) {
+        for (std::size_t i = 0; i < system.inputs.size(); ++i) {
+          deps.insert(pd_->system_inputs[ctx.input_base + i].local_slot);
+        }
+      }
+    }
+    co.dep_begin = static_cast<int>(pd_->deps.size());
+    pd_->deps.insert(pd_->deps.end(), deps.begin(), deps.end());
+    co.dep_end = static_cast<int>(pd_->deps.size());
+
+    const DefuzzifierType type = var.defuzzifier.type;
+    co.weighted =
+        type == DefuzzifierType::kWeightedAverage || type == DefuzzifierType::kWeightedSum;
+    if (co.weighted) {
+      WeightedType wt = var.defuzzifier.weighted;
+      if (wt == WeightedType::kAutomatic) {
+        wt = WeightedType::kTakagiSugeno;
+        for (const Term& t : var.terms) {
+          if (t.type != TermType::kConstant && t.type != TermType::kLinear &&
+              t.type != TermType::kFunction)
+            wt = WeightedType::kTsukamoto;
+        }
+      }
+      co.tsukamoto = wt == WeightedType::kTsukamoto;
+    } else {
+      if (firing_count > 0 && implications.count(TNorm::kNone)) {
+        Error(var.pos, "output '" + var.name + "' is defuzzified by " + ToString(type) +
+                           " but a rule block concluding it has no implication operator");
+      }
+      if (var.aggregation == SNorm::kNone) {
+        Error(var.pos, "output '" + var.name + "' is defuzzified by " + ToString(type) +
+                           " but has no aggregation operator");
+      }
+      co.merged = var.aggregation == SNorm::kMaximum && implications.size() <= 1 &&
+                  (implications.empty() || *implications.begin() == TNorm::kMinimum ||
+                   *implications.begin() == TNorm::kAlgebraicProduct);
+      if (co.merged && !implications.empty()) co.merged_implication = *implications.begin();
+      if (co.resolution < 0) {
+        Error(var.pos, "output '" + var.name + "' has a negative resolution");
+      } else if (co.resolution == 0) {
+        CompileExact(co, var, implications);
+      } else {
+        CompileSampled(co);
+      }
+    }
+    co.firing_offset = firing_total_;
+    firing_total_ += co.firing_capacity;
+    pd_->out.push_back(co);
+  }
+
+  void CompileSampled(COutput& co) {
+    const int n = co.resolution;
+    pd_->max_resolution = std::max(pd_->max_resolution, n);
+    co.sample_offset = static_cast<int>(pd_->samples.size());
+    const double dx = (co.max - co.min) / n;
+    for (int i = 0; i < n; ++i) pd_->samples.push_back(co.min + (i + 0.5) * dx);
+    co.table_offset = static_cast<int>(pd_->tables.size());
+    for (int t = co.term_begin; t < co.term_end; ++t) {
+      const CTerm& term = pd_->terms[pd_->out_terms[t]];
+      for (int i = 0; i < n; ++i) {
+        const double x = pd_->samples[co.sample_offset + i];
+        pd_->tables.push_back(IsDynamic(term) ? 0.0 : StaticValue(term, x));
+      }
+    }
+  }
+
+  void CompileExact(COutput& co, const Variable& var, const std::set<TNorm>& implications) {
+    for (const Term& t : var.terms) {
+      if (!IsPiecewiseLinear(t.type)) {
+        Error(t.pos, "exact " + std::string(ToString(co.defuzzifier)) + " needs piecewise-linear " +
+                         "terms, but term '" + t.name + "' of output '" + var.name + "' is " +
+                         ToString(t.type) + "; give a resolution");
+        return;
+      }
+    }
+    for (TNorm impl : implications) {
+      if (impl != TNorm::kMinimum && impl != TNorm::kAlgebraicProduct) {
+        Error(var.pos, "exact defuzzification of output '" + var.name +
+                           "' needs min or prod implication, not " + ToString(impl) +
+                           "; give a resolution");
+        return;
+      }
+    }
+    const bool sum =
+        var.aggregation == SNorm::kUnboundedSum || var.aggregation == SNorm::kBoundedSum;
+    if (!co.merged && !sum) {
+      Error(var.pos, "exact defuzzification of output '" + var.name +
+                         "' needs max, bounded_sum or unbounded_sum aggregation (max with one "
+                         "implication operator); give a resolution");
+      return;
+    }
+    std::vector<double> knots{co.min, co.max};
+    for (int t = co.term_begin; t < co.term_end; ++t) {
+      const CTerm& term = pd_->terms[pd_->out_terms[t]];
+      PiecewiseLinearKnots(term.type, pd_->params.data() + term.param_offset, term.param_count,
+                           [&](double k) {
+                             if (std::isfinite(k) && k > co.min && k < co.max) knots.push_back(k);
+                           });
+    }
+    std::sort(knots.begin(), knots.end());
+    knots.erase(std::unique(knots.begin(), knots.end()), knots.end());
+    co.interval_begin = static_cast<int>(pd_->intervals.size());
+    int capacity = 0;
+    for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
+      CInterval in;
+      in.x0 = knots[k];
+      in.x1 = knots[k + 1];
+      in.piece_begin = static_cast<int>(pd_->pieces.size());
+      const double xa = in.x0 + (in.x1 - in.x0) / 3.0;
+      const double xb = in.x0 + 2.0 * (in.x1 - in.x0) / 3.0;
+      int per_term_firings = 0;
+      for (int t = co.term_begin; t < co.term_end; ++t) {
+        const CTerm& term = pd_->terms[pd_->out_terms[t]];
+        const double ya = StaticValue(term, xa);
+        const double yb = StaticValue(term, xb);
+        if (ya == 0.0 && yb == 0.0) continue;
+        CPiece piece;
+        piece.local_term = t - co.term_begin;
+        piece.beta = (yb - ya) / (xb - xa);
+        piece.alpha = ya - piece.beta * (xa - in.x0);  // value at x0
+        if (piece.beta != 0.0) in.flat = false;
+        pd_->pieces.push_back(piece);
+        per_term_firings += CountFirings(co, piece.local_term);
+      }
+      in.piece_end = static_cast<int>(pd_->pieces.size());
+      const int p = in.piece_end - in.piece_begin;
+      capacity += co.merged ? 2 + p + 3 * p * (p - 1) / 2 : 2 * (2 + per_term_firings);
+      pd_->intervals.push_back(in);
+    }
+    co.interval_end = static_cast<int>(pd_->intervals.size());
+    co.polyline_capacity = capacity;
+    max_polyline_ = std::max(max_polyline_, capacity);
+  }
+
+  int CountFirings(const COutput& co, int local_term) const {
+    int n = 0;
+    const int global = co.term_begin + local_term;
+    for (const CConsequent& c : pd_->consequents) {
+      if (c.out_term == global) ++n;
+    }
+    return n;
+  }
+
+  void Layout() {
+    pd_->num_slots = static_cast<std::size_t>(next_slot_);
+    std::size_t off = 0;
+    auto take = [&](std::size_t bytes) {
+      const std::size_t at = off;
+      off = AlignUp(off + std::max<std::size_t>(bytes, 8));
+      return at;
+    };
+    pd_->off_values = take(sizeof(double) * pd_->num_slots);
+    pd_->off_mu = take(sizeof(double) * pd_->mus.size());
+    pd_->off_stack = take(sizeof(double) * (pd_->max_stack + 1));
+    pd_->off_fstack = take(sizeof(double) * (pd_->max_formula_stack + 1));
+    pd_->off_act = take(sizeof(double) * pd_->out_terms.size());
+    pd_->off_fired = take(sizeof(std::int32_t) * pd_->out.size());
+    pd_->off_count = take(sizeof(std::int32_t) * pd_->out.size());
+    pd_->off_firings = take(sizeof(Firing) * static_cast<std::size_t>(firing_total_));
+    pd_->off_buffer = take(sizeof(double) * static_cast<std::size_t>(pd_->max_resolution));
+    pd_->off_points = take(sizeof(double) * 2 * static_cast<std::size_t>(max_polyline_));
+    pd_->scratch_size = off;
+  }
+
+  const Model& model_;
+  ProgramData* pd_ = nullptr;
+  std::vector<Diagnostic> diagnostics_;
+  bool has_errors_ = false;
+  std::map<std::string, int> ext_index_, out_index_;
+  int num_ext_ = 0;
+  int next_slot_ = 0;
+  int firing_total_ = 0;
+  int max_polyline_ = 0;
+};
+
+}  // namespace
+}  // namespace detail
+
+Program::Program() : data_(std::make_shared<detail::ProgramData>()) {}
+std::size_t Program::num_inputs() const { return data_->inputs.size(); }
+std::size_t Program::num_outputs() const { return data_->outputs.size(); }
+const std::vector<VariableInfo>& Program::inputs() const { return data_->inputs; }
+const std::vector<VariableInfo>& Program::outputs() const { return data_->outputs; }
+int Program::FindInput(const std::string& name) const {
+  for (std::size_t i = 0; i < data_->inputs.size(); ++i) {
+    if (data_->inputs[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+int Program::FindOutput(const std::string& name) const {
+  for (std::size_t i = 0; i < data_->outputs.size(); ++i) {
+    if (data_->outputs[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+const Model& Program::model() const { return data_->model; }
+
+CompileResult Compile(const Model& model) { return detail::Compiler(model).Run(); }
+
+Scratch::Scratch(const Program& program) : size_(program.data().scratch_size) {
+  buffer_ = ::operator new (size_ ? size_ : 64, std::align_val_t{64});
+  std::memset(buffer_, 0, size_ ? size_ : 64);
+}
+Scratch::~Scratch() {
+  if (buffer_) ::operator delete (buffer_, std::align_val_t{64});
+}
+Scratch::Scratch(Scratch&& other) noexcept : buffer_(other.buffer_), size_(other.size_) {
+  other.buffer_ = nullptr;
+  other.size_ = 0;
+}
+Scratch& Scratch::operator=(Scratch&& other) noexcept {
+  if (this != &other) {
+    if (buffer_) ::operator delete (buffer_, std::align_val_t{64});
+    buffer_ = other.buffer_;
+    size_ = other.size_;
+    other.buffer_ = nullptr;
+    other.size_ = 0;
+  }
+  return *this;
+}
+
+State::State(const Program& program)
+    : previous_(program.num_outputs(), std::numeric_limits<double>::quiet_NaN()) {}
+void State::Reset() {
+  std::fill(previous_.begin(), previous_.end(), std::numeric_limits<double>::quiet_NaN());
+}
+
+}  // namespace terrafis::fis
