@@ -1,7 +1,75 @@
-// terrafis command-line entry point (subcommands are added by the CLI work).
+// terrafis command-line entry point: builds one CLI11 subcommand per registered Command, parses the
+// arguments, runs the chosen command and maps every failure to the shared exit codes.
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
+#include <memory>
+#include <string>
+#include <vector>
 
-int main() {
-  std::puts("terrafis " TERRAFIS_VERSION);
-  return 0;
+#include "command.h"
+
+namespace {
+
+using terrafis::cli::Command;
+using terrafis::cli::kExitBadInput;
+using terrafis::cli::kExitOk;
+using terrafis::cli::kExitUsage;
+
+int RunMain(int argc, char** argv) {
+  CLI::App app{"terrafis: design, check, evaluate and plot fuzzy systems (.rules files)",
+               "terrafis"};
+  app.set_version_flag("--version", std::string("terrafis ") + TERRAFIS_VERSION);
+  app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 ok, 1 bad input, 2 usage.\nRun 'terrafis COMMAND --help' for a "
+      "command's options.");
+
+  struct Entry {
+    CLI::App* app;
+    std::unique_ptr<Command> command;
+  };
+  std::vector<Entry> entries;
+  for (const terrafis::cli::CommandInfo* info : terrafis::cli::RegisteredCommands()) {
+    CLI::App* sub = app.add_subcommand(info->name, info->summary);
+    std::unique_ptr<Command> command = info->make();
+    command->Setup(*sub);
+    entries.push_back({sub, std::move(command)});
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+
+  for (Entry& entry : entries) {
+    if (!entry.app->parsed()) continue;
+    try {
+      return entry.command->Run();
+    } catch (const terrafis::cli::UsageError& e) {
+      std::fprintf(stderr, "terrafis %s: error: %s\nRun with --help for more information.\n",
+                   entry.app->get_name().c_str(), e.what());
+      return kExitUsage;
+    } catch (const terrafis::cli::InputError& e) {
+      std::fprintf(stderr, "terrafis %s: error: %s\n", entry.app->get_name().c_str(), e.what());
+      return kExitBadInput;
+    }
+  }
+  return kExitUsage;  // unreachable: require_subcommand(1) guarantees one parsed subcommand
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return RunMain(argc, argv);
+  } catch (const std::exception& e) {
+    // Anything unexpected (out of memory, an I/O failure) still ends with a message, not abort().
+    std::fprintf(stderr, "terrafis: error: %s\n", e.what());
+    return kExitBadInput;
+  }
 }
