@@ -12,6 +12,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
 include(TerrafisWarnings)
+include(TerrafisInstall)  # terrafis_install_component() for optional components (tuner, …)
 include(GNUInstallDirs)
 
 option(TERRAFIS_BUILD_TESTS "Build the tests" ON)
@@ -29,14 +30,16 @@ if(TERRAFIS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Installation: headers, libraries and a terrafisConfig.cmake for find_package(terrafis).
+# Installation: headers, libraries and a terrafisConfig.cmake for find_package(terrafis). The core
+# export set (terrafis::fis) is installed here; optional components install their own export files
+# with terrafis_install_component() (tools/cmake/TerrafisInstall.cmake).
 include(CMakePackageConfigHelpers)
-install(EXPORT terrafisTargets NAMESPACE terrafis:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terrafis)
+install(EXPORT terrafisTargets NAMESPACE terrafis:: DESTINATION ${TERRAFIS_INSTALL_CMAKEDIR})
 configure_package_config_file(tools/cmake/terrafisConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/terrafisConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terrafis)
+  INSTALL_DESTINATION ${TERRAFIS_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/terrafisConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/terrafisConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/terrafisConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terrafis)
+  DESTINATION ${TERRAFIS_INSTALL_CMAKEDIR})

@@ -17,3 +17,6 @@ function(terrafis_test_area name dir)
 endfunction()
 
 terrafis_test_area(fis_tests ${CMAKE_CURRENT_SOURCE_DIR}/fis terrafis::fis)
+terrafis_test_area(cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake)

@@ -73,6 +73,7 @@ std::string AsciiChart(const std::vector<std::pair<double, double>>& samples, do
     const char* label = r == kHeight ? "1" : (r == (kHeight + 1) / 2 ? "0.5" : "");
     chart += fmt::format("{}{:>3} |", indent, label);
     for (int c = 0; c < kWidth; ++c) chart += heights[c] >= threshold ? '#' : ' ';
+    chart.erase(chart.find_last_not_of(' ') + 1);  // no trailing blanks
     chart += '\n';
   }
   chart += fmt::format("{}{:>3} +{}\n", indent, "0", std::string(kWidth, '-'));

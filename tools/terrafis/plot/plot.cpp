@@ -349,6 +349,46 @@ Color Viridis(double t) {
           kStops[i][2] + f * (kStops[i + 1][2] - kStops[i][2])};
 }
 
+// Iso-lines of the grid at `levels` (marching squares, linear interpolation along cell edges),
+// thin and translucent so that the colours stay readable.
+void DrawContours(cairo_t* cr, const Frame& f, const HeatmapGrid& grid,
+                  const std::vector<double>& levels) {
+  const std::size_t nx = grid.x.size(), ny = grid.y.size();
+  auto z = [&](std::size_t i, std::size_t j) { return grid.z[j * nx + i]; };
+  cairo_save(cr);
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.55);
+  cairo_set_line_width(cr, 1.0);
+  for (double level : levels) {
+    for (std::size_t j = 0; j + 1 < ny; ++j) {
+      for (std::size_t i = 0; i + 1 < nx; ++i) {
+        // Corners counter-clockwise from (i, j); an edge is crossed where its ends straddle level.
+        const double xs[4] = {grid.x[i], grid.x[i + 1], grid.x[i + 1], grid.x[i]};
+        const double ys[4] = {grid.y[j], grid.y[j], grid.y[j + 1], grid.y[j + 1]};
+        const double zs[4] = {z(i, j), z(i + 1, j), z(i + 1, j + 1), z(i, j + 1)};
+        if (std::isnan(zs[0]) || std::isnan(zs[1]) || std::isnan(zs[2]) || std::isnan(zs[3])) {
+          continue;
+        }
+        double px[4], py[4];
+        int crossings = 0;
+        for (int e = 0; e < 4; ++e) {
+          const int a = e, b = (e + 1) % 4;
+          if ((zs[a] < level) == (zs[b] < level)) continue;
+          const double t = (level - zs[a]) / (zs[b] - zs[a]);
+          px[crossings] = f.X(xs[a] + t * (xs[b] - xs[a]));
+          py[crossings] = f.Y(ys[a] + t * (ys[b] - ys[a]));
+          ++crossings;
+        }
+        for (int k = 0; k + 1 < crossings; k += 2) {
+          cairo_move_to(cr, px[k], py[k]);
+          cairo_line_to(cr, px[k + 1], py[k + 1]);
+        }
+      }
+    }
+  }
+  cairo_stroke(cr);
+  cairo_restore(cr);
+}
+
 bool IsPiecewiseLinear(fis::TermType type) {
   switch (type) {
     case fis::TermType::kTrapezoid:
@@ -562,8 +602,11 @@ bool PlotHeatmap(const HeatmapGrid& grid, const ChartOptions& options, const std
     f.top = options.title.empty() ? 18 : 42;
     f.right = options.width - (24 + 18 + 8 + bar_labels + (grid.z_label.empty() ? 12 : 34));
     f.bottom = options.height - (options.x_label.empty() ? 34 : 56);
-    // Square cells look right for a control surface over two normalised inputs.
+    // A square plot area looks right for a control surface over two inputs; centre it with
+    // its colour bar in the width there is.
     const double side = std::min(f.right - f.left, f.bottom - f.top);
+    const double shift = (f.right - f.left - side) / 2;
+    f.left += shift;
     f.right = f.left + side;
     f.bottom = f.top + side;
 
@@ -597,6 +640,7 @@ bool PlotHeatmap(const HeatmapGrid& grid, const ChartOptions& options, const std
     cairo_fill(cr);
     cairo_pattern_destroy(pattern);
     cairo_surface_destroy(image);
+    DrawContours(cr, f, grid, Ticks(z_min, z_max, 6));
 
     // Axes without grid lines over the colours: draw only ticks, labels and the frame.
     ChartOptions axes = options;
@@ -628,7 +672,7 @@ bool PlotHeatmap(const HeatmapGrid& grid, const ChartOptions& options, const std
       DrawText(cr, axes.x_label, (f.left + f.right) / 2, f.bottom + 30, 0.5, 0.0);
     }
     if (!axes.y_label.empty()) {
-      DrawText(cr, axes.y_label, 16, (f.top + f.bottom) / 2, 0.5, 0.0, -M_PI / 2);
+      DrawText(cr, axes.y_label, 16 + shift, (f.top + f.bottom) / 2, 0.5, 0.0, -M_PI / 2);
     }
     if (!axes.title.empty()) {
       SetFont(cr, kTitleFont, /*bold=*/true);
@@ -710,6 +754,16 @@ std::vector<Series> MembershipSeries(const fis::Variable& variable, int samples)
       series.y.push_back(y);
       any = any || std::isfinite(y);
     }
+    // Lift the pen where the term is zero away from its support, so that the terms' zero
+    // stretches do not pile up on the x axis.
+    std::vector<double> lifted = series.y;
+    for (std::size_t i = 0; i < lifted.size(); ++i) {
+      const bool zero = series.y[i] == 0.0;
+      const bool next_to_support =
+          (i > 0 && series.y[i - 1] != 0.0) || (i + 1 < lifted.size() && series.y[i + 1] != 0.0);
+      if (zero && !next_to_support) lifted[i] = kNaN;
+    }
+    series.y = std::move(lifted);
     if (any) result.push_back(std::move(series));  // linear/function terms have no curve
   }
   return result;

@@ -1,0 +1,474 @@
+// Tests of the terrafis command-line tool: each runs the real binary on small files and asserts
+// its exit code and the full text it prints. Expected numbers are computed by hand (see the
+// comments in tests/cli/data/*.rules).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kData = TERRAFIS_CLI_DATA;
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string Quote(const std::string& arg) {
+  std::string quoted = "'";
+  for (char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(TERRAFIS_BINARY_DIR) / "cli_test_tmp" / info->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+
+  // Runs terrafis with `args` in the test's directory, `input` on standard input.
+  Result Run(const std::vector<std::string>& args, const std::string& input = "") {
+    WriteFile(dir_ / "stdin.txt", input);
+    std::string command = "cd " + Quote(dir_.string()) + " && " + Quote(TERRAFIS_CLI);
+    for (const std::string& arg : args) command += " " + Quote(arg);
+    command += " <stdin.txt >stdout.txt 2>stderr.txt";
+    const int status = std::system(command.c_str());
+    Result result;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.out = ReadFile(dir_ / "stdout.txt");
+    result.err = ReadFile(dir_ / "stderr.txt");
+    fs::remove(dir_ / "stdin.txt");
+    fs::remove(dir_ / "stdout.txt");
+    fs::remove(dir_ / "stderr.txt");
+    return result;
+  }
+
+  std::string Data(const std::string& name) const { return kData + "/" + name; }
+  fs::path Path(const std::string& name) const { return dir_ / name; }
+
+  fs::path dir_;
+};
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// The closed form of data/step_mamdani.rules: the set is a = 1 - x on [0, 5.25] and b = x on
+// [5.25, 10] (for 0 < x < 1), so centroid = (a·5.25·2.625 + b·4.75·7.625) / (a·5.25 + b·4.75).
+double StepCentroid(double x) {
+  const double a = 1.0 - x, b = x;
+  return (a * 5.25 * 2.625 + b * 4.75 * 7.625) / (a * 5.25 + b * 4.75);
+}
+
+// --- usage, help and exit codes -----------------------------------------------------------------
+
+TEST_F(CliTest, NoSubcommandIsAUsageError) {
+  const Result r = Run({});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "A subcommand is required\nRun with --help for more information.\n");
+}
+
+TEST_F(CliTest, UnknownOptionIsAUsageError) {
+  const Result r = Run({"check", "--frobnicate", Data("tiny_tsk.rules")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "The following arguments were not expected: --frobnicate\nRun with --help for more "
+            "information.\n");
+}
+
+TEST_F(CliTest, EveryCommandHasHelp) {
+  for (const char* command : {"check", "fmt", "eval", "plot", "demo"}) {
+    const Result r = Run({command, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << command;
+    EXPECT_EQ(r.err, "") << command;
+    EXPECT_NE(r.out.find(std::string("terrafis ") + command), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--help"), std::string::npos) << r.out;
+  }
+  const Result top = Run({"--help"});
+  EXPECT_EQ(top.exit_code, 0);
+  for (const char* command : {"check", "fmt", "eval", "plot", "demo"}) {
+    EXPECT_NE(top.out.find(command), std::string::npos) << command;
+  }
+}
+
+TEST_F(CliTest, EvalWithoutInputsIsAUsageError) {
+  const Result r = Run({"eval", Data("tiny_tsk.rules")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err,
+            "terrafis eval: error: give --input FILE or --at NAME=VALUE\nRun with --help for more "
+            "information.\n");
+}
+
+TEST_F(CliTest, MalformedAtIsAUsageError) {
+  Result r = Run({"eval", Data("tiny_tsk.rules"), "--at", "x"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "terrafis eval: error: --at expects NAME=VALUE, got 'x'\nRun with --help for more "
+            "information.\n");
+  r = Run({"eval", Data("tiny_tsk.rules"), "--at", "x=0.2.5"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "terrafis eval: error: --at x: '0.2.5' is not a number\nRun with --help for more "
+            "information.\n");
+}
+
+TEST_F(CliTest, InputAndAtExcludeEachOther) {
+  WriteFile(Path("rows.csv"), "x\n0.5\n");
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--input", "rows.csv", "--at", "x=1"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+}
+
+// --- eval ---------------------------------------------------------------------------------------
+
+TEST_F(CliTest, EvalAtPrintsCsvOfInputsAndOutputs) {
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--at", "x=0.25"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out, "x,y\n0.25,2.5\n");  // y = 10·x
+}
+
+TEST_F(CliTest, EvalCsvFromFileAndStdin) {
+  // Exactly representable inputs whose y = 10·x is exact too; %.17g prints them as written.
+  const std::string rows = "x\n0\n0.5\n0.75\n1\n";
+  const std::string expected = "x,y\n0,0\n0.5,5\n0.75,7.5\n1,10\n";
+  WriteFile(Path("rows.csv"), rows);
+  Result r = Run({"eval", Data("tiny_tsk.rules"), "--input", "rows.csv"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, expected);
+  r = Run({"eval", Data("tiny_tsk.rules"), "--input", "-"}, rows);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, expected);
+}
+
+TEST_F(CliTest, EvalPrintsSeventeenSignificantDigits) {
+  // 0.1 is not representable: %.17g shows the double that was read, and 10·0.1's weighted average
+  // (0.9·0 + 0.1·10) / (0.9 + 0.1) is the double nearest 1.
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--at", "x=0.1"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  char expected[128];
+  const double x = 0.1, low = 1.0 - x, high = x;
+  std::snprintf(expected, sizeof expected, "x,y\n%.17g,%.17g\n", x,
+                (low * 0.0 + high * 10.0) / (low + high));
+  EXPECT_EQ(r.out, expected);
+  EXPECT_EQ(r.out.substr(0, 24), "x,y\n0.10000000000000001,");
+}
+
+TEST_F(CliTest, EvalMamdaniCentroidMatchesClosedForm) {
+  WriteFile(Path("rows.csv"), "x\n0.25\n0.5\n0.8\n");
+  const Result r = Run({"eval", Data("step_mamdani.rules"), "--input", "rows.csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 4u) << r.out;
+  EXPECT_EQ(lines[0], "x,y");
+  const double xs[] = {0.25, 0.5, 0.8};
+  for (int i = 0; i < 3; ++i) {
+    const std::string& line = lines[i + 1];
+    const std::size_t comma = line.find(',');
+    ASSERT_NE(comma, std::string::npos) << line;
+    EXPECT_EQ(std::stod(line.substr(0, comma)), xs[i]);
+    // Rounding in an analytic integration, not an approximation: a few ulps.
+    EXPECT_NEAR(std::stod(line.substr(comma + 1)), StepCentroid(xs[i]), 1e-12) << line;
+  }
+}
+
+TEST_F(CliTest, EvalCsvColumnsInAnyOrderAndOutputInProgramOrder) {
+  WriteFile(Path("rows.csv"), "roughness, slope\n0, 0\n");
+  const Result r = Run({"eval", Data("two_inputs.rules"), "--input", "rows.csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // slope 0, roughness 0: only FLAT∧SMOOTH → HIGH fires, fully: the centroid of the trapezoid
+  // 6 8 10 10 is (1·(6 + 2·2/3) + 2·9) / 3 = 76/9.
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 2u) << r.out;
+  EXPECT_EQ(lines[0], "slope,roughness,traversability");
+  EXPECT_EQ(lines[1].substr(0, 4), "0,0,");
+  EXPECT_NEAR(std::stod(lines[1].substr(4)), 76.0 / 9.0, 1e-12);
+}
+
+TEST_F(CliTest, MalformedCsvNumber) {
+  WriteFile(Path("rows.csv"), "x\n0.25\n0.5x\n");
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--input", "rows.csv"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err,
+            "rows.csv:3:1: error: invalid number '0.5x' for column 'x'\n"
+            " 3 | 0.5x\n"
+            "   | ^\n");
+}
+
+TEST_F(CliTest, MalformedCsvFieldCount) {
+  WriteFile(Path("rows.csv"), "slope,roughness\n0.1,0.2\n0.3,0.4,0.5\n");
+  const Result r = Run({"eval", Data("two_inputs.rules"), "--input", "rows.csv"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err,
+            "rows.csv:3:9: error: expected 2 fields as in the header, found 3\n"
+            " 3 | 0.3,0.4,0.5\n"
+            "   |         ^\n");
+}
+
+TEST_F(CliTest, CsvUnknownColumnSuggestsInput) {
+  WriteFile(Path("rows.csv"), "slope,roughnes\n0.1,0.2\n");
+  const Result r = Run({"eval", Data("two_inputs.rules"), "--input", "rows.csv"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err,
+            "rows.csv:1:7: error: unknown input 'roughnes'; did you mean 'roughness'?\n"
+            " 1 | slope,roughnes\n"
+            "   |       ^\n"
+            "rows.csv:1:1: error: no column for input 'roughness'\n"
+            " 1 | slope,roughnes\n"
+            "   | ^\n");
+}
+
+TEST_F(CliTest, CsvUnterminatedQuoteAndEmptyInput) {
+  WriteFile(Path("rows.csv"), "\"x\n");
+  Result r = Run({"eval", Data("tiny_tsk.rules"), "--input", "rows.csv"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err,
+            "rows.csv:1:1: error: unterminated quoted field\n"
+            " 1 | \"x\n"
+            "   | ^\n");
+  r = Run({"eval", Data("tiny_tsk.rules"), "--input", "-"}, "");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "<stdin>:1:1: error: empty CSV: expected a header line naming the inputs\n");
+}
+
+TEST_F(CliTest, MissingCsvFile) {
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--input", "nope.csv"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "nope.csv: error: cannot open file: No such file or directory\n");
+}
+
+TEST_F(CliTest, EvalAtUnknownAndMissingInputs) {
+  const Result r = Run({"eval", Data("two_inputs.rules"), "--at", "slop=0.5"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err,
+            "terrafis eval: error: --at: unknown input 'slop'; did you mean 'slope'?\n"
+            "terrafis eval: error: missing value for input 'slope' (add --at slope=…)\n"
+            "terrafis eval: error: missing value for input 'roughness' (add --at roughness=…)\n");
+}
+
+TEST_F(CliTest, ExplainTskRow) {
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--at", "x=0.25", "--explain"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  // LOW(0.25) = 0.75, HIGH(0.25) = 0.25; y = 2.5. A TSK output has no aggregated set to draw.
+  EXPECT_EQ(r.out,
+            "system tiny\n"
+            "  input x = 0.25\n"
+            "    LOW   0.75\n"
+            "    HIGH  0.25\n"
+            "  rules\n"
+            "    0.75      if x is LOW then y is ZERO\n"
+            "    0.25      if x is HIGH then y is TEN\n"
+            "  output y = 2.5\n"
+            "    activation  ZERO 0.75  TEN 0.25\n");
+}
+
+TEST_F(CliTest, ExplainMamdaniShowsTheAggregatedSet) {
+  const Result r = Run({"eval", Data("step_mamdani.rules"), "--at", "x=0.25", "--explain"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_GE(lines.size(), 18u) << r.out;
+  EXPECT_EQ(lines[0], "system step");
+  EXPECT_EQ(lines[1], "  input x = 0.25");
+  EXPECT_EQ(lines[2], "    LOW   0.75");
+  EXPECT_EQ(lines[3], "    HIGH  0.25");
+  EXPECT_EQ(lines[4], "  rules");
+  EXPECT_EQ(lines[5], "    0.75      if x is LOW then y is A");
+  EXPECT_EQ(lines[6], "    0.25      if x is HIGH then y is B");
+  ASSERT_EQ(lines[7].substr(0, 13), "  output y = ");
+  EXPECT_NEAR(std::stod(lines[7].substr(13)), StepCentroid(0.25), 1e-12);
+  EXPECT_EQ(lines[8], "    activation  A 0.75  B 0.25");
+  EXPECT_EQ(lines[9], "    aggregated set on [0, 10]:");
+  // 60 columns of 1/6 over [0, 10]: the set is 0.75 up to 5.25 (columns 0-31, the step falls
+  // inside column 31) and 0.25 after; rows are the levels 0.9, 0.7, 0.5, 0.3, 0.1.
+  const std::string high(32, '#'), low(28, '#');
+  EXPECT_EQ(lines[10], "      1 |");
+  EXPECT_EQ(lines[11], "        |" + high);
+  EXPECT_EQ(lines[12], "    0.5 |" + high);
+  EXPECT_EQ(lines[13], "        |" + high);
+  EXPECT_EQ(lines[14], "        |" + high + low);
+  EXPECT_EQ(lines[15], "      0 +" + std::string(60, '-'));
+  // The centroid 3.78… falls in column 22.
+  EXPECT_EQ(lines[16], "        0" + std::string(22, ' ') + "^" + std::string(36, ' ') + "10");
+}
+
+TEST_F(CliTest, ExplainNeedsOneRow) {
+  WriteFile(Path("rows.csv"), "x\n0.1\n0.2\n");
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--input", "rows.csv", "--explain"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "terrafis eval: error: --explain needs exactly one row of inputs, got 2\nRun with "
+            "--help for more information.\n");
+}
+
+// --- check --------------------------------------------------------------------------------------
+
+TEST_F(CliTest, CheckCleanFilesPrintsNothing) {
+  const Result r = Run({"check", Data("tiny_tsk.rules"), Data("step_mamdani.rules")});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");
+}
+
+TEST_F(CliTest, CheckMissingFile) {
+  const Result r = Run({"check", "missing.rules"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("missing.rules: error: "), std::string::npos) << r.out;
+}
+
+TEST_F(CliTest, CheckUnsupportedExtension) {
+  WriteFile(Path("system.xyz"), "whatever\n");
+  const Result r = Run({"check", "system.xyz"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "system.xyz: error: unsupported file type '.xyz' (supported: '.rules')\n");
+}
+
+// --- fmt ----------------------------------------------------------------------------------------
+
+TEST_F(CliTest, FmtInPlaceRewritesAtomicallyAndIsIdempotent) {
+  // The same system with untidy spacing.
+  std::string messy = ReadFile(Data("tiny_tsk.rules"));
+  for (std::size_t at = messy.find("term"); at != std::string::npos;
+       at = messy.find("term", at + 8)) {
+    messy.replace(at, 4, "term   ");
+  }
+  WriteFile(Path("messy.rules"), messy);
+
+  const Result printed = Run({"fmt", "messy.rules"});
+  ASSERT_EQ(printed.exit_code, 0) << printed.err;
+  EXPECT_EQ(ReadFile(Path("messy.rules")), messy);  // printing leaves the file alone
+  EXPECT_NE(printed.out, messy);
+
+  const Result check_before = Run({"fmt", "--check", "messy.rules"});
+  EXPECT_EQ(check_before.exit_code, 1);
+  EXPECT_EQ(check_before.out, "messy.rules: not in canonical form\n");
+
+  const Result in_place = Run({"fmt", "--in-place", "messy.rules"});
+  EXPECT_EQ(in_place.exit_code, 0) << in_place.err;
+  EXPECT_EQ(in_place.out, "");
+  EXPECT_EQ(ReadFile(Path("messy.rules")), printed.out);
+
+  const Result check_after = Run({"fmt", "--check", "messy.rules"});
+  EXPECT_EQ(check_after.exit_code, 0);
+  EXPECT_EQ(check_after.out, "");
+
+  // Only the file itself is in the directory: no temporary file was left behind.
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    names.push_back(entry.path().filename().string());
+  }
+  EXPECT_EQ(names, std::vector<std::string>{"messy.rules"});
+
+  // Formatting the formatted file changes nothing.
+  const Result again = Run({"fmt", "messy.rules"});
+  EXPECT_EQ(again.out, printed.out);
+}
+
+TEST_F(CliTest, FmtRefusesFilesWithErrors) {
+  const std::string broken = "system s {\n  input x [0, 1] {\n    term A triangle 0 1\n";
+  WriteFile(Path("broken.rules"), broken);
+  const Result r = Run({"fmt", "--in-place", "broken.rules"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("broken.rules:"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadFile(Path("broken.rules")), broken);
+}
+
+TEST_F(CliTest, FmtSeveralFilesNeedInPlace) {
+  const Result r = Run({"fmt", Data("tiny_tsk.rules"), Data("step_mamdani.rules")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "terrafis fmt: error: several files need --in-place or --check\nRun with --help for "
+            "more information.\n");
+}
+
+// --- plot and demo ------------------------------------------------------------------------------
+
+TEST_F(CliTest, PlotWritesMembershipAndSurfaceImages) {
+  const Result r =
+      Run({"plot", Data("two_inputs.rules"), "--out", "plots", "--format", "both", "--grid", "21"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string expected;
+  for (const char* stem :
+       {"traversability-slope", "traversability-roughness", "traversability-traversability",
+        "traversability-surface-traversability"}) {
+    expected += std::string("plots/") + stem + ".png\nplots/" + stem + ".svg\n";
+  }
+  EXPECT_EQ(r.out, expected);
+  for (const std::string& line : Lines(r.out)) {
+    const std::string bytes = ReadFile(Path(line));
+    if (line.ends_with(".png")) {
+      EXPECT_EQ(bytes.substr(0, 8), "\x89PNG\r\n\x1a\n") << line;
+    } else {
+      EXPECT_EQ(bytes.substr(0, 5), "<?xml") << line;
+      EXPECT_NE(bytes.find("<svg"), std::string::npos) << line;
+    }
+  }
+  // Nothing else in the directory (no temporary files).
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(Path("plots"))) ++files;
+  EXPECT_EQ(files, 8);
+}
+
+TEST_F(CliTest, PlotOneInputSystemDrawsACurve) {
+  const Result r = Run({"plot", Data("tiny_tsk.rules"), "--out", "."});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // TSK constants are drawn as singletons; the response y(x) as a curve.
+  EXPECT_EQ(r.out, "./tiny-x.png\n./tiny-y.png\n./tiny-curve-y.png\n");
+}
+
+TEST_F(CliTest, DemoPrintsTheTraversabilityTable) {
+  const Result r = Run({"demo", "--rules", Data("two_inputs.rules"), "--steps", "3"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 7u) << r.out;
+  EXPECT_EQ(lines[0], "traversability (no description) from " + Data("two_inputs.rules"));
+  EXPECT_EQ(lines[1], "traversability [0, 10] for slope (rows) x roughness (columns)");
+  EXPECT_EQ(lines[2], "");
+  EXPECT_EQ(lines[3], "slope \\ roughness      0    0.5      1");
+  // Grid corners and centre by hand: (0, 0) only HIGH fires → 76/9 = 8.44; (0, 1) FLAT∧ROCKY →
+  // LOW, centroid of 0 0 2 4 = (2·1 + 1·(2 + 2/3)) / 3 = 14/9 = 1.56; (0.5, 0.5) SLOPED∧ROUGH →
+  // MEDIUM = 5; every STEEP cell is LOW = 1.56; (0, 0.5) FLAT∧ROUGH → MEDIUM = 5.
+  EXPECT_EQ(lines[4], "                0   8.44   5.00   1.56");
+  EXPECT_EQ(lines[5], "              0.5   8.44   5.00   1.56");
+  EXPECT_EQ(lines[6], "                1   1.56   1.56   1.56");
+}
+
+TEST_F(CliTest, DemoRunsWithNoFiles) {
+  const Result r = Run({"demo"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  // 11 x 11 grid: three header lines, the column header and 11 rows.
+  EXPECT_EQ(Lines(r.out).size(), 15u) << r.out;
+}
+
+}  // namespace

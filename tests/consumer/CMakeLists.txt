@@ -1,0 +1,10 @@
+# A tiny project that uses an installed terrafis through find_package(terrafis), built by
+# run_consumer_test.cmake against a temporary install prefix: proves the installed headers,
+# library and terrafisConfig.cmake are enough on their own.
+cmake_minimum_required(VERSION 3.25)
+project(terrafis_consumer LANGUAGES CXX)
+
+find_package(terrafis 0.1 REQUIRED COMPONENTS fis)
+
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE terrafis::fis)

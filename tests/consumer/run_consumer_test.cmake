@@ -1,0 +1,45 @@
+# cmake -P script behind the `consumer_find_package` test: installs the build tree into a temporary
+# prefix, configures and builds tests/consumer against it with find_package(terrafis), runs the
+# consumer and compares its output with hand-computed values.
+# Arguments: BUILD_DIR (the terrafis build tree), SOURCE_DIR (tests/consumer), WORK_DIR (scratch),
+# GENERATOR, CXX (the compiler the build tree uses).
+foreach(argument BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR CXX)
+  if(NOT DEFINED ${argument})
+    message(FATAL_ERROR "run_consumer_test.cmake: -D${argument}=… is missing")
+  endif()
+endforeach()
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE result OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT result EQUAL 0)
+    string(REPLACE ";" " " command "${ARGN}")
+    message(FATAL_ERROR "failed (${result}): ${command}\n${out}\n${err}")
+  endif()
+  set(run_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+set(prefix "${WORK_DIR}/prefix")
+run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+
+foreach(installed include/terrafis/fis/model.h include/terrafis/fis/rules.h
+    include/terrafis/fis/program.h include/terrafis/fis/diagnostic.h)
+  if(NOT EXISTS "${prefix}/${installed}")
+    message(FATAL_ERROR "not installed: ${installed}")
+  endif()
+endforeach()
+
+# Only the prefix is visible: no package registry, so the build tree cannot stand in for it.
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -G "${GENERATOR}"
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${prefix}
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
+run("${WORK_DIR}/build/consumer")
+
+# Hand computation: LOW(x) = 1 - x, HIGH(x) = x on [0, 1]; y = (LOW·0 + HIGH·10) / (LOW + HIGH),
+# so y(0.25) = 2.5, y(0.5) = 5; at x = 1 only the HIGH rule fires (LOW = 0), y = 10.
+set(expected "y(0.25) = 2.5\ny(0.5) = 5\ny(1) = 10\n")
+if(NOT run_output STREQUAL expected)
+  message(FATAL_ERROR "consumer printed:\n${run_output}\nexpected:\n${expected}")
+endif()
+message(STATUS "consumer built against ${prefix} and printed the expected values")
