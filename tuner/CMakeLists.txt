@@ -1,1 +1,19 @@
-# terrafis::tuner — NLopt-based tuning of membership functions against labelled sets (issue 4).
+# terrafis::tuner — NLopt-based tuning of membership functions against labelled sets (issue 4):
+# Howard et al. (2001)'s Design Optimization Procedure.
+find_package(NLopt REQUIRED CONFIG)
+find_package(nlohmann_json REQUIRED)
+file(GLOB TERRAFIS_TUNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(terrafis_tuner ${TERRAFIS_TUNER_SOURCES})
+add_library(terrafis::tuner ALIAS terrafis_tuner)
+set_target_properties(terrafis_tuner PROPERTIES EXPORT_NAME tuner OUTPUT_NAME terrafis_tuner
+  POSITION_INDEPENDENT_CODE ON)
+target_include_directories(terrafis_tuner PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(terrafis_tuner PUBLIC cxx_std_20)
+target_link_libraries(terrafis_tuner PUBLIC terrafis::fis PRIVATE NLopt::nlopt
+  nlohmann_json::nlohmann_json)
+terrafis_warnings(terrafis_tuner)
+install(TARGETS terrafis_tuner EXPORT terrafisTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
