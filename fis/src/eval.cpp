@@ -53,6 +53,9 @@ View MakeView(const ProgramData& pd, void* scratch) {
 inline double TermValue(const ProgramData& pd, const CTerm& t, double x, const View& v) {
   const double* p = pd.params.data() + t.param_offset;
   switch (t.type) {
+    case TermType::kTrapezoid:
+      if (IsNaN(x)) return kNaN;
+      return t.height * TrapezoidShape(p[0], p[1], p[2], p[3], x);
     case TermType::kConstant:
       return p[0];
     case TermType::kLinear: {
@@ -300,32 +303,39 @@ inline double PieceValue(const ActivePiece& p, double x, double x0) {
   return p.implication == TNorm::kMinimum ? (mu < p.degree ? mu : p.degree) : mu * p.degree;
 }
 
-// Builds the aggregated set of an exact output as points (x, y), interleaved, in x order; the set
-// is linear between consecutive points (a repeated x marks a jump). Returns the point count.
-int BuildPolyline(const ProgramData& pd, const COutput& co, const View& v) {
-  double* out = v.points;
-  int points = 0;
-  auto emit = [&](double x, double y) {
-    out[2 * points] = x;
-    out[2 * points + 1] = y;
-    ++points;
-  };
-  // Scratch for one interval lives after the polyline's worst case: the candidates are few.
+// Walks the aggregated set of an exact output from left to right as linear segments
+// segment(xa, ya, xb, yb). Within one interval between the output's static knots every active term
+// is one line; the set is linear between the interval ends, the clip crossings and (for max) the
+// pairwise crossings of the lines, so those are the segment ends.
+template <bool kSum, typename Segment>
+void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Segment& segment) {
   constexpr int kLocal = 64;
   ActivePiece local_pieces[kLocal];
-  double local_cand[512];  // candidates are capped below this (see the pairwise loop)
-  const bool sum = !co.merged;
+  double cand[512];  // 2 + pieces + 3 * pairs, capped below
+  constexpr bool sum = kSum;
+  const bool bounded = co.aggregation == SNorm::kBoundedSum;
   const int output_index = static_cast<int>(&co - pd.out.data());
   const Firing* firings = v.firings + co.firing_offset;
   const int firing_count = v.count[output_index];
+  const CInterval* const intervals = pd.intervals.data();
+  const CPiece* const pieces = pd.pieces.data();
+  const double* const act = v.act + co.term_begin;
+  const TNorm merged_implication = co.merged_implication;
   for (int k = co.interval_begin; k < co.interval_end; ++k) {
-    const CInterval& in = pd.intervals[k];
+    const CInterval& in = intervals[k];
     int active = 0;
-    for (int p = in.piece_begin; p < in.piece_end && active < kLocal; ++p) {
-      const CPiece& piece = pd.pieces[p];
-      if (!sum) {
-        const double a = v.act[co.term_begin + piece.local_term];
-        if (a > 0.0) local_pieces[active++] = {piece.alpha, piece.beta, a, co.merged_implication};
+    const int piece_end = std::min(in.piece_end, in.piece_begin + kLocal);
+    for (int p = in.piece_begin; p < piece_end; ++p) {
+      const CPiece& piece = pieces[p];
+      if constexpr (!sum) {
+        const double a = act[piece.local_term];
+        if (a > 0.0) {
+          ActivePiece& ap = local_pieces[active++];
+          ap.y0 = piece.alpha;
+          ap.slope = piece.beta;
+          ap.degree = a;
+          ap.implication = merged_implication;
+        }
       } else {
         for (int f = 0; f < firing_count && active < kLocal; ++f) {
           if (firings[f].local_term == piece.local_term && firings[f].degree > 0.0) {
@@ -336,27 +346,96 @@ int BuildPolyline(const ProgramData& pd, const COutput& co, const View& v) {
       }
     }
     if (active == 0) {
-      emit(in.x0, 0.0);
-      emit(in.x1, 0.0);
+      segment(in.x0, 0.0, in.x1, 0.0);
       continue;
     }
-    auto value = [&](double x) {
-      double g = 0.0;
-      for (int j = 0; j < active; ++j) {
-        const double f = PieceValue(local_pieces[j], x, in.x0);
-        g = sum ? g + f : (g < f ? f : g);
+    if (active == 1) {
+      // One term: its line, clipped (min) or scaled (prod); at most one kink.
+      const ActivePiece& p = local_pieces[0];
+      const double y0 = p.y0, y1 = p.y0 + p.slope * (in.x1 - in.x0);
+      double g0, g1;
+      if (p.implication == TNorm::kMinimum) {
+        g0 = y0 < p.degree ? y0 : p.degree;
+        g1 = y1 < p.degree ? y1 : p.degree;
+        if ((y0 - p.degree) * (y1 - p.degree) < 0.0) {
+          const double xc = in.x0 + (p.degree - y0) / p.slope;
+          if (xc > in.x0 && xc < in.x1) {
+            segment(in.x0, g0, xc, p.degree);
+            segment(xc, p.degree, in.x1, g1);
+            continue;
+          }
+        }
+      } else {
+        g0 = y0 * p.degree;
+        g1 = y1 * p.degree;
       }
-      if (co.aggregation == SNorm::kBoundedSum && g > 1.0) g = 1.0;
+      if (bounded) {
+        g0 = g0 > 1.0 ? 1.0 : g0;
+        g1 = g1 > 1.0 ? 1.0 : g1;
+      }
+      segment(in.x0, g0, in.x1, g1);
+      continue;
+    }
+    if constexpr (!sum) {
+      if (active == 2) {
+        // Two terms: between their kinks both are linear, and their max has at most one more
+        // kink where they cross.
+        const ActivePiece& pa = local_pieces[0];
+        const ActivePiece& pb = local_pieces[1];
+        double ks[4];
+        int nk = 0;
+        ks[nk++] = in.x0;
+        if (pa.implication == TNorm::kMinimum && pa.slope != 0.0) {
+          AddCandidate(ks, &nk, in.x0 + (pa.degree - pa.y0) / pa.slope, in.x0, in.x1);
+        }
+        if (pb.implication == TNorm::kMinimum && pb.slope != 0.0) {
+          AddCandidate(ks, &nk, in.x0 + (pb.degree - pb.y0) / pb.slope, in.x0, in.x1);
+        }
+        if (nk == 3 && ks[2] < ks[1]) std::swap(ks[1], ks[2]);
+        ks[nk++] = in.x1;
+        double xl = ks[0];
+        double al = PieceValue(pa, xl, in.x0), bl = PieceValue(pb, xl, in.x0);
+        for (int c = 1; c < nk; ++c) {
+          const double xr = ks[c];
+          const double ar = PieceValue(pa, xr, in.x0), br = PieceValue(pb, xr, in.x0);
+          const double dl = al - bl, dr = ar - br;
+          const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
+          if (dl * dr < 0.0) {
+            const double t = dl / (dl - dr);
+            const double xm = xl + t * (xr - xl);
+            const double ym = al + t * (ar - al);
+            segment(xl, gl, xm, ym);
+            segment(xm, ym, xr, gr);
+          } else {
+            segment(xl, gl, xr, gr);
+          }
+          xl = xr;
+          al = ar;
+          bl = br;
+        }
+        continue;
+      }
+    }
+    // The unbounded aggregate at x (sum or max of the active pieces).
+    auto raw = [&](double x) {
+      double g = 0.0;
+      if constexpr (sum) {
+        for (int j = 0; j < active; ++j) g += PieceValue(local_pieces[j], x, in.x0);
+      } else {
+        for (int j = 0; j < active; ++j) {
+          const double f = PieceValue(local_pieces[j], x, in.x0);
+          g = g < f ? f : g;
+        }
+      }
       return g;
     };
     if (in.flat) {
-      const double g = value(in.x0);
-      emit(in.x0, g);
-      emit(in.x1, g);
+      double g = raw(in.x0);
+      if (bounded && g > 1.0) g = 1.0;
+      segment(in.x0, g, in.x1, g);
       continue;
     }
     int n = 0;
-    double* cand = local_cand;
     cand[n++] = in.x0;
     for (int j = 0; j < active; ++j) {
       const ActivePiece& p = local_pieces[j];
@@ -364,12 +443,12 @@ int BuildPolyline(const ProgramData& pd, const COutput& co, const View& v) {
         AddCandidate(cand, &n, in.x0 + (p.degree - p.y0) / p.slope, in.x0, in.x1);
       }
     }
-    if (!sum) {
-      for (int j = 0; j < active && n < 480; ++j) {
+    if constexpr (!sum) {
+      for (int j = 0; j < active && n < 500; ++j) {
         const ActivePiece& a = local_pieces[j];
         const bool clip_a = a.implication == TNorm::kMinimum;
         const Line la = clip_a ? Line{a.y0, a.slope} : Line{a.y0 * a.degree, a.slope * a.degree};
-        for (int i = j + 1; i < active && n < 480; ++i) {
+        for (int i = j + 1; i < active && n < 500; ++i) {
           const ActivePiece& b = local_pieces[i];
           const bool clip_b = b.implication == TNorm::kMinimum;
           const Line lb = clip_b ? Line{b.y0, b.slope} : Line{b.y0 * b.degree, b.slope * b.degree};
@@ -381,54 +460,68 @@ int BuildPolyline(const ProgramData& pd, const COutput& co, const View& v) {
     }
     cand[n++] = in.x1;
     SortSmall(cand + 1, n - 2);
-    if (co.aggregation == SNorm::kBoundedSum) {
-      // Between candidates the unbounded sum is linear: add its crossings of 1.
-      double prev_x = cand[0];
-      double prev_s = 0.0;
-      for (int j = 0; j < active; ++j) prev_s += PieceValue(local_pieces[j], prev_x, in.x0);
-      emit(prev_x, prev_s > 1.0 ? 1.0 : prev_s);
-      for (int c = 1; c < n; ++c) {
-        const double x = cand[c];
-        double s = 0.0;
-        for (int j = 0; j < active; ++j) s += PieceValue(local_pieces[j], x, in.x0);
-        if ((prev_s - 1.0) * (s - 1.0) < 0.0) {
-          emit(prev_x + (1.0 - prev_s) / (s - prev_s) * (x - prev_x), 1.0);
-        }
-        emit(x, s > 1.0 ? 1.0 : s);
-        prev_x = x;
-        prev_s = s;
+    double xa = cand[0], ga = raw(xa);
+    for (int c = 1; c < n; ++c) {
+      const double xb = cand[c], gb = raw(xb);
+      if (bounded && (ga - 1.0) * (gb - 1.0) < 0.0) {
+        // The sum crosses 1 inside the segment: split there.
+        const double xm = xa + (1.0 - ga) / (gb - ga) * (xb - xa);
+        segment(xa, ga > 1.0 ? 1.0 : ga, xm, 1.0);
+        segment(xm, 1.0, xb, gb > 1.0 ? 1.0 : gb);
+      } else if (bounded) {
+        segment(xa, ga > 1.0 ? 1.0 : ga, xb, gb > 1.0 ? 1.0 : gb);
+      } else {
+        segment(xa, ga, xb, gb);
       }
-    } else {
-      for (int c = 0; c < n; ++c) emit(cand[c], value(cand[c]));
+      xa = xb;
+      ga = gb;
     }
   }
-  return points;
+}
+
+template <typename Segment>
+void Segments(const ProgramData& pd, const COutput& co, const View& v, Segment&& segment) {
+  if (co.merged)
+    ForEachSegment<false>(pd, co, v, segment);
+  else
+    ForEachSegment<true>(pd, co, v, segment);
 }
 
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
-  const int n = BuildPolyline(pd, co, v);
-  const double* p = v.points;
   const double origin = co.min;  // moments about the range start, for accuracy
-  double area = 0.0, moment = 0.0;
-  for (int i = 0; i + 1 < n; ++i) {
-    const double xa = p[2 * i] - origin, ya = p[2 * i + 1];
-    const double xb = p[2 * i + 2] - origin, yb = p[2 * i + 3];
-    const double w = xb - xa;
-    if (w <= 0.0) continue;
-    area += 0.5 * w * (ya + yb);
-    moment += w / 6.0 * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
+  if (co.defuzzifier == DefuzzifierType::kCentroid) {
+    double area = 0.0, moment = 0.0;
+    Segments(pd, co, v, [&](double xa, double ya, double xb, double yb) {
+      const double w = xb - xa;
+      if (!(w > 0.0) || (ya == 0.0 && yb == 0.0)) return;
+      xa -= origin;
+      xb -= origin;
+      area += 0.5 * w * (ya + yb);
+      moment += w / 6.0 * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
+    });
+    return origin + moment / area;
   }
+  // The other defuzzifiers read the set as a polyline of points.
+  double* p = v.points;
+  int n = 0;
+  double area = 0.0;
+  Segments(pd, co, v, [&](double xa, double ya, double xb, double yb) {
+    p[2 * n] = xa;
+    p[2 * n + 1] = ya;
+    p[2 * n + 2] = xb;
+    p[2 * n + 3] = yb;
+    n += 2;
+    if (xb > xa) area += 0.5 * (xb - xa) * (ya + yb);
+  });
   switch (co.defuzzifier) {
-    case DefuzzifierType::kCentroid:
-      return origin + moment / area;
     case DefuzzifierType::kBisector: {
       if (!(area > 0.0)) return kNaN;
       double remaining = 0.5 * area;
-      for (int i = 0; i + 1 < n; ++i) {
+      for (int i = 0; i + 1 < n; i += 2) {
         const double xa = p[2 * i], ya = p[2 * i + 1];
         const double xb = p[2 * i + 2], yb = p[2 * i + 3];
         const double w = xb - xa;
-        if (w <= 0.0) continue;
+        if (!(w > 0.0)) continue;
         const double piece = 0.5 * w * (ya + yb);
         if (piece < remaining) {
           remaining -= piece;
@@ -436,13 +529,9 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
         }
         // Solve ya*s + (yb-ya)/(2w) s^2 = remaining for s in [0, w].
         const double k = (yb - ya) / w;
-        double s;
-        if (std::abs(k) < 1e-300) {
-          s = remaining / ya;
-        } else {
-          const double disc = std::max(0.0, ya * ya + 2.0 * k * remaining);
-          s = 2.0 * remaining / (ya + std::sqrt(disc));
-        }
+        const double disc = std::max(0.0, ya * ya + 2.0 * k * remaining);
+        const double s =
+            (ya + std::sqrt(disc)) > 0.0 ? 2.0 * remaining / (ya + std::sqrt(disc)) : 0.0;
         return xa + std::min(std::max(s, 0.0), w);
       }
       return co.max;
@@ -462,7 +551,7 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
       if (first < 0) return kNaN;
       if (co.defuzzifier == DefuzzifierType::kSmallestOfMaximum) return p[2 * first];
       if (co.defuzzifier == DefuzzifierType::kLargestOfMaximum) return p[2 * last];
-      // Mean of the first maximal plateau (as fuzzylite's MeanOfMaximum keeps the first one).
+      // Mean of the first maximal plateau (fuzzylite's MeanOfMaximum keeps the first one).
       int end = first;
       while (end + 1 < n && IsEq(p[2 * (end + 1) + 1], ymax)) ++end;
       return 0.5 * (p[2 * first] + p[2 * end]);
@@ -503,13 +592,15 @@ struct RuleRecorder {
 };
 
 template <typename Recorder>
-void Run(const ProgramData& pd, const double* inputs, double* outputs, void* scratch, State* state,
+void Run(const ProgramData& pd, const View& v, const double* inputs, double* outputs, State* state,
          Recorder& recorder) noexcept {
-  const View v = MakeView(pd, scratch);
   const std::size_t num_inputs = pd.inputs.size();
-  std::copy(inputs, inputs + num_inputs, v.values);
-  std::fill(v.values + num_inputs, v.values + num_inputs + pd.outputs.size(), kNaN);
+  const std::size_t num_outputs = pd.outputs.size();
+  for (std::size_t i = 0; i < num_inputs; ++i) v.values[i] = inputs[i];
+  for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
   double* previous = state ? state->previous().data() : nullptr;
+  const CTerm* terms = pd.terms.data();
+  const double* params = pd.params.data();
 
   for (const CSystem& sys : pd.systems) {
     for (int i = sys.input_begin; i < sys.input_end; ++i) {
@@ -517,24 +608,60 @@ void Run(const ProgramData& pd, const double* inputs, double* outputs, void* scr
       const double x = v.values[in.source_slot];
       v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
     }
-    for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
-      const CMu& mu = pd.mus[m];
-      v.mu[m] = TermValue(pd, pd.terms[mu.term], v.values[mu.slot], v);
+    if (sys.trapezoid_mus) {
+      for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
+        const CMu& mu = pd.mus[m];
+        const CTerm& t = terms[mu.term];
+        const double* p = params + t.param_offset;
+        const double x = v.values[mu.slot];
+        v.mu[m] = IsNaN(x) ? kNaN : t.height * TrapezoidShape(p[0], p[1], p[2], p[3], x);
+      }
+    } else {
+      for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
+        const CMu& mu = pd.mus[m];
+        v.mu[m] = TermValue(pd, terms[mu.term], v.values[mu.slot], v);
+      }
     }
     for (int o = sys.output_begin; o < sys.output_end; ++o) {
       const COutput& co = pd.out[o];
-      std::fill(v.act + co.term_begin, v.act + co.term_end, 0.0);
+      for (int t = co.term_begin; t < co.term_end; ++t) v.act[t] = 0.0;
       v.fired[o] = 0;
       v.count[o] = 0;
     }
     for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
       const CRule& rule = pd.rules[r];
-      const double degree = rule.weight * RunOps(pd.ops.data() + rule.op_begin,
-                                                 pd.ops.data() + rule.op_end, v.mu, v.act, v.stack);
+      double antecedent;
+      switch (rule.fast) {
+        case CRule::kSingle:
+          antecedent = v.mu[rule.mu_a];
+          break;
+        case CRule::kMinOfTwo:
+          antecedent = FlMin(v.mu[rule.mu_a], v.mu[rule.mu_b]);
+          break;
+        case CRule::kProdOfTwo:
+          antecedent = v.mu[rule.mu_a] * v.mu[rule.mu_b];
+          break;
+        default:
+          antecedent = RunOps(pd.ops.data() + rule.op_begin, pd.ops.data() + rule.op_end, v.mu,
+                              v.act, v.stack);
+      }
+      const double degree = rule.weight * antecedent;
       recorder.Rule(r, degree);
       if (!Fires(degree)) continue;
+      if (rule.plain_act >= 0) {  // one unhedged consequent on a merged max output
+        double& a = v.act[rule.plain_act];
+        a = FlMax(a, degree);
+        v.fired[rule.plain_output] = 1;
+        continue;
+      }
       for (int c = rule.consequent_begin; c < rule.consequent_end; ++c) {
         const CConsequent& cons = pd.consequents[c];
+        if (cons.plain_max) {
+          double& a = v.act[cons.out_term];
+          a = FlMax(a, degree);
+          v.fired[cons.output] = 1;
+          continue;
+        }
         double d = degree;
         for (int h = cons.hedge_end - 1; h >= cons.hedge_begin; --h) {
           d = ApplyHedge(static_cast<Hedge>(pd.hedges[h]), d);
@@ -609,7 +736,8 @@ double AggregatedMembership(const ProgramData& pd, int output, const void* scrat
 void Evaluate(const Program& program, const double* inputs, double* outputs, Scratch& scratch,
               State* state) noexcept {
   detail::NoRecorder recorder;
-  detail::Run(program.data(), inputs, outputs, scratch.data(), state, recorder);
+  const detail::View v = detail::MakeView(program.data(), scratch.data());
+  detail::Run(program.data(), v, inputs, outputs, state, recorder);
 }
 
 void EvaluateBatch(const Program& program, const double* inputs, std::size_t rows, double* outputs,
@@ -617,8 +745,9 @@ void EvaluateBatch(const Program& program, const double* inputs, std::size_t row
   const detail::ProgramData& pd = program.data();
   const std::size_t ni = pd.inputs.size(), no = pd.outputs.size();
   detail::NoRecorder recorder;
+  const detail::View v = detail::MakeView(pd, scratch.data());
   for (std::size_t r = 0; r < rows; ++r) {
-    detail::Run(pd, inputs + r * ni, outputs + r * no, scratch.data(), state, recorder);
+    detail::Run(pd, v, inputs + r * ni, outputs + r * no, state, recorder);
   }
 }
 
@@ -628,8 +757,8 @@ Explanation Explain(const Program& program, const double* inputs, State* state) 
   std::vector<double> outputs(pd.outputs.size());
   std::vector<double> degrees(pd.rules.size(), 0.0);
   detail::RuleRecorder recorder{&degrees};
-  detail::Run(pd, inputs, outputs.data(), scratch.data(), state, recorder);
   const detail::View v = detail::MakeView(pd, scratch.data());
+  detail::Run(pd, v, inputs, outputs.data(), state, recorder);
 
   Explanation e;
   const Model& model = pd.model;

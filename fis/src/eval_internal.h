@@ -30,16 +30,8 @@ inline bool IsGE(double a, double b) { return IsEq(a, b) || a > b; }
 inline bool IsFinite(double x) { return !(IsNaN(x) || x == kInf || x == -kInf); }
 
 // fuzzylite's Op::min/Op::max: a NaN operand is ignored.
-inline double FlMin(double a, double b) {
-  if (IsNaN(a)) return b;
-  if (IsNaN(b)) return a;
-  return a < b ? a : b;
-}
-inline double FlMax(double a, double b) {
-  if (IsNaN(a)) return b;
-  if (IsNaN(b)) return a;
-  return a > b ? a : b;
-}
+inline double FlMin(double a, double b) { return a < b ? a : (IsNaN(b) ? a : b); }
+inline double FlMax(double a, double b) { return a > b ? a : (IsNaN(b) ? a : b); }
 inline double FlBound(double x, double lo, double hi) {
   if (x > hi) return hi;
   if (x < lo) return lo;
@@ -51,7 +43,8 @@ inline double FlScale(double x, double from_min, double from_max, double to_min,
 
 // A rule fires when its activation degree is greater than zero beyond the tolerance
 // (fuzzylite's Rule::trigger uses Op::isGt(degree, 0.0)).
-inline bool Fires(double degree) { return IsGt(degree, 0.0); }
+// For any double (NaN included) Op::isGt(d, 0) is exactly d >= 1e-6.
+inline bool Fires(double degree) { return degree >= kMachEps; }
 
 inline double ApplyTNorm(TNorm norm, double a, double b) {
   switch (norm) {
@@ -119,15 +112,18 @@ inline double ApplyHedge(Hedge hedge, double x) {
   return kNaN;
 }
 
-// fuzzylite's Trapezoid::membership (shoulders are trapezoids with infinite vertices).
+// fuzzylite's Trapezoid::membership (shoulders are trapezoids with infinite vertices), for x not
+// NaN. fuzzylite's Op::isLt(x, a) is "not within 1e-6 and x < a", which for a non-NaN x is exactly
+// a - x >= 1e-6 (and Op::isGt(x, d) is x - d >= 1e-6), so the tolerance costs one subtraction.
 inline double TrapezoidShape(double a, double b, double c, double d, double x) {
-  if (IsLt(x, a) || IsGt(x, d)) return 0.0;
-  if (IsLt(x, b)) {
+  if (a - x >= kMachEps || x - d >= kMachEps) return 0.0;
+  if (b - x >= kMachEps) {  // isLt(x, b)
     if (a == -kInf) return 1.0;
-    return FlMin(1.0, (x - a) / (b - a));
+    const double r = (x - a) / (b - a);
+    return r < 1.0 ? r : 1.0;
   }
-  if (IsLE(x, c)) return 1.0;
-  if (IsLt(x, d)) {
+  if (!(x - c >= kMachEps)) return 1.0;  // isLE(x, c)
+  if (d - x >= kMachEps) {               // isLt(x, d)
     if (d == kInf) return 1.0;
     return (d - x) / (d - c);
   }

@@ -58,9 +58,17 @@ struct CConsequent {
   std::int32_t local_term = 0;
   std::int32_t hedge_begin = 0, hedge_end = 0;  // into ProgramData::hedges, applied last to first
   TNorm implication = TNorm::kMinimum;
+  bool plain_max = false;  // no hedges, merged max output: act = max(act, degree) is all it takes
 };
 
 struct CRule {
+  // Common antecedents skip the postfix program: a single membership degree, or the min or
+  // product of two.
+  enum Fast : std::uint8_t { kGeneral, kSingle, kMinOfTwo, kProdOfTwo };
+  Fast fast = kGeneral;
+  std::int32_t mu_a = 0, mu_b = 0;
+  // One unhedged consequent on a merged max output: firing is act[plain_act] max= degree.
+  std::int32_t plain_act = -1, plain_output = -1;
   std::int32_t op_begin = 0, op_end = 0;
   std::int32_t consequent_begin = 0, consequent_end = 0;
   double weight = 1.0;
@@ -117,6 +125,7 @@ struct COutput {
 };
 
 struct CSystem {
+  bool trapezoid_mus = false;  // every membership its rules read is a trapezoid
   std::int32_t input_begin = 0, input_end = 0;
   std::int32_t mu_begin = 0, mu_end = 0;
   std::int32_t block_begin = 0, block_end = 0;

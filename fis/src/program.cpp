@@ -217,6 +217,7 @@ class Compiler {
     cs.mu_begin = static_cast<int>(pd_->mus.size());
     cs.block_begin = static_cast<int>(pd_->blocks.size());
     cs.rule_begin = static_cast<int>(pd_->rules.size());
+    const int first_consequent = static_cast<int>(pd_->consequents.size());
     std::vector<int> firing_counts(system.outputs.size(), 0);
     std::vector<std::set<TNorm>> implications(system.outputs.size());
     for (const RuleBlock& block : system.blocks) {
@@ -240,6 +241,23 @@ class Compiler {
       CompileOutput(ctx, o, firing_counts[o], implications[o]);
     }
     cs.output_end = static_cast<int>(pd_->out.size());
+    for (int c = first_consequent; c < static_cast<int>(pd_->consequents.size()); ++c) {
+      CConsequent& cc = pd_->consequents[c];
+      const COutput& co = pd_->out[cc.output];
+      cc.plain_max = cc.hedge_begin == cc.hedge_end && co.merged;
+    }
+    for (int r = cs.rule_begin; r < cs.rule_end; ++r) {
+      CRule& cr = pd_->rules[r];
+      if (cr.consequent_end - cr.consequent_begin == 1 &&
+          pd_->consequents[cr.consequent_begin].plain_max) {
+        cr.plain_act = pd_->consequents[cr.consequent_begin].out_term;
+        cr.plain_output = pd_->consequents[cr.consequent_begin].output;
+      }
+    }
+    cs.trapezoid_mus = true;
+    for (int m = cs.mu_begin; m < cs.mu_end; ++m) {
+      if (pd_->terms[pd_->mus[m].term].type != TermType::kTrapezoid) cs.trapezoid_mus = false;
+    }
     pd_->systems.push_back(cs);
   }
 
@@ -267,6 +285,7 @@ class Compiler {
     }
     cr.op_end = static_cast<int>(pd_->ops.size());
     pd_->max_stack = std::max(pd_->max_stack, max_depth);
+    ClassifyRule(&cr);
     cr.consequent_begin = static_cast<int>(pd_->consequents.size());
     if (rule.consequents.empty()) Error(rule.pos, "rule has no consequent");
     for (const Consequent& c : rule.consequents) {
@@ -298,6 +317,24 @@ class Compiler {
     pd_->rule_block.push_back(static_cast<int>(pd_->blocks.size()));
     pd_->rules.push_back(cr);
   }
+
+  static void ClassifyRule(CRule* r, const std::vector<COp>& ops) {
+    const int n = r->op_end - r->op_begin;
+    const COp* op = ops.data() + r->op_begin;
+    if (n == 1 && op[0].code == COp::kLoadMu) {
+      r->fast = CRule::kSingle;
+      r->mu_a = op[0].index;
+    } else if (n == 3 && op[0].code == COp::kLoadMu && op[1].code == COp::kLoadMu &&
+               op[2].code == COp::kAnd) {
+      const TNorm t = static_cast<TNorm>(op[2].sub);
+      if (t == TNorm::kMinimum || t == TNorm::kAlgebraicProduct) {
+        r->fast = t == TNorm::kMinimum ? CRule::kMinOfTwo : CRule::kProdOfTwo;
+        r->mu_a = op[0].index;
+        r->mu_b = op[1].index;
+      }
+    }
+  }
+  void ClassifyRule(CRule* r) const { ClassifyRule(r, pd_->ops); }
 
   void Push(COp op, int delta, int* depth, int* max_depth) {
     pd_->ops.push_back(op);
@@ -585,7 +622,8 @@ class Compiler {
       }
       in.piece_end = static_cast<int>(pd_->pieces.size());
       const int p = in.piece_end - in.piece_begin;
-      capacity += co.merged ? 2 + p + 3 * p * (p - 1) / 2 : 2 * (2 + per_term_firings);
+      // Two points per segment; segments end at candidates (and, bounded, at crossings of 1).
+      capacity += 2 * (co.merged ? 2 + p + 3 * p * (p - 1) / 2 : 2 * (2 + per_term_firings));
       pd_->intervals.push_back(in);
     }
     co.interval_end = static_cast<int>(pd_->intervals.size());
