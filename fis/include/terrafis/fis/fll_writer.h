@@ -1,0 +1,16 @@
+// Export of a model to fuzzylite's FLL (the format fuzzylite 6 reads with FllImporter).
+//
+// FLL holds one engine: a model of one system, with fuzzylite's term types, norms, hedges and
+// defuzzifiers. Refused: several systems, exact integral defuzzifiers (unless
+// ExportOptions::exact_resolution), shoulders that fuzzylite cannot express, names fuzzylite would
+// read as keywords, `not (…)` over a compound whose block norms are not De Morgan duals.
+#pragma once
+
+#include "terrafis/fis/formats.h"
+#include "terrafis/fis/model.h"
+
+namespace terrafis::fis {
+
+ExportResult WriteFll(const Model& model, const ExportOptions& options = {});
+
+}  // namespace terrafis::fis
