@@ -1,6 +1,7 @@
 // Model-level round trips of the .fis and .fcl formats (write → read gives the same model), the
 // writers' refusals of what a format cannot hold, and the readers' diagnostics on bad input.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -578,6 +579,75 @@ TEST(Writers, RefuseWhatTheFormatCannotHold) {
   EXPECT_EQ(WriteFll(keyword).error,
             "system 'dimmer', input 'ambient': term 'very' is named like a keyword of "
             "fuzzylite's rules");
+}
+
+TEST(Formats, PickByExtensionOrName) {
+  EXPECT_EQ(FormatFromPath("a/b.rules"), Format::kRules);
+  EXPECT_EQ(FormatFromPath("x.FLL"), Format::kFll);
+  EXPECT_EQ(FormatFromPath("x.fis"), Format::kFis);
+  EXPECT_EQ(FormatFromPath("x.fcl"), Format::kFcl);
+  EXPECT_EQ(FormatFromPath("x.txt"), std::nullopt);
+  EXPECT_EQ(FormatFromPath("fis"), std::nullopt);
+  EXPECT_EQ(ParseFormat(".fcl"), Format::kFcl);
+  EXPECT_EQ(ParseFormat("matlab"), std::nullopt);
+}
+
+TEST(Formats, SaveIsAtomicAndRefusalsLeaveNoFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("terrafis_interop_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "out.fis").string();
+  {
+    std::ofstream existing(path);
+    existing << "keep me";
+  }
+  Model two = Dimmer();
+  two.systems.push_back(two.systems[0]);
+  const SaveResult refused = SaveModel(two, path);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(refused.error, path +
+                               ": cannot write as .fis: a .fis file holds one system, but the "
+                               "model has 2 (write each system to its own file)");
+  EXPECT_EQ(ReadText(path), "keep me");  // untouched
+  const SaveResult saved = SaveModel(Dimmer(), path);
+  ASSERT_TRUE(saved.ok) << saved.error;
+  const ImportResult back = LoadModel(path);
+  ASSERT_TRUE(back.ok) << Errors(back);
+  EXPECT_EQ(back.model.systems[0].name, "dimmer");
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, 1u);  // no temporary left behind
+  const ImportResult missing = LoadModel((dir / "none.fcl").string());
+  EXPECT_FALSE(missing.ok);
+  EXPECT_EQ(missing.diagnostics.at(0).Header(),
+            (dir / "none.fcl").string() + ": error: cannot open the file for reading");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Convert, ConvertsFisToFclAndRejectsUnknownFormats) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("terrafis_convert_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  ConvertOptions options;
+  options.input_path = std::string(kExamples) + "/mamdani/ObstacleAvoidance.fis";
+  options.output_path = (dir / "o.fcl").string();
+  std::string err;
+  EXPECT_EQ(RunConvert(options, &err), 0) << err;
+  EXPECT_EQ(err, "");
+  const ImportResult fcl = LoadModel(options.output_path);
+  ASSERT_TRUE(fcl.ok) << Errors(fcl);
+  const ImportResult fis = LoadModel(options.input_path);
+  ASSERT_TRUE(fis.ok);
+  ExpectSameModel(fis.model, fcl.model);
+
+  options.to = "xml";
+  err.clear();
+  EXPECT_EQ(RunConvert(options, &err), 2);
+  EXPECT_EQ(err, "terrafis convert: unknown format 'xml' (expected rules, fll, fis or fcl)\n");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
