@@ -61,7 +61,7 @@ ImportResult ParseModel(std::string_view text, std::string name, Format format) 
     }
     case Format::kFll: {
 #ifdef TERRAFIS_HAVE_FLL_READER
-      FllResult fll = ReadFll(text, name);
+      FllReadResult fll = ReadFll(text, name);
       ImportResult result;
       result.ok = fll.ok;
       result.model = std::move(fll.model);
