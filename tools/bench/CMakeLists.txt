@@ -1,2 +1,12 @@
 # Google Benchmark programs (bench_*): speed targets live here, not in unit tests.
 find_package(benchmark REQUIRED)
+
+# terrafis against fuzzylite 6 (Debian's libfuzzylite-dev) on the same systems, in the same run.
+find_library(TERRAFIS_FUZZYLITE_LIBRARY fuzzylite)
+if(TERRAFIS_FUZZYLITE_LIBRARY)
+  add_executable(bench_vs_fuzzylite bench_vs_fuzzylite.cpp)
+  target_link_libraries(bench_vs_fuzzylite PRIVATE terrafis::fis benchmark::benchmark
+    ${TERRAFIS_FUZZYLITE_LIBRARY})
+  target_compile_definitions(bench_vs_fuzzylite PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
+  terrafis_warnings(bench_vs_fuzzylite)
+endif()
