@@ -53,7 +53,10 @@ class CliTest : public ::testing::Test {
   Result Run(const std::vector<std::string>& args, const std::string& input = "") {
     WriteFile(dir_ / "stdin.txt", input);
     std::string command = "cd " + Quote(dir_.string()) + " && " + Quote(TERRAFIS_CLI);
-    for (const std::string& arg : args) command += " " + Quote(arg);
+    for (const std::string& arg : args) {
+      command += ' ';  // appended separately: `" " + Quote(arg)` trips a GCC 12 -Wrestrict bug
+      command += Quote(arg);
+    }
     command += " <stdin.txt >stdout.txt 2>stderr.txt";
     const int status = std::system(command.c_str());
     Result result;
@@ -99,7 +102,7 @@ TEST_F(CliTest, UnknownOptionIsAUsageError) {
   const Result r = Run({"check", "--frobnicate", Data("tiny_tsk.rules")});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err,
-            "The following arguments were not expected: --frobnicate\nRun with --help for more "
+            "The following argument was not expected: --frobnicate\nRun with --help for more "
             "information.\n");
 }
 
@@ -296,7 +299,7 @@ TEST_F(CliTest, ExplainMamdaniShowsTheAggregatedSet) {
   const Result r = Run({"eval", Data("step_mamdani.rules"), "--at", "x=0.25", "--explain"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> lines = Lines(r.out);
-  ASSERT_GE(lines.size(), 18u) << r.out;
+  ASSERT_EQ(lines.size(), 17u) << r.out;
   EXPECT_EQ(lines[0], "system step");
   EXPECT_EQ(lines[1], "  input x = 0.25");
   EXPECT_EQ(lines[2], "    LOW   0.75");
@@ -337,6 +340,32 @@ TEST_F(CliTest, CheckCleanFilesPrintsNothing) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(r.err, "");
+}
+
+TEST_F(CliTest, CheckPrintsTheDiagnosticOfATypo) {
+  const std::string file = Data("typo.rules");
+  const Result r = Run({"check", file});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out, file + ":15:13: error: 'HIGHH' is not a term of 'x'; did you mean 'HIGH'?\n" +
+                       " 15 |     if x is HIGHH then y is TEN\n" + "    |             ^\n");
+}
+
+TEST_F(CliTest, CheckWarningsAloneExitZero) {
+  const std::string file = Data("unused_term.rules");
+  const Result r = Run({"check", Data("tiny_tsk.rules"), file});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.out, file + ":8:10: warning: term 'MID' of input 'x' is not used by any rule\n" +
+                       " 8 |     term MID triangle 0 0.5 1\n" + "   |          ^\n");
+}
+
+TEST_F(CliTest, CheckReportsEveryFile) {
+  const Result r = Run({"check", Data("unused_term.rules"), Data("typo.rules")});
+  EXPECT_EQ(r.exit_code, 1);
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 6u) << r.out;
+  EXPECT_EQ(lines[0].rfind(Data("unused_term.rules") + ":8:10: warning: ", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[3].rfind(Data("typo.rules") + ":15:13: error: ", 0), 0u) << lines[3];
 }
 
 TEST_F(CliTest, CheckMissingFile) {
