@@ -378,7 +378,10 @@ TEST_F(CliTest, CheckUnsupportedExtension) {
   WriteFile(Path("system.xyz"), "whatever\n");
   const Result r = Run({"check", "system.xyz"});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.out, "system.xyz: error: unsupported file type '.xyz' (supported: '.rules')\n");
+  // The list grows with the readers the library has (.fll, .fis, .fcl).
+  EXPECT_EQ(r.out.rfind("system.xyz: error: unsupported file type '.xyz' (supported: '.rules'", 0),
+            0u)
+      << r.out;
 }
 
 // --- fmt ----------------------------------------------------------------------------------------

@@ -4,7 +4,13 @@
 cmake_minimum_required(VERSION 3.25)
 project(terrafis_consumer LANGUAGES CXX)
 
-find_package(terrafis 0.1 REQUIRED COMPONENTS fis)
+find_package(terrafis 0.1 REQUIRED COMPONENTS fis OPTIONAL_COMPONENTS tuner)
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE terrafis::fis)
+
+# The tuner is an optional component: built against when the installed tree has it.
+if(terrafis_tuner_FOUND)
+  add_executable(consumer_tuner tuner_main.cpp)
+  target_link_libraries(consumer_tuner PRIVATE terrafis::tuner)
+endif()
