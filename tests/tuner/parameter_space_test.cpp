@@ -139,7 +139,7 @@ TEST(ParameterSpace, InvalidNominalIsMovedToTheNearestValid) {
   const std::vector<double> u = space.ToBox(model, &adjusted);
   EXPECT_EQ(adjusted, std::vector<std::string>{"roughness.ROUGH"});
   space.Apply(u.data(), &model);
-  EXPECT_EQ(model.systems[0].inputs[0].terms[1].params, (std::vector<double>{0.5, 0.5, 0.6, 1.0}));
+  EXPECT_EQ(model.systems[0].inputs[0].terms[1].params, (std::vector<double>{0.3, 0.5, 0.6, 1.0}));
 }
 
 // The property the issue asks for: no point the optimiser can propose, inside the box or

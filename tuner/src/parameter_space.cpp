@@ -252,22 +252,22 @@ std::vector<double> ParameterSpace::ToBox(const fis::Model& model,
   std::vector<double> u(dimension_, 0.0);
   for (const TunedTerm& t : terms_) {
     const fis::Term& term = VariableOf(model, t).terms[t.term];
-    bool moved = false;
     const int n = static_cast<int>(t.box_index.size());
+    bool moved = false;
     if (ShapeOf(t.type) == Shape::kOrdered) {
-      double lo = t.min;
+      // The valid parameters nearest to the written ones: clamped into the range, then sorted.
+      std::vector<double> p(term.params.begin(), term.params.end());
+      for (double& x : p) {
+        const double clamped = std::clamp(std::isnan(x) ? t.min : x, t.min, t.max);
+        if (clamped != x) moved = true;
+        x = clamped;
+      }
+      if (!std::is_sorted(p.begin(), p.end())) {
+        moved = true;
+        std::sort(p.begin(), p.end());
+      }
       for (int i = 0; i < n; ++i) {
-        const double p = term.params[i];
-        if (t.box_index[i] < 0) {
-          lo = t.pinned_value[i];
-          continue;
-        }
-        const double room = t.max - lo;
-        double fraction = room > 0.0 ? (p - lo) / room : 0.0;
-        if (!(fraction >= 0.0 && fraction <= 1.0)) moved = true;
-        fraction = Clamp01(fraction);
-        u[t.box_index[i]] = fraction;
-        lo = std::clamp(lo + fraction * room, lo, t.max);
+        if (t.box_index[i] >= 0) u[t.box_index[i]] = (p[i] - t.min) / (t.max - t.min);
       }
     } else {  // spread: centre and width
       const double centre = term.params[0];
@@ -289,21 +289,29 @@ std::vector<double> ParameterSpace::ToBox(const fis::Model& model,
 }
 
 void ParameterSpace::Apply(const double* u, fis::Model* model) const {
+  double free_values[4];
   for (const TunedTerm& t : terms_) {
     fis::Term& term = VariableOf(model, t).terms[t.term];
     const int n = static_cast<int>(t.box_index.size());
     if (ShapeOf(t.type) == Shape::kOrdered) {
-      double lo = t.min;
+      // The free coordinates, as positions in the range, sorted; pinned parameters sit on the
+      // range bounds, so they stay in order with any free values.
+      int k = 0;
       for (int i = 0; i < n; ++i) {
-        double p;
-        if (t.box_index[i] < 0) {
-          p = t.pinned_value[i];
-        } else {
-          // Clamping keeps the order exact even where lo + (max - lo) rounds above max.
-          p = std::clamp(lo + Clamp01(u[t.box_index[i]]) * (t.max - lo), lo, t.max);
+        if (t.box_index[i] >= 0) {
+          free_values[k++] =
+              std::clamp(t.min + Clamp01(u[t.box_index[i]]) * (t.max - t.min), t.min, t.max);
         }
-        term.params[i] = p;
-        lo = p;
+      }
+      // Insertion sort: at most four values, and no allocation on this per-evaluation path.
+      for (int i = 1; i < k; ++i) {
+        for (int j = i; j > 0 && free_values[j] < free_values[j - 1]; --j) {
+          std::swap(free_values[j], free_values[j - 1]);
+        }
+      }
+      k = 0;
+      for (int i = 0; i < n; ++i) {
+        term.params[i] = t.box_index[i] >= 0 ? free_values[k++] : t.pinned_value[i];
       }
     } else {
       if (t.box_index[0] >= 0) {

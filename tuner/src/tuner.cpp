@@ -163,7 +163,7 @@ double ObjectiveCallback(unsigned n, const double* x, double* /*grad*/, void* da
 
 // One optimiser run from box point `start`.
 RunResult RunOptimizer(RunContext& context, nlopt::algorithm algorithm,
-                       const std::vector<double>& start) {
+                       const std::vector<double>& start, const std::vector<double>& steps) {
   const TunerOptions& o = *context.options;
   const unsigned n = static_cast<unsigned>(start.size());
   RunResult result;
@@ -175,7 +175,7 @@ RunResult RunOptimizer(RunContext& context, nlopt::algorithm algorithm,
   opt.set_stopval(0.0);  // the PI cannot go below 0: stop when it reaches it
   if (o.max_evaluations > 0) opt.set_maxeval(o.max_evaluations);
   if (o.max_seconds > 0) opt.set_maxtime(o.max_seconds);
-  opt.set_initial_step(std::vector<double>(n, o.initial_step));
+  opt.set_initial_step(steps);
   if (algorithm == nlopt::GN_CRS2_LM || algorithm == nlopt::GN_ISRES) {
     opt.set_population(0);  // NLopt's default size
   }
@@ -247,7 +247,8 @@ RunResult Optimize(RunContext& context, nlopt::algorithm algorithm,
   nlopt::srand(o.seed);  // for the stochastic algorithms (crs2, isres, esch, praxis)
   context.restart = 0;
   context.iteration_base = 0;
-  RunResult best = RunOptimizer(context, algorithm, start);
+  const std::size_t n = start.size();
+  RunResult best = RunOptimizer(context, algorithm, start, std::vector<double>(n, o.initial_step));
   int evaluations = best.evaluations;
   if (restart_pi != nullptr) restart_pi->push_back(best.best_pi);
   int runs = 0;
@@ -256,12 +257,14 @@ RunResult Optimize(RunContext& context, nlopt::algorithm algorithm,
         best.reason == StopReason::kFailure) {
       break;
     }
-    std::uniform_real_distribution<double> jitter(-o.initial_step, o.initial_step);
-    std::vector<double> from = best.best_u;
-    for (double& u : from) u = std::clamp(u + jitter(generator), 0.0, 1.0);
+    // A fresh simplex around the best point (a collapsed or badly shaped simplex is what stalls
+    // Nelder-Mead), its edges drawn between half and one and a half times the initial step.
+    std::uniform_real_distribution<double> scale(0.5, 1.5);
+    std::vector<double> steps(n);
+    for (double& step : steps) step = o.initial_step * scale(generator);
     context.restart = r;
     context.iteration_base = evaluations;
-    RunResult next = RunOptimizer(context, algorithm, from);
+    RunResult next = RunOptimizer(context, algorithm, best.best_u, steps);
     evaluations += next.evaluations;
     ++runs;
     if (restart_pi != nullptr) restart_pi->push_back(std::min(best.best_pi, next.best_pi));

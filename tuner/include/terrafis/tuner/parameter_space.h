@@ -4,15 +4,18 @@
 // Howard et al. (2001) move four parameters per trapezoid: the bounds of its support and core,
 // a <= b <= c <= d inside the variable's range. Rejecting points that break the order makes a
 // simplex search stall at the boundary, so the order and the range hold by construction instead:
-// each free parameter of an ordered term is a fraction u in [0, 1] of the room left between the
-// parameter before it (or the range minimum) and the range maximum ("stick breaking"):
+// the optimiser sees each free parameter as a coordinate u in the unit box, read as a position
+// min + u (max - min) in the range, and a term's positions are sorted before they are written:
 //
-//   p_1 = min + u_1 (max - min),   p_k = p_(k-1) + u_k (max - p_(k-1)),
+//   (a, b, c, d) = sort(min + u_1 R, min + u_2 R, min + u_3 R, min + u_4 R),   R = max - min.
 //
-// so every point of the box [0, 1]^n is a valid system and every valid term has a point. A side
-// that stands vertically on the range bound (a == b == min: a left shoulder; c == d == max: a
-// right shoulder) is kept there when `pin_open_sides` is set, so that tuning cannot open a gap at
-// the end of the range where the nominal system had full membership.
+// Every point of the box [0, 1]^n is a valid system, every valid term has a point (its own
+// positions), and the map is continuous (where two coordinates cross, the sorted values trade
+// places without a jump). Unlike a chain of fractions ("stick breaking") it does not couple the
+// parameters, so the simplex sees each parameter as one coordinate. A side that stands vertically
+// on the range bound (a == b == min: a left shoulder; c == d == max: a right shoulder) stays there
+// when `pin_open_sides` is set, so that tuning cannot open a gap at the end of the range where the
+// nominal system had full membership.
 #pragma once
 
 #include <string>
@@ -58,8 +61,9 @@ class ParameterSpace {
   std::size_t dimension() const { return dimension_; }
   const std::vector<TunedTerm>& terms() const { return terms_; }
 
-  // The box point of `model`'s current parameters (inverse map). Parameters out of order or out
-  // of range are moved to the nearest valid ones, and `adjusted` (if given) lists those terms.
+  // The box point of `model`'s current parameters (inverse map). Parameters out of the range are
+  // clamped into it and parameters out of order sorted, and `adjusted` (if given) lists those
+  // terms.
   std::vector<double> ToBox(const fis::Model& model,
                             std::vector<std::string>* adjusted = nullptr) const;
 

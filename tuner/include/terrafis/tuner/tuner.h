@@ -74,8 +74,9 @@ struct TunerOptions {
   double max_seconds = 0.0;
   // Initial simplex step, as a fraction of each box coordinate (the box is [0, 1]).
   double initial_step = 0.05;
-  // Restarts after convergence: each starts from the best point so far, jittered by up to
-  // `initial_step` per coordinate with a generator seeded from `seed`; the best result is kept.
+  // Restarts after convergence: each starts a fresh search from the best point so far, with
+  // initial steps drawn between 0.5 and 1.5 times `initial_step` per coordinate by a generator
+  // seeded with `seed` (which also seeds NLopt's stochastic algorithms).
   int restarts = 0;
   std::uint64_t seed = 1;
 
