@@ -50,6 +50,10 @@
 #define TFRT_FMOD fmod
 #define TFRT_FLOOR floor
 #define TFRT_CEIL ceil
+#define TFRT_LOG1P log1p
+#define TFRT_ACOSH acosh
+#define TFRT_ASINH asinh
+#define TFRT_ATANH atanh
 #define TFRT_FORMULA_STACK 64
 
 /* ---- scalar type and constants ---- */
@@ -129,10 +133,7 @@ enum {
 };
 enum { TFRT_H_NOT, TFRT_H_VERY, TFRT_H_SOMEWHAT, TFRT_H_EXTREMELY, TFRT_H_SELDOM, TFRT_H_ANY };
 enum { TFRT_OP_END, TFRT_OP_PROP, TFRT_OP_ACT, TFRT_OP_AND, TFRT_OP_OR, TFRT_OP_NOT };
-enum {
-  TFRT_F_END, TFRT_F_NUM, TFRT_F_VAR, TFRT_F_X, TFRT_F_NEG, TFRT_F_ADD, TFRT_F_SUB, TFRT_F_MUL, TFRT_F_DIV,
-  TFRT_F_POW, TFRT_F_MOD, TFRT_F_FN1, TFRT_F_FN2, TFRT_F_INPUT
-};
+enum { TFRT_F_END, TFRT_F_NUM, TFRT_F_VAR, TFRT_F_INPUT, TFRT_F_X, TFRT_F_FN1, TFRT_F_FN2 };
 
 /* ---- fuzzylite 6's tolerant comparisons and NaN-ignoring min/max ---- */
 TFRT_FN tfrt_real tfrt_abs(tfrt_real x) { return x < TFRT_K(0.0) ? -x : x; }
@@ -401,34 +402,57 @@ TFRT_FN tfrt_real tfrt_hedges(const int* h, int n, tfrt_real x) {
   return x;
 }
 /* ---- Function terms: a postfix formula over the value slots ---- */
+TFRT_FN tfrt_real tfrt_round(tfrt_real x) {
+  return x > TFRT_K(0.0) ? TFRT_FLOOR(x + TFRT_K(0.5)) : TFRT_CEIL(x - TFRT_K(0.5));
+}
 TFRT_FN tfrt_real tfrt_fn1(int fn, tfrt_real a) {
   switch (fn) {
-    case 0: return TFRT_SIN(a);
-    case 1: return TFRT_COS(a);
-    case 2: return TFRT_TAN(a);
+    case 0: return -a;
+    case 1: return tfrt_eq(a, TFRT_K(1.0)) ? TFRT_K(0.0) : TFRT_K(1.0);
+    case 2: return TFRT_ACOS(a);
     case 3: return TFRT_ASIN(a);
-    case 4: return TFRT_ACOS(a);
-    case 5: return TFRT_ATAN(a);
-    case 6: return TFRT_SINH(a);
+    case 4: return TFRT_ATAN(a);
+    case 5: return TFRT_CEIL(a);
+    case 6: return TFRT_COS(a);
     case 7: return TFRT_COSH(a);
-    case 8: return TFRT_TANH(a);
-    case 9: return TFRT_EXP(a);
-    case 10: return TFRT_LOG(a);
-    case 11: return TFRT_LOG10(a);
-    case 12: return TFRT_SQRT(a);
-    case 13: return tfrt_abs(a);
-    case 14: return TFRT_FLOOR(a);
-    case 15: return TFRT_CEIL(a);
+    case 8: return TFRT_EXP(a);
+    case 9: return tfrt_abs(a);
+    case 10: return TFRT_FLOOR(a);
+    case 11: return TFRT_LOG(a);
+    case 12: return TFRT_LOG10(a);
+    case 13: return tfrt_round(a);
+    case 14: return TFRT_SIN(a);
+    case 15: return TFRT_SINH(a);
+    case 16: return TFRT_SQRT(a);
+    case 17: return TFRT_TAN(a);
+    case 18: return TFRT_TANH(a);
+    case 19: return TFRT_LOG1P(a);
+    case 20: return TFRT_ACOSH(a);
+    case 21: return TFRT_ASINH(a);
+    case 22: return TFRT_ATANH(a);
     default: return TFRT_NAN;
   }
 }
 TFRT_FN tfrt_real tfrt_fn2(int fn, tfrt_real a, tfrt_real b) {
   switch (fn) {
-    case 0: return TFRT_POW(a, b);
-    case 1: return TFRT_ATAN2(a, b);
-    case 2: return TFRT_FMOD(a, b);
-    case 3: return tfrt_min(a, b);
-    case 4: return tfrt_max(a, b);
+    case 0: return a + b;
+    case 1: return a - b;
+    case 2: return a * b;
+    case 3: return a / b;
+    case 4: return TFRT_FMOD(a, b);
+    case 5: return TFRT_POW(a, b);
+    case 6: return (tfrt_eq(a, TFRT_K(1.0)) && tfrt_eq(b, TFRT_K(1.0))) ? TFRT_K(1.0) : TFRT_K(0.0);
+    case 7: return (tfrt_eq(a, TFRT_K(1.0)) || tfrt_eq(b, TFRT_K(1.0))) ? TFRT_K(1.0) : TFRT_K(0.0);
+    case 8: return (tfrt_real)tfrt_gt(a, b);
+    case 9: return (tfrt_real)tfrt_ge(a, b);
+    case 10: return (tfrt_real)tfrt_eq(a, b);
+    case 11: return (tfrt_real)!tfrt_eq(a, b);
+    case 12: return (tfrt_real)tfrt_le(a, b);
+    case 13: return (tfrt_real)tfrt_lt(a, b);
+    case 14: return tfrt_min(a, b);
+    case 15: return tfrt_max(a, b);
+    case 16: return TFRT_ATAN2(a, b);
+    case 17: return TFRT_FMOD(a, b);
     default: return TFRT_NAN;
   }
 }
@@ -439,21 +463,14 @@ TFRT_FN tfrt_real tfrt_formula(const tfrt_program* p, const int* f, tfrt_real x,
     switch (f[0]) {
       case TFRT_F_END: return n > 0 ? st[n - 1] : TFRT_NAN;
       case TFRT_F_NUM: st[n++] = p->params[f[1]]; break;
+      case TFRT_F_VAR: st[n++] = slot[f[1]]; break;
       case TFRT_F_INPUT: {
         /* an input of the term's own system, as that system sees it (bounded when clamped) */
         const tfrt_var* v = p->vars + f[1];
         st[n++] = v->clamp ? tfrt_bound(slot[v->slot], v->min, v->max) : slot[v->slot];
         break;
       }
-      case TFRT_F_VAR: st[n++] = slot[f[1]]; break;
       case TFRT_F_X: st[n++] = x; break;
-      case TFRT_F_NEG: st[n - 1] = -st[n - 1]; break;
-      case TFRT_F_ADD: --n; st[n - 1] = st[n - 1] + st[n]; break;
-      case TFRT_F_SUB: --n; st[n - 1] = st[n - 1] - st[n]; break;
-      case TFRT_F_MUL: --n; st[n - 1] = st[n - 1] * st[n]; break;
-      case TFRT_F_DIV: --n; st[n - 1] = st[n - 1] / st[n]; break;
-      case TFRT_F_POW: --n; st[n - 1] = TFRT_POW(st[n - 1], st[n]); break;
-      case TFRT_F_MOD: --n; st[n - 1] = TFRT_FMOD(st[n - 1], st[n]); break;
       case TFRT_F_FN1: st[n - 1] = tfrt_fn1(f[1], st[n - 1]); break;
       case TFRT_F_FN2: --n; st[n - 1] = tfrt_fn2(f[1], st[n - 1], st[n]); break;
       default: return TFRT_NAN;
@@ -1158,11 +1175,7 @@ TFRT_FN int tfrt_check_formula(const tfrt_program* p, const tfrt_header* h, int 
       case TFRT_F_VAR: if (!tfrt_range(arg, 1, h->n_slots)) return 0; ++depth; break;
       case TFRT_F_INPUT: if (!tfrt_range(arg, 1, h->n_vars)) return 0; ++depth; break;
       case TFRT_F_X: ++depth; break;
-      case TFRT_F_NEG: if (depth < 1) return 0; break;
-      case TFRT_F_ADD: case TFRT_F_SUB: case TFRT_F_MUL: case TFRT_F_DIV: case TFRT_F_POW:
-      case TFRT_F_MOD: if (depth < 2) return 0; --depth; break;
-      case TFRT_F_FN1: if (depth < 1 || arg < 0 || arg > 15) return 0; break;
-      case TFRT_F_FN2: if (depth < 2 || arg < 0 || arg > 4) return 0; --depth; break;
+      case TFRT_F_FN2: if (depth < 2 || arg < 0 || arg > 17) return 0; --depth; break;
       default: return 0;
     }
     if (depth > h->formula_stack) return 0;

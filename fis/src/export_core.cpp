@@ -89,10 +89,7 @@ enum {
 };
 enum { TFX_H_NOT, TFX_H_VERY, TFX_H_SOMEWHAT, TFX_H_EXTREMELY, TFX_H_SELDOM, TFX_H_ANY };
 enum { TFX_OP_END, TFX_OP_PROP, TFX_OP_ACT, TFX_OP_AND, TFX_OP_OR, TFX_OP_NOT };
-enum {
-  TFX_F_END, TFX_F_NUM, TFX_F_VAR, TFX_F_X, TFX_F_NEG, TFX_F_ADD, TFX_F_SUB, TFX_F_MUL, TFX_F_DIV,
-  TFX_F_POW, TFX_F_MOD, TFX_F_FN1, TFX_F_FN2, TFX_F_INPUT
-};
+enum { TFX_F_END, TFX_F_NUM, TFX_F_VAR, TFX_F_INPUT, TFX_F_X, TFX_F_FN1, TFX_F_FN2 };
 
 /* ---- fuzzylite 6's tolerant comparisons and NaN-ignoring min/max ---- */
 TFX_FN tfx_real tfx_abs(tfx_real x) { return x < TFX_K(0.0) ? -x : x; }
@@ -464,34 +461,57 @@ TFX_FN tfx_real tfx_hedges(const int* h, int n, tfx_real x) {
 )TFX"
                                            R"TFX(@if function
 /* ---- Function terms: a postfix formula over the value slots ---- */
+TFX_FN tfx_real tfx_round(tfx_real x) {
+  return x > TFX_K(0.0) ? TFX_FLOOR(x + TFX_K(0.5)) : TFX_CEIL(x - TFX_K(0.5));
+}
 TFX_FN tfx_real tfx_fn1(int fn, tfx_real a) {
   switch (fn) {
-    case 0: return TFX_SIN(a);
-    case 1: return TFX_COS(a);
-    case 2: return TFX_TAN(a);
+    case 0: return -a;
+    case 1: return tfx_eq(a, TFX_K(1.0)) ? TFX_K(0.0) : TFX_K(1.0);
+    case 2: return TFX_ACOS(a);
     case 3: return TFX_ASIN(a);
-    case 4: return TFX_ACOS(a);
-    case 5: return TFX_ATAN(a);
-    case 6: return TFX_SINH(a);
+    case 4: return TFX_ATAN(a);
+    case 5: return TFX_CEIL(a);
+    case 6: return TFX_COS(a);
     case 7: return TFX_COSH(a);
-    case 8: return TFX_TANH(a);
-    case 9: return TFX_EXP(a);
-    case 10: return TFX_LOG(a);
-    case 11: return TFX_LOG10(a);
-    case 12: return TFX_SQRT(a);
-    case 13: return tfx_abs(a);
-    case 14: return TFX_FLOOR(a);
-    case 15: return TFX_CEIL(a);
+    case 8: return TFX_EXP(a);
+    case 9: return tfx_abs(a);
+    case 10: return TFX_FLOOR(a);
+    case 11: return TFX_LOG(a);
+    case 12: return TFX_LOG10(a);
+    case 13: return tfx_round(a);
+    case 14: return TFX_SIN(a);
+    case 15: return TFX_SINH(a);
+    case 16: return TFX_SQRT(a);
+    case 17: return TFX_TAN(a);
+    case 18: return TFX_TANH(a);
+    case 19: return TFX_LOG1P(a);
+    case 20: return TFX_ACOSH(a);
+    case 21: return TFX_ASINH(a);
+    case 22: return TFX_ATANH(a);
     default: return TFX_NAN;
   }
 }
 TFX_FN tfx_real tfx_fn2(int fn, tfx_real a, tfx_real b) {
   switch (fn) {
-    case 0: return TFX_POW(a, b);
-    case 1: return TFX_ATAN2(a, b);
-    case 2: return TFX_FMOD(a, b);
-    case 3: return tfx_min(a, b);
-    case 4: return tfx_max(a, b);
+    case 0: return a + b;
+    case 1: return a - b;
+    case 2: return a * b;
+    case 3: return a / b;
+    case 4: return TFX_FMOD(a, b);
+    case 5: return TFX_POW(a, b);
+    case 6: return (tfx_eq(a, TFX_K(1.0)) && tfx_eq(b, TFX_K(1.0))) ? TFX_K(1.0) : TFX_K(0.0);
+    case 7: return (tfx_eq(a, TFX_K(1.0)) || tfx_eq(b, TFX_K(1.0))) ? TFX_K(1.0) : TFX_K(0.0);
+    case 8: return (tfx_real)tfx_gt(a, b);
+    case 9: return (tfx_real)tfx_ge(a, b);
+    case 10: return (tfx_real)tfx_eq(a, b);
+    case 11: return (tfx_real)!tfx_eq(a, b);
+    case 12: return (tfx_real)tfx_le(a, b);
+    case 13: return (tfx_real)tfx_lt(a, b);
+    case 14: return tfx_min(a, b);
+    case 15: return tfx_max(a, b);
+    case 16: return TFX_ATAN2(a, b);
+    case 17: return TFX_FMOD(a, b);
     default: return TFX_NAN;
   }
 }
@@ -502,21 +522,14 @@ TFX_FN tfx_real tfx_formula(const tfx_program* p, const int* f, tfx_real x, cons
     switch (f[0]) {
       case TFX_F_END: return n > 0 ? st[n - 1] : TFX_NAN;
       case TFX_F_NUM: st[n++] = p->params[f[1]]; break;
+      case TFX_F_VAR: st[n++] = slot[f[1]]; break;
       case TFX_F_INPUT: {
         /* an input of the term's own system, as that system sees it (bounded when clamped) */
         const tfx_var* v = p->vars + f[1];
         st[n++] = v->clamp ? tfx_bound(slot[v->slot], v->min, v->max) : slot[v->slot];
         break;
       }
-      case TFX_F_VAR: st[n++] = slot[f[1]]; break;
       case TFX_F_X: st[n++] = x; break;
-      case TFX_F_NEG: st[n - 1] = -st[n - 1]; break;
-      case TFX_F_ADD: --n; st[n - 1] = st[n - 1] + st[n]; break;
-      case TFX_F_SUB: --n; st[n - 1] = st[n - 1] - st[n]; break;
-      case TFX_F_MUL: --n; st[n - 1] = st[n - 1] * st[n]; break;
-      case TFX_F_DIV: --n; st[n - 1] = st[n - 1] / st[n]; break;
-      case TFX_F_POW: --n; st[n - 1] = TFX_POW(st[n - 1], st[n]); break;
-      case TFX_F_MOD: --n; st[n - 1] = TFX_FMOD(st[n - 1], st[n]); break;
       case TFX_F_FN1: st[n - 1] = tfx_fn1(f[1], st[n - 1]); break;
       case TFX_F_FN2: --n; st[n - 1] = tfx_fn2(f[1], st[n - 1], st[n]); break;
       default: return TFX_NAN;

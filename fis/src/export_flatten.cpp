@@ -8,28 +8,14 @@
 #include <string>
 
 #include "export_internal.h"
+#include "formula.h"
 
 namespace terrafis::fis::detail {
 namespace {
 
 // Opcodes, as in the core template.
 enum { kOpEnd, kOpProp, kOpAct, kOpAnd, kOpOr, kOpNot };
-enum {
-  kFEnd,
-  kFNum,
-  kFVar,
-  kFX,
-  kFNeg,
-  kFAdd,
-  kFSub,
-  kFMul,
-  kFDiv,
-  kFPow,
-  kFMod,
-  kFFn1,
-  kFFn2,
-  kFInput
-};
+enum { kFEnd, kFNum, kFVar, kFInput, kFX, kFFn1, kFFn2 };
 
 bool IsPiecewiseLinear(TermType type) {
   switch (type) {
@@ -86,196 +72,99 @@ class Flattener {
   const System* current_ = nullptr;
 };
 
-// A small recursive-descent reader of fuzzylite Function formulas into postfix (op, arg) pairs.
-class FormulaReader {
- public:
-  FormulaReader(const std::string& text, const std::map<std::string, int>& slots,
-                std::vector<double>* constants)
-      : s_(text), slots_(slots), constants_(*constants) {}
-  bool Read(std::vector<int>* code, std::set<int>* reads, std::string* error, int* depth) {
-    code_ = code;
-    reads_ = reads;
-    Expr();
-    Skip();
-    if (error_.empty() && i_ != s_.size()) Fail("unexpected '" + std::string(1, s_[i_]) + "'");
-    code_->push_back(kFEnd);
-    code_->push_back(0);
-    *error = error_;
-    *depth = max_depth_;
-    return error_.empty();
-  }
-
- private:
-  void Fail(const std::string& message) {
-    if (error_.empty()) error_ = message;
-  }
-  void Skip() {
-    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
-  }
-  bool Eat(char c) {
-    Skip();
-    if (i_ < s_.size() && s_[i_] == c) {
-      ++i_;
-      return true;
-    }
-    return false;
-  }
-  void Emit(int op, int arg, int stack_change) {
-    code_->push_back(op);
-    code_->push_back(arg);
-    depth_ += stack_change;
-    max_depth_ = std::max(max_depth_, depth_);
-  }
-  void Expr() {
-    Product();
-    for (;;) {
-      if (Eat('+')) {
-        Product();
-        Emit(kFAdd, 0, -1);
-      } else if (Eat('-')) {
-        Product();
-        Emit(kFSub, 0, -1);
-      } else {
-        return;
-      }
-    }
-  }
-  void Product() {
-    Unary();
-    for (;;) {
-      if (Eat('*')) {
-        Unary();
-        Emit(kFMul, 0, -1);
-      } else if (Eat('/')) {
-        Unary();
-        Emit(kFDiv, 0, -1);
-      } else if (Eat('%')) {
-        Unary();
-        Emit(kFMod, 0, -1);
-      } else {
-        return;
-      }
-    }
-  }
-  void Unary() {
-    if (Eat('-')) {
-      Unary();
-      Emit(kFNeg, 0, 0);
-    } else if (Eat('+')) {
-      Unary();
-    } else {
-      Power();
-    }
-  }
-  void Power() {
-    Primary();
-    if (Eat('^')) {
-      Unary();
-      Emit(kFPow, 0, -1);
-    }
-  }
-  void Primary() {
-    Skip();
-    if (!error_.empty()) return;
-    if (i_ >= s_.size()) return Fail("unexpected end of formula");
-    char c = s_[i_];
-    if (c == '(') {
-      ++i_;
-      Expr();
-      if (!Eat(')')) Fail("missing ')'");
-      return;
-    }
-    if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') {
-      std::size_t used = 0;
-      double value = 0;
-      try {
-        value = std::stod(s_.substr(i_), &used);
-      } catch (...) {
-        return Fail("bad number");
-      }
-      i_ += used;
-      constants_.push_back(value);
-      Emit(kFNum, static_cast<int>(constants_.size() - 1), 1);
-      return;
-    }
-    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
-      std::size_t start = i_;
-      while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) || s_[i_] == '_'))
-        ++i_;
-      std::string name = s_.substr(start, i_ - start);
-      if (Eat('(')) return Call(name);
-      auto it = slots_.find(name);
-      if (name == "x") {
-        Emit(kFX, 0, 1);
-      } else if (it != slots_.end() && it->second < 0) {
-        Emit(kFInput, -it->second - 1, 1);  // an input of the term's own system
-      } else if (it != slots_.end()) {
-        reads_->insert(it->second);
-        Emit(kFVar, it->second, 1);
-      } else if (name == "pi" || name == "e") {
-        constants_.push_back(name == "pi" ? 3.14159265358979323846 : 2.71828182845904523536);
-        Emit(kFNum, static_cast<int>(constants_.size() - 1), 1);
-      } else {
-        Fail("unknown name '" + name + "'");
-      }
-      return;
-    }
-    Fail("unexpected '" + std::string(1, c) + "'");
-  }
-  void Call(const std::string& name) {
-    static const char* const kFn1[] = {"sin",  "cos",  "tan",   "asin", "acos", "atan",
-                                       "sinh", "cosh", "tanh",  "exp",  "log",  "log10",
-                                       "sqrt", "fabs", "floor", "ceil"};
-    static const char* const kFn2[] = {"pow", "atan2", "fmod", "min", "max"};
-    std::string fn = name == "abs" ? "fabs" : name;
-    int args = 0;
-    if (!Eat(')')) {
-      do {
-        Expr();
-        ++args;
-      } while (Eat(','));
-      if (!Eat(')')) return Fail("missing ')' after the arguments of '" + name + "'");
-    }
-    for (int k = 0; k < 16; ++k) {
-      if (fn == kFn1[k]) {
-        if (args != 1) return Fail("'" + name + "' takes one argument");
-        return Emit(kFFn1, k, 0);
-      }
-    }
-    for (int k = 0; k < 5; ++k) {
-      if (fn == kFn2[k]) {
-        if (args != 2) return Fail("'" + name + "' takes two arguments");
-        return Emit(kFFn2, k, -1);
-      }
-    }
-    Fail("unknown function '" + name + "'");
-  }
-
-  const std::string& s_;
-  const std::map<std::string, int>& slots_;
-  std::vector<double>& constants_;
-  std::vector<int>* code_ = nullptr;
-  std::set<int>* reads_ = nullptr;
-  std::size_t i_ = 0;
-  int depth_ = 0, max_depth_ = 0;
-  std::string error_;
+// The engine's formula compiler (formula.h) parses Function terms, so that both read a formula the
+// same way; its postfix program is re-encoded for the core. The engine's function codes are
+// internal to it, so they are learnt once by compiling one probe formula per function.
+struct FormulaCodes {
+  std::map<int, int> unary, binary;  // engine function code → core function id
 };
 
+const FormulaCodes& EngineFormulaCodes() {
+  static const FormulaCodes codes = [] {
+    FormulaCodes c;
+    static const char* const kUnary[] = {
+        "-x",       "!x",       "acos(x)",  "asin(x)",  "atan(x)", "ceil(x)",  "cos(x)",
+        "cosh(x)",  "exp(x)",   "fabs(x)",  "floor(x)", "log(x)",  "log10(x)", "round(x)",
+        "sin(x)",   "sinh(x)",  "sqrt(x)",  "tan(x)",   "tanh(x)", "log1p(x)", "acosh(x)",
+        "asinh(x)", "atanh(x)"};
+    static const char* const kBinary[] = {"x+x",      "x-x",      "x*x",     "x/x",      "x%x",
+                                          "x^x",      "x and x",  "x or x",  "gt(x,x)",  "ge(x,x)",
+                                          "eq(x,x)",  "neq(x,x)", "le(x,x)", "lt(x,x)",  "min(x,x)",
+                                          "max(x,x)", "atan2(x,x)", "fmod(x,x)"};
+    const SlotResolver none = [](std::string_view) { return -1; };
+    auto learn = [&](const char* text, int id, std::map<int, int>* into, FormulaOp::Code code) {
+      Formula f;
+      std::string error;
+      std::size_t offset = 0;
+      if (!CompileFormula(text, none, &f, &error, &offset)) return;
+      for (const FormulaOp& op : f.ops) {
+        if (op.code == code) into->emplace(op.function, id);
+      }
+    };
+    for (int i = 0; i < 23; ++i) learn(kUnary[i], i, &c.unary, FormulaOp::kUnary);
+    for (int i = 0; i < 18; ++i) learn(kBinary[i], i, &c.binary, FormulaOp::kBinary);
+    return c;
+  }();
+  return codes;
+}
+
 bool Flattener::Formula(const std::string& text, SourcePos pos, std::set<int>* reads) {
-  std::vector<int> code;
+  // Names: the system's own inputs (as it sees them), then any output, then any input; own
+  // inputs are encoded past the slots.
+  const int n_slots = out_.n_slots;
+  const SlotResolver resolve = [&](std::string_view name) -> int {
+    for (std::size_t i = 0; i < current_->inputs.size(); ++i) {
+      if (current_->inputs[i].name == name) return n_slots + input_var_[i];
+    }
+    auto it = slot_by_name_.find(std::string(name));
+    return it == slot_by_name_.end() ? -1 : it->second;
+  };
+  detail::Formula f;
   std::string error;
-  int depth = 0;
-  // Names: the system's own inputs (as it sees them), then any output, then any input.
-  std::map<std::string, int> names = slot_by_name_;
-  for (std::size_t i = 0; i < current_->inputs.size(); ++i)
-    names[current_->inputs[i].name] = -(input_var_[i] + 1);
-  FormulaReader reader(text, names, &out_.params);
-  if (!reader.Read(&code, reads, &error, &depth)) {
-    Error(pos, "cannot export the formula \"" + text + "\": " + error);
+  std::size_t offset = 0;
+  if (!CompileFormula(text, resolve, &f, &error, &offset)) {
+    Error(pos, "in the formula \"" + text + "\": " + error);
     return false;
   }
-  out_.formula_stack = std::max(out_.formula_stack, depth);
-  out_.code.insert(out_.code.end(), code.begin(), code.end());
+  const FormulaCodes& codes = EngineFormulaCodes();
+  for (const FormulaOp& op : f.ops) {
+    switch (op.code) {
+      case FormulaOp::kConst:
+        out_.code.push_back(kFNum);
+        out_.code.push_back(static_cast<int>(out_.params.size()));
+        out_.params.push_back(op.value);
+        break;
+      case FormulaOp::kVar:
+        if (op.slot >= n_slots) {
+          out_.code.push_back(kFInput);
+          out_.code.push_back(op.slot - n_slots);
+        } else {
+          out_.code.push_back(kFVar);
+          out_.code.push_back(op.slot);
+          reads->insert(op.slot);
+        }
+        break;
+      case FormulaOp::kX:
+        out_.code.push_back(kFX);
+        out_.code.push_back(0);
+        break;
+      case FormulaOp::kUnary:
+      case FormulaOp::kBinary: {
+        const auto& table = op.code == FormulaOp::kUnary ? codes.unary : codes.binary;
+        auto it = table.find(op.function);
+        if (it == table.end()) {
+          Error(pos, "the formula \"" + text + "\" uses a function the exporter cannot translate");
+          return false;
+        }
+        out_.code.push_back(op.code == FormulaOp::kUnary ? kFFn1 : kFFn2);
+        out_.code.push_back(it->second);
+        break;
+      }
+    }
+  }
+  out_.code.push_back(kFEnd);
+  out_.code.push_back(0);
+  out_.formula_stack = std::max(out_.formula_stack, f.max_stack);
   return true;
 }
 

@@ -62,6 +62,10 @@ const char* const kRuntimePrologue = R"TFX(/* terrafis runtime: loads and evalua
 #define TFRT_FMOD fmod
 #define TFRT_FLOOR floor
 #define TFRT_CEIL ceil
+#define TFRT_LOG1P log1p
+#define TFRT_ACOSH acosh
+#define TFRT_ASINH asinh
+#define TFRT_ATANH atanh
 #define TFRT_FORMULA_STACK 64
 
 )TFX";
@@ -264,11 +268,7 @@ TFRT_FN int tfrt_check_formula(const tfrt_program* p, const tfrt_header* h, int 
       case TFRT_F_VAR: if (!tfrt_range(arg, 1, h->n_slots)) return 0; ++depth; break;
       case TFRT_F_INPUT: if (!tfrt_range(arg, 1, h->n_vars)) return 0; ++depth; break;
       case TFRT_F_X: ++depth; break;
-      case TFRT_F_NEG: if (depth < 1) return 0; break;
-      case TFRT_F_ADD: case TFRT_F_SUB: case TFRT_F_MUL: case TFRT_F_DIV: case TFRT_F_POW:
-      case TFRT_F_MOD: if (depth < 2) return 0; --depth; break;
-      case TFRT_F_FN1: if (depth < 1 || arg < 0 || arg > 15) return 0; break;
-      case TFRT_F_FN2: if (depth < 2 || arg < 0 || arg > 4) return 0; --depth; break;
+      case TFRT_F_FN2: if (depth < 2 || arg < 0 || arg > 17) return 0; --depth; break;
       default: return 0;
     }
     if (depth > h->formula_stack) return 0;

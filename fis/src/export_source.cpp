@@ -289,7 +289,8 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   }
   static const char* const kMathFns[] = {"exp",  "sqrt", "log",  "log10", "cos",   "sin",
                                          "tan",  "asin", "acos", "atan",  "atan2", "sinh",
-                                         "cosh", "tanh", "pow",  "fmod",  "floor", "ceil"};
+                                         "cosh", "tanh", "pow",  "fmod",  "floor", "ceil",
+                                         "log1p", "acosh", "asinh", "atanh"};
   for (const char* f : kMathFns) {
     std::string up = f;
     for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));

@@ -2,6 +2,7 @@
 // depending on a reader (the .rules and .fll files are tested through their readers as well).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,91 @@ inline System Traversability(int resolution,
   b.rules.push_back(R(Or(P(0, 2, {Hedge::kVery}), Not(P(1, 0, {Hedge::kSomewhat}))), 0, 0, 0.5));
   s.blocks.push_back(b);
   return s;
+}
+
+// Two chained systems: traversability feeds `speed`, which keeps its previous value when no rule
+// fires and uses hedges, weights, not, prod/probor, a sampled bisector and a clamped input.
+inline Model Chained() {
+  Model m;
+  m.source_name = "chained";
+  System first = Traversability(0);
+  first.outputs[0].default_value = std::numeric_limits<double>::quiet_NaN();
+  first.inputs[0].clamp = true;
+  m.systems.push_back(first);
+  System s;
+  s.name = "speed";
+  s.inputs.push_back(V("traversability", 0, 10,
+                       {T("POOR", TermType::kRamp, {6, 2}), T("GOOD", TermType::kRamp, {4, 8})}));
+  s.inputs.push_back(V("battery", 0, 1,
+                       {T("LOW", TermType::kZShape, {0.1, 0.4}),
+                        T("FULL", TermType::kSShape, {0.3, 0.9})}));
+  Variable out = V("speed", 0, 2,
+                   {T("CRAWL", TermType::kGaussian, {0.2, 0.2}),
+                    T("CRUISE", TermType::kBell, {1.0, 0.3, 2.0}),
+                    T("FAST", TermType::kSigmoid, {1.6, 12.0}, 0.9)});
+  out.defuzzifier.type = DefuzzifierType::kBisector;
+  out.defuzzifier.resolution = 200;
+  out.lock_previous = true;
+  out.default_value = 0.0;
+  out.clamp = true;
+  s.outputs.push_back(out);
+  Variable mode = V("mode", -1, 1,
+                    {T("BACK", TermType::kTriangle, {-1, -1, 0}),
+                     T("FWD", TermType::kTriangle, {0, 1, 1})});
+  mode.defuzzifier.type = DefuzzifierType::kMeanOfMaximum;
+  mode.defuzzifier.resolution = 0;
+  mode.lock_previous = true;
+  s.outputs.push_back(mode);
+  RuleBlock b;
+  b.conjunction = TNorm::kAlgebraicProduct;
+  b.disjunction = SNorm::kAlgebraicSum;
+  b.implication = TNorm::kAlgebraicProduct;
+  b.rules.push_back(R(And(P(0, 1), P(1, 1, {Hedge::kVery})), 0, 2));
+  b.rules.push_back(R(Or(P(0, 0, {Hedge::kExtremely}), P(1, 0)), 0, 0, 0.8));
+  b.rules.push_back(R(And(Not(P(0, 0)), P(1, 1, {Hedge::kSeldom})), 0, 1, 1.0, {Hedge::kSomewhat}));
+  b.rules.push_back(R(P(1, 1, {Hedge::kNot}), 1, 0));
+  b.rules.push_back(R(P(0, 1), 1, 1, 0.7));
+  s.blocks.push_back(b);
+  m.systems.push_back(s);
+  return m;
+}
+
+// Takagi-Sugeno with linear and constant consequents (weighted sum) and a Tsukamoto output.
+inline Model Sugeno() {
+  Model m;
+  m.source_name = "sugeno";
+  System s;
+  s.name = "sugeno";
+  s.type = SystemType::kTakagiSugeno;
+  s.inputs.push_back(V("a", -1, 1, {T("NEG", TermType::kSigmoid, {0, -6}),
+                                    T("POS", TermType::kSigmoid, {0, 6})}));
+  s.inputs.push_back(V("b", 0, 4, {T("LOW", TermType::kTrapezoid, {0, 0, 1, 3}),
+                                   T("HIGH", TermType::kTrapezoid, {1, 3, 4, 4})}));
+  Variable y = V("y", -10, 10, {T("L1", TermType::kLinear, {2, -1, 0.5}),
+                                T("C", TermType::kConstant, {3}),
+                                T("L2", TermType::kLinear, {-1, 0.25, 1})});
+  y.defuzzifier.type = DefuzzifierType::kWeightedSum;
+  y.aggregation = SNorm::kNone;
+  s.outputs.push_back(y);
+  Variable z = V("z", 0, 1, {T("UP", TermType::kRamp, {0.1, 0.9}),
+                             T("DOWN", TermType::kSShape, {0.2, 0.7}),
+                             T("CC", TermType::kConcave, {0.3, 0.6})});
+  z.defuzzifier.type = DefuzzifierType::kWeightedAverage;
+  z.aggregation = SNorm::kNone;
+  s.outputs.push_back(z);
+  RuleBlock b;
+  b.conjunction = TNorm::kMinimum;
+  b.disjunction = SNorm::kMaximum;
+  b.implication = TNorm::kNone;
+  b.rules.push_back(R(And(P(0, 0), P(1, 0)), 0, 0));
+  b.rules.push_back(R(Or(P(0, 1), P(1, 0)), 0, 1, 0.6));
+  b.rules.push_back(R(And(P(0, 1), P(1, 1)), 0, 2));
+  b.rules.push_back(R(P(0, 0), 1, 0));
+  b.rules.push_back(R(P(1, 1, {Hedge::kVery}), 1, 1));
+  b.rules.push_back(R(And(P(0, 1), P(1, 0)), 1, 2));
+  s.blocks.push_back(b);
+  m.systems.push_back(s);
+  return m;
 }
 
 }  // namespace terrafis::fis::testing
