@@ -1,1 +1,27 @@
-# terrafis::terrain — perception, simulator and navigation (OpenCV, PCL, Eigen); later issues.
+# terrafis::terrain — perception, simulator and navigation (OpenCV, Eigen, yaml-cpp, OSMesa).
+# Sources under src/ are globbed recursively: src/sim/ is the simulator; other issues add folders.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(yaml-cpp REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+file(GLOB_RECURSE TERRAFIS_TERRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES})
+add_library(terrafis::terrain ALIAS terrafis_terrain)
+set_target_properties(terrafis_terrain PROPERTIES EXPORT_NAME terrain OUTPUT_NAME terrafis_terrain
+  POSITION_INDEPENDENT_CODE ON)
+target_include_directories(terrafis_terrain PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
+# Eigen is the only third-party library visible in the public headers (header-only).
+target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
+  PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json PkgConfig::OSMESA)
+target_compile_definitions(terrafis_terrain PRIVATE
+  TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+terrafis_warnings(terrafis_terrain)
+install(TARGETS terrafis_terrain EXPORT terrafisTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
