@@ -1,6 +1,8 @@
 # terrafis::terrain — perception, simulator and navigation (OpenCV, Eigen, yaml-cpp, OSMesa).
 # Sources under src/ are globbed recursively: src/sim/ is the simulator; other issues add folders.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video features2d)
+# Tests and tools that check the simulator's images use OpenCV directly (e.g. stereo matching).
+set_target_properties(${OpenCV_LIBS} PROPERTIES IMPORTED_GLOBAL TRUE)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)

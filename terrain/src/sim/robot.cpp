@@ -24,6 +24,18 @@ double Gauss(std::mt19937_64& rng) {
   return std::sqrt(-2 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2);
 }
 
+// Exact motion along a circular arc of length `d` turning by `dth` (a straight line when dth ≈ 0).
+void ArcStep(double x, double y, double yaw, double d, double dth, double* nx, double* ny) {
+  if (std::abs(dth) < 1e-9) {
+    *nx = x + d * std::cos(yaw + 0.5 * dth);
+    *ny = y + d * std::sin(yaw + 0.5 * dth);
+    return;
+  }
+  const double r = d / dth;
+  *nx = x + r * (std::sin(yaw + dth) - std::sin(yaw));
+  *ny = y - r * (std::cos(yaw + dth) - std::cos(yaw));
+}
+
 }  // namespace
 
 Eigen::Isometry3d Pose::WorldFromBody() const {
@@ -76,7 +88,13 @@ StepResult Robot::Step(const DriveCommand& command, double dt) {
   const double vmax = spec_.max_speed, wmax = spec_.max_turn_rate_deg * kDeg, b = spec_.wheel_base;
   double v = std::clamp(std::isfinite(command.speed) ? command.speed : 0.0, -vmax, vmax);
   double w = std::clamp(std::isfinite(command.turn_rate) ? command.turn_rate : 0.0, -wmax, wmax);
-  double vl = std::clamp(v - 0.5 * w * b, -vmax, vmax), vr = std::clamp(v + 0.5 * w * b, -vmax, vmax);
+  double vl = v - 0.5 * w * b, vr = v + 0.5 * w * b;
+  // A wheel over its top speed slows both wheels in proportion, keeping the path's curvature.
+  const double fastest = std::max(std::abs(vl), std::abs(vr));
+  if (fastest > vmax) {
+    vl *= vmax / fastest;
+    vr *= vmax / fastest;
+  }
   applied_ = DriveCommand::FromWheels(vl, vr, b);
   v = applied_.speed;
   w = applied_.turn_rate;
@@ -86,8 +104,8 @@ StepResult Robot::Step(const DriveCommand& command, double dt) {
   const double h = dt / steps;
   const double radius = FootprintRadius();
   for (int k = 0; k < steps && !result.collided; ++k) {
-    const double mid = pose_.yaw + 0.5 * w * h;
-    const double nx = pose_.x + v * h * std::cos(mid), ny = pose_.y + v * h * std::sin(mid);
+    double nx, ny;
+    ArcStep(pose_.x, pose_.y, pose_.yaw, v * h, w * h, &nx, &ny);
     const double nyaw = WrapAngle(pose_.yaw + w * h);
     std::string what;
     if (!world_->Inside(nx, ny, radius)) {
@@ -108,9 +126,7 @@ StepResult Robot::Step(const DriveCommand& command, double dt) {
     const double dl = vl * h * (1 + spec_.odometry_noise * Gauss(rng_));
     const double dr = vr * h * (1 + spec_.odometry_noise * Gauss(rng_));
     const double d = 0.5 * (dl + dr), dth = (dr - dl) / b;
-    const double omid = odometry_.yaw + 0.5 * dth;
-    odometry_.x += d * std::cos(omid);
-    odometry_.y += d * std::sin(omid);
+    ArcStep(odometry_.x, odometry_.y, odometry_.yaw, d, dth, &odometry_.x, &odometry_.y);
     odometry_.yaw = WrapAngle(odometry_.yaw + dth);
   }
   if (result.collided) ++collisions_;

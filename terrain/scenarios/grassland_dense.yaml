@@ -1,0 +1,31 @@
+# Grassland with dense obstacles, after Ravari et al. (2009), Fig. 6: many trees, drums and boxes
+# between the start (west) and the goal (east); gaps of about 3 m, like the paper's field test.
+name: grassland_dense
+description: Rolling grassland crowded with trees, drums and boxes between start and goal.
+seed: 2
+terrain:
+  size: [60, 40]
+  resolution: 0.5
+  hill_amplitude: 0.4
+  hill_wavelength: 18
+  bump_amplitude: 0.03
+  bump_wavelength: 1.5
+  material: grass
+  patch_material: sand
+  patch_fraction: 0.1
+rocks:
+  density: 0.05
+  min_diameter: 0.05
+  max_diameter: 0.25
+obstacles:
+  - {type: tree, count: 28, radius_min: 0.15, radius_max: 0.3, height_min: 3, height_max: 6,
+     region: [-22, 24, -16, 16], min_spacing: 2.5, keep_clear: 4}
+  - {type: cylinder, count: 14, radius_min: 0.25, radius_max: 0.4, height_min: 0.8, height_max: 1.2,
+     region: [-22, 24, -16, 16], min_spacing: 2.5, keep_clear: 4}
+  - {type: box, count: 10, radius_min: 0.3, radius_max: 0.6, height_min: 0.6, height_max: 1.2,
+     region: [-22, 24, -16, 16], min_spacing: 2.5, keep_clear: 4}
+lighting: {sun_elevation_deg: 40, sun_azimuth_deg: 120, ambient: 0.45, haze: 0.004}
+camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.6, tilt_deg: 8}
+robot: {start: [-26, 0, 0], max_speed: 0.5, max_turn_rate_deg: 30}
+goal: {x: 26, y: 0, radius: 3}
+drive: {frames: 40, dt: 0.2, speed: 0.4}
