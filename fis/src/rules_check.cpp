@@ -224,7 +224,7 @@ class Checker {
   }
 
   static std::string Quote(const Word& w) {
-    if (w.kind == TokenKind::kString) return "a string";
+    if (w.kind == TokenKind::kString) return QuoteString(w.text);
     return "'" + w.text + "'";
   }
 
@@ -1258,6 +1258,11 @@ class Checker {
       }
       const int index = arrow ? OutputIndex(system, word) : InputIndex(system, word);
       if (index < 0) return;
+      const std::vector<int>& seen = arrow ? outputs : inputs;
+      if (std::find(seen.begin(), seen.end(), index) != seen.end()) {
+        Error(word.pos, "'" + word.text + "' appears twice in the table header");
+        return;
+      }
       (arrow ? outputs : inputs).push_back(index);
     }
     if (!arrow || outputs.empty() || inputs.empty()) {

@@ -212,7 +212,7 @@ TEST(RulesDiagnostics, TopLevelAndSystemErrors) {
        "einstein_sum, hamacher_sum, nilpotent_max, normalized_sum, unbounded_sum)"},
       {Sys("  description\n"), "description",
        "'description' needs a string, e.g. description \"what this is\""},
-      {Sys("  description \"a\" \"b\"\n"), "\"b\"", "unexpected a string after the description"},
+      {Sys("  description \"a\" \"b\"\n"), "\"b\"", "unexpected \"b\" after the description"},
   };
   for (const Case& c : cases) ExpectError(c);
 }
@@ -454,6 +454,14 @@ TEST(RulesDiagnostics, TableErrors) {
        "a variable named 'y' is already defined at line 4 in system 's'"},
   };
   for (std::size_t i = 0; i + 1 < cases.size(); ++i) ExpectError(cases[i]);
+  const std::string arrows = table("table {\n  x -> y y\n  LOW -> A ->\n  }");
+  EXPECT_EQ(Headers(Parse(arrows)),
+            At(arrows, "y\n") + ": error: 'y' appears twice in the table header");
+  const std::string two_outputs = Sys(
+      "  output w [0, 1] { term C triangle 0 0.5 1 }\n  table {\n  x -> y w\n  LOW -> A ->\n  }\n",
+      two);
+  EXPECT_EQ(Headers(Parse(two_outputs)),
+            At(two_outputs, "->\n") + ": error: the row has more than one '->'");
   const std::string twice = table("table {\n  x -> y\n  LOW -> A ->\n  }");
   EXPECT_EQ(Headers(Parse(twice)), At(twice, "LOW -> A") +
                                        ": error: expected 1 input cell, '->' and 1 output cell "

@@ -161,5 +161,46 @@ TEST(RulesRobustness, TruncatedFilesNeverCrash) {
   }
 }
 
+TEST(RulesRobustness, MutatedFilesNeverCrashAndFormatStably) {
+  // Random edits of a real file: whatever parses formats idempotently and reads back alike.
+  const RulesFile whole = ReadRulesFile(TERRAFIS_SOURCE_DIR "/rules/example.rules");
+  ASSERT_TRUE(whole.ok());
+  const std::vector<std::string> pieces = {
+      "{",  "}", "(",    ")",   "[",    "]",   ",",   ";",     "\n",   "#",    "\"",   "-",
+      "->", "@", "and ", "or ", "not ", "is ", "if ", "then ", "0.5 ", "-inf", "\xff", "very "};
+  std::mt19937 random(7);
+  int parsed = 0;
+  for (int iteration = 0; iteration < 400; ++iteration) {
+    std::string text = whole.text();
+    for (int edit = 0; edit < 3; ++edit) {
+      const std::size_t at = random() % text.size();
+      switch (random() % 3) {
+        case 0:
+          text.erase(at, 1 + random() % 8);
+          break;
+        case 1:
+          text.insert(at, pieces[random() % pieces.size()]);
+          break;
+        default:
+          text[at] = static_cast<char>(random() & 0xFF);
+          break;
+      }
+    }
+    const RulesFile f = Parse(text);
+    if (!f.ok()) {
+      EXPECT_FALSE(f.diagnostics().empty());
+      EXPECT_EQ(f.Format(), text);
+      continue;
+    }
+    ++parsed;
+    const std::string once = f.Format();
+    const RulesFile g = Parse(once);
+    ASSERT_TRUE(g.ok()) << text << "\n----\n" << once << FormatAll(g.diagnostics());
+    EXPECT_EQ(g.Format(), once) << text;
+    EXPECT_EQ(testing::ModelDifference(f.model(), g.model()), "") << text;
+  }
+  EXPECT_GT(parsed, 0);
+}
+
 }  // namespace
 }  // namespace terrafis::fis
