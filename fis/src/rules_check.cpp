@@ -370,13 +370,10 @@ class Checker {
       Error(item.words[2].pos,
             "unexpected " + Quote(item.words[2]) + " after 'system " + system.name + "'");
     }
-    for (std::size_t s = 0; s < model_.systems.size(); ++s) {
-      if (model_.systems[s].name == system.name) {
-        Error(item.words[1].pos, "a system named '" + system.name +
-                                     "' is already defined at line " +
-                                     std::to_string(model_.systems[s].pos.line));
-        return;
-      }
+    if (auto it = system_lines_.find(system.name); it != system_lines_.end()) {
+      Error(item.words[1].pos, "a system named '" + system.name + "' is already defined at line " +
+                                   std::to_string(it->second));
+      return;
     }
 
     SystemSettings settings;
@@ -512,6 +509,10 @@ class Checker {
       CheckDuplicates(system, settings.allow_contradiction);
       if (!settings.allow_gap) CheckCoverage(system);
     }
+    system_lines_.emplace(system.name, system.pos.line);
+    for (std::size_t o = 0; o < system.outputs.size(); ++o) {
+      earlier_outputs_.emplace(system.outputs[o].name, std::make_pair(model_.systems.size(), o));
+    }
     model_.systems.push_back(std::move(system));
   }
 
@@ -581,11 +582,9 @@ class Checker {
 
   // Finds an output of an earlier system with this name (the file's chaining).
   const Variable* ChainedOutput(const std::string& name) const {
-    for (const System& s : model_.systems) {
-      const int o = s.FindOutput(name);
-      if (o >= 0) return &s.outputs[o];
-    }
-    return nullptr;
+    const auto it = earlier_outputs_.find(name);
+    if (it == earlier_outputs_.end()) return nullptr;
+    return &model_.systems[it->second.first].outputs[it->second.second];
   }
 
   bool CheckVariable(const Item& item, bool is_output, const System& system, Variable* variable,
@@ -1627,6 +1626,9 @@ class Checker {
   Model& model_;
   std::vector<std::pair<SourcePos, std::string>> warnings_;
   std::vector<std::pair<SourcePos, std::string>> notes_;
+  // Hash lookups keep files with many systems linear.
+  std::unordered_map<std::string, int> system_lines_;
+  std::unordered_map<std::string, std::pair<std::size_t, std::size_t>> earlier_outputs_;
 };
 
 }  // namespace
