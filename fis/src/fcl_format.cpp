@@ -842,7 +842,7 @@ ImportResult ReadFcl(std::string_view text, std::string name) {
   return FclReader(text, std::move(name)).Read();
 }
 
-ExportResult WriteFcl(const Model& model, const ExportOptions& options) {
+ExportResult WriteFcl(const Model& model, const WriterOptions& options) {
   ExportResult result;
   std::string& why = result.error;
   if (!options.IsValid(&why)) return result;

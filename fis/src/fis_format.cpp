@@ -735,7 +735,7 @@ ImportResult ReadFis(std::string_view text, std::string name) {
   return FisReader(text, std::move(name)).Read();
 }
 
-ExportResult WriteFis(const Model& model, const ExportOptions& options) {
+ExportResult WriteFis(const Model& model, const WriterOptions& options) {
   ExportResult result;
   std::string& why = result.error;
   if (!options.IsValid(&why)) return result;

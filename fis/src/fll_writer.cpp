@@ -35,7 +35,7 @@ bool WriteTerms(const System& system, const Variable& variable, bool output, std
 
 }  // namespace
 
-ExportResult WriteFll(const Model& model, const ExportOptions& options) {
+ExportResult WriteFll(const Model& model, const WriterOptions& options) {
   ExportResult result;
   if (std::string why; !options.IsValid(&why)) {
     result.error = why;

@@ -83,7 +83,7 @@ ImportResult ParseModel(std::string_view text, std::string name, Format format) 
   return {};
 }
 
-ExportResult WriteModel(const Model& model, Format format, const ExportOptions& options) {
+ExportResult WriteModel(const Model& model, Format format, const WriterOptions& options) {
   switch (format) {
     case Format::kRules: {
       ExportResult result;
@@ -136,7 +136,7 @@ ImportResult LoadModel(const std::string& path, std::optional<Format> format) {
 }
 
 SaveResult SaveModel(const Model& model, const std::string& path, std::optional<Format> format,
-                     const ExportOptions& options) {
+                     const WriterOptions& options) {
   SaveResult result;
   if (!format) format = FormatFromPath(path);
   if (!format) {
@@ -229,7 +229,7 @@ int RunConvert(const ConvertOptions& options, std::string* err) {
   const ImportResult loaded = LoadModel(options.input_path, from);
   *err += FormatAll(loaded.diagnostics);
   if (!loaded.ok) return 1;
-  ExportOptions export_options;
+  WriterOptions export_options;
   export_options.exact_resolution = options.exact_resolution;
   const SaveResult saved = SaveModel(loaded.model, options.output_path, to, export_options);
   if (!saved.ok) {

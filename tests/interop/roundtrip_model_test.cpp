@@ -474,7 +474,7 @@ TEST(Writers, RefuseWhatTheFormatCannotHold) {
   EXPECT_EQ(WriteFll(exact).error,
             "system 'dimmer', output 'power': the exact centroid is terrafis' own; give a sample "
             "count (e.g. `terrafis convert --resolution 100`)");
-  ExportOptions with_resolution;
+  WriterOptions with_resolution;
   with_resolution.exact_resolution = 300;
   const ExportResult fll300 = WriteFll(exact, with_resolution);
   ASSERT_TRUE(fll300.ok);

@@ -19,6 +19,6 @@
 namespace terrafis::fis {
 
 ImportResult ReadFcl(std::string_view text, std::string name);
-ExportResult WriteFcl(const Model& model, const ExportOptions& options = {});
+ExportResult WriteFcl(const Model& model, const WriterOptions& options = {});
 
 }  // namespace terrafis::fis
