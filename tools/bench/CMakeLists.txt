@@ -19,3 +19,8 @@ add_executable(bench_tuner bench_tuner.cpp)
 target_link_libraries(bench_tuner PRIVATE terrafis::tuner benchmark::benchmark)
 target_compile_definitions(bench_tuner PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(bench_tuner)
+# The .rules front end: parse + check of a 100 000-rule file, fmt, and checking a shipped file.
+add_executable(bench_rules bench_rules.cpp)
+target_link_libraries(bench_rules PRIVATE terrafis::fis benchmark::benchmark)
+target_compile_definitions(bench_rules PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
+terrafis_warnings(bench_rules)
