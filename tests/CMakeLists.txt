@@ -18,3 +18,5 @@ endfunction()
 
 terrafis_test_area(fis_tests ${CMAKE_CURRENT_SOURCE_DIR}/fis terrafis::fis)
 terrafis_test_area(interop_tests ${CMAKE_CURRENT_SOURCE_DIR}/interop terrafis::fis)
+# libfuzzylite is the reference; linked after gtest_main because it exports a main() of its own.
+target_link_libraries(interop_tests PRIVATE fuzzylite)

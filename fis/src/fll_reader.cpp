@@ -520,7 +520,7 @@ class FllReader {
 
     const Token* Peek() const { return pos < end ? &tokens[pos] : nullptr; }
     int ColumnHere() const {
-      if (pos < end) return tokens[pos].column;
+      if (pos < tokens.size()) return tokens[pos].column;
       if (end > 0 && end <= tokens.size()) {
         const Token& last = tokens[end - 1];
         return last.column + static_cast<int>(last.text.size());
