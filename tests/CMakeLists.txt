@@ -17,6 +17,11 @@ function(terrafis_test_area name dir)
 endfunction()
 
 terrafis_test_area(fis_tests ${CMAKE_CURRENT_SOURCE_DIR}/fis terrafis::fis)
+terrafis_test_area(cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake)
+terrafis_test_area(tuner_tests ${CMAKE_CURRENT_SOURCE_DIR}/tuner terrafis::tuner)
 terrafis_test_area(interop_tests ${CMAKE_CURRENT_SOURCE_DIR}/interop terrafis::fis)
 # libfuzzylite is the reference; linked after gtest_main because it exports a main() of its own.
 target_link_libraries(interop_tests PRIVATE fuzzylite)
+terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
