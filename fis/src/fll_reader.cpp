@@ -724,15 +724,7 @@ class FllReader {
         break;
       } while (true);
       if (!ok) continue;
-      // fuzzylite 6.0's Consequent::modify hedges the one degree in place, so each conclusion
-      // also receives the hedges of the conclusions before it. The model gives every consequent
-      // its own hedges; spell that accumulation out so that imported systems evaluate as
-      // fuzzylite evaluates them (hedges apply last to first).
-      for (std::size_t k = 1; k < rule.consequents.size(); ++k) {
-        const std::vector<Hedge>& earlier = rule.consequents[k - 1].hedges;
-        std::vector<Hedge>& own = rule.consequents[k].hedges;
-        own.insert(own.end(), earlier.begin(), earlier.end());
-      }
+      AccumulateConsequentHedges(rule);
       if (cons.pos < cons_end) {
         Error(line, tokens[cons.pos].column,
               "expected 'and' or 'with', found " + Quote(tokens[cons.pos].text));
@@ -793,6 +785,29 @@ class FllReader {
 
 FllReadResult ReadFll(std::string_view text, const std::string& file_name) {
   return FllReader(text, file_name).Read();
+}
+
+void AccumulateConsequentHedges(Rule& rule) {
+  // Conclusion k also receives the hedges of conclusion k-1 as the model holds them (which
+  // already include those before it); hedges apply last to first.
+  for (std::size_t k = 1; k < rule.consequents.size(); ++k) {
+    const std::vector<Hedge>& earlier = rule.consequents[k - 1].hedges;
+    std::vector<Hedge>& own = rule.consequents[k].hedges;
+    own.insert(own.end(), earlier.begin(), earlier.end());
+  }
+}
+
+bool SeparateConsequentHedges(Rule& rule) {
+  for (std::size_t k = rule.consequents.size(); k-- > 1;) {
+    const std::vector<Hedge>& earlier = rule.consequents[k - 1].hedges;
+    std::vector<Hedge>& own = rule.consequents[k].hedges;
+    if (own.size() < earlier.size() ||
+        !std::equal(earlier.begin(), earlier.end(), own.end() - earlier.size())) {
+      return false;
+    }
+    own.resize(own.size() - earlier.size());
+  }
+  return true;
 }
 
 }  // namespace terrafis::fis

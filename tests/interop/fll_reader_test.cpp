@@ -123,6 +123,29 @@ TEST(FllReader, ReadsEveryConstruct) {
   EXPECT_TRUE(Compile(r.model).ok);
 }
 
+TEST(FllReader, ConsequentHedgesAccumulateAsInFuzzylite) {
+  Rule r;
+  r.consequents.resize(3);
+  r.consequents[0].hedges = {Hedge::kExtremely};
+  r.consequents[1].hedges = {Hedge::kVery};
+  Rule accumulated = r;
+  AccumulateConsequentHedges(accumulated);
+  EXPECT_EQ(accumulated.consequents[1].hedges,
+            (std::vector<Hedge>{Hedge::kVery, Hedge::kExtremely}));
+  EXPECT_EQ(accumulated.consequents[2].hedges,
+            (std::vector<Hedge>{Hedge::kVery, Hedge::kExtremely}));
+  Rule separated = accumulated;
+  ASSERT_TRUE(SeparateConsequentHedges(separated));
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(separated.consequents[k].hedges, r.consequents[k].hedges);
+  }
+  // "a is very X and b is Y" in the model has no fuzzylite spelling: b would get `very` too.
+  Rule lone;
+  lone.consequents.resize(2);
+  lone.consequents[0].hedges = {Hedge::kVery};
+  EXPECT_FALSE(SeparateConsequentHedges(lone));
+}
+
 std::string Errors(const std::string& text) {
   const FllReadResult r = ReadFll(text, "bad.fll");
   EXPECT_FALSE(r.ok);

@@ -26,4 +26,14 @@ struct FllReadResult {
 // `file_name` is used in messages and as Model::source_name.
 FllReadResult ReadFll(std::string_view text, const std::string& file_name);
 
+// fuzzylite 6.0 hedges a rule's conclusions cumulatively: Consequent::modify applies each
+// conclusion's hedges to the one degree in place, so `then a is very X and b is Y` gives b the
+// degree very(d) too. This holds for every format fuzzylite reads (FLL, FIS, FCL); the model gives
+// each consequent its own hedges. Importers of fuzzylite-semantics text call
+// AccumulateConsequentHedges on every rule (ReadFll does); writers call
+// SeparateConsequentHedges on a copy and refuse the rule when it returns false (its hedges cannot
+// be written so that fuzzylite evaluates them as the model does).
+void AccumulateConsequentHedges(Rule& rule);
+bool SeparateConsequentHedges(Rule& rule);
+
 }  // namespace terrafis::fis
