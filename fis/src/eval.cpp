@@ -321,8 +321,23 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
   const CPiece* const pieces = pd.pieces.data();
   const double* const act = v.act + co.term_begin;
   const TNorm merged_implication = co.merged_implication;
+  // Terms that contribute (merged: clip level above zero), to skip intervals none of them covers.
+  std::uint64_t active_terms = ~std::uint64_t{0};
+  if constexpr (!sum) {
+    const int terms = co.term_end - co.term_begin;
+    if (terms <= 64) {
+      active_terms = 0;
+      for (int t = 0; t < terms; ++t) {
+        if (act[t] > 0.0) active_terms |= std::uint64_t{1} << t;
+      }
+    }
+  }
   for (int k = co.interval_begin; k < co.interval_end; ++k) {
     const CInterval& in = intervals[k];
+    if (!(in.term_mask & active_terms)) {
+      segment(in.x0, 0.0, in.x1, 0.0);
+      continue;
+    }
     int active = 0;
     const int piece_end = std::min(in.piece_end, in.piece_begin + kLocal);
     for (int p = in.piece_begin; p < piece_end; ++p) {
@@ -492,8 +507,8 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
     double area = 0.0, moment = 0.0;
     Segments(pd, co, v, [&](double xa, double ya, double xb, double yb) {
+      // Zero-width and zero-height segments add exactly zero: no branch needed.
       const double w = xb - xa;
-      if (!(w > 0.0) || (ya == 0.0 && yb == 0.0)) return;
       xa -= origin;
       xb -= origin;
       area += 0.5 * w * (ya + yb);

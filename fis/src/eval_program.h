@@ -87,7 +87,8 @@ struct CPiece {
 struct CInterval {
   double x0 = 0.0, x1 = 0.0;
   std::int32_t piece_begin = 0, piece_end = 0;
-  bool flat = true;  // every piece has beta == 0
+  bool flat = true;                             // every piece has beta == 0
+  std::uint64_t term_mask = ~std::uint64_t{0};  // bit t: local term t has a piece here (t < 64)
 };
 
 // A rule's contribution to an output: the activated term, its degree and its implication.

@@ -604,6 +604,7 @@ class Compiler {
       in.x0 = knots[k];
       in.x1 = knots[k + 1];
       in.piece_begin = static_cast<int>(pd_->pieces.size());
+      if (co.term_end - co.term_begin <= 64) in.term_mask = 0;
       const double xa = in.x0 + (in.x1 - in.x0) / 3.0;
       const double xb = in.x0 + 2.0 * (in.x1 - in.x0) / 3.0;
       int per_term_firings = 0;
@@ -617,6 +618,9 @@ class Compiler {
         piece.beta = (yb - ya) / (xb - xa);
         piece.alpha = ya - piece.beta * (xa - in.x0);  // value at x0
         if (piece.beta != 0.0) in.flat = false;
+        if (co.term_end - co.term_begin <= 64) {
+          in.term_mask |= std::uint64_t{1} << piece.local_term;
+        }
         pd_->pieces.push_back(piece);
         per_term_firings += CountFirings(co, piece.local_term);
       }
