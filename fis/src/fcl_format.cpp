@@ -803,6 +803,7 @@ class FclReader {
         continue;
       }
       rule.antecedent.pos = rule.pos;
+      detail::AccumulateConsequentHedges(&rule.consequents);
       rule.text = detail::RuleText(system_, rule);
       system_.blocks[pending.block].rules.push_back(std::move(rule));
     }

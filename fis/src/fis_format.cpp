@@ -663,6 +663,8 @@ class FisReader {
       sink_.Warning(pos, "this rule has no conclusion (every output code is 0); it is ignored");
       return;
     }
+    // fuzzylite reads the conclusions in output order, hedging one degree in place.
+    detail::AccumulateConsequentHedges(&rule.consequents);
     Expression tree = std::move(propositions.front());
     for (std::size_t i = 1; i < propositions.size(); ++i) {
       Expression node;
@@ -835,6 +837,10 @@ ExportResult WriteFis(const Model& model, const ExportOptions& options) {
           return result;
         }
         const int index = p->variable.index;
+        if (index < 0 || index >= static_cast<int>(system.inputs.size())) {
+          why = rule_where + ": a condition names an input that does not exist";
+          return result;
+        }
         if (in_codes[index] != 0) {
           why = rule_where + ": a .fis rule names each input at most once";
           return result;
@@ -845,12 +851,27 @@ ExportResult WriteFis(const Model& model, const ExportOptions& options) {
         }
       }
       std::vector<double> out_codes(system.outputs.size(), 0.0);
-      for (const Consequent& c : rule.consequents) {
+      // The file lists conclusions in output order, which is the order fuzzylite hedges them in.
+      std::vector<Consequent> ordered = rule.consequents;
+      std::stable_sort(
+          ordered.begin(), ordered.end(),
+          [](const Consequent& a, const Consequent& b) { return a.output < b.output; });
+      std::vector<std::vector<Hedge>> own;
+      if (!detail::SeparateConsequentHedges(ordered, &own, &rule_why)) {
+        why = rule_where + ": " + rule_why;
+        return result;
+      }
+      for (std::size_t k = 0; k < ordered.size(); ++k) {
+        const Consequent& c = ordered[k];
+        if (c.output < 0 || c.output >= static_cast<int>(system.outputs.size())) {
+          why = rule_where + ": a conclusion names an output that does not exist";
+          return result;
+        }
         if (out_codes[c.output] != 0) {
           why = rule_where + ": a .fis rule concludes to each output at most once";
           return result;
         }
-        if (!EncodeHedges(c.hedges, c.term, &out_codes[c.output], &rule_why)) {
+        if (!EncodeHedges(own[k], c.term, &out_codes[c.output], &rule_why)) {
           why = rule_where + ": " + rule_why;
           return result;
         }

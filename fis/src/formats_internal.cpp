@@ -740,6 +740,8 @@ bool FormatFuzzyliteRule(const System& system, const RuleBlock& block, const Rul
     *why = "a rule without a conclusion";
     return false;
   }
+  std::vector<std::vector<Hedge>> own_hedges;
+  if (!SeparateConsequentHedges(rule.consequents, &own_hedges, why)) return false;
   for (std::size_t i = 0; i < rule.consequents.size(); ++i) {
     const Consequent& c = rule.consequents[i];
     if (c.output < 0 || c.output >= static_cast<int>(system.outputs.size())) {
@@ -753,7 +755,7 @@ bool FormatFuzzyliteRule(const System& system, const RuleBlock& block, const Rul
     }
     if (i) out += " and ";
     out += output.name + " is";
-    for (Hedge hedge : c.hedges) {
+    for (Hedge hedge : own_hedges[i]) {
       if (hedge == Hedge::kAny) {
         *why = "'any' in a conclusion";
         return false;
@@ -787,6 +789,36 @@ std::string ValidName(std::string_view name) {
   }
   if (!out.empty() && std::isdigit(static_cast<unsigned char>(out.front()))) out.insert(0, "_");
   return out;
+}
+
+void AccumulateConsequentHedges(std::vector<Consequent>* consequents) {
+  for (std::size_t k = 1; k < consequents->size(); ++k) {
+    const std::vector<Hedge> earlier = (*consequents)[k - 1].hedges;
+    std::vector<Hedge>& own = (*consequents)[k].hedges;
+    own.insert(own.end(), earlier.begin(), earlier.end());
+  }
+}
+
+bool SeparateConsequentHedges(const std::vector<Consequent>& consequents,
+                              std::vector<std::vector<Hedge>>* own, std::string* why) {
+  own->assign(consequents.size(), {});
+  for (std::size_t k = 0; k < consequents.size(); ++k) {
+    const std::vector<Hedge>& all = consequents[k].hedges;
+    if (k == 0) {
+      (*own)[k] = all;
+      continue;
+    }
+    const std::vector<Hedge>& earlier = consequents[k - 1].hedges;
+    if (all.size() < earlier.size() ||
+        !std::equal(earlier.begin(), earlier.end(), all.end() - earlier.size())) {
+      *why =
+          "the hedges of a later conclusion do not include those of the one before it, "
+          "which fuzzylite applies to every later conclusion of the rule";
+      return false;
+    }
+    (*own)[k].assign(all.begin(), all.end() - earlier.size());
+  }
+  return true;
 }
 
 std::string RuleText(const System& system, const Rule& rule) {

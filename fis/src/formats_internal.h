@@ -86,6 +86,15 @@ bool ParseFuzzyliteRule(std::string_view text, const System& system, Rule* rule,
 // into `_` and a leading digit prefixed by `_`), so that an imported name works in .rules text.
 std::string ValidName(std::string_view name);
 
+// fuzzylite 6's Consequent::modify hedges one degree in place, so each conclusion of a rule also
+// receives the hedges of the conclusions before it; the model gives every consequent its own
+// complete list. Readers spell the accumulation out (conclusion k gets its own hedges, then
+// those of conclusion k − 1, applied last to first); writers undo it, refusing a rule whose
+// hedges no fuzzylite text produces.
+void AccumulateConsequentHedges(std::vector<Consequent>* consequents);
+bool SeparateConsequentHedges(const std::vector<Consequent>& consequents,
+                              std::vector<std::vector<Hedge>>* own, std::string* why);
+
 // The one line "if … then …" kept in Rule::text for explanations.
 std::string RuleText(const System& system, const Rule& rule);
 

@@ -29,9 +29,12 @@ namespace {
 
 std::string WordText(const Word& w) {
   switch (w.kind) {
-    case TokenKind::kNumber: return FormatNumber(w.number);
-    case TokenKind::kString: return QuoteString(w.text);
-    default: return w.text;
+    case TokenKind::kNumber:
+      return FormatNumber(w.number);
+    case TokenKind::kString:
+      return QuoteString(w.text);
+    default:
+      return w.text;
   }
 }
 
@@ -206,8 +209,8 @@ std::string PrintModelExpr(const Expression& e, const System& system, bool paren
   std::string s;
   switch (e.kind) {
     case Expression::Kind::kProposition: {
-      const Variable& v = e.variable.output ? system.outputs[e.variable.index]
-                                            : system.inputs[e.variable.index];
+      const Variable& v =
+          e.variable.output ? system.outputs[e.variable.index] : system.inputs[e.variable.index];
       s = e.variable.output ? "activation(" + v.name + ")" : v.name;
       s += " is ";
       for (Hedge h : e.hedges) {
@@ -228,8 +231,8 @@ std::string PrintModelExpr(const Expression& e, const System& system, bool paren
             c.kind == Expression::Kind::kProposition || c.kind == Expression::Kind::kNot;
         return PrintModelExpr(c, system, !flat && !simple);
       };
-      s = operand(e.children[0], true) +
-          (e.kind == Expression::Kind::kAnd ? " and " : " or ") + operand(e.children[1], false);
+      s = operand(e.children[0], true) + (e.kind == Expression::Kind::kAnd ? " and " : " or ") +
+          operand(e.children[1], false);
       break;
     }
   }
@@ -293,9 +296,9 @@ std::string WriteModelText(const Model& model) {
       out += "  description " + QuoteString(system.description) + "\n";
     }
     out += std::string("  type ") +
-           (system.type == SystemType::kMamdani
-                ? "mamdani"
-                : system.type == SystemType::kTakagiSugeno ? "tsk" : "tsukamoto") +
+           (system.type == SystemType::kMamdani        ? "mamdani"
+            : system.type == SystemType::kTakagiSugeno ? "tsk"
+                                                       : "tsukamoto") +
            "\n";
     for (const Variable& v : system.inputs) {
       out += "\n";

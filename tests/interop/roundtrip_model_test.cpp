@@ -355,6 +355,40 @@ TEST(FclReader, RuleErrorsPointIntoTheRule) {
             "    |                    ^\n");
 }
 
+TEST(FclReader, SpellsOutFuzzylitesHedgeAccumulationAcrossConclusions) {
+  // fuzzylite 6 hedges one degree in place: `b` receives `very` as well as `somewhat`.
+  const char* text =
+      "FUNCTION_BLOCK x\n"
+      "VAR_INPUT i : REAL; END_VAR\n"
+      "VAR_OUTPUT a : REAL; b : REAL; END_VAR\n"
+      "FUZZIFY i\n  RANGE := (0 .. 1);\n  TERM t := Triangle 0 0 1;\nEND_FUZZIFY\n"
+      "DEFUZZIFY a\n  RANGE := (0 .. 1);\n  TERM u := 1;\n  METHOD : COGS;\nEND_DEFUZZIFY\n"
+      "DEFUZZIFY b\n  RANGE := (0 .. 1);\n  TERM u := 1;\n  METHOD : COGS;\nEND_DEFUZZIFY\n"
+      "RULEBLOCK\n"
+      "  RULE 1 : if i is t then a is very u and b is somewhat u\n"
+      "END_RULEBLOCK\n"
+      "END_FUNCTION_BLOCK\n";
+  const ImportResult r = ReadFcl(text, "x.fcl");
+  ASSERT_TRUE(r.ok) << Errors(r);
+  const Rule& rule = r.model.systems[0].blocks[0].rules[0];
+  EXPECT_EQ(rule.consequents[0].hedges, (std::vector<Hedge>{Hedge::kVery}));
+  EXPECT_EQ(rule.consequents[1].hedges, (std::vector<Hedge>{Hedge::kSomewhat, Hedge::kVery}));
+  const ExportResult fcl = WriteFcl(r.model);
+  ASSERT_TRUE(fcl.ok) << fcl.error;
+  EXPECT_NE(fcl.text.find("RULE 1 : if i is t then a is very u and b is somewhat u;"),
+            std::string::npos)
+      << fcl.text;
+  const ExportResult fis = WriteFis(r.model);
+  ASSERT_TRUE(fis.ok) << fis.error;
+  EXPECT_NE(fis.text.find("[Rules]\n1 , 1.2 1.05 (1) : 1\n"), std::string::npos) << fis.text;
+
+  Model alone = r.model;  // `b` without `very`: no fuzzylite text evaluates like that
+  alone.systems[0].blocks[0].rules[0].consequents[1].hedges = {Hedge::kSomewhat};
+  EXPECT_EQ(WriteFll(alone).error,
+            "system 'x', rule block '': the hedges of a later conclusion do not include those of "
+            "the one before it, which fuzzylite applies to every later conclusion of the rule");
+}
+
 TEST(Readers, GarbageNeverCrashes) {
   // Truncations of real files and random bytes: every reader returns, with errors.
   std::vector<std::string> inputs = {"",
