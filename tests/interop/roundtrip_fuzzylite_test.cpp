@@ -96,12 +96,13 @@ Rows Evaluate(const Model& model, const Rows& inputs, std::string* why) {
   return out;
 }
 
-// fuzzylite's evaluation of an FLL text on `inputs`, rows in order.
+// fuzzylite's evaluation of an engine's text (FLL unless `format` names another) on `inputs`,
+// rows in order.
 bool RunFuzzylite(const std::string& fll, const Rows& inputs, std::size_t outputs, Rows* out,
-                  std::string* why) {
+                  std::string* why, const std::string& format = "fll") {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string tag = std::to_string(::getpid());
-  const std::string engine = (dir / ("terrafis_rt_" + tag + ".fll")).string();
+  const std::string engine = (dir / ("terrafis_rt_" + tag + "." + format)).string();
   const std::string data = (dir / ("terrafis_rt_" + tag + ".fld")).string();
   std::ofstream(engine) << fll;
   {
@@ -112,8 +113,8 @@ bool RunFuzzylite(const std::string& fll, const Rows& inputs, std::size_t output
       f << '\n';
     }
   }
-  const std::string command = "fuzzylite -i '" + engine + "' -of fld -d '" + data +
-                              "' -dheader false -dinputs true -decimals 9 2>&1";
+  const std::string command = "fuzzylite -i '" + engine + "' -if " + format + " -of fld -d '" +
+                              data + "' -dheader false -dinputs true -decimals 9 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   std::string text;
   if (pipe != nullptr) {
@@ -236,7 +237,39 @@ bool EvaluatesIdenticallyAfter(Format format, const Model& model, std::string* r
   EXPECT_EQ(CountMatching(system, before, after, 1e-9, &failure), static_cast<long>(inputs.size()))
       << failure << "\n"
       << written.text;
+  if (format != Format::kRules) {
+    // fuzzylite reads the written file as terrafis does.
+    Rows theirs;
+    std::string run_why;
+    EXPECT_TRUE(RunFuzzylite(written.text, inputs, system.outputs.size(), &theirs, &run_why,
+                             ToString(format)))
+        << run_why;
+    failure.clear();
+    EXPECT_EQ(CountMatching(system, theirs, before, 1e-6, &failure),
+              static_cast<long>(inputs.size()))
+        << "fuzzylite on the written ." << ToString(format) << ": " << failure << "\n"
+        << written.text;
+  }
   return true;
+}
+
+TEST(ExampleTwins, WrittenBackTheyReadInFuzzyliteAsTheOriginalsDo) {
+  // Each .fis and .fcl twin read by terrafis and written again: terrafis reads the written file
+  // back to the same evaluation, and fuzzylite evaluates it as terrafis evaluates the twin.
+  int written = 0;
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator("/usr/share/doc/fuzzylite/examples")) {
+    const std::string path = entry.path().string();
+    const std::string ext = entry.path().extension().string();
+    if ((ext != ".fis" && ext != ".fcl") || path.find("/original/") != std::string::npos) continue;
+    SCOPED_TRACE(path);
+    const ImportResult read = LoadModel(path);
+    ASSERT_TRUE(read.ok) << FormatAll(read.diagnostics);
+    std::string refused;
+    EXPECT_TRUE(EvaluatesIdenticallyAfter(*ParseFormat(ext), read.model, &refused)) << refused;
+    ++written;
+  }
+  EXPECT_EQ(written, 36);
 }
 
 TEST(RulesToFisAndFcl, EvaluateIdenticallyWhereTheFormatHoldsTheSystem) {
