@@ -843,8 +843,8 @@ ImportResult ReadFcl(std::string_view text, std::string name) {
   return FclReader(text, std::move(name)).Read();
 }
 
-ExportResult WriteFcl(const Model& model, const ExportOptions& options) {
-  ExportResult result;
+WriteResult WriteFcl(const Model& model, const WriteOptions& options) {
+  WriteResult result;
   std::string& why = result.error;
   if (!options.IsValid(&why)) return result;
   if (model.systems.size() != 1) {

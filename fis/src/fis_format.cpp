@@ -737,8 +737,8 @@ ImportResult ReadFis(std::string_view text, std::string name) {
   return FisReader(text, std::move(name)).Read();
 }
 
-ExportResult WriteFis(const Model& model, const ExportOptions& options) {
-  ExportResult result;
+WriteResult WriteFis(const Model& model, const WriteOptions& options) {
+  WriteResult result;
   std::string& why = result.error;
   if (!options.IsValid(&why)) return result;
   if (model.systems.size() != 1) {

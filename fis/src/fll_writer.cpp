@@ -35,8 +35,8 @@ bool WriteTerms(const System& system, const Variable& variable, bool output, std
 
 }  // namespace
 
-ExportResult WriteFll(const Model& model, const ExportOptions& options) {
-  ExportResult result;
+WriteResult WriteFll(const Model& model, const WriteOptions& options) {
+  WriteResult result;
   if (std::string why; !options.IsValid(&why)) {
     result.error = why;
     return result;

@@ -11,10 +11,7 @@
 
 #include "formats_internal.h"
 #include "terrafis/fis/fcl.h"
-#if __has_include("terrafis/fis/fll.h")
 #include "terrafis/fis/fll.h"
-#define TERRAFIS_HAVE_FLL_READER 1
-#endif
 #include "terrafis/fis/fll_writer.h"
 #include "terrafis/fis/matlab_fis.h"
 #include "terrafis/fis/rules.h"
@@ -60,20 +57,12 @@ ImportResult ParseModel(std::string_view text, std::string name, Format format) 
       return result;
     }
     case Format::kFll: {
-#ifdef TERRAFIS_HAVE_FLL_READER
       FllReadResult fll = ReadFll(text, name);
       ImportResult result;
       result.ok = fll.ok;
       result.model = std::move(fll.model);
       result.diagnostics = std::move(fll.diagnostics);
       return result;
-#else
-      ImportResult result;
-      DiagnosticSink sink(name, text);
-      sink.Error(SourcePos{}, "this build has no FLL reader");
-      result.diagnostics = sink.Take();
-      return result;
-#endif
     }
     case Format::kFis:
       return ReadFis(text, std::move(name));
@@ -83,10 +72,10 @@ ImportResult ParseModel(std::string_view text, std::string name, Format format) 
   return {};
 }
 
-ExportResult WriteModel(const Model& model, Format format, const ExportOptions& options) {
+WriteResult WriteModel(const Model& model, Format format, const WriteOptions& options) {
   switch (format) {
     case Format::kRules: {
-      ExportResult result;
+      WriteResult result;
       if (!options.IsValid(&result.error)) return result;
       result.text = WriteRules(model);
       result.ok = true;
@@ -136,7 +125,7 @@ ImportResult LoadModel(const std::string& path, std::optional<Format> format) {
 }
 
 SaveResult SaveModel(const Model& model, const std::string& path, std::optional<Format> format,
-                     const ExportOptions& options) {
+                     const WriteOptions& options) {
   SaveResult result;
   if (!format) format = FormatFromPath(path);
   if (!format) {
@@ -146,7 +135,7 @@ SaveResult SaveModel(const Model& model, const std::string& path, std::optional<
                    KnownFormats() + ")";
     return result;
   }
-  const ExportResult exported = WriteModel(model, *format, options);
+  const WriteResult exported = WriteModel(model, *format, options);
   if (!exported.ok) {
     result.error = path + ": cannot write as ." + ToString(*format) + ": " + exported.error;
     return result;
@@ -229,7 +218,7 @@ int RunConvert(const ConvertOptions& options, std::string* err) {
   const ImportResult loaded = LoadModel(options.input_path, from);
   *err += FormatAll(loaded.diagnostics);
   if (!loaded.ok) return 1;
-  ExportOptions export_options;
+  WriteOptions export_options;
   export_options.exact_resolution = options.exact_resolution;
   const SaveResult saved = SaveModel(loaded.model, options.output_path, to, export_options);
   if (!saved.ok) {

@@ -662,7 +662,7 @@ std::string Where(const System& system, const Variable& variable, bool output) {
   return Where(system) + (output ? ", output '" : ", input '") + variable.name + "'";
 }
 
-int WrittenResolution(const System& system, const Variable& output, const ExportOptions& options,
+int WrittenResolution(const System& system, const Variable& output, const WriteOptions& options,
                       std::string* why) {
   if (output.defuzzifier.resolution > 0) return output.defuzzifier.resolution;
   if (options.exact_resolution > 0) return options.exact_resolution;
@@ -874,7 +874,7 @@ std::string RuleText(const System& system, const Rule& rule) {
 
 namespace terrafis::fis {
 
-bool ExportOptions::IsValid(std::string* why) const {
+bool WriteOptions::IsValid(std::string* why) const {
   if (exact_resolution < 0) {
     if (why) *why = "exact_resolution must be 0 (refuse exact defuzzifiers) or a sample count";
     return false;

@@ -59,7 +59,7 @@ std::string Where(const System& system, const Variable& variable, bool output);
 // The sample count an integral defuzzifier is written with: its resolution, or
 // options.exact_resolution for an exact one; 0 with `why` when the model is exact and no
 // resolution was given.
-int WrittenResolution(const System& system, const Variable& output, const ExportOptions& options,
+int WrittenResolution(const System& system, const Variable& output, const WriteOptions& options,
                       std::string* why);
 
 // A weighted defuzzifier's explicit type is what fuzzylite's Automatic would infer for these

@@ -16,15 +16,12 @@
 #include <vector>
 
 #include "terrafis/fis/fcl.h"
+#include "terrafis/fis/fll.h"
 #include "terrafis/fis/fll_writer.h"
 #include "terrafis/fis/formats.h"
 #include "terrafis/fis/matlab_fis.h"
 #include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
-#if __has_include("terrafis/fis/fll.h")
-#include "terrafis/fis/fll.h"
-#define TERRAFIS_TEST_FLL_READER 1
-#endif
 
 namespace terrafis::fis {
 namespace {
@@ -192,7 +189,7 @@ TEST(RulesToFll, EveryRulesSystemMatchesFuzzyliteAtEqualResolution) {
       const Model model = AtResolution(file.model(), s);
       const System& system = model.systems[0];
       SCOPED_TRACE(path.filename().string() + " system " + system.name);
-      const ExportResult fll = WriteFll(model);
+      const WriteResult fll = WriteFll(model);
       ASSERT_TRUE(fll.ok) << fll.error;
       const Rows inputs = Inputs(system, 400);
       std::string why;
@@ -218,7 +215,7 @@ TEST(RulesToFll, EveryRulesSystemMatchesFuzzyliteAtEqualResolution) {
 // Writes `model` in `format`, reads it back and compares evaluations; returns false (with the
 // writer's reason) when the format cannot hold the model.
 bool EvaluatesIdenticallyAfter(Format format, const Model& model, std::string* refused) {
-  const ExportResult written = WriteModel(model, format);
+  const WriteResult written = WriteModel(model, format);
   if (!written.ok) {
     *refused = written.error;
     return false;
@@ -303,7 +300,6 @@ TEST(RulesToFisAndFcl, EvaluateIdenticallyWhereTheFormatHoldsTheSystem) {
               written_fis, total, written_fcl, total);
 }
 
-#ifdef TERRAFIS_TEST_FLL_READER
 TEST(FllRoundTrip, ExamplesReadWrittenAndReadAgainEvaluateIdentically) {
   const std::string root = "/usr/share/doc/fuzzylite/examples";
   int systems = 0;
@@ -318,7 +314,7 @@ TEST(FllRoundTrip, ExamplesReadWrittenAndReadAgainEvaluateIdentically) {
     text << in.rdbuf();
     const FllReadResult first = ReadFll(text.str(), path);
     ASSERT_TRUE(first.ok) << FormatAll(first.diagnostics);
-    const ExportResult written = WriteFll(first.model);
+    const WriteResult written = WriteFll(first.model);
     ASSERT_TRUE(written.ok) << written.error;
     const FllReadResult second = ReadFll(written.text, "written.fll");
     ASSERT_TRUE(second.ok) << FormatAll(second.diagnostics) << written.text;
@@ -350,7 +346,6 @@ TEST(FllRoundTrip, RulesSystemsThroughFllEvaluateIdentically) {
     }
   }
 }
-#endif
 
 }  // namespace
 }  // namespace terrafis::fis

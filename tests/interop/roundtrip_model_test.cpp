@@ -128,7 +128,7 @@ TEST(FisRoundTrip, EveryExampleReadsWritesAndReadsBackTheSameModel) {
     SCOPED_TRACE(path.string());
     const ImportResult first = ReadFis(ReadText(path), path.string());
     ASSERT_TRUE(first.ok) << Errors(first);
-    const ExportResult written = WriteFis(first.model);
+    const WriteResult written = WriteFis(first.model);
     ASSERT_TRUE(written.ok) << written.error;
     const ImportResult second = ReadFis(written.text, "written.fis");
     ASSERT_TRUE(second.ok) << Errors(second) << written.text;
@@ -143,7 +143,7 @@ TEST(FclRoundTrip, EveryExampleReadsWritesAndReadsBackTheSameModel) {
     SCOPED_TRACE(path.string());
     const ImportResult first = ReadFcl(ReadText(path), path.string());
     ASSERT_TRUE(first.ok) << Errors(first);
-    const ExportResult written = WriteFcl(first.model);
+    const WriteResult written = WriteFcl(first.model);
     ASSERT_TRUE(written.ok) << written.error;
     const ImportResult second = ReadFcl(written.text, "written.fcl");
     ASSERT_TRUE(second.ok) << Errors(second) << written.text;
@@ -295,7 +295,7 @@ TEST(FclReader, ReadsTheStandardsSpellings) {
   EXPECT_EQ(s.blocks[0].disjunction, SNorm::kNone);
 
   // Written back with fuzzylite's spellings, the `not (…)` pushed into a hedge.
-  const ExportResult fcl = WriteFcl(r.model);
+  const WriteResult fcl = WriteFcl(r.model);
   ASSERT_TRUE(fcl.ok) << fcl.error;
   EXPECT_NE(fcl.text.find("  RULE 1 : if level is not low then valve is open and pump is on "
                           "with 0.5;\n"),
@@ -373,12 +373,12 @@ TEST(FclReader, SpellsOutFuzzylitesHedgeAccumulationAcrossConclusions) {
   const Rule& rule = r.model.systems[0].blocks[0].rules[0];
   EXPECT_EQ(rule.consequents[0].hedges, (std::vector<Hedge>{Hedge::kVery}));
   EXPECT_EQ(rule.consequents[1].hedges, (std::vector<Hedge>{Hedge::kSomewhat, Hedge::kVery}));
-  const ExportResult fcl = WriteFcl(r.model);
+  const WriteResult fcl = WriteFcl(r.model);
   ASSERT_TRUE(fcl.ok) << fcl.error;
   EXPECT_NE(fcl.text.find("RULE 1 : if i is t then a is very u and b is somewhat u;"),
             std::string::npos)
       << fcl.text;
-  const ExportResult fis = WriteFis(r.model);
+  const WriteResult fis = WriteFis(r.model);
   ASSERT_TRUE(fis.ok) << fis.error;
   EXPECT_NE(fis.text.find("[Rules]\n1 , 1.2 1.05 (1) : 1\n"), std::string::npos) << fis.text;
 
@@ -467,7 +467,7 @@ Model Dimmer() {
 }
 
 TEST(Writers, WriteShouldersAsFuzzyliteRamps) {
-  const ExportResult fll = WriteFll(Dimmer());
+  const WriteResult fll = WriteFll(Dimmer());
   ASSERT_TRUE(fll.ok) << fll.error;
   EXPECT_EQ(fll.text,
             "Engine: dimmer\n"
@@ -495,7 +495,7 @@ TEST(Writers, WriteShouldersAsFuzzyliteRamps) {
             "  activation: General\n"
             "  rule: if ambient is dark then power is high\n"
             "  rule: if ambient is very bright then power is low with 0.5\n");
-  const ExportResult fis = WriteFis(Dimmer());
+  const WriteResult fis = WriteFis(Dimmer());
   ASSERT_TRUE(fis.ok) << fis.error;
   EXPECT_NE(fis.text.find("MF1='dark':'rampmf',[0.5 0.25]\n"), std::string::npos) << fis.text;
   EXPECT_NE(fis.text.find("[Rules]\n1 , 2 (1) : 1\n2.2 , 1 (0.5) : 1\n"), std::string::npos)
@@ -508,9 +508,9 @@ TEST(Writers, RefuseWhatTheFormatCannotHold) {
   EXPECT_EQ(WriteFll(exact).error,
             "system 'dimmer', output 'power': the exact centroid is terrafis' own; give a sample "
             "count (e.g. `terrafis convert --resolution 100`)");
-  ExportOptions with_resolution;
+  WriteOptions with_resolution;
   with_resolution.exact_resolution = 300;
-  const ExportResult fll300 = WriteFll(exact, with_resolution);
+  const WriteResult fll300 = WriteFll(exact, with_resolution);
   ASSERT_TRUE(fll300.ok);
   EXPECT_NE(fll300.text.find("  defuzzifier: Centroid 300\n"), std::string::npos);
   EXPECT_EQ(WriteFis(exact, with_resolution).error,
@@ -543,7 +543,7 @@ TEST(Writers, RefuseWhatTheFormatCannotHold) {
   EXPECT_EQ(WriteFis(mixed).error,
             "system 'dimmer', rule 'if (ambient is dark and ambient is very bright) or ambient "
             "is dark then power is high': a .fis rule joins all its conditions with one connector");
-  const ExportResult fll_mixed = WriteFll(mixed);
+  const WriteResult fll_mixed = WriteFll(mixed);
   ASSERT_TRUE(fll_mixed.ok);
   EXPECT_NE(fll_mixed.text.find("  rule: if ambient is dark and ambient is very bright or ambient "
                                 "is dark then power is high\n"),
@@ -601,7 +601,7 @@ TEST(Writers, RefuseWhatTheFormatCannotHold) {
             "system 'dimmer', rule block '': `not (…)` over a compound needs De Morgan duals, "
             "but the block's norms are prod and max");
   negated.systems[0].blocks[0].conjunction = TNorm::kMinimum;
-  const ExportResult demorgan = WriteFll(negated);
+  const WriteResult demorgan = WriteFll(negated);
   ASSERT_TRUE(demorgan.ok) << demorgan.error;
   EXPECT_NE(demorgan.text.find("  rule: if ambient is not dark or ambient is not very bright then "
                                "power is high\n"),

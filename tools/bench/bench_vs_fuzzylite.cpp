@@ -140,12 +140,7 @@ std::vector<Case> LoadCases() {
   }
   std::sort(examples.begin(), examples.end());
   for (const auto& path : examples) {
-    auto loaded = terrafis::fis::LoadModel(path.string());
-    if (!loaded.ok) {  // TEMPORARY until the FLL reader is in this branch
-      std::filesystem::path fcl = path;
-      fcl.replace_extension(".fcl");
-      loaded = terrafis::fis::LoadModel(fcl.string());
-    }
+    const auto loaded = terrafis::fis::LoadModel(path.string());
     if (!loaded.ok) {
       std::fprintf(stderr, "skipping %s: %s\n", path.c_str(),
                    terrafis::fis::FormatAll(loaded.diagnostics).c_str());

@@ -19,6 +19,6 @@
 namespace terrafis::fis {
 
 ImportResult ReadFcl(std::string_view text, std::string name);
-ExportResult WriteFcl(const Model& model, const ExportOptions& options = {});
+WriteResult WriteFcl(const Model& model, const WriteOptions& options = {});
 
 }  // namespace terrafis::fis

@@ -2,7 +2,7 @@
 //
 // FLL holds one engine: a model of one system, with fuzzylite's term types, norms, hedges and
 // defuzzifiers. Refused: several systems, exact integral defuzzifiers (unless
-// ExportOptions::exact_resolution), shoulders that fuzzylite cannot express, names fuzzylite would
+// WriteOptions::exact_resolution), shoulders that fuzzylite cannot express, names fuzzylite would
 // read as keywords, `not (…)` over a compound whose block norms are not De Morgan duals.
 #pragma once
 
@@ -11,6 +11,6 @@
 
 namespace terrafis::fis {
 
-ExportResult WriteFll(const Model& model, const ExportOptions& options = {});
+WriteResult WriteFll(const Model& model, const WriteOptions& options = {});
 
 }  // namespace terrafis::fis

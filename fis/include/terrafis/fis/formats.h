@@ -33,7 +33,7 @@ struct ImportResult {
 };
 
 // Options of the exporters.
-struct ExportOptions {
+struct WriteOptions {
   // An integral defuzzifier marked exact (resolution 0) is terrafis' own; the other formats need a
   // sample count. 0 refuses such a model; N > 0 writes it with N samples instead (the written
   // file then evaluates like the model switched to `resolution N`, not like the exact model).
@@ -43,7 +43,7 @@ struct ExportOptions {
 
 // What a writer gives: `text` when ok, otherwise `error`, one line saying what the format cannot
 // hold and where ("system 'dimmer', output 'power': …").
-struct ExportResult {
+struct WriteResult {
   bool ok = false;
   std::string text;
   std::string error;
@@ -52,7 +52,7 @@ struct ExportResult {
 // Reads `text` in `format`; `name` is used in diagnostics. Never throws on bad input.
 ImportResult ParseModel(std::string_view text, std::string name, Format format);
 // Writes `model` in `format`.
-ExportResult WriteModel(const Model& model, Format format, const ExportOptions& options = {});
+WriteResult WriteModel(const Model& model, Format format, const WriteOptions& options = {});
 
 // Reads the file at `path`; the format is `format` when given, otherwise the extension's. An
 // unreadable file or an unknown extension gives a single error diagnostic.
@@ -65,8 +65,7 @@ struct SaveResult {
   std::string error;
 };
 SaveResult SaveModel(const Model& model, const std::string& path,
-                     std::optional<Format> format = std::nullopt,
-                     const ExportOptions& options = {});
+                     std::optional<Format> format = std::nullopt, const WriteOptions& options = {});
 
 // `terrafis convert IN OUT [--from X] [--to Y] [--resolution N]`: reads IN, writes OUT. Prints
 // diagnostics and errors to `err`; returns the process exit code (0 ok, 1 bad input or refused

@@ -19,6 +19,6 @@
 namespace terrafis::fis {
 
 ImportResult ReadFis(std::string_view text, std::string name);
-ExportResult WriteFis(const Model& model, const ExportOptions& options = {});
+WriteResult WriteFis(const Model& model, const WriteOptions& options = {});
 
 }  // namespace terrafis::fis
