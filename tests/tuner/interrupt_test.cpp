@@ -60,8 +60,8 @@ TEST(AtomicWrite, FailureLeavesTheOldFileAndNoTemporary) {
   std::string error;
   EXPECT_FALSE(WriteFileAtomically((dir / "missing" / "out.rules").string(), "x", &error));
   EXPECT_EQ(error.rfind("cannot write '" + (dir / "missing" / "out.rules").string() +
-                            "': cannot create a temporary file in '" +
-                            (dir / "missing").string() + "': No such file or directory",
+                            "': cannot create a temporary file in '" + (dir / "missing").string() +
+                            "': No such file or directory",
                         0),
             0u)
       << error;
@@ -104,7 +104,7 @@ TEST(Interrupt, SigintWritesTheBestSoFarAsAValidFile) {
   set.feature_names = {"roughness", "slope"};
   for (int i = 0; i < 17; ++i) {
     Sample s;
-    s.id = "s" + std::to_string(i);
+    s.id = std::string("s") + std::to_string(i);
     s.features = {(i % 5) / 4.0, (i % 7) / 6.0};
     s.label_raw = s.label_processed = (i * 37 % 11);
     set.samples.push_back(s);
@@ -137,10 +137,10 @@ TEST(Interrupt, SigintWritesTheBestSoFarAsAValidFile) {
     };
     const Summary summary = Tune(original.model(), set, options);
     std::string error;
-    const bool ok = summary.ok && summary.interrupted &&
-                    WriteFileAtomically(out.string(), TunedRulesText(original, summary.final_model),
-                                        &error) &&
-                    WriteFileAtomically(report.string(), summary.JsonReport(), &error);
+    const bool ok =
+        summary.ok && summary.interrupted &&
+        WriteFileAtomically(out.string(), TunedRulesText(original, summary.final_model), &error) &&
+        WriteFileAtomically(report.string(), summary.JsonReport(), &error);
     _exit(ok ? 0 : 3);
   }
   close(ready[1]);

@@ -51,7 +51,7 @@ const Problem& GetProblem() {
     p.set.feature_names = {"roughness", "slope"};
     for (int i = 0; i < 17; ++i) {
       Sample s;
-      s.id = "s" + std::to_string(i);
+      s.id = std::string("s") + std::to_string(i);
       s.features = {unit(generator), unit(generator)};
       double in[2];
       in[roughness] = s.features[0];

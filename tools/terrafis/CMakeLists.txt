@@ -27,7 +27,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TERRAFIS_SOURCE
 file(GLOB TERRAFIS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(terrafis ${TERRAFIS_CLI_SOURCES} ${TERRAFIS_DEMO_CPP})
 target_include_directories(terrafis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(terrafis PRIVATE terrafis::fis terrafis_plot CLI11::CLI11 fmt::fmt)
+target_link_libraries(terrafis PRIVATE terrafis::fis terrafis::tuner terrafis_plot CLI11::CLI11 fmt::fmt)
 target_compile_definitions(terrafis PRIVATE TERRAFIS_VERSION="${PROJECT_VERSION}"
   TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(terrafis)
