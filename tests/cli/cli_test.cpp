@@ -467,8 +467,14 @@ TEST_F(CliTest, DemoRunsWithNoFiles) {
   const Result r = Run({"demo"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  // 11 x 11 grid: three header lines, the column header and 11 rows.
-  EXPECT_EQ(Lines(r.out).size(), 15u) << r.out;
+  // 11 x 11 grid: three header lines, the column header and 11 rows; then the tuner's two
+  // phases on labeled_sets/default (a blank line, a header, a line per phase, two notes).
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 21u) << r.out;
+  EXPECT_EQ(lines[15], "");
+  EXPECT_EQ(lines[16].rfind("Design Optimization Procedure (Howard et al. 2001) on ", 0), 0u);
+  EXPECT_EQ(lines[17].rfind("  phase raw       (label_raw): PI before ", 0), 0u) << lines[17];
+  EXPECT_EQ(lines[18].rfind("  phase processed (label_processed): PI before ", 0), 0u);
 }
 
 }  // namespace

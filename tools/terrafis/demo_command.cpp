@@ -1,11 +1,14 @@
 // `terrafis demo`: evaluates the shipped traversability system (Howard et al. 2001, Table 2:
 // slope × roughness → traversability) on a grid of its two inputs and prints the table. The rule
 // file is compiled into the binary, so the demo needs no files; --rules evaluates another file.
+// Then it runs the paper's Design Optimization Procedure, both phases, on the default labelled
+// set (labeled_sets/default) and prints the PI before and after each phase.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +16,8 @@
 #include "command.h"
 #include "embedded_rules.h"
 #include "model_file.h"
+#include "terrafis/tuner/labeled_set.h"
+#include "terrafis/tuner/tuner.h"
 
 namespace terrafis::cli {
 namespace {
@@ -27,6 +32,10 @@ class DemoCommand : public Command {
     app.add_option("--rules", rules_, "evaluate this file instead of the built-in system");
     app.add_option("--steps", steps_, "grid points per input, ends included")
         ->check(CLI::Range(2, 101));
+    app.add_option("--set", set_,
+                   "labelled set tuned against (default: labeled_sets/default of the source tree; "
+                   "with --rules, tuning runs only when --set is given)");
+    app.add_flag("--no-tune", no_tune_, "only print the table");
   }
 
   int Run() override {
@@ -98,11 +107,60 @@ class DemoCommand : public Command {
       out += '\n';
     }
     std::fwrite(out.data(), 1, out.size(), stdout);
-    return kExitOk;
+    if (no_tune_ || (!rules_.empty() && set_.empty())) return kExitOk;
+    return Tune(loaded);
   }
 
  private:
+  // The DOP of Howard et al. (2001) on the whole file (a chained file's roughness terms move the
+  // traversability result): both phases, each from the nominal system, as the paper compares them.
+  int Tune(const LoadedModel& loaded) {
+    const std::string set_path =
+        set_.empty() ? std::string(TERRAFIS_SOURCE_DIR) + "/labeled_sets/default" : set_;
+    if (set_.empty() && !std::filesystem::exists(set_path)) {
+      // An installed binary away from its source tree: the table is the demo then.
+      std::printf("\nnote: no labelled set at %s: tuning skipped (give one with --set)\n",
+                  set_path.c_str());
+      return kExitOk;
+    }
+    tuner::LabeledSet set;
+    std::vector<fis::Diagnostic> diagnostics;
+    if (!tuner::ReadLabeledSet(set_path, tuner::ExternalInputs(loaded.model), &set, &diagnostics)) {
+      for (const fis::Diagnostic& d : diagnostics) std::fprintf(stderr, "%s\n", d.Header().c_str());
+      return kExitBadInput;
+    }
+    tuner::TunerOptions options;
+    options.phase = tuner::Phase::kBoth;
+    options.restarts = 2;
+    const tuner::Summary summary = tuner::Tune(loaded.model, set, options);
+    if (!summary.ok) {
+      std::fprintf(stderr, "%s: error: %s\n", loaded.name.c_str(), summary.error.c_str());
+      return kExitBadInput;
+    }
+    std::string out = fmt::format(
+        "\nDesign Optimization Procedure (Howard et al. 2001) on {} ({} samples): NLopt {}, {} "
+        "parameters of the terms marked `tune`\n",
+        set_path, set.samples.size(), summary.algorithm, summary.tuned_parameter_names.size());
+    for (const tuner::PhaseSummary& p : summary.phases) {
+      out += fmt::format(
+          "  phase {:<9} ({}): PI before {:8.4f}  after {:8.4f}  improvement {:5.1f} %  ({} "
+          "iterations, {:.2f} s, {})\n",
+          tuner::ToString(p.phase), p.label_column, p.initial_pi, p.final_pi,
+          p.relative_improvement_percent, p.iterations, p.seconds, p.stop_message);
+    }
+    const tuner::Observability& ob = summary.observability;
+    out += fmt::format(
+        "  expert's raw vs processed ratings: PI {:.4g}, mean |difference| {:.3g} (the paper's "
+        "observability check)\n",
+        ob.raw_vs_processed_pi, ob.raw_vs_processed_mean_abs);
+    out += "  terrafis tune FILE SET --phase both --out tuned.rules writes the tuned file.\n";
+    std::fwrite(out.data(), 1, out.size(), stdout);
+    return kExitOk;
+  }
+
   std::string rules_;
+  std::string set_;
+  bool no_tune_ = false;
   int steps_ = 11;
 };
 
