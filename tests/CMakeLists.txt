@@ -23,3 +23,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake)
 terrafis_test_area(tuner_tests ${CMAKE_CURRENT_SOURCE_DIR}/tuner terrafis::tuner)
 terrafis_test_area(interop_tests ${CMAKE_CURRENT_SOURCE_DIR}/interop terrafis::fis)
 terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
+if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
+  target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
+  add_dependencies(tuner_tests terrafis)
+endif()

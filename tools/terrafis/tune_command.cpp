@@ -109,6 +109,9 @@ class TuneCommand : public Command {
         ->check(CLI::IsMember({"png", "svg"}));
     app.add_flag("-v,--verbose", verbose_, "print the full report (per sample, parameters, …)");
     app.add_flag("-q,--quiet", quiet_, "no progress line");
+    app.add_flag("--progress", force_progress_,
+                 "print the progress line even when standard error is not a terminal (one line "
+                 "per update)");
   }
 
   int Run() override {
@@ -132,13 +135,16 @@ class TuneCommand : public Command {
       return kExitBadInput;
     }
 
-    const bool progress = !quiet_ && isatty(STDERR_FILENO);
+    const bool terminal = isatty(STDERR_FILENO);
+    const bool progress = !quiet_ && (terminal || force_progress_);
     if (progress) {
-      options_.progress = [](const tuner::TunerOptions::Progress& p) {
-        std::fprintf(stderr, "\r%s%s  iteration %6d  PI %-11.6g best %-11.6g %7.1fk evals/s\033[K",
-                     tuner::ToString(p.phase),
-                     p.restart > 0 ? fmt::format(" (restart {})", p.restart).c_str() : "",
-                     p.iteration, p.pi, p.best_pi, p.evaluations_per_second / 1000.0);
+      options_.progress = [terminal](const tuner::TunerOptions::Progress& p) {
+        const std::string line = fmt::format(
+            "{}{}  iteration {:6}  PI {:<11.6g} best {:<11.6g} {:7.1f}k evals/s",
+            tuner::ToString(p.phase), p.restart > 0 ? fmt::format(" (restart {})", p.restart) : "",
+            p.iteration, p.pi, p.best_pi, p.evaluations_per_second / 1000.0);
+        // On a terminal the line is redrawn in place; elsewhere each update is its own line.
+        std::fprintf(stderr, terminal ? "\r%s\033[K" : "%s\n", line.c_str());
         std::fflush(stderr);
       };
     }
@@ -149,7 +155,7 @@ class TuneCommand : public Command {
       SigintGuard guard;
       summary = tuner::Tune(file.model(), set, options_);
     }
-    if (progress) std::fprintf(stderr, "\r\033[K");
+    if (progress && terminal) std::fprintf(stderr, "\r\033[K");
     if (!summary.ok) {
       std::fprintf(stderr, "%s: error: %s\n", rules_.c_str(), summary.error.c_str());
       return kExitBadInput;
@@ -263,6 +269,7 @@ class TuneCommand : public Command {
   bool move_open_sides_ = false;
   bool verbose_ = false;
   bool quiet_ = false;
+  bool force_progress_ = false;
   tuner::TunerOptions options_;
 };
 
