@@ -80,7 +80,7 @@ struct Result {
   std::string err;
 };
 
-Result Run(const std::vector<std::string>& args) {
+Result RunCli(const std::vector<std::string>& args) {
   Child child = Start(args);
   Result r;
   WaitFor(child, "\x01never", &r.err);  // read to the end
@@ -103,9 +103,9 @@ const std::string kSet = TERRAFIS_SOURCE_DIR "/labeled_sets/default";
 
 TEST(TuneCli, KeepsTheTextAndReportsThePiOfTheWrittenFile) {
   const fs::path dir = TestDir("keeps_text");
-  const Result r = Run({"tune", kRules, kSet, "--phase", "both", "--out",
-                        (dir / "tuned.rules").string(), "--report", (dir / "report.json").string(),
-                        "--maxeval", "3000", "--plots", (dir / "plots").string()});
+  const Result r = RunCli(
+      {"tune", kRules, kSet, "--phase", "both", "--out", (dir / "tuned.rules").string(), "--report",
+       (dir / "report.json").string(), "--maxeval", "3000", "--plots", (dir / "plots").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> before = Lines(ReadAll(kRules));
   const std::vector<std::string> after = Lines(ReadAll(dir / "tuned.rules"));
@@ -148,7 +148,7 @@ TEST(TuneCli, BadManifestIsReportedWithItsLine) {
          "a,0.1,0.1,0.5,0.2,5,5\n"
          "b,0.1,0.1,0.5,0.2,12,5\n";
   const Result r =
-      Run({"tune", kRules, dir.string(), "--out", (dir / "tuned.rules").string(), "-q"});
+      RunCli({"tune", kRules, dir.string(), "--out", (dir / "tuned.rules").string(), "-q"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.err,
             (dir / "manifest.csv").string() + ":3: error: label_raw '12' is outside 0..10\n");
@@ -157,12 +157,12 @@ TEST(TuneCli, BadManifestIsReportedWithItsLine) {
 
 TEST(TuneCli, UsageErrors) {
   const fs::path dir = TestDir("usage");
-  Result r = Run({"tune", kRules, kSet, "--out", (dir / "t.rules").string(), "--continue"});
+  Result r = RunCli({"tune", kRules, kSet, "--out", (dir / "t.rules").string(), "--continue"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err,
             "terrafis tune: error: --continue needs --phase both\nRun with --help for more "
             "information.\n");
-  r = Run({"tune", kRules, kSet, "--out", (dir / "t.rules").string(), "--params", "nothing.*"});
+  r = RunCli({"tune", kRules, kSet, "--out", (dir / "t.rules").string(), "--params", "nothing.*"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.err, kRules +
                        ": error: --params 'nothing.*' matches no term (input terms are named "
