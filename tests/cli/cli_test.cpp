@@ -150,6 +150,14 @@ TEST_F(CliTest, InputAndAtExcludeEachOther) {
   EXPECT_EQ(r.out, "");
 }
 
+TEST_F(CliTest, RuleFileAndCsvCannotBothBeStdin) {
+  const Result r = Run({"eval", "-", "--input", "-"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "terrafis eval: error: the rule file and --input cannot both be standard input\nRun "
+            "with --help for more information.\n");
+}
+
 // --- eval ---------------------------------------------------------------------------------------
 
 TEST_F(CliTest, EvalAtPrintsCsvOfInputsAndOutputs) {
@@ -423,6 +431,17 @@ TEST_F(CliTest, FmtInPlaceRewritesAtomicallyAndIsIdempotent) {
   // Formatting the formatted file changes nothing.
   const Result again = Run({"fmt", "messy.rules"});
   EXPECT_EQ(again.out, printed.out);
+}
+
+TEST_F(CliTest, FmtReadsStandardInput) {
+  const std::string text = ReadFile(Data("tiny_tsk.rules"));
+  const Result from_file = Run({"fmt", Data("tiny_tsk.rules")});
+  const Result from_stdin = Run({"fmt", "-"}, text);
+  EXPECT_EQ(from_stdin.exit_code, 0) << from_stdin.err;
+  EXPECT_EQ(from_stdin.out, from_file.out);
+  EXPECT_FALSE(from_stdin.out.empty());
+  const Result in_place = Run({"fmt", "--in-place", "-"}, text);
+  EXPECT_EQ(in_place.exit_code, 2);
 }
 
 TEST_F(CliTest, FmtRefusesFilesWithErrors) {

@@ -14,10 +14,13 @@ namespace {
 class CheckCommand : public Command {
  public:
   void Setup(CLI::App& app) override {
-    app.description(
+    app.footer(
         "Check fuzzy system files: print every error and warning as 'file:line:col: severity: "
         "message' with the source line and a caret. Exit 1 if any file has an error.");
-    app.add_option("FILE", files_, "files to check (.rules; '-' reads standard input)")->required();
+    app.add_option(
+           "FILE", files_,
+           "files to check (" + SupportedExtensions() + "; '-' reads .rules from standard input)")
+        ->required();
   }
 
   int Run() override {

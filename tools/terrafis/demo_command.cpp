@@ -20,11 +20,13 @@ namespace {
 class DemoCommand : public Command {
  public:
   void Setup(CLI::App& app) override {
-    app.description(
+    app.footer(
         "Evaluate the traversability system of Howard et al. (2001), Table 2, on a grid of slope "
         "and roughness and print the table. The last system of the file is shown; a chained "
         "file's last system is evaluated on its own inputs.");
-    app.add_option("--rules", rules_, "evaluate this file instead of the built-in system");
+    app.add_option(
+        "--rules", rules_,
+        "evaluate this file (" + SupportedExtensions() + ") instead of the built-in system");
     app.add_option("--steps", steps_, "grid points per input, ends included")
         ->check(CLI::Range(2, 101));
   }

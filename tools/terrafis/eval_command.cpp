@@ -138,12 +138,12 @@ std::string FormatExplanation(const fis::Program& program, const fis::Explanatio
 class EvalCommand : public Command {
  public:
   void Setup(CLI::App& app) override {
-    app.description(
+    app.footer(
         "Evaluate a fuzzy system file. With --input, read a CSV whose header names the inputs "
         "(any order) and print a CSV of the inputs, then the outputs, with %.17g. With --at, "
         "evaluate one row. With --explain, show each input's membership degrees, each rule's "
         "firing degree, each output's aggregated set and its defuzzified value.");
-    app.add_option("FILE", file_, "the fuzzy system (.rules)")->required();
+    app.add_option("FILE", file_, "the fuzzy system (" + SupportedExtensions() + ")")->required();
     CLI::Option* input =
         app.add_option("-i,--input", input_, "CSV of input rows ('-' reads standard input)");
     app.add_option("--at", at_, "an input value, NAME=VALUE (repeat, or separate with commas)")
@@ -154,6 +154,9 @@ class EvalCommand : public Command {
 
   int Run() override {
     if (input_.empty() && at_.empty()) throw UsageError("give --input FILE or --at NAME=VALUE");
+    if (file_ == "-" && input_ == "-") {
+      throw UsageError("the rule file and --input cannot both be standard input");
+    }
     // Parse the --at arguments before reading the file, so usage errors come first.
     std::vector<std::pair<std::string, double>> at_values;
     for (const std::string& arg : at_) at_values.push_back(ParseAt(arg));

@@ -15,7 +15,7 @@ namespace {
 class FmtCommand : public Command {
  public:
   void Setup(CLI::App& app) override {
-    app.description(
+    app.footer(
         "Print the canonical form of a .rules file (comments kept; formatting twice changes "
         "nothing). A file with errors is not formatted: its errors are printed and the exit "
         "code is 1.");

@@ -21,9 +21,8 @@ int RunMain(int argc, char** argv) {
                "terrafis"};
   app.set_version_flag("--version", std::string("terrafis ") + TERRAFIS_VERSION);
   app.require_subcommand(1);
-  app.footer(
-      "Exit codes: 0 ok, 1 bad input, 2 usage.\nRun 'terrafis COMMAND --help' for a "
-      "command's options.");
+  const std::string exit_codes = "Exit codes: 0 ok, 1 bad input, 2 usage.";
+  app.footer(exit_codes + "\nRun 'terrafis COMMAND --help' for a command's options.");
 
   struct Entry {
     CLI::App* app;
@@ -33,7 +32,11 @@ int RunMain(int argc, char** argv) {
   for (const terrafis::cli::CommandInfo* info : terrafis::cli::RegisteredCommands()) {
     CLI::App* sub = app.add_subcommand(info->name, info->summary);
     std::unique_ptr<Command> command = info->make();
+    sub->footer("");  // not the top-level footer: each command has its own
     command->Setup(*sub);
+    // The summary is the one line `terrafis --help` lists; a command's longer text is its footer.
+    const std::string footer = sub->get_footer();
+    sub->footer(footer.empty() ? exit_codes : footer + "\n\n" + exit_codes);
     entries.push_back({sub, std::move(command)});
   }
 

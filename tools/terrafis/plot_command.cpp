@@ -20,12 +20,12 @@ namespace {
 class PlotCommand : public Command {
  public:
   void Setup(CLI::App& app) override {
-    app.description(
+    app.footer(
         "Plot a fuzzy system file into DIR: SYSTEM-VARIABLE.png for every variable's membership "
         "functions, SYSTEM-surface-OUTPUT.png (two inputs, heat map) or SYSTEM-curve-OUTPUT.png "
         "(one input). Systems with more inputs get membership plots only. Prints the files "
         "written.");
-    app.add_option("FILE", file_, "the fuzzy system (.rules)")->required();
+    app.add_option("FILE", file_, "the fuzzy system (" + SupportedExtensions() + ")")->required();
     app.add_option("-o,--out", out_, "output directory (created if missing)")->required();
     app.add_option("--format", format_, "png, svg or both")
         ->check(CLI::IsMember({"png", "svg", "both"}));
