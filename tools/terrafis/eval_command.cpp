@@ -95,6 +95,7 @@ std::string FormatExplanation(const fis::Program& program, const fis::Explanatio
   const fis::Model& model = program.model();
   std::string out;
   for (const fis::System& system : model.systems) {
+    if (!out.empty()) out += '\n';  // a blank line between the systems of a chained file
     out += fmt::format("system {}\n", system.name);
     for (const fis::Explanation::InputDegrees& input : explanation.inputs) {
       if (input.system != system.name) continue;
