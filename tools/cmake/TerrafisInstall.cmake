@@ -3,7 +3,7 @@
 # terrafis::fis is the core: its export set `terrafisTargets` is always installed and always loaded
 # by find_package(terrafis). Every other library (terrafis::tuner, …) is an optional component:
 #
-#   terrafis_install_component(tuner TARGETS terrafis_tuner DEPENDENCIES "NLopt")
+#   terrafis_install_component(tuner TARGETS terrafis_tuner DEPENDENCIES "NLopt CONFIG" nlohmann_json)
 #
 # installs the targets with their own export file terrafis-<component>-targets.cmake and a
 # terrafis-<component>-dependencies.cmake that lists the packages the component's targets need.
@@ -26,7 +26,9 @@ function(terrafis_install_component component)
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT terrafis-${component}-targets NAMESPACE terrafis::
     DESTINATION ${TERRAFIS_INSTALL_CMAKEDIR})
-  # Each dependency is one find_package() argument list, e.g. "NLopt" or "OpenCV COMPONENTS core".
+  # Each dependency is one find_package() argument list, e.g. "NLopt CONFIG" or
+  # "OpenCV COMPONENTS core", or "pkg-config:PREFIX=module" for an IMPORTED_TARGET made by
+  # pkg_check_modules(PREFIX IMPORTED_TARGET module) (PkgConfig::PREFIX, e.g. "pkg-config:OSMESA=osmesa").
   set(content "# Packages the terrafis ${component} component needs (written by TerrafisInstall.cmake).\n")
   string(APPEND content "set(_terrafis_component_dependencies)\n")
   foreach(dependency IN LISTS ARG_DEPENDENCIES)
