@@ -193,6 +193,13 @@ TEST_F(CliTest, EvalPrintsSeventeenSignificantDigits) {
   EXPECT_EQ(r.out.substr(0, 24), "x,y\n0.10000000000000001,");
 }
 
+TEST_F(CliTest, EvalCsvWithByteOrderMarkAndCrlf) {
+  WriteFile(Path("rows.csv"), "\xEF\xBB\xBFx\r\n0.5\r\n\r\n1\r\n");
+  const Result r = Run({"eval", Data("tiny_tsk.rules"), "--input", "rows.csv"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "x,y\n0.5,5\n1,10\n");
+}
+
 TEST_F(CliTest, EvalMamdaniCentroidMatchesClosedForm) {
   WriteFile(Path("rows.csv"), "x\n0.25\n0.5\n0.8\n");
   const Result r = Run({"eval", Data("step_mamdani.rules"), "--input", "rows.csv"});
@@ -339,6 +346,51 @@ TEST_F(CliTest, ExplainNeedsOneRow) {
   EXPECT_EQ(r.err,
             "terrafis eval: error: --explain needs exactly one row of inputs, got 2\nRun with "
             "--help for more information.\n");
+}
+
+TEST_F(CliTest, EvalReadsFuzzyliteFormatsAndMatchesItsReferenceTable) {
+  // fuzzylite's own SimpleDimmer example in its three formats, against the table fuzzylite wrote
+  // (SimpleDimmer.fld: "Ambient Power" rows with 9 decimals).
+  const std::string dir = "/usr/share/doc/fuzzylite/examples/mamdani/";
+  std::istringstream table(ReadFile(dir + "SimpleDimmer.fld"));
+  std::string header;
+  std::getline(table, header);
+  ASSERT_EQ(header, "Ambient Power");
+  std::string csv = "Ambient\n";
+  std::vector<double> expected;
+  int row = 0;
+  for (std::string ambient, power; table >> ambient >> power; ++row) {
+    if (row % 50 != 0) continue;  // 21 of the 1024 rows are plenty
+    csv += ambient + "\n";
+    expected.push_back(power == "nan" ? std::nan("") : std::stod(power));
+  }
+  ASSERT_GT(expected.size(), 10u);
+  WriteFile(Path("rows.csv"), csv);
+  // The table was computed from the .fll (its centroid resolution); .fis and .fcl hold no
+  // resolution (their readers assume 100), so only the .fll is compared with it, and the other
+  // two are checked for being read and evaluated on the same rows.
+  for (const char* extension : {"fis", "fcl"}) {
+    const Result r = Run({"eval", dir + "SimpleDimmer." + extension, "--input", "rows.csv"});
+    ASSERT_EQ(r.exit_code, 0) << extension << ": " << r.err;
+    EXPECT_EQ(Lines(r.out).size(), expected.size() + 1) << r.out;
+    EXPECT_EQ(Lines(r.out)[0], "Ambient,Power");
+  }
+  for (const char* extension : {"fll"}) {
+    const Result r = Run({"eval", dir + "SimpleDimmer." + extension, "--input", "rows.csv"});
+    ASSERT_EQ(r.exit_code, 0) << extension << ": " << r.err;
+    const std::vector<std::string> lines = Lines(r.out);
+    ASSERT_EQ(lines.size(), expected.size() + 1) << r.out;
+    EXPECT_EQ(lines[0], "Ambient,Power");
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      const double power = std::stod(lines[i + 1].substr(lines[i + 1].find(',') + 1));
+      if (std::isnan(expected[i])) {
+        EXPECT_TRUE(std::isnan(power)) << extension << " " << lines[i + 1];
+      } else {
+        // The table has 9 decimals, in its inputs too: a slope below 2 keeps the error < 1e-8.
+        EXPECT_NEAR(power, expected[i], 1e-8) << extension << " " << lines[i + 1];
+      }
+    }
+  }
 }
 
 // --- check --------------------------------------------------------------------------------------

@@ -89,6 +89,8 @@ bool ReadNumericCsv(std::string_view text, fis::DiagnosticSink& sink, CsvTable* 
   bool have_header = false;
   int line_number = 0;
   std::size_t offset = 0;
+  // Spreadsheets often start a CSV with a UTF-8 byte order mark; it is not part of the first name.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") offset = 3;
   while (offset < text.size()) {
     std::size_t newline = text.find('\n', offset);
     std::size_t end = newline == std::string_view::npos ? text.size() : newline;

@@ -34,8 +34,13 @@ int RunMain(int argc, char** argv) {
     std::unique_ptr<Command> command = info->make();
     sub->footer("");  // not the top-level footer: each command has its own
     command->Setup(*sub);
-    // The summary is the one line `terrafis --help` lists; a command's longer text is its footer.
-    const std::string footer = sub->get_footer();
+    // The summary is the one line `terrafis --help` lists; a command's longer text is its footer
+    // (a command that set a long description gets it moved there).
+    std::string footer = sub->get_footer();
+    if (sub->get_description() != info->summary) {
+      footer = footer.empty() ? sub->get_description() : sub->get_description() + "\n\n" + footer;
+      sub->description(info->summary);
+    }
     sub->footer(footer.empty() ? exit_codes : footer + "\n\n" + exit_codes);
     entries.push_back({sub, std::move(command)});
   }

@@ -4,12 +4,7 @@
 #include <filesystem>
 
 #include "files.h"
-
-// The FLL/FIS/FCL readers are picked up when the library has them.
-#if __has_include("terrafis/fis/formats.h")
 #include "terrafis/fis/formats.h"
-#define TERRAFIS_CLI_HAS_FORMATS 1
-#endif
 
 namespace terrafis::cli {
 namespace {
@@ -38,13 +33,7 @@ LoadedModel FromRulesFile(fis::RulesFile rules, std::string name) {
 
 }  // namespace
 
-std::string SupportedExtensions() {
-#ifdef TERRAFIS_CLI_HAS_FORMATS
-  return "'.rules', '.fll', '.fis', '.fcl'";
-#else
-  return "'.rules'";
-#endif
-}
+std::string SupportedExtensions() { return "'.rules', '.fll', '.fis', '.fcl'"; }
 
 LoadedModel LoadRulesText(const std::string& text, const std::string& name) {
   return FromRulesFile(fis::ParseRules(text, name), name);
@@ -64,7 +53,6 @@ LoadedModel LoadModelFile(const std::string& path) {
   }
   const std::string extension = Extension(path);
   if (extension == ".rules") return FromRulesFile(fis::ReadRulesFile(path), name);
-#ifdef TERRAFIS_CLI_HAS_FORMATS
   if (fis::FormatFromPath(path)) {
     fis::ImportResult imported = fis::LoadModel(path);
     LoadedModel loaded;
@@ -74,7 +62,6 @@ LoadedModel LoadModelFile(const std::string& path) {
     loaded.diagnostics = std::move(imported.diagnostics);
     return loaded;
   }
-#endif
 
   LoadedModel loaded;
   loaded.name = name;
