@@ -7,7 +7,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(OSMESA REQUIRED osmesa)
 
 file(GLOB_RECURSE TERRAFIS_TERRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES})
@@ -20,10 +20,13 @@ target_include_directories(terrafis_terrain PUBLIC
 target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
 # Eigen is the only third-party library visible in the public headers (header-only).
 target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
-  PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json PkgConfig::OSMESA)
+  PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json ${OSMESA_LINK_LIBRARIES})
+# OSMesa by full path (not an imported target), so the installed package needs no pkg-config.
+target_include_directories(terrafis_terrain PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_compile_definitions(terrafis_terrain PRIVATE
   TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 terrafis_warnings(terrafis_terrain)
-install(TARGETS terrafis_terrain EXPORT terrafisTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+terrafis_install_component(terrain TARGETS terrafis_terrain
+  DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d"
+  "yaml-cpp" "nlohmann_json")
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -23,6 +23,6 @@ rocks:
   keep_clear: 1.2
 lighting: {sun_elevation_deg: 35, sun_azimuth_deg: 200, ambient: 0.5, haze: 0.006, mars: true}
 backdrop: {distance: 300, height: 30}
-camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 1.0, tilt_deg: 15, baseline: 0.2}
+camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 1.0, tilt_deg: 10, baseline: 0.2}
 robot: {start: [-15, 0, 0], max_speed: 0.2, max_turn_rate_deg: 20, ground_clearance: 0.2, max_slope_deg: 25}
 drive: {frames: 30, dt: 0.5, speed: 0.15, turn_rate_deg: 1}

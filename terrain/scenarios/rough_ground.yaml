@@ -5,7 +5,7 @@ description: Bumpy gravel and grass with low rocks; the camera rolls and tilts a
 seed: 6
 terrain:
   size: [40, 30]
-  resolution: 0.25
+  resolution: 0.3
   hill_amplitude: 0.3
   hill_wavelength: 12
   bump_amplitude: 0.12

@@ -28,6 +28,7 @@ file(GLOB TERRAFIS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 add_executable(terrafis ${TERRAFIS_CLI_SOURCES} ${TERRAFIS_DEMO_CPP})
 target_include_directories(terrafis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(terrafis PRIVATE terrafis::fis terrafis_plot CLI11::CLI11 fmt::fmt)
+target_link_libraries(terrafis PRIVATE terrafis::terrain)
 target_compile_definitions(terrafis PRIVATE TERRAFIS_VERSION="${PROJECT_VERSION}"
   TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(terrafis)

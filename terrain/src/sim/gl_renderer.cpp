@@ -9,7 +9,6 @@
 #include <malloc.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -219,14 +218,6 @@ class GlRenderer : public Renderer {
     u_ = {loc("u_mvp"), {loc("u_tex0"), loc("u_tex1"), loc("u_tex2")}, loc("u_macro"), loc("u_ntex"), loc("u_mode"), loc("u_fog"),
           loc("u_uv_scale"), loc("u_eye"), loc("u_sun_dir"), loc("u_sun_color"), loc("u_sky_ambient"),
           loc("u_ground_ambient"), loc("u_fog_color"), loc("u_haze")};
-    const char* ext = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));
-    GLint n_ext = 0;
-    glGetIntegerv(GL_NUM_EXTENSIONS, &n_ext);
-    for (GLint i = 0; i < n_ext; ++i) {
-      const char* e = reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, i));
-      if (e && std::strcmp(e, "GL_EXT_texture_filter_anisotropic") == 0) anisotropic_ = true;
-    }
-    (void)ext;
     glGetError();
     return true;
   }
@@ -248,9 +239,8 @@ class GlRenderer : public Renderer {
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-      // Ground seen at grazing angles stays sharp (and textured for stereo matching).
-      if (anisotropic_ && std::getenv("TERRAFIS_ANISO")) glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, std::atof(std::getenv("TERRAFIS_ANISO")));
-      if (std::getenv("TERRAFIS_LODBIAS")) glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, std::atof(std::getenv("TERRAFIS_LODBIAS")));
+      // No anisotropic filtering: llvmpipe's costs 25-50x the frame time even at 2x. The shader's
+      // coarse-scale texture keeps the distant ground structured instead.
       textures_.push_back(id);
     }
     for (const MeshBatch& b : scene.batches) {
@@ -545,7 +535,6 @@ class GlRenderer : public Renderer {
   std::string describe_;
   GLuint program_ = 0;
   Uniforms u_{};
-  bool anisotropic_ = false;
   std::vector<GLuint> textures_;
   std::vector<GpuBatch> batches_;
   SceneLighting lighting_;

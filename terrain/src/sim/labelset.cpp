@@ -198,7 +198,7 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
   lim.robot_width = base.robot.width;
   if (base.camera.baseline <= 0) base.camera.baseline = 0.12;
 
-  std::string manifest = "id,left,right,label_raw,label_processed\n";
+  std::string manifest = "id,left,right,small_rocks,large_rocks,separation,slope,label_raw,label_processed\n";
   std::string facts =
       "id,seed,slope_param_deg,rock_density_param,slope_raw_deg,small_raw_per_m2,large_raw_per_m2,separation_raw_m,"
       "slope_processed_deg,small_processed_per_m2,large_processed_per_m2,separation_processed_m,visible_ground_m2,"
@@ -233,7 +233,14 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
     const double lr = TraversabilityLabel(raw, lim), lp = TraversabilityLabel(proc, lim);
     sum_raw += std::isfinite(lr) ? lr : 0;
     sum_proc += std::isfinite(lp) ? lp : 0;
-    manifest += std::string(id) + "," + left + "," + right + "," + Fmt(lr, 1) + "," + Fmt(lp, 1) + "\n";
+    // Normalised ground-truth features of the processed view, named after the inputs of
+    // rules/traversability.rules (each 0..1; see the README).
+    const double n_small = std::min(1.0, proc.small_rocks_per_m2 / lim.small_rock_reference);
+    const double n_large = std::min(1.0, proc.large_rocks_per_m2 / lim.large_rock_reference);
+    const double n_sep = std::min(1.0, proc.separation_m / lim.max_range);
+    const double n_slope = std::isfinite(proc.slope_deg) ? std::min(1.0, proc.slope_deg / lim.max_slope_deg) : 1.0;
+    manifest += std::string(id) + "," + left + "," + right + "," + Fmt(n_small) + "," + Fmt(n_large) + "," + Fmt(n_sep) + "," +
+                Fmt(n_slope) + "," + Fmt(lr, 1) + "," + Fmt(lp, 1) + "\n";
     facts += std::string(id) + "," + std::to_string(seed) + "," + Fmt(sc.terrain.slope_deg, 2) + "," + Fmt(sc.rocks.density) + "," +
              Fmt(raw.slope_deg, 2) + "," + Fmt(raw.small_rocks_per_m2) + "," + Fmt(raw.large_rocks_per_m2) + "," +
              Fmt(raw.separation_m, 3) + "," + Fmt(proc.slope_deg, 2) + "," + Fmt(proc.small_rocks_per_m2) + "," +
@@ -249,7 +256,11 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
          << Fmt(1.3 * base.robot.max_slope_deg, 1) << "]° rising ahead of\n"
          << "the rover (±40°), and rock density log-uniform in [0.1, 3] × the scenario's. One stereo pair per world from the start pose.\n\n"
          << "## Files\n"
-         << "- `manifest.csv`: id, left, right, label_raw, label_processed (0..10).\n"
+         << "- `manifest.csv`: id, left, right, the features small_rocks, large_rocks, separation, slope, and label_raw,\n"
+         << "  label_processed (0..10). The features are ground truth of the processed view (below), normalised to 0..1:\n"
+         << "  small_rocks = min(1, n_s/" << lim.small_rock_reference << "), large_rocks = min(1, n_l/" << lim.large_rock_reference
+         << "), separation = min(1, d/" << lim.max_range << " m), slope = min(1, slope/" << lim.max_slope_deg << "°).\n"
+         << "  Stereo feature extraction from the images can replace them.\n"
          << "- `facts.csv`: the ground-truth terrain facts behind both labels.\n"
          << "- `calibration.yaml`: the stereo rig (OpenCV FileStorage; x_right = R x_left + T).\n"
          << "- `images/`: PNG stereo pairs.\n\n"

@@ -386,8 +386,9 @@ bool ParseScenario(const std::string& yaml_text, const std::string& source, Scen
 }
 
 bool LoadScenario(const std::string& path, Scenario* scenario, std::string* error) {
+  std::error_code ec;
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  if (!in || std::filesystem::is_directory(path, ec)) {
     if (error) *error = path + ": error: cannot open scenario file";
     return false;
   }
@@ -400,9 +401,10 @@ std::string ShippedScenarioDir() { return TERRAFIS_TERRAIN_SCENARIO_DIR; }
 
 std::string ResolveScenarioPath(const std::string& name_or_path) {
   namespace fs = std::filesystem;
-  if (fs::exists(name_or_path)) return name_or_path;
+  std::error_code ec;
+  if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
   const fs::path shipped = fs::path(ShippedScenarioDir()) / (name_or_path + ".yaml");
-  if (fs::exists(shipped)) return shipped.string();
+  if (fs::is_regular_file(shipped, ec)) return shipped.string();
   return name_or_path;
 }
 

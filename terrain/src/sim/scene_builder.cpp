@@ -108,7 +108,7 @@ float Noise3(const Vector3f& p, std::uint32_t seed) {
 }
 
 void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t label, const Vector3f& tint) {
-  const int level = r.diameter < 0.12 ? 1 : (r.diameter < 0.45 ? 2 : 3);
+  const int level = r.diameter < 0.2 ? 1 : (r.diameter < 0.6 ? 2 : 3);
   const UnitSphere& s = SphereLevel(level);
   const std::size_t first_v = b->vertices.size(), first_i = b->indices.size();
   const float ax = static_cast<float>(0.5 * r.diameter * std::sqrt(r.elongation));
@@ -303,9 +303,9 @@ RenderScene BuildRenderScene(const World& world) {
         AddCylinder(&bark, x, y, z0, trunk_top + 0.3f * static_cast<float>(o.height), r, 0.5f * r, 12, Vector3f(1, 1, 1) * t, label, 0.8f, false);
         const float cr = static_cast<float>(o.canopy_radius);
         const float cz = static_cast<float>(o.base_z + 0.7 * o.height);
-        for (int blob = 0; blob < 4; ++blob) {
-          const float a = 2 * kPi * (blob + HashUnit(static_cast<int>(k), blob, seed)) / 4;
-          const Vector3f off = blob == 0 ? Vector3f(0, 0, 0.25f * cr) : Vector3f(0.45f * cr * std::cos(a), 0.45f * cr * std::sin(a), -0.1f * cr);
+        for (int blob = 0; blob < 3; ++blob) {
+          const float a = 2 * kPi * (blob + HashUnit(static_cast<int>(k), blob, seed)) / 3;
+          const Vector3f off(0.4f * cr * std::cos(a), 0.4f * cr * std::sin(a), (blob == 0 ? 0.25f : -0.05f) * cr);
           const Vector3f radii(0.75f * cr, 0.75f * cr, 0.6f * cr);
           AddBlob(&foliage, Vector3f(x, y, cz) + off, radii, seed + static_cast<std::uint32_t>(k * 7 + blob), 2,
                   Vector3f(1, 1, 1) * t, label, 0.7f);
@@ -355,8 +355,9 @@ RenderScene BuildRenderScene(const World& world) {
     for (int ri = 0; ri < rings; ++ri)
       for (int si = 0; si < segs; ++si) {
         const std::uint32_t a = first + ri * (segs + 1) + si, b = a + 1, c = a + segs + 1, d = c + 1;
-        AddTri(&skirt, a, b, d);
-        AddTri(&skirt, a, d, c);
+        // Counter-clockwise seen from above, so the smoothed normals point up.
+        AddTri(&skirt, a, d, b);
+        AddTri(&skirt, a, c, d);
       }
     SmoothNormals(&skirt, 0, 0);
     scene.batches.push_back(std::move(skirt));

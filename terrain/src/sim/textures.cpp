@@ -81,7 +81,7 @@ TextureImage Grass(std::uint32_t seed, int size) {
 // Gravel: Worley pebbles with individual tints, rounded shading and dark gaps.
 TextureImage Gravel(std::uint32_t seed, int size, Rgb tint) {
   Canvas c(size);
-  const int cells = 24;
+  const int cells = 40;
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
       float f1, f2;
