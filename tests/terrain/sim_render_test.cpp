@@ -60,9 +60,10 @@ TEST(SimRender, SameSeedGivesIdenticalFrames) {
   EXPECT_FALSE(a.views[0].color.pixels == c.views[0].color.pixels);
 }
 
-// A yawed box on flat ground. For each image row crossing its vertical edges, and each column crossing
-// its bottom edges, the edge projected with the written calibration must fall between the last
-// pixel centre outside and the first inside the rendered box: within 0.5 px of the rendered boundary.
+// A yawed box on flat ground. For each image row crossing its vertical edges, and each column
+// crossing its bottom edges, the edge projected with the written calibration must fall between the
+// last pixel centre outside and the first inside the rendered box: within 0.5 px of the rendered
+// boundary.
 struct EdgeErrors {
   std::vector<double> errors;
   double MaxAbs() const {
@@ -80,7 +81,8 @@ struct EdgeErrors {
 EdgeErrors MeasureBoxEdges(const std::string& camera_line) {
   const Scenario s = FromYaml(
       "terrain: {size: [30, 30], resolution: 1, hill_amplitude: 0}\n"
-      "obstacles:\n  - {type: box, x: 7, y: 0.3, size_x: 1.6, size_y: 2.2, height: 1.0, yaw_deg: 35}\n"
+      "obstacles:\n  - {type: box, x: 7, y: 0.3, size_x: 1.6, size_y: 2.2, height: 1.0, yaw_deg: "
+      "35}\n"
       "backdrop: {enabled: false}\n"
       "robot: {start: [0, 0, 0]}\n" +
       camera_line);
@@ -88,7 +90,8 @@ EdgeErrors MeasureBoxEdges(const std::string& camera_line) {
   std::string error;
   Frame f;
   EXPECT_TRUE(sim->Render(&f, &error)) << error;
-  const std::string calib = (std::filesystem::temp_directory_path() / "terrafis_sim_calib_test.yaml").string();
+  const std::string calib =
+      (std::filesystem::temp_directory_path() / "terrafis_sim_calib_test.yaml").string();
   EXPECT_TRUE(sim->rig().WriteCalibration(calib, &error)) << error;
   cv::FileStorage fs(calib, cv::FileStorage::READ);
   cv::Mat K, D;
@@ -133,14 +136,15 @@ EdgeErrors MeasureBoxEdges(const std::string& camera_line) {
     }
     return false;
   };
-  // Rows strictly between the highest bottom corner and the lowest top corner: both silhouette sides
-  // are vertical edges there.
+  // Rows strictly between the highest bottom corner and the lowest top corner: both silhouette
+  // sides are vertical edges there.
   double row_lo = -1e9, row_hi = 1e9;
   for (const auto& l : verticals) {
     row_lo = std::max(row_lo, std::min(l.front().y, l.back().y));
     row_hi = std::min(row_hi, std::max(l.front().y, l.back().y));
   }
-  for (int y = static_cast<int>(std::ceil(row_lo)) + 2; y <= static_cast<int>(std::floor(row_hi)) - 2; ++y) {
+  for (int y = static_cast<int>(std::ceil(row_lo)) + 2;
+       y <= static_cast<int>(std::floor(row_hi)) - 2; ++y) {
     double left = 1e9, right = -1e9;
     for (const auto& l : verticals) {
       double u;
@@ -167,13 +171,16 @@ EdgeErrors MeasureBoxEdges(const std::string& camera_line) {
     const auto& a = corners[e];
     const auto& b = corners[(e + 1) % 4];
     std::vector<cv::Point3d> pts;
-    for (int k = 0; k <= 400; ++k) pts.emplace_back(a.x() + (b.x() - a.x()) * k / 400.0, a.y() + (b.y() - a.y()) * k / 400.0, 0.0);
+    for (int k = 0; k <= 400; ++k)
+      pts.emplace_back(a.x() + (b.x() - a.x()) * k / 400.0, a.y() + (b.y() - a.y()) * k / 400.0,
+                       0.0);
     bottoms.push_back(project(pts));
     corner_u.push_back(bottoms.back().front().x);
   }
   const double umin = *std::min_element(corner_u.begin(), corner_u.end());
   const double umax = *std::max_element(corner_u.begin(), corner_u.end());
-  for (int x = static_cast<int>(std::ceil(umin)) + 3; x <= static_cast<int>(std::floor(umax)) - 3; ++x) {
+  for (int x = static_cast<int>(std::ceil(umin)) + 3; x <= static_cast<int>(std::floor(umax)) - 3;
+       ++x) {
     bool near_corner = false;
     for (double u : corner_u) near_corner = near_corner || std::abs(u - x) < 3;
     if (near_corner) continue;
@@ -181,7 +188,8 @@ EdgeErrors MeasureBoxEdges(const std::string& camera_line) {
     for (const auto& line : bottoms)
       for (std::size_t k = 0; k + 1 < line.size(); ++k)
         if ((line[k].x - x) * (line[k + 1].x - x) <= 0 && line[k].x != line[k + 1].x)
-          v = std::max(v, line[k].y + (line[k + 1].y - line[k].y) * (x - line[k].x) / (line[k + 1].x - line[k].x));
+          v = std::max(v, line[k].y + (line[k + 1].y - line[k].y) * (x - line[k].x) /
+                                          (line[k + 1].x - line[k].x));
     int lowest = -1;
     for (int y = 0; y < L.height; ++y)
       if (L.At(x, y) == box_label) lowest = y;
@@ -193,7 +201,8 @@ EdgeErrors MeasureBoxEdges(const std::string& camera_line) {
 }
 
 TEST(SimRender, CalibrationProjectsOntoRenderedEdges) {
-  const EdgeErrors e = MeasureBoxEdges("camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.6, tilt_deg: 8}\n");
+  const EdgeErrors e = MeasureBoxEdges(
+      "camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.6, tilt_deg: 8}\n");
   ASSERT_GT(e.errors.size(), 200u);
   EXPECT_LE(e.MaxAbs(), 0.5 + 1e-3);
   EXPECT_LE(e.MeanAbs(), 0.3);
@@ -203,7 +212,8 @@ TEST(SimRender, CalibrationWithDistortionProjectsOntoRenderedEdges) {
   // The distorted image is resampled (nearest pixel) from a larger pinhole canvas, which adds up to
   // half a pixel of quantisation: per edge crossing ≤ 1 px, on average within 0.5 px.
   const EdgeErrors e = MeasureBoxEdges(
-      "camera: {width: 640, height: 480, hfov_deg: 60, mount_height: 0.6, tilt_deg: 8, k1: -0.25, k2: 0.08}\n");
+      "camera: {width: 640, height: 480, hfov_deg: 60, mount_height: 0.6, tilt_deg: 8, k1: -0.25, "
+      "k2: 0.08}\n");
   ASSERT_GT(e.errors.size(), 150u);
   EXPECT_LE(e.MaxAbs(), 1.0 + 1e-3);
   EXPECT_LE(e.MeanAbs(), 0.5);
@@ -211,19 +221,23 @@ TEST(SimRender, CalibrationWithDistortionProjectsOntoRenderedEdges) {
 
 TEST(SimRender, StereoDepthOfRenderedPlaneMatchesDepthBuffer) {
   const Scenario s = FromYaml(
-      "terrain: {size: [40, 40], resolution: 1, hill_amplitude: 0, material: gravel, patch_fraction: 0}\n"
+      "terrain: {size: [40, 40], resolution: 1, hill_amplitude: 0, material: gravel, "
+      "patch_fraction: 0}\n"
       "backdrop: {enabled: false}\n"
       "robot: {start: [-15, 0, 0]}\n"
-      "camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.8, tilt_deg: 15, baseline: 0.2}\n");
+      "camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.8, tilt_deg: 15, baseline: "
+      "0.2}\n");
   auto sim = MakeSim(s, 3);
   std::string error;
   Frame f;
   ASSERT_TRUE(sim->Render(&f, &error)) << error;
-  cv::Mat left(480, 640, CV_8UC3, f.views[0].color.pixels.data()), right(480, 640, CV_8UC3, f.views[1].color.pixels.data());
+  cv::Mat left(480, 640, CV_8UC3, f.views[0].color.pixels.data()),
+      right(480, 640, CV_8UC3, f.views[1].color.pixels.data());
   cv::Mat gl, gr, disp;
   cv::cvtColor(left, gl, cv::COLOR_RGB2GRAY);
   cv::cvtColor(right, gr, cv::COLOR_RGB2GRAY);
-  auto sgbm = cv::StereoSGBM::create(0, 96, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM);
+  auto sgbm = cv::StereoSGBM::create(0, 96, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2,
+                                     cv::StereoSGBM::MODE_SGBM);
   sgbm->compute(gl, gr, disp);
   const PinholeCamera& cam = sim->rig().camera;
   int used = 0, within5 = 0;

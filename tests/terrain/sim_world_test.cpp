@@ -42,7 +42,9 @@ TEST(SimScenario, WrongTypeAndInvalidValues) {
   Scenario s;
   std::string error;
   EXPECT_FALSE(ParseScenario("rocks: {density: lots}\n", "bad.yaml", &s, &error));
-  EXPECT_EQ(error, "bad.yaml:1:18: error: 'rocks.density' has the wrong type\nrocks: {density: lots}\n                 ^");
+  EXPECT_EQ(error,
+            "bad.yaml:1:18: error: 'rocks.density' has the wrong type\nrocks: {density: lots}\n    "
+            "             ^");
   EXPECT_FALSE(ParseScenario("camera: {hfov_deg: 200}\n", "bad.yaml", &s, &error));
   EXPECT_EQ(error, "bad.yaml: error: camera.hfov_deg must be in (1, 170)");
 }
@@ -57,29 +59,38 @@ TEST(SimScenario, ShippedScenariosLoadAndBuild) {
     World w;
     ASSERT_TRUE(World::Build(s, s.seed, &w, &error)) << entry.path() << ": " << error;
     // The robot must not start inside an obstacle.
-    EXPECT_FALSE(w.Collides(s.robot.start_x, s.robot.start_y, 0.4, s.robot.ground_clearance, nullptr)) << entry.path();
+    EXPECT_FALSE(
+        w.Collides(s.robot.start_x, s.robot.start_y, 0.4, s.robot.ground_clearance, nullptr))
+        << entry.path();
     ++n;
   }
   EXPECT_GE(n, 6);
 }
 
 TEST(SimWorld, GroundHeightFollowsSlopeAndMeshTriangles) {
-  const Scenario s = FromYaml("terrain: {size: [40, 40], resolution: 0.5, hill_amplitude: 0, slope_deg: 10, slope_azimuth_deg: 0}\n");
+  const Scenario s = FromYaml(
+      "terrain: {size: [40, 40], resolution: 0.5, hill_amplitude: 0, slope_deg: 10, "
+      "slope_azimuth_deg: 0}\n");
   const World w = MakeWorld(s);
   // A plane: heights are exact at any point, and the normal tilts by the slope.
   EXPECT_NEAR(w.GroundHeight(3.3, -2.1), 3.3 * std::tan(10 * kDeg), 1e-9);
   EXPECT_NEAR(std::acos(w.GroundNormal(1.2, 4.4).z()) / kDeg, 10.0, 1e-9);
   // Bumpy terrain: the height at a grid sample is the sample, midway along the diagonal the mean.
-  const World b = MakeWorld(FromYaml("terrain: {size: [20, 20], resolution: 0.5, bump_amplitude: 0.1}\n"));
+  const World b =
+      MakeWorld(FromYaml("terrain: {size: [20, 20], resolution: 0.5, bump_amplitude: 0.1}\n"));
   const double x = b.grid_x0() + 10 * b.resolution(), y = b.grid_y0() + 7 * b.resolution();
   EXPECT_DOUBLE_EQ(b.GroundHeight(x, y), b.GridHeight(10, 7));
-  EXPECT_NEAR(b.GroundHeight(x + 0.25, y + 0.25), 0.5 * (b.GridHeight(10, 7) + b.GridHeight(11, 8)), 1e-12);
+  EXPECT_NEAR(b.GroundHeight(x + 0.25, y + 0.25), 0.5 * (b.GridHeight(10, 7) + b.GridHeight(11, 8)),
+              1e-12);
 }
 
 TEST(SimWorld, RockSizesFollowThePowerLaw) {
-  const Scenario s = FromYaml(std::string(kFlat) + "rocks: {density: 2, min_diameter: 0.05, max_diameter: 0.5, exponent: 2.5}\n");
+  const Scenario s =
+      FromYaml(std::string(kFlat) +
+               "rocks: {density: 2, min_diameter: 0.05, max_diameter: 0.5, exponent: 2.5}\n");
   const World w = MakeWorld(s, 11);
-  // Count = density × region area (the region keeps 0.5 m from the edges) minus the start's clearing.
+  // Count = density × region area (the region keeps 0.5 m from the edges) minus the start's
+  // clearing.
   const double area = 39.0 * 39.0;
   EXPECT_NEAR(static_cast<double>(w.rocks().size()), 2 * area, 0.01 * 2 * area);
   std::vector<double> d;
@@ -89,7 +100,8 @@ TEST(SimWorld, RockSizesFollowThePowerLaw) {
     d.push_back(r.diameter);
   }
   std::sort(d.begin(), d.end());
-  // Median of p(D) ∝ D^-2.5 on [a, b] by hand: a^-1.5 − F (a^-1.5 − b^-1.5) with F = 0.5, to the power -1/1.5.
+  // Median of p(D) ∝ D^-2.5 on [a, b] by hand: a^-1.5 − F (a^-1.5 − b^-1.5) with F = 0.5, to the
+  // power -1/1.5.
   const double a = std::pow(0.05, -1.5), b = std::pow(0.5, -1.5);
   const double median = std::pow(a - 0.5 * (a - b), -1 / 1.5);
   EXPECT_NEAR(d[d.size() / 2], median, 0.004);
@@ -102,8 +114,10 @@ TEST(SimWorld, SameSeedSameWorld) {
   const World a = MakeWorld(s, 5), b = MakeWorld(s, 5), c = MakeWorld(s, 6);
   ASSERT_EQ(a.rocks().size(), b.rocks().size());
   ASSERT_EQ(a.obstacles().size(), b.obstacles().size());
-  for (std::size_t k = 0; k < a.obstacles().size(); ++k) EXPECT_EQ(a.obstacles()[k].center, b.obstacles()[k].center);
-  for (std::size_t k = 0; k < a.rocks().size(); ++k) EXPECT_EQ(a.rocks()[k].position, b.rocks()[k].position);
+  for (std::size_t k = 0; k < a.obstacles().size(); ++k)
+    EXPECT_EQ(a.obstacles()[k].center, b.obstacles()[k].center);
+  for (std::size_t k = 0; k < a.rocks().size(); ++k)
+    EXPECT_EQ(a.rocks()[k].position, b.rocks()[k].position);
   EXPECT_NE(a.obstacles()[0].center, c.obstacles()[0].center);
 }
 
@@ -114,7 +128,8 @@ RobotSpec Quiet(RobotSpec r) {
 }
 
 TEST(SimRobot, StraightTurnAndArcKinematics) {
-  const Scenario s = FromYaml(std::string(kFlat) + "robot: {start: [0, 0, 0], max_speed: 0.5, max_turn_rate_deg: 45}\n");
+  const Scenario s = FromYaml(std::string(kFlat) +
+                              "robot: {start: [0, 0, 0], max_speed: 0.5, max_turn_rate_deg: 45}\n");
   const World w = MakeWorld(s);
   Robot r(Quiet(s.robot), &w, 1);
   for (int k = 0; k < 20; ++k) r.Step({0.4, 0}, 0.1);
@@ -138,7 +153,8 @@ TEST(SimRobot, StraightTurnAndArcKinematics) {
 }
 
 TEST(SimRobot, SpeedTurnRateAndWheelLimits) {
-  const Scenario s = FromYaml(std::string(kFlat) + "robot: {max_speed: 0.5, max_turn_rate_deg: 45, wheel_base: 0.5}\n");
+  const Scenario s = FromYaml(std::string(kFlat) +
+                              "robot: {max_speed: 0.5, max_turn_rate_deg: 45, wheel_base: 0.5}\n");
   const World w = MakeWorld(s);
   Robot r(Quiet(s.robot), &w, 1);
   r.Step({2.0, 0}, 0.1);
@@ -155,7 +171,9 @@ TEST(SimRobot, SpeedTurnRateAndWheelLimits) {
 }
 
 TEST(SimRobot, AttitudeFollowsTheSlope) {
-  const Scenario s = FromYaml("terrain: {size: [40, 40], resolution: 0.5, hill_amplitude: 0, slope_deg: 12, slope_azimuth_deg: 0}\n");
+  const Scenario s = FromYaml(
+      "terrain: {size: [40, 40], resolution: 0.5, hill_amplitude: 0, slope_deg: 12, "
+      "slope_azimuth_deg: 0}\n");
   const World w = MakeWorld(s);
   const Pose up = Robot::Settle(w, s.robot, 0, 0, 0);  // facing uphill
   EXPECT_NEAR(up.pitch / kDeg, 12, 1e-6);
@@ -170,7 +188,8 @@ TEST(SimRobot, AttitudeFollowsTheSlope) {
 }
 
 TEST(SimRobot, OdometryNoiseAccumulates) {
-  const Scenario s = FromYaml(std::string(kFlat) + "robot: {start: [-15, 0, 0], odometry_noise: 0.05}\n");
+  const Scenario s =
+      FromYaml(std::string(kFlat) + "robot: {start: [-15, 0, 0], odometry_noise: 0.05}\n");
   const World w = MakeWorld(s);
   Robot r(s.robot, &w, 4);
   for (int k = 0; k < 100; ++k) r.Step({0.3, 0.05}, 0.2);
@@ -180,9 +199,10 @@ TEST(SimRobot, OdometryNoiseAccumulates) {
 }
 
 TEST(SimRobot, CollisionStopsAtWall) {
-  const Scenario s = FromYaml(std::string(kFlat) +
-                              "obstacles: [{type: wall, x: 3, y: -5, x2: 3, y2: 5, thickness: 0.2, height: 1}]\n"
-                              "robot: {start: [0, 0, 0], length: 0.6, width: 0.5}\n");
+  const Scenario s =
+      FromYaml(std::string(kFlat) +
+               "obstacles: [{type: wall, x: 3, y: -5, x2: 3, y2: 5, thickness: 0.2, height: 1}]\n"
+               "robot: {start: [0, 0, 0], length: 0.6, width: 0.5}\n");
   const World w = MakeWorld(s);
   Robot r(Quiet(s.robot), &w, 1);
   bool hit = false;
@@ -203,7 +223,8 @@ TEST(SimRobot, CollisionStopsAtWall) {
 
 TEST(SimRobot, TallRocksBlockLowRocksTiltTheBody) {
   const Scenario s = FromYaml(std::string(kFlat) +
-                              "rocks: {fixed: [{x: 2, y: 0.2, diameter: 0.4, height: 0.1}, {x: 5, y: 0, diameter: 0.4, height: 0.3}]}\n"
+                              "rocks: {fixed: [{x: 2, y: 0.2, diameter: 0.4, height: 0.1}, {x: 5, "
+                              "y: 0, diameter: 0.4, height: 0.3}]}\n"
                               "robot: {start: [0, 0, 0], ground_clearance: 0.15}\n");
   const World w = MakeWorld(s);
   Robot r(Quiet(s.robot), &w, 1);
@@ -226,7 +247,9 @@ TEST(SimRobot, TallRocksBlockLowRocksTiltTheBody) {
 }
 
 TEST(SimLabels, FormulaByHand) {
-  LabelLimits lim;  // max slope 25°, clearance 0.15 m, width 0.5 m, refs 2.0 and 0.3 per m²
+  LabelLimits lim;  // max slope 25°, clearance 0.15 m, width 0.5 m
+  lim.small_rock_reference = 2.0;
+  lim.large_rock_reference = 0.3;
   TerrainFacts f;
   f.slope_deg = 5;
   f.separation_m = 8;

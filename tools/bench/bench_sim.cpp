@@ -15,7 +15,8 @@ using terrafis::terrain::Scenario;
 using terrafis::terrain::Simulator;
 using terrafis::terrain::SimulatorOptions;
 
-std::unique_ptr<Simulator> Make(const std::string& name, bool truth, bool stereo, benchmark::State& state) {
+std::unique_ptr<Simulator> Make(const std::string& name, bool truth, bool stereo,
+                                benchmark::State& state) {
   Scenario s;
   std::string error;
   if (!terrafis::terrain::LoadScenario(terrafis::terrain::ResolveScenarioPath(name), &s, &error)) {
@@ -44,15 +45,22 @@ void RenderLoop(benchmark::State& state, const std::string& scene, bool truth, b
     benchmark::DoNotOptimize(frame.views[0].color.pixels.data());
   }
   state.counters["triangles"] = static_cast<double>(sim->triangle_count());
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // Colour only, with readback: what a monocular navigator consumes.
-void BM_MonoFrame(benchmark::State& state, const char* scene) { RenderLoop(state, scene, false, false); }
+void BM_MonoFrame(benchmark::State& state, const char* scene) {
+  RenderLoop(state, scene, false, false);
+}
 // Colour + depth + labels + ground-truth statistics (slopes, rock masks).
-void BM_MonoFrameWithTruth(benchmark::State& state, const char* scene) { RenderLoop(state, scene, true, false); }
+void BM_MonoFrameWithTruth(benchmark::State& state, const char* scene) {
+  RenderLoop(state, scene, true, false);
+}
 // Both views of the stereo rig (colour), plus truth from the left.
-void BM_StereoFrameWithTruth(benchmark::State& state, const char* scene) { RenderLoop(state, scene, true, true); }
+void BM_StereoFrameWithTruth(benchmark::State& state, const char* scene) {
+  RenderLoop(state, scene, true, true);
+}
 
 // Building a world: generation, textures, geometry and upload.
 void BM_BuildSimulator(benchmark::State& state, const char* scene) {
@@ -63,12 +71,25 @@ void BM_BuildSimulator(benchmark::State& state, const char* scene) {
   }
 }
 
-BENCHMARK_CAPTURE(BM_MonoFrame, grassland_sparse, "grassland_sparse")->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MonoFrame, grassland_dense, "grassland_dense")->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MonoFrame, mars_yard, "mars_yard")->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MonoFrameWithTruth, grassland_sparse, "grassland_sparse")->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_StereoFrameWithTruth, mars_yard, "mars_yard")->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_BuildSimulator, grassland_sparse, "grassland_sparse")->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_MonoFrame, grassland_sparse, "grassland_sparse")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MonoFrame, grassland_dense, "grassland_dense")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MonoFrame, mars_yard, "mars_yard")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MonoFrameWithTruth, grassland_sparse, "grassland_sparse")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StereoFrameWithTruth, mars_yard, "mars_yard")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BuildSimulator, grassland_sparse, "grassland_sparse")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 

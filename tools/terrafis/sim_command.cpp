@@ -1,6 +1,6 @@
 // `terrafis sim render|labelset`: the headless outdoor simulator. `render` drives a scenario and
-// writes frames, ground truth and calibration; `labelset` writes a labelled stereo set for the tuner
-// (labels from the rover's mechanical limits, see terrafis/terrain/labelset.h).
+// writes frames, ground truth and calibration; `labelset` writes a labelled stereo set for the
+// tuner (labels from the rover's mechanical limits, see terrafis/terrain/labelset.h).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
@@ -15,25 +15,42 @@ namespace {
 class SimCommand : public Command {
  public:
   void Setup(CLI::App& app) override {
-    app.description("Headless simulated outdoor world (OSMesa software rendering): frames with ground truth.");
+    app.description(
+        "Headless simulated outdoor world (OSMesa software rendering): frames with ground truth.");
     app.require_subcommand(1);
-    render_ = app.add_subcommand("render", "drive a scenario and write frames, ground truth and calibration");
-    render_->add_option("SCENARIO", render_options_.scenario, "scenario file, or the name of a shipped one (terrain/scenarios)")
+    render_ = app.add_subcommand("render",
+                                 "drive a scenario and write frames, ground truth and calibration");
+    render_
+        ->add_option("SCENARIO", render_options_.scenario,
+                     "scenario file, or the name of a shipped one (terrain/scenarios)")
         ->required();
     render_->add_option("--out", render_options_.out_dir, "output directory")->required();
     render_->add_option("--seed", render_options_.seed, "world seed (default: the scenario's)");
-    render_->add_option("--frames", render_options_.frames, "number of frames (default: the scenario's drive.frames)")
+    render_
+        ->add_option("--frames", render_options_.frames,
+                     "number of frames (default: the scenario's drive.frames)")
         ->check(CLI::Range(0, 100000));
-    render_->add_flag("--no-depth{false}", render_options_.write_depth, "do not write depth images");
+    render_->add_flag("--no-depth{false}", render_options_.write_depth,
+                      "do not write depth images");
     render_->add_flag("--no-masks{false}", render_options_.write_labels, "do not write rock masks");
 
-    labelset_ = app.add_subcommand("labelset", "write a labelled stereo set (images, facts, labels 0..10)");
-    labelset_->add_option("SCENARIO", label_options_.scenario, "scenario file, or the name of a shipped one")->required();
-    labelset_->add_option("--count", label_options_.count, "number of samples")->check(CLI::Range(1, 10000));
-    labelset_->add_option("--out", label_options_.out_dir, "output directory, e.g. labeled_sets/NAME")->required();
-    labelset_->add_option("--seed", label_options_.seed, "first seed (sample i uses seed + i; default: the scenario's)");
-    labelset_->add_option("--min-range", label_options_.limits.min_range, "nearest assessed ground (m)");
-    labelset_->add_option("--max-range", label_options_.limits.max_range, "farthest assessed ground (m)");
+    labelset_ =
+        app.add_subcommand("labelset", "write a labelled stereo set (images, facts, labels 0..10)");
+    labelset_
+        ->add_option("SCENARIO", label_options_.scenario,
+                     "scenario file, or the name of a shipped one")
+        ->required();
+    labelset_->add_option("--count", label_options_.count, "number of samples")
+        ->check(CLI::Range(1, 10000));
+    labelset_
+        ->add_option("--out", label_options_.out_dir, "output directory, e.g. labeled_sets/NAME")
+        ->required();
+    labelset_->add_option("--seed", label_options_.seed,
+                          "first seed (sample i uses seed + i; default: the scenario's)");
+    labelset_->add_option("--min-range", label_options_.limits.min_range,
+                          "nearest assessed ground (m)");
+    labelset_->add_option("--max-range", label_options_.limits.max_range,
+                          "farthest assessed ground (m)");
     labelset_->add_option("--detection-pixels", label_options_.limits.detection_pixels,
                           "smallest rock a processed image shows (pixels)");
   }
@@ -47,7 +64,9 @@ class SimCommand : public Command {
       ok = RunLabelSetJob(label_options_, &summary, &error);
     }
     if (!ok) {
-      std::fprintf(stderr, "%s\n", error.find("error:") == std::string::npos ? ("terrafis: error: " + error).c_str() : error.c_str());
+      std::fprintf(stderr, "%s\n",
+                   error.find("error:") == std::string::npos ? ("terrafis: error: " + error).c_str()
+                                                             : error.c_str());
       return kExitBadInput;
     }
     std::printf("%s\n", summary.c_str());

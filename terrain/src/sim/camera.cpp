@@ -28,7 +28,8 @@ double PinholeCamera::VerticalFovDeg() const { return 2 * std::atan(0.5 * height
 Eigen::Vector2d PinholeCamera::Distort(const Eigen::Vector2d& n) const {
   const double x = n.x(), y = n.y(), r2 = x * x + y * y;
   const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x), y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
 }
 
 bool PinholeCamera::Project(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const {
@@ -67,7 +68,8 @@ CameraRig CameraRig::FromSpec(const CameraSpec& s) {
 
 Eigen::Isometry3d CameraRig::BodyFromCamera(int index) const {
   const double t = tilt_deg * kDeg;
-  // Columns: camera x (right), y (down), z (forward) expressed in the body frame, pitched down by t.
+  // Columns: camera x (right), y (down), z (forward) expressed in the body frame, pitched down by
+  // t.
   Eigen::Matrix3d R;
   R.col(0) = Eigen::Vector3d(0, -1, 0);
   R.col(2) = Eigen::Vector3d(std::cos(t), 0, -std::sin(t));
@@ -87,8 +89,10 @@ bool CameraRig::WriteCalibration(const std::string& path, std::string* error) co
       if (error) *error = path + ": cannot write calibration";
       return false;
     }
-    const cv::Mat K = (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
-    const cv::Mat D = (cv::Mat_<double>(1, 5) << camera.k1, camera.k2, camera.p1, camera.p2, camera.k3);
+    const cv::Mat K =
+        (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+    const cv::Mat D =
+        (cv::Mat_<double>(1, 5) << camera.k1, camera.k2, camera.p1, camera.p2, camera.k3);
     fs << "image_width" << camera.width << "image_height" << camera.height;
     fs << "camera_matrix" << K << "distortion_coefficients" << D;
     fs << "stereo" << (IsStereo() ? 1 : 0);
@@ -100,12 +104,14 @@ bool CameraRig::WriteCalibration(const std::string& path, std::string* error) co
       K.copyTo(P1(cv::Rect(0, 0, 3, 3)));
       P2 = P1.clone();
       P2.at<double>(0, 3) = -camera.fx * baseline;
-      const cv::Mat Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -camera.cx, 0, 1, 0, -camera.cy, 0, 0, 0, camera.fx, 0, 0,
-                         1.0 / baseline, 0);
+      const cv::Mat Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -camera.cx, 0, 1, 0, -camera.cy, 0, 0,
+                         0, camera.fx, 0, 0, 1.0 / baseline, 0);
       fs << "M1" << K << "D1" << D << "M2" << K << "D2" << D << "R" << R << "T" << T;
-      fs << "R1" << R << "R2" << R << "P1" << P1 << "P2" << P2 << "Q" << Q << "baseline" << baseline;
+      fs << "R1" << R << "R2" << R << "P1" << P1 << "P2" << P2 << "Q" << Q << "baseline"
+         << baseline;
     }
-    fs << "camera_height" << mount_height << "camera_forward" << mount_forward << "camera_tilt_deg" << tilt_deg;
+    fs << "camera_height" << mount_height << "camera_forward" << mount_forward << "camera_tilt_deg"
+       << tilt_deg;
     const Eigen::Matrix4d B = BodyFromCamera(0).matrix();
     cv::Mat Bm(4, 4, CV_64F);
     for (int r = 0; r < 4; ++r)
@@ -141,7 +147,8 @@ bool ReadCalibration(const std::string& path, CameraRig* rig, std::string* error
     fs["image_width"] >> w;
     fs["image_height"] >> h;
     if (K.rows != 3 || K.cols != 3 || w <= 0 || h <= 0) {
-      if (error) *error = path + ": calibration lacks camera_matrix (3x3) or image_width/image_height";
+      if (error)
+        *error = path + ": calibration lacks camera_matrix (3x3) or image_width/image_height";
       return false;
     }
     K.convertTo(K, CV_64F);

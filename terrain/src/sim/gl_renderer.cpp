@@ -40,9 +40,21 @@ class GlContext {
 class OsMesaContext : public GlContext {
  public:
   static std::unique_ptr<OsMesaContext> Create(std::string* error) {
-    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                           OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_COMPAT_PROFILE,
-                           OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 0, 0};
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_ACCUM_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_COMPAT_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           3,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           0,
+                           0};
     OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
     if (!ctx) {
       if (error) *error = "OSMesa: cannot create an OpenGL compatibility-profile context";
@@ -166,8 +178,8 @@ struct GpuBatch {
 };
 
 struct Uniforms {
-  GLint mvp, tex[3], macro, ntex, mode, fog, uv_scale, eye, sun_dir, sun_color, sky_ambient, ground_ambient,
-      fog_color, haze;
+  GLint mvp, tex[3], macro, ntex, mode, fog, uv_scale, eye, sun_dir, sun_color, sky_ambient,
+      ground_ambient, fog_color, haze;
 };
 
 // Canvas and resampling maps for a distorted camera: the pinhole image is drawn larger and
@@ -180,8 +192,9 @@ struct DistortionCache {
 };
 
 bool SameCamera(const PinholeCamera& a, const PinholeCamera& b) {
-  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx &&
-         a.cy == b.cy && a.k1 == b.k1 && a.k2 == b.k2 && a.p1 == b.p1 && a.p2 == b.p2 && a.k3 == b.k3;
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.k1 == b.k1 && a.k2 == b.k2 && a.p1 == b.p1 &&
+         a.p2 == b.p2 && a.k3 == b.k3;
 }
 
 class GlRenderer : public Renderer {
@@ -193,7 +206,8 @@ class GlRenderer : public Renderer {
     if (!context_->MakeCurrent(64, 64, error)) return false;
     const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
     const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    describe_ = context_->Name() + ": " + (renderer ? renderer : "?") + ", OpenGL " + (version ? version : "?");
+    describe_ = context_->Name() + ": " + (renderer ? renderer : "?") + ", OpenGL " +
+                (version ? version : "?");
     program_ = glCreateProgram();
     GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader, error);
     GLuint fs = vs ? Compile(GL_FRAGMENT_SHADER, kFragmentShader, error) : 0;
@@ -215,9 +229,13 @@ class GlRenderer : public Renderer {
       return false;
     }
     auto loc = [&](const char* n) { return glGetUniformLocation(program_, n); };
-    u_ = {loc("u_mvp"), {loc("u_tex0"), loc("u_tex1"), loc("u_tex2")}, loc("u_macro"), loc("u_ntex"), loc("u_mode"), loc("u_fog"),
-          loc("u_uv_scale"), loc("u_eye"), loc("u_sun_dir"), loc("u_sun_color"), loc("u_sky_ambient"),
-          loc("u_ground_ambient"), loc("u_fog_color"), loc("u_haze")};
+    u_ = {loc("u_mvp"),         {loc("u_tex0"), loc("u_tex1"), loc("u_tex2")},
+          loc("u_macro"),       loc("u_ntex"),
+          loc("u_mode"),        loc("u_fog"),
+          loc("u_uv_scale"),    loc("u_eye"),
+          loc("u_sun_dir"),     loc("u_sun_color"),
+          loc("u_sky_ambient"), loc("u_ground_ambient"),
+          loc("u_fog_color"),   loc("u_haze")};
     glGetError();
     return true;
   }
@@ -233,7 +251,8 @@ class GlRenderer : public Renderer {
       GLuint id = 0;
       glGenTextures(1, &id);
       glBindTexture(GL_TEXTURE_2D, id);
-      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, t.rgba.data());
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                   t.rgba.data());
       glGenerateMipmap(GL_TEXTURE_2D);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -248,10 +267,13 @@ class GlRenderer : public Renderer {
       GpuBatch g;
       glGenBuffers(1, &g.vbo);
       glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.vertices.size() * sizeof(Vertex)), b.vertices.data(), GL_STATIC_DRAW);
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.vertices.size() * sizeof(Vertex)),
+                   b.vertices.data(), GL_STATIC_DRAW);
       glGenBuffers(1, &g.ibo);
       glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
-      glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.indices.size() * sizeof(std::uint32_t)), b.indices.data(), GL_STATIC_DRAW);
+      glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                   static_cast<GLsizeiptr>(b.indices.size() * sizeof(std::uint32_t)),
+                   b.indices.data(), GL_STATIC_DRAW);
       g.count = static_cast<GLsizei>(b.indices.size());
       for (int k = 0; k < 3; ++k) {
         g.textures[k] = b.textures[k];
@@ -271,7 +293,8 @@ class GlRenderer : public Renderer {
     return true;
   }
 
-  bool Render(const RenderView& view, const RenderRequest& request, RenderOutput* out, std::string* error) override {
+  bool Render(const RenderView& view, const RenderRequest& request, RenderOutput* out,
+              std::string* error) override {
     std::string why;
     if (!view.camera.IsValid(&why)) {
       if (error) *error = "invalid camera: " + why;
@@ -293,7 +316,8 @@ class GlRenderer : public Renderer {
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
 
-    const Eigen::Matrix4f mvp = ProjectionMatrix(canvas, view.near_plane, view.far_plane) * ViewMatrix(view.world_from_camera);
+    const Eigen::Matrix4f mvp = ProjectionMatrix(canvas, view.near_plane, view.far_plane) *
+                                ViewMatrix(view.world_from_camera);
     const Eigen::Vector3f eye = view.world_from_camera.translation().cast<float>();
 
     cv::Mat color, depth, labels;  // canvas-sized, top row first
@@ -312,9 +336,13 @@ class GlRenderer : public Renderer {
       return false;
     }
     if (dist) {
-      if (!color.empty()) cv::remap(color, color, dist->map_x, dist->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-      if (!depth.empty()) cv::remap(depth, depth, dist->map_x, dist->map_y, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
-      if (!labels.empty()) cv::remap(labels, labels, dist->map_x, dist->map_y, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+      if (!color.empty())
+        cv::remap(color, color, dist->map_x, dist->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      if (!depth.empty())
+        cv::remap(depth, depth, dist->map_x, dist->map_y, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+      if (!labels.empty())
+        cv::remap(labels, labels, dist->map_x, dist->map_y, cv::INTER_NEAREST,
+                  cv::BORDER_REPLICATE);
     }
     *out = RenderOutput();
     if (!color.empty()) {
@@ -360,7 +388,8 @@ class GlRenderer : public Renderer {
       glDeleteBuffers(1, &b.ibo);
     }
     batches_.clear();
-    if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
+    if (!textures_.empty())
+      glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
     textures_.clear();
   }
 
@@ -386,8 +415,11 @@ class GlRenderer : public Renderer {
   }
 
   void Draw(const Eigen::Matrix4f& mvp, const Eigen::Vector3f& eye, int mode) {
-    if (mode == 2) glClearColor(0, 0, 0, 0);  // label 0 = sky
-    else glClearColor(lighting_.sky_horizon.x(), lighting_.sky_horizon.y(), lighting_.sky_horizon.z(), 1);
+    if (mode == 2)
+      glClearColor(0, 0, 0, 0);  // label 0 = sky
+    else
+      glClearColor(lighting_.sky_horizon.x(), lighting_.sky_horizon.y(), lighting_.sky_horizon.z(),
+                   1);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glUseProgram(program_);
     glUniformMatrix4fv(u_.mvp, 1, GL_FALSE, mvp.data());
@@ -405,12 +437,18 @@ class GlRenderer : public Renderer {
     for (const GpuBatch& b : batches_) {
       glBindBuffer(GL_ARRAY_BUFFER, b.vbo);
       glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
-      glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, position)));
-      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, normal)));
-      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, uv)));
-      glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, color)));
-      glVertexAttribPointer(4, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, weights)));
-      glVertexAttribPointer(5, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride, reinterpret_cast<void*>(offsetof(Vertex, label)));
+      glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<void*>(offsetof(Vertex, position)));
+      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<void*>(offsetof(Vertex, normal)));
+      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<void*>(offsetof(Vertex, uv)));
+      glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<void*>(offsetof(Vertex, color)));
+      glVertexAttribPointer(4, 3, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<void*>(offsetof(Vertex, weights)));
+      glVertexAttribPointer(5, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
+                            reinterpret_cast<void*>(offsetof(Vertex, label)));
       if (mode != 2) {
         for (int k = 0; k < 4; ++k) {
           glActiveTexture(GL_TEXTURE0 + k);
@@ -463,8 +501,10 @@ class GlRenderer : public Renderer {
       auto* d = out.ptr<std::uint32_t>(y);
       // The label's little-endian bytes went in as (r, g, b, a).
       for (int x = 0; x < W; ++x)
-        d[x] = static_cast<std::uint32_t>(s[4 * x]) | (static_cast<std::uint32_t>(s[4 * x + 1]) << 8) |
-               (static_cast<std::uint32_t>(s[4 * x + 2]) << 16) | (static_cast<std::uint32_t>(s[4 * x + 3]) << 24);
+        d[x] = static_cast<std::uint32_t>(s[4 * x]) |
+               (static_cast<std::uint32_t>(s[4 * x + 1]) << 8) |
+               (static_cast<std::uint32_t>(s[4 * x + 2]) << 16) |
+               (static_cast<std::uint32_t>(s[4 * x + 3]) << 24);
     }
     return out;
   }
@@ -500,18 +540,21 @@ class GlRenderer : public Renderer {
     std::vector<cv::Point2f> pts;
     pts.reserve(static_cast<std::size_t>(cam.width) * cam.height);
     for (int y = 0; y < cam.height; ++y)
-      for (int x = 0; x < cam.width; ++x) pts.emplace_back(static_cast<float>(x), static_cast<float>(y));
+      for (int x = 0; x < cam.width; ++x)
+        pts.emplace_back(static_cast<float>(x), static_cast<float>(y));
     std::vector<cv::Point2f> und;
     // Pinhole pixel (same K) seen by each distorted output pixel.
     cv::undistortPoints(pts, und, K, D, cv::noArray(), K);
-    float minx = 0, miny = 0, maxx = static_cast<float>(cam.width - 1), maxy = static_cast<float>(cam.height - 1);
+    float minx = 0, miny = 0, maxx = static_cast<float>(cam.width - 1),
+          maxy = static_cast<float>(cam.height - 1);
     for (const auto& p : und) {
       minx = std::min(minx, p.x);
       miny = std::min(miny, p.y);
       maxx = std::max(maxx, p.x);
       maxy = std::max(maxy, p.y);
     }
-    const int ox = static_cast<int>(std::floor(minx)) - 2, oy = static_cast<int>(std::floor(miny)) - 2;
+    const int ox = static_cast<int>(std::floor(minx)) - 2,
+              oy = static_cast<int>(std::floor(miny)) - 2;
     dist_.canvas = cam;
     dist_.canvas.k1 = dist_.canvas.k2 = dist_.canvas.p1 = dist_.canvas.p2 = dist_.canvas.k3 = 0;
     dist_.canvas.cx = cam.cx - ox;
@@ -546,8 +589,8 @@ class GlRenderer : public Renderer {
 }  // namespace
 
 std::unique_ptr<Renderer> CreateOsMesaRenderer(std::string* error) {
-  // Keep large buffers on the heap instead of fresh mmaps: with llvmpipe's threads around, every new
-  // mapping page-faults and image processing in the same process ran ≈5× slower without this.
+  // Keep large buffers on the heap instead of fresh mmaps: with llvmpipe's threads around, every
+  // new mapping page-faults and image processing in the same process ran ≈5× slower without this.
   mallopt(M_MMAP_THRESHOLD, 64 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
   auto ctx = OsMesaContext::Create(error);

@@ -1,11 +1,11 @@
 // PNG/JPEG input and output of the simulator's plain image containers (through OpenCV imgcodecs).
+#include "terrafis/terrain/image.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include "terrafis/terrain/image.h"
 
 namespace terrafis::terrain {
 namespace {
@@ -65,7 +65,8 @@ bool WriteDepthPng(const DepthImage& depth, const std::string& path, std::string
   return WriteAtomically(out, path, error);
 }
 
-bool WriteInstanceMaskPng(const LabelImage& labels, PixelClass c, const std::string& path, std::string* error) {
+bool WriteInstanceMaskPng(const LabelImage& labels, PixelClass c, const std::string& path,
+                          std::string* error) {
   cv::Mat out(labels.height, labels.width, CV_16UC1);
   for (int y = 0; y < labels.height; ++y) {
     auto* row = out.ptr<std::uint16_t>(y);

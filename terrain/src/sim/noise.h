@@ -16,7 +16,8 @@ inline std::uint32_t Hash(std::uint32_t x) {
   return x;
 }
 inline std::uint32_t Hash3(std::int32_t a, std::int32_t b, std::uint32_t seed) {
-  return Hash(static_cast<std::uint32_t>(a) * 0x9E3779B1U ^ Hash(static_cast<std::uint32_t>(b) + 0x85ebca6bU + Hash(seed)));
+  return Hash(static_cast<std::uint32_t>(a) * 0x9E3779B1U ^
+              Hash(static_cast<std::uint32_t>(b) + 0x85ebca6bU + Hash(seed)));
 }
 // Uniform in [0, 1).
 inline float HashUnit(std::int32_t a, std::int32_t b, std::uint32_t seed) {

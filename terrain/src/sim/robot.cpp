@@ -40,7 +40,8 @@ void ArcStep(double x, double y, double yaw, double d, double dth, double* nx, d
 
 Eigen::Isometry3d Pose::WorldFromBody() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()) *
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();
   T.translation() = Eigen::Vector3d(x, y, z);
@@ -62,7 +63,9 @@ double Robot::FootprintRadius() const { return 0.5 * std::hypot(spec_.length, sp
 Pose Robot::Settle(const World& world, const RobotSpec& spec, double x, double y, double yaw) {
   // Wheels at the footprint's corners; the body rests on the plane through their contact heights.
   const double c = std::cos(yaw), s = std::sin(yaw), hl = 0.5 * spec.length, hw = 0.5 * spec.width;
-  auto h = [&](double u, double v) { return world.SupportHeight(x + c * u - s * v, y + s * u + c * v); };
+  auto h = [&](double u, double v) {
+    return world.SupportHeight(x + c * u - s * v, y + s * u + c * v);
+  };
   const double fl = h(hl, hw), fr = h(hl, -hw), rl = h(-hl, hw), rr = h(-hl, -hw);
   Pose p;
   p.x = x;

@@ -17,8 +17,7 @@ namespace {
 
 // Thrown while walking the YAML tree; carries the position of the offending node.
 struct ScenarioError : std::runtime_error {
-  ScenarioError(const YAML::Mark& m, const std::string& what)
-      : std::runtime_error(what), mark(m) {}
+  ScenarioError(const YAML::Mark& m, const std::string& what) : std::runtime_error(what), mark(m) {}
   YAML::Mark mark;
 };
 
@@ -82,7 +81,8 @@ void ReadRegion(Reader& r, const char* key, double region[4]) {
   const YAML::Node n = r.Child(key);
   if (!n) return;
   if (!n.IsSequence() || n.size() != 4) {
-    throw ScenarioError(n.Mark(), std::string("'") + key + "' must be [x_min, x_max, y_min, y_max]");
+    throw ScenarioError(n.Mark(),
+                        std::string("'") + key + "' must be [x_min, x_max, y_min, y_max]");
   }
   for (int i = 0; i < 4; ++i) region[i] = n[i].as<double>();
 }
@@ -308,7 +308,8 @@ bool Scenario::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!Positive(terrain.size_x) || !Positive(terrain.size_y)) return fail("terrain.size must be > 0");
+  if (!Positive(terrain.size_x) || !Positive(terrain.size_y))
+    return fail("terrain.size must be > 0");
   if (!Positive(terrain.resolution) || terrain.resolution > terrain.size_x / 2)
     return fail("terrain.resolution must be > 0 and at most half the terrain size");
   if ((terrain.size_x / terrain.resolution) * (terrain.size_y / terrain.resolution) > 4e6)
@@ -323,7 +324,8 @@ bool Scenario::IsValid(std::string* why) const {
     if (!Positive(r.length) || !Positive(r.width) || std::abs(r.angle_deg) >= 60)
       return fail("ramp length and width must be > 0 and |angle_deg| < 60");
   }
-  if (rocks.density < 0 || rocks.density > 20) return fail("rocks.density must be in [0, 20] per m²");
+  if (rocks.density < 0 || rocks.density > 20)
+    return fail("rocks.density must be in [0, 20] per m²");
   if (!Positive(rocks.min_diameter) || rocks.max_diameter < rocks.min_diameter)
     return fail("rocks need 0 < min_diameter <= max_diameter");
   if (!Positive(rocks.height_ratio) || rocks.height_ratio > 2)
@@ -332,7 +334,8 @@ bool Scenario::IsValid(std::string* why) const {
     if (o.count < 0 || o.count > 10000) return fail("random obstacle count must be in [0, 10000]");
     if (!Positive(o.radius_min) || o.radius_max < o.radius_min || !Positive(o.height_min) ||
         o.height_max < o.height_min)
-      return fail("random obstacles need 0 < radius_min <= radius_max, 0 < height_min <= height_max");
+      return fail(
+          "random obstacles need 0 < radius_min <= radius_max, 0 < height_min <= height_max");
   }
   for (const auto& o : obstacles) {
     if (!Positive(o.height)) return fail("obstacle height must be > 0");
@@ -346,10 +349,12 @@ bool Scenario::IsValid(std::string* why) const {
   }
   if (lighting.sun_elevation_deg <= 0 || lighting.sun_elevation_deg > 90)
     return fail("lighting.sun_elevation_deg must be in (0, 90]");
-  if (lighting.haze < 0 || lighting.ambient < 0) return fail("lighting haze and ambient must be >= 0");
+  if (lighting.haze < 0 || lighting.ambient < 0)
+    return fail("lighting haze and ambient must be >= 0");
   if (camera.width < 16 || camera.height < 16 || camera.width > 4096 || camera.height > 4096)
     return fail("camera size must be within 16..4096 pixels");
-  if (!(camera.hfov_deg > 1 && camera.hfov_deg < 170)) return fail("camera.hfov_deg must be in (1, 170)");
+  if (!(camera.hfov_deg > 1 && camera.hfov_deg < 170))
+    return fail("camera.hfov_deg must be in (1, 170)");
   if (!Positive(camera.mount_height) || camera.baseline < 0)
     return fail("camera.mount_height must be > 0 and baseline >= 0");
   if (!Positive(robot.wheel_base) || !Positive(robot.length) || !Positive(robot.width) ||

@@ -1,7 +1,7 @@
 // Geometry of a world for the renderer: the heightfield patch and a coarse skirt out to the
-// horizon, rocks as noise-displaced partly buried ellipsoids, boxes, cylinders, walls, trees, a ring
-// of distant hills and a sky dome. Batches are ordered near to far so early depth rejection culls
-// most of the backdrop and sky.
+// horizon, rocks as noise-displaced partly buried ellipsoids, boxes, cylinders, walls, trees, a
+// ring of distant hills and a sky dome. Batches are ordered near to far so early depth rejection
+// culls most of the backdrop and sky.
 #include "scene_builder.h"
 
 #include <algorithm>
@@ -66,12 +66,12 @@ struct UnitSphere {
 UnitSphere Icosphere(int level) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
   UnitSphere s;
-  s.points = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-              {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  s.points = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+              {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : s.points) p.normalize();
-  s.faces = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-             {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-             {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  s.faces = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+             {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+             {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int l = 0; l < level; ++l) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
     auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
@@ -97,23 +97,27 @@ UnitSphere Icosphere(int level) {
 }
 
 const UnitSphere& SphereLevel(int level) {
-  static const std::array<UnitSphere, 4> spheres = {Icosphere(0), Icosphere(1), Icosphere(2), Icosphere(3)};
+  static const std::array<UnitSphere, 4> spheres = {Icosphere(0), Icosphere(1), Icosphere(2),
+                                                    Icosphere(3)};
   return spheres[level];
 }
 
 float Noise3(const Vector3f& p, std::uint32_t seed) {
   // Sum of three planar noises: cheap and smooth enough for a rock outline.
   return (ValueNoise(p.x(), p.y(), seed) + ValueNoise(p.y() + 17.3f, p.z(), seed + 1) +
-          ValueNoise(p.z() - 5.1f, p.x(), seed + 2)) / 3.0f;
+          ValueNoise(p.z() - 5.1f, p.x(), seed + 2)) /
+         3.0f;
 }
 
-void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t label, const Vector3f& tint) {
+void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t label,
+             const Vector3f& tint) {
   const int level = r.diameter < 0.2 ? 1 : (r.diameter < 0.6 ? 2 : 3);
   const UnitSphere& s = SphereLevel(level);
   const std::size_t first_v = b->vertices.size(), first_i = b->indices.size();
   const float ax = static_cast<float>(0.5 * r.diameter * std::sqrt(r.elongation));
   const float ay = static_cast<float>(0.5 * r.diameter / std::sqrt(r.elongation));
-  // A fraction of the ellipsoid is buried: the vertical semi-axis c follows from the visible height.
+  // A fraction of the ellipsoid is buried: the vertical semi-axis c follows from the visible
+  // height.
   constexpr float kBuried = 0.3f;
   const float c = static_cast<float>(r.height) / (2.0f * (1.0f - kBuried));
   const float cy = std::cos(static_cast<float>(r.yaw)), sy = std::sin(static_cast<float>(r.yaw));
@@ -122,7 +126,8 @@ void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t labe
   float top = -1e9f;
   for (std::size_t k = 0; k < s.points.size(); ++k) {
     const Vector3f& d = s.points[k];
-    const float bump = 1.0f + 0.22f * Noise3(d * 1.8f, r.shape_seed) + 0.07f * Noise3(d * 5.0f, r.shape_seed + 9);
+    const float bump =
+        1.0f + 0.22f * Noise3(d * 1.8f, r.shape_seed) + 0.07f * Noise3(d * 5.0f, r.shape_seed + 9);
     // Flatten the underside a little and sharpen into facets: rocks are not eggs.
     Vector3f p(d.x() * ax * bump, d.y() * ay * bump, d.z() * c * bump);
     local[k] = p;
@@ -132,21 +137,25 @@ void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t labe
   const float z_center = static_cast<float>(r.height) - top;
   for (std::size_t k = 0; k < s.points.size(); ++k) {
     const Vector3f& p = local[k];
-    const Vector3f w(base.x() + cy * p.x() - sy * p.y(), base.y() + sy * p.x() + cy * p.y(), base.z() + z_center + p.z());
+    const Vector3f w(base.x() + cy * p.x() - sy * p.y(), base.y() + sy * p.x() + cy * p.y(),
+                     base.z() + z_center + p.z());
     // Darker towards the ground: the contact shadow a rock casts on itself.
     const float above = (w.z() - base.z()) / std::max(0.01f, static_cast<float>(r.height));
     const float ao = 0.55f + 0.45f * Smoothstep(-0.1f, 0.8f, above);
     const Vector3f uvw = w / 0.5f;
-    b->vertices.push_back(MakeVertex(w, Vector3f(0, 0, 1), uvw.x() + 0.6f * uvw.z(), uvw.y() - 0.6f * uvw.z(), tint * ao, label));
+    b->vertices.push_back(MakeVertex(w, Vector3f(0, 0, 1), uvw.x() + 0.6f * uvw.z(),
+                                     uvw.y() - 0.6f * uvw.z(), tint * ao, label));
   }
   for (const auto& f : s.faces)
-    AddTri(b, static_cast<std::uint32_t>(first_v + f[0]), static_cast<std::uint32_t>(first_v + f[1]), static_cast<std::uint32_t>(first_v + f[2]));
+    AddTri(b, static_cast<std::uint32_t>(first_v + f[0]),
+           static_cast<std::uint32_t>(first_v + f[1]), static_cast<std::uint32_t>(first_v + f[2]));
   SmoothNormals(b, first_v, first_i);
   (void)world;
 }
 
-void AddQuad(MeshBatch* b, const Vector3f& p0, const Vector3f& p1, const Vector3f& p2, const Vector3f& p3,
-             float u_len, float v_len, const Vector3f& color, std::uint32_t label) {
+void AddQuad(MeshBatch* b, const Vector3f& p0, const Vector3f& p1, const Vector3f& p2,
+             const Vector3f& p3, float u_len, float v_len, const Vector3f& color,
+             std::uint32_t label) {
   const Vector3f n = (p1 - p0).cross(p3 - p0).normalized();
   const auto i = static_cast<std::uint32_t>(b->vertices.size());
   b->vertices.push_back(MakeVertex(p0, n, 0, 0, color, label));
@@ -158,33 +167,41 @@ void AddQuad(MeshBatch* b, const Vector3f& p0, const Vector3f& p1, const Vector3
 }
 
 // Oriented box standing on z0 (walls too); the sides go 0.3 m below ground so slopes leave no gap.
-void AddBox(MeshBatch* b, const Obstacle& o, const Vector3f& color, std::uint32_t label, float tex_m) {
+void AddBox(MeshBatch* b, const Obstacle& o, const Vector3f& color, std::uint32_t label,
+            float tex_m) {
   const float c = std::cos(static_cast<float>(o.yaw)), s = std::sin(static_cast<float>(o.yaw));
   const float hx = static_cast<float>(o.half_x), hy = static_cast<float>(o.half_y);
-  const float z0 = static_cast<float>(o.base_z) - 0.3f, z1 = static_cast<float>(o.base_z + o.height);
+  const float z0 = static_cast<float>(o.base_z) - 0.3f,
+              z1 = static_cast<float>(o.base_z + o.height);
   auto corner = [&](float u, float v, float z) {
-    return Vector3f(static_cast<float>(o.center.x()) + c * u - s * v, static_cast<float>(o.center.y()) + s * u + c * v, z);
+    return Vector3f(static_cast<float>(o.center.x()) + c * u - s * v,
+                    static_cast<float>(o.center.y()) + s * u + c * v, z);
   };
-  const std::array<std::pair<float, float>, 4> ring = {{{hx, -hy}, {hx, hy}, {-hx, hy}, {-hx, -hy}}};
+  const std::array<std::pair<float, float>, 4> ring = {
+      {{hx, -hy}, {hx, hy}, {-hx, hy}, {-hx, -hy}}};
   for (int k = 0; k < 4; ++k) {
     const auto [u0, v0] = ring[k];
     const auto [u1, v1] = ring[(k + 1) % 4];
     const float len = std::hypot(u1 - u0, v1 - v0);
-    AddQuad(b, corner(u0, v0, z0), corner(u1, v1, z0), corner(u1, v1, z1), corner(u0, v0, z1), len / tex_m, (z1 - z0) / tex_m, color, label);
+    AddQuad(b, corner(u0, v0, z0), corner(u1, v1, z0), corner(u1, v1, z1), corner(u0, v0, z1),
+            len / tex_m, (z1 - z0) / tex_m, color, label);
   }
-  AddQuad(b, corner(hx, -hy, z1), corner(hx, hy, z1), corner(-hx, hy, z1), corner(-hx, -hy, z1), 2 * hy / tex_m, 2 * hx / tex_m, color * 1.05f, label);
+  AddQuad(b, corner(hx, -hy, z1), corner(hx, hy, z1), corner(-hx, hy, z1), corner(-hx, -hy, z1),
+          2 * hy / tex_m, 2 * hx / tex_m, color * 1.05f, label);
 }
 
-void AddCylinder(MeshBatch* b, float x, float y, float z0, float z1, float r0, float r1, int segments,
-                 const Vector3f& color, std::uint32_t label, float tex_m, bool cap) {
+void AddCylinder(MeshBatch* b, float x, float y, float z0, float z1, float r0, float r1,
+                 int segments, const Vector3f& color, std::uint32_t label, float tex_m, bool cap) {
   const auto first = static_cast<std::uint32_t>(b->vertices.size());
   const float circumference = 2 * kPi * r0;
   for (int k = 0; k <= segments; ++k) {
     const float a = 2 * kPi * k / segments;
     const Vector3f n(std::cos(a), std::sin(a), 0);
     const float u = circumference / tex_m * k / segments;
-    b->vertices.push_back(MakeVertex(Vector3f(x + r0 * n.x(), y + r0 * n.y(), z0), n, u, 0, color, label));
-    b->vertices.push_back(MakeVertex(Vector3f(x + r1 * n.x(), y + r1 * n.y(), z1), n, u, (z1 - z0) / tex_m, color, label));
+    b->vertices.push_back(
+        MakeVertex(Vector3f(x + r0 * n.x(), y + r0 * n.y(), z0), n, u, 0, color, label));
+    b->vertices.push_back(MakeVertex(Vector3f(x + r1 * n.x(), y + r1 * n.y(), z1), n, u,
+                                     (z1 - z0) / tex_m, color, label));
   }
   for (int k = 0; k < segments; ++k) {
     const std::uint32_t i = first + 2 * k;
@@ -196,8 +213,9 @@ void AddCylinder(MeshBatch* b, float x, float y, float z0, float z1, float r0, f
     b->vertices.push_back(MakeVertex(Vector3f(x, y, z1), Vector3f(0, 0, 1), 0, 0, color, label));
     for (int k = 0; k <= segments; ++k) {
       const float a = 2 * kPi * k / segments;
-      b->vertices.push_back(MakeVertex(Vector3f(x + r1 * std::cos(a), y + r1 * std::sin(a), z1), Vector3f(0, 0, 1),
-                                       r1 * std::cos(a) / tex_m, r1 * std::sin(a) / tex_m, color, label));
+      b->vertices.push_back(MakeVertex(Vector3f(x + r1 * std::cos(a), y + r1 * std::sin(a), z1),
+                                       Vector3f(0, 0, 1), r1 * std::cos(a) / tex_m,
+                                       r1 * std::sin(a) / tex_m, color, label));
     }
     for (int k = 0; k < segments; ++k) AddTri(b, center, center + 1 + k, center + 2 + k);
   }
@@ -211,10 +229,12 @@ void AddBlob(MeshBatch* b, const Vector3f& c, const Vector3f& radii, std::uint32
     const float bump = 1.0f + 0.3f * Noise3(d * 2.5f, seed);
     const Vector3f p = c + Vector3f(d.x() * radii.x(), d.y() * radii.y(), d.z() * radii.z()) * bump;
     const float shade = 0.6f + 0.4f * (0.5f + 0.5f * d.z());
-    b->vertices.push_back(MakeVertex(p, d, (p.x() + p.z()) / tex_m, (p.y() - p.z()) / tex_m, color * shade, label));
+    b->vertices.push_back(
+        MakeVertex(p, d, (p.x() + p.z()) / tex_m, (p.y() - p.z()) / tex_m, color * shade, label));
   }
   for (const auto& f : s.faces)
-    AddTri(b, static_cast<std::uint32_t>(first_v + f[0]), static_cast<std::uint32_t>(first_v + f[1]), static_cast<std::uint32_t>(first_v + f[2]));
+    AddTri(b, static_cast<std::uint32_t>(first_v + f[0]),
+           static_cast<std::uint32_t>(first_v + f[1]), static_cast<std::uint32_t>(first_v + f[2]));
   SmoothNormals(b, first_v, first_i);
 }
 
@@ -242,13 +262,18 @@ RenderScene BuildRenderScene(const World& world) {
       const float x = static_cast<float>(world.grid_x0() + i * world.resolution());
       const float y = static_cast<float>(world.grid_y0() + j * world.resolution());
       const float z = static_cast<float>(world.GridHeight(i, j));
-      const int il = std::max(i - 1, 0), ir = std::min(i + 1, nx), jd = std::max(j - 1, 0), ju = std::min(j + 1, ny);
-      const float dzdx = static_cast<float>((world.GridHeight(ir, j) - world.GridHeight(il, j)) / ((ir - il) * world.resolution()));
-      const float dzdy = static_cast<float>((world.GridHeight(i, ju) - world.GridHeight(i, jd)) / ((ju - jd) * world.resolution()));
+      const int il = std::max(i - 1, 0), ir = std::min(i + 1, nx), jd = std::max(j - 1, 0),
+                ju = std::min(j + 1, ny);
+      const float dzdx = static_cast<float>((world.GridHeight(ir, j) - world.GridHeight(il, j)) /
+                                            ((ir - il) * world.resolution()));
+      const float dzdy = static_cast<float>((world.GridHeight(i, ju) - world.GridHeight(i, jd)) /
+                                            ((ju - jd) * world.resolution()));
       const Vector3f n = Vector3f(-dzdx, -dzdy, 1).normalized();
       // Slight per-vertex brightness variation breaks up the texture repeats.
       const float vary = 0.88f + 0.24f * (0.5f + 0.5f * Fbm(x / 3.0f, y / 3.0f, 3, seed + 55));
-      terrain.vertices.push_back(MakeVertex(Vector3f(x, y, z), n, x / tex, y / tex, ground_tint * vary, ground_label, world.GridMaterial(i, j)));
+      terrain.vertices.push_back(MakeVertex(Vector3f(x, y, z), n, x / tex, y / tex,
+                                            ground_tint * vary, ground_label,
+                                            world.GridMaterial(i, j)));
     }
   }
   for (int j = 0; j < ny; ++j) {
@@ -267,8 +292,10 @@ RenderScene BuildRenderScene(const World& world) {
   for (std::size_t k = 0; k < world.rocks().size(); ++k) {
     const Rock& r = world.rocks()[k];
     const float t = 0.8f + 0.4f * HashUnit(static_cast<int>(k), 3, seed);
-    const Vector3f tint = mars ? Vector3f(1.0f, 0.85f, 0.75f) * t : Vector3f(t, t * 0.98f, t * 0.95f);
-    AddRock(&rocks, world, r, LabelImage::Encode(PixelClass::kRock, static_cast<std::uint32_t>(k)), tint);
+    const Vector3f tint =
+        mars ? Vector3f(1.0f, 0.85f, 0.75f) * t : Vector3f(t, t * 0.98f, t * 0.95f);
+    AddRock(&rocks, world, r, LabelImage::Encode(PixelClass::kRock, static_cast<std::uint32_t>(k)),
+            tint);
   }
   if (!rocks.vertices.empty()) scene.batches.push_back(std::move(rocks));
 
@@ -279,10 +306,12 @@ RenderScene BuildRenderScene(const World& world) {
   foliage.textures[0] = kTexFoliage;
   for (std::size_t k = 0; k < world.obstacles().size(); ++k) {
     const Obstacle& o = world.obstacles()[k];
-    const std::uint32_t label = LabelImage::Encode(PixelClass::kObstacle, static_cast<std::uint32_t>(k));
+    const std::uint32_t label =
+        LabelImage::Encode(PixelClass::kObstacle, static_cast<std::uint32_t>(k));
     const float t = 0.85f + 0.3f * HashUnit(static_cast<int>(k), 5, seed);
     const float x = static_cast<float>(o.center.x()), y = static_cast<float>(o.center.y());
-    const float z0 = static_cast<float>(o.base_z) - 0.3f, z1 = static_cast<float>(o.base_z + o.height);
+    const float z0 = static_cast<float>(o.base_z) - 0.3f,
+                z1 = static_cast<float>(o.base_z + o.height);
     switch (o.type) {
       case ObstacleType::kBox:
         AddBox(&concrete, o, Vector3f(0.95f, 0.85f, 0.7f) * t, label, 1.0f);
@@ -292,23 +321,28 @@ RenderScene BuildRenderScene(const World& world) {
         break;
       case ObstacleType::kCylinder: {
         // Painted drums/posts: a few colours so they stand out like the paper's obstacles.
-        static const Vector3f paints[3] = {{0.75f, 0.25f, 0.15f}, {0.25f, 0.35f, 0.6f}, {0.8f, 0.65f, 0.2f}};
-        AddCylinder(&concrete, x, y, z0, z1, static_cast<float>(o.radius), static_cast<float>(o.radius), 20,
-                    paints[k % 3] * (1.4f * t), label, 1.0f, true);
+        static const Vector3f paints[3] = {
+            {0.75f, 0.25f, 0.15f}, {0.25f, 0.35f, 0.6f}, {0.8f, 0.65f, 0.2f}};
+        AddCylinder(&concrete, x, y, z0, z1, static_cast<float>(o.radius),
+                    static_cast<float>(o.radius), 20, paints[k % 3] * (1.4f * t), label, 1.0f,
+                    true);
         break;
       }
       case ObstacleType::kTree: {
         const float r = static_cast<float>(o.radius);
         const float trunk_top = static_cast<float>(o.base_z + 0.55 * o.height);
-        AddCylinder(&bark, x, y, z0, trunk_top + 0.3f * static_cast<float>(o.height), r, 0.5f * r, 12, Vector3f(1, 1, 1) * t, label, 0.8f, false);
+        AddCylinder(&bark, x, y, z0, trunk_top + 0.3f * static_cast<float>(o.height), r, 0.5f * r,
+                    12, Vector3f(1, 1, 1) * t, label, 0.8f, false);
         const float cr = static_cast<float>(o.canopy_radius);
         const float cz = static_cast<float>(o.base_z + 0.7 * o.height);
         for (int blob = 0; blob < 3; ++blob) {
           const float a = 2 * kPi * (blob + HashUnit(static_cast<int>(k), blob, seed)) / 3;
-          const Vector3f off(0.4f * cr * std::cos(a), 0.4f * cr * std::sin(a), (blob == 0 ? 0.25f : -0.05f) * cr);
+          const Vector3f off(0.4f * cr * std::cos(a), 0.4f * cr * std::sin(a),
+                             (blob == 0 ? 0.25f : -0.05f) * cr);
           const Vector3f radii(0.75f * cr, 0.75f * cr, 0.6f * cr);
-          AddBlob(&foliage, Vector3f(x, y, cz) + off, radii, seed + static_cast<std::uint32_t>(k * 7 + blob), 2,
-                  Vector3f(1, 1, 1) * t, label, 0.7f);
+          AddBlob(&foliage, Vector3f(x, y, cz) + off, radii,
+                  seed + static_cast<std::uint32_t>(k * 7 + blob), 2, Vector3f(1, 1, 1) * t, label,
+                  0.7f);
         }
         break;
       }
@@ -338,23 +372,28 @@ RenderScene BuildRenderScene(const World& world) {
         const float x = rr * std::cos(a), y = rr * std::sin(a);
         // Continue the patch's large-scale shape: its height at the nearest patch point plus the
         // world's incline beyond it.
-        const double cx = std::clamp<double>(x, world.grid_x0(), world.grid_x0() + nx * world.resolution());
-        const double cyy = std::clamp<double>(y, world.grid_y0(), world.grid_y0() + ny * world.resolution());
+        const double cx =
+            std::clamp<double>(x, world.grid_x0(), world.grid_x0() + nx * world.resolution());
+        const double cyy =
+            std::clamp<double>(y, world.grid_y0(), world.grid_y0() + ny * world.resolution());
         const double az = sc.terrain.slope_azimuth_deg * std::numbers::pi / 180;
         const double incline = std::tan(sc.terrain.slope_deg * std::numbers::pi / 180) *
                                ((x - cx) * std::cos(az) + (y - cyy) * std::sin(az));
         // Under the patch the skirt sinks away so that it never pokes through dips and bumps.
-        const double inside = std::min({x - world.grid_x0(), world.grid_x0() + nx * world.resolution() - x,
-                                        y - world.grid_y0(), world.grid_y0() + ny * world.resolution() - y});
+        const double inside =
+            std::min({x - world.grid_x0(), world.grid_x0() + nx * world.resolution() - x,
+                      y - world.grid_y0(), world.grid_y0() + ny * world.resolution() - y});
         const float sink = 0.05f + 1.0f * Smoothstep(0.0f, 4.0f, static_cast<float>(inside));
         const float z = static_cast<float>(world.GroundHeight(cx, cyy) + incline) - sink;
         const float vary = 0.85f + 0.25f * (0.5f + 0.5f * Fbm(x / 25.0f, y / 25.0f, 3, seed + 56));
-        skirt.vertices.push_back(MakeVertex(Vector3f(x, y, z), Vector3f(0, 0, 1), x / tex, y / tex, ground_tint * vary, label, w));
+        skirt.vertices.push_back(MakeVertex(Vector3f(x, y, z), Vector3f(0, 0, 1), x / tex, y / tex,
+                                            ground_tint * vary, label, w));
       }
     }
     for (int ri = 0; ri < rings; ++ri)
       for (int si = 0; si < segs; ++si) {
-        const std::uint32_t a = first + ri * (segs + 1) + si, b = a + 1, c = a + segs + 1, d = c + 1;
+        const std::uint32_t a = first + ri * (segs + 1) + si, b = a + 1, c = a + segs + 1,
+                            d = c + 1;
         // Counter-clockwise seen from above, so the smoothed normals point up.
         AddTri(&skirt, a, d, b);
         AddTri(&skirt, a, c, d);
@@ -379,20 +418,26 @@ RenderScene BuildRenderScene(const World& world) {
       const float a = 2 * kPi * si / segs;
       const float u = static_cast<float>(si) / segs;
       // Ridges of several sizes plus a few taller peaks, so the skyline is not a flat wall.
-      const float ridge = 0.15f + 0.85f * (0.5f + 0.5f * Fbm(u * 16, 0.5f, 6, seed + 77, 16, 0.55f));
+      const float ridge =
+          0.15f + 0.85f * (0.5f + 0.5f * Fbm(u * 16, 0.5f, 6, seed + 77, 16, 0.55f));
       const float peaks = std::pow(0.5f + 0.5f * Fbm(u * 5, 2.5f, 3, seed + 79, 5), 3.0f);
       const float base_r = far * (1.0f + 0.15f * Fbm(u * 6, 1.5f, 2, seed + 78, 6));
       const float x = base_r * std::cos(a), y = base_r * std::sin(a);
-      const double cx = std::clamp<double>(x, world.grid_x0(), world.grid_x0() + nx * world.resolution());
-      const double cyy = std::clamp<double>(y, world.grid_y0(), world.grid_y0() + ny * world.resolution());
+      const double cx =
+          std::clamp<double>(x, world.grid_x0(), world.grid_x0() + nx * world.resolution());
+      const double cyy =
+          std::clamp<double>(y, world.grid_y0(), world.grid_y0() + ny * world.resolution());
       const double az = sc.terrain.slope_azimuth_deg * std::numbers::pi / 180;
-      const float ground = static_cast<float>(world.GroundHeight(cx, cyy) + std::tan(sc.terrain.slope_deg * std::numbers::pi / 180) *
-                                                                               ((x - cx) * std::cos(az) + (y - cyy) * std::sin(az)));
+      const float ground = static_cast<float>(
+          world.GroundHeight(cx, cyy) + std::tan(sc.terrain.slope_deg * std::numbers::pi / 180) *
+                                            ((x - cx) * std::cos(az) + (y - cyy) * std::sin(az)));
       // Hills facing the sun are a little lighter.
       const float lit = 0.9f + 0.15f * std::cos(a - sun_az);
       const Vector3f n(-std::cos(a), -std::sin(a), 0);
-      hills.vertices.push_back(MakeVertex(Vector3f(x, y, ground - 10), n, u * 40, 0, low * lit, label));
-      hills.vertices.push_back(MakeVertex(Vector3f(x, y, ground + hmax * (ridge + 1.6f * peaks)), n, u * 40, 3, high * lit, label));
+      hills.vertices.push_back(
+          MakeVertex(Vector3f(x, y, ground - 10), n, u * 40, 0, low * lit, label));
+      hills.vertices.push_back(MakeVertex(Vector3f(x, y, ground + hmax * (ridge + 1.6f * peaks)), n,
+                                          u * 40, 3, high * lit, label));
     }
     for (int si = 0; si < segs; ++si) {
       const auto i = static_cast<std::uint32_t>(2 * si);
@@ -420,7 +465,9 @@ RenderScene BuildRenderScene(const World& world) {
         const Vector3f d(std::cos(el) * std::cos(a), std::cos(el) * std::sin(a), std::sin(el));
         // A brighter glow towards the sun.
         const float glow = 0.12f * std::max(0.0f, std::cos(a - sun_az)) * (1 - t);
-        sky.vertices.push_back(MakeVertex(d * R, -d, 0, 0, horizon + (zenith - horizon) * t + Vector3f(glow, glow, glow * 0.6f), label));
+        sky.vertices.push_back(MakeVertex(
+            d * R, -d, 0, 0, horizon + (zenith - horizon) * t + Vector3f(glow, glow, glow * 0.6f),
+            label));
       }
     }
     for (int ri = 0; ri < rings; ++ri)
@@ -437,7 +484,8 @@ RenderScene BuildRenderScene(const World& world) {
   // Lighting.
   SceneLighting& L = scene.lighting;
   const float el = static_cast<float>(sc.lighting.sun_elevation_deg * std::numbers::pi / 180);
-  L.sun_direction = Vector3f(std::cos(el) * std::cos(sun_az), std::cos(el) * std::sin(sun_az), std::sin(el));
+  L.sun_direction =
+      Vector3f(std::cos(el) * std::cos(sun_az), std::cos(el) * std::sin(sun_az), std::sin(el));
   const float I = static_cast<float>(sc.lighting.sun_intensity);
   const float A = static_cast<float>(sc.lighting.ambient);
   L.sun_color = (mars ? Vector3f(1.0f, 0.9f, 0.8f) : Vector3f(1.0f, 0.96f, 0.88f)) * I;

@@ -86,7 +86,8 @@ std::unique_ptr<Simulator> Simulator::Create(const Scenario& scenario, std::uint
   return CreateWithRenderer(scenario, seed, options, std::move(renderer), error);
 }
 
-std::unique_ptr<Simulator> Simulator::CreateWithRenderer(const Scenario& scenario, std::uint64_t seed,
+std::unique_ptr<Simulator> Simulator::CreateWithRenderer(const Scenario& scenario,
+                                                         std::uint64_t seed,
                                                          const SimulatorOptions& options,
                                                          std::unique_ptr<Renderer> renderer,
                                                          std::string* error) {
@@ -148,7 +149,8 @@ bool Simulator::Render(Frame* frame, std::string* error) {
   t.odometry = m.robot->odometry();
   t.imu = m.robot->imu();
   for (int i = 0; i < 2; ++i) t.world_from_camera[i] = ViewFor(i).world_from_camera;
-  t.slope_under_robot_deg = std::acos(std::clamp(std::cos(t.pose.pitch) * std::cos(t.pose.roll), -1.0, 1.0)) / kDeg;
+  t.slope_under_robot_deg =
+      std::acos(std::clamp(std::cos(t.pose.pitch) * std::cos(t.pose.roll), -1.0, 1.0)) / kDeg;
   t.collided = m.collided_since_render;
   m.collided_since_render = false;
   t.obstacle_clearance = m.world.ClearanceTo(t.pose.x, t.pose.y) - m.robot->FootprintRadius();
@@ -174,10 +176,12 @@ bool Simulator::Render(Frame* frame, std::string* error) {
         sector[std::min(2, 3 * x / left.depth.width)].push_back(pw);
       }
     }
-    t.view_slope_deg = all.size() >= 200 ? PlaneSlopeDeg(all) : std::numeric_limits<double>::quiet_NaN();
+    t.view_slope_deg =
+        all.size() >= 200 ? PlaneSlopeDeg(all) : std::numeric_limits<double>::quiet_NaN();
     for (int s = 0; s < 3; ++s) {
       t.sector_ground_points[s] = static_cast<int>(sector[s].size());
-      t.sector_slope_deg[s] = sector[s].size() >= 200 ? PlaneSlopeDeg(sector[s]) : std::numeric_limits<double>::quiet_NaN();
+      t.sector_slope_deg[s] = sector[s].size() >= 200 ? PlaneSlopeDeg(sector[s])
+                                                      : std::numeric_limits<double>::quiet_NaN();
     }
     // Visible rocks: pixel counts and boxes from the label image.
     std::vector<int> slot(m.world.rocks().size(), -1);
@@ -207,13 +211,15 @@ bool Simulator::Render(Frame* frame, std::string* error) {
         r.bbox[3] = std::max(r.bbox[3], y);
       }
     }
-    std::sort(t.rocks.begin(), t.rocks.end(), [](const RockTruth& a, const RockTruth& b) { return a.index < b.index; });
+    std::sort(t.rocks.begin(), t.rocks.end(),
+              [](const RockTruth& a, const RockTruth& b) { return a.index < b.index; });
   }
   return true;
 }
 
-DriveCommand FollowRoute(const Pose& pose, const std::vector<std::pair<double, double>>& route, double speed,
-                         double max_turn_rate, std::size_t* next, double lookahead, double tolerance) {
+DriveCommand FollowRoute(const Pose& pose, const std::vector<std::pair<double, double>>& route,
+                         double speed, double max_turn_rate, std::size_t* next, double lookahead,
+                         double tolerance) {
   while (*next < route.size()) {
     const auto [wx, wy] = route[*next];
     const double d = std::hypot(wx - pose.x, wy - pose.y);
@@ -240,9 +246,16 @@ DriveCommand FollowRoute(const Pose& pose, const std::vector<std::pair<double, d
 
 namespace {
 nlohmann::json PoseJson(const Pose& p) {
-  return {{"x", p.x}, {"y", p.y}, {"z", p.z}, {"yaw_deg", p.yaw / kDeg}, {"pitch_deg", p.pitch / kDeg}, {"roll_deg", p.roll / kDeg}};
+  return {{"x", p.x},
+          {"y", p.y},
+          {"z", p.z},
+          {"yaw_deg", p.yaw / kDeg},
+          {"pitch_deg", p.pitch / kDeg},
+          {"roll_deg", p.roll / kDeg}};
 }
-nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json NumberOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 nlohmann::json MatrixJson(const Eigen::Isometry3d& T) {
   nlohmann::json rows = nlohmann::json::array();
   for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
@@ -256,21 +269,29 @@ std::string FrameTruthJson(const FrameTruth& t) {
   j["time"] = t.time;
   j["pose"] = PoseJson(t.pose);
   j["odometry"] = PoseJson(t.odometry);
-  j["imu"] = {{"roll_deg", t.imu.roll / kDeg}, {"pitch_deg", t.imu.pitch / kDeg}, {"yaw_deg", t.imu.yaw / kDeg},
-              {"roll_rate_dps", t.imu.roll_rate / kDeg}, {"pitch_rate_dps", t.imu.pitch_rate / kDeg},
+  j["imu"] = {{"roll_deg", t.imu.roll / kDeg},
+              {"pitch_deg", t.imu.pitch / kDeg},
+              {"yaw_deg", t.imu.yaw / kDeg},
+              {"roll_rate_dps", t.imu.roll_rate / kDeg},
+              {"pitch_rate_dps", t.imu.pitch_rate / kDeg},
               {"yaw_rate_dps", t.imu.yaw_rate / kDeg}};
   j["world_from_camera"] = MatrixJson(t.world_from_camera[0]);
   j["world_from_camera_right"] = MatrixJson(t.world_from_camera[1]);
   j["slope_under_robot_deg"] = t.slope_under_robot_deg;
   j["view_slope_deg"] = NumberOrNull(t.view_slope_deg);
-  j["sector_slope_deg"] = {NumberOrNull(t.sector_slope_deg[0]), NumberOrNull(t.sector_slope_deg[1]), NumberOrNull(t.sector_slope_deg[2])};
+  j["sector_slope_deg"] = {NumberOrNull(t.sector_slope_deg[0]), NumberOrNull(t.sector_slope_deg[1]),
+                           NumberOrNull(t.sector_slope_deg[2])};
   j["sector_ground_points"] = t.sector_ground_points;
   j["collided"] = t.collided;
   j["obstacle_clearance"] = NumberOrNull(t.obstacle_clearance);
   nlohmann::json rocks = nlohmann::json::array();
   for (const RockTruth& r : t.rocks)
-    rocks.push_back({{"index", r.index}, {"diameter", r.diameter}, {"height", r.height}, {"distance", r.distance},
-                     {"pixels", r.pixels}, {"bbox", {r.bbox[0], r.bbox[1], r.bbox[2], r.bbox[3]}}});
+    rocks.push_back({{"index", r.index},
+                     {"diameter", r.diameter},
+                     {"height", r.height},
+                     {"distance", r.distance},
+                     {"pixels", r.pixels},
+                     {"bbox", {r.bbox[0], r.bbox[1], r.bbox[2], r.bbox[3]}}});
   j["rocks"] = rocks;
   return j.dump();
 }
@@ -280,8 +301,11 @@ std::string WorldJson(const World& w) {
   const Scenario& s = w.scenario();
   j["scenario"] = s.name;
   j["seed"] = w.seed();
-  j["terrain"] = {{"x_min", w.grid_x0()}, {"y_min", w.grid_y0()}, {"x_max", w.grid_x0() + w.grid_nx() * w.resolution()},
-                  {"y_max", w.grid_y0() + w.grid_ny() * w.resolution()}, {"resolution", w.resolution()}};
+  j["terrain"] = {{"x_min", w.grid_x0()},
+                  {"y_min", w.grid_y0()},
+                  {"x_max", w.grid_x0() + w.grid_nx() * w.resolution()},
+                  {"y_max", w.grid_y0() + w.grid_ny() * w.resolution()},
+                  {"resolution", w.resolution()}};
   nlohmann::json rocks = nlohmann::json::array();
   for (const Rock& r : w.rocks())
     rocks.push_back({r.position.x(), r.position.y(), r.position.z(), r.diameter, r.height});
@@ -290,8 +314,13 @@ std::string WorldJson(const World& w) {
   nlohmann::json obs = nlohmann::json::array();
   static const char* names[] = {"box", "cylinder", "tree", "wall"};
   for (const Obstacle& o : w.obstacles())
-    obs.push_back({{"type", names[static_cast<int>(o.type)]}, {"x", o.center.x()}, {"y", o.center.y()},
-                   {"yaw_deg", o.yaw / kDeg}, {"half_x", o.half_x}, {"half_y", o.half_y}, {"radius", o.radius},
+    obs.push_back({{"type", names[static_cast<int>(o.type)]},
+                   {"x", o.center.x()},
+                   {"y", o.center.y()},
+                   {"yaw_deg", o.yaw / kDeg},
+                   {"half_x", o.half_x},
+                   {"half_y", o.half_y},
+                   {"radius", o.radius},
                    {"height", o.height}});
   j["obstacles"] = obs;
   if (s.goal.enabled) j["goal"] = {{"x", s.goal.x}, {"y", s.goal.y}, {"radius", s.goal.radius}};
@@ -334,8 +363,11 @@ bool RunRenderJob(const RenderJobOptions& o, std::string* summary, std::string* 
   so.labels = true;
   auto sim = Simulator::Create(sc, seed, so, error);
   if (!sim) return false;
-  if (!sim->rig().WriteCalibration((fs::path(o.out_dir) / "calibration.yaml").string(), error)) return false;
-  if (!WriteTextAtomically((fs::path(o.out_dir) / "world.json").string(), WorldJson(sim->world()), error)) return false;
+  if (!sim->rig().WriteCalibration((fs::path(o.out_dir) / "calibration.yaml").string(), error))
+    return false;
+  if (!WriteTextAtomically((fs::path(o.out_dir) / "world.json").string(), WorldJson(sim->world()),
+                           error))
+    return false;
   const int frames = o.frames >= 0 ? o.frames : sc.drive.frames;
   std::string truth;
   std::size_t next = 0;
@@ -358,21 +390,26 @@ bool RunRenderJob(const RenderJobOptions& o, std::string* summary, std::string* 
     if (o.write_labels) {
       // Rock mask: 16-bit, rock index + 1 per pixel (0 = no rock).
       std::snprintf(name, sizeof name, "rocks_%06d.png", f);
-      if (!WriteInstanceMaskPng(frame.views[0].labels, PixelClass::kRock, (dir / name).string(), error)) return false;
+      if (!WriteInstanceMaskPng(frame.views[0].labels, PixelClass::kRock, (dir / name).string(),
+                                error))
+        return false;
     }
     truth += FrameTruthJson(frame.truth) + "\n";
     DriveCommand cmd{sc.drive.speed, sc.drive.turn_rate_deg * kDeg};
     if (!sc.drive.route.empty()) {
-      cmd = FollowRoute(sim->robot().pose(), sc.drive.route, sc.drive.speed, sc.robot.max_turn_rate_deg * kDeg, &next);
+      cmd = FollowRoute(sim->robot().pose(), sc.drive.route, sc.drive.speed,
+                        sc.robot.max_turn_rate_deg * kDeg, &next);
     }
     if (sim->Step(cmd, sc.drive.dt).collided) ++collisions;
   }
-  if (!WriteTextAtomically((fs::path(o.out_dir) / "truth.jsonl").string(), truth, error)) return false;
+  if (!WriteTextAtomically((fs::path(o.out_dir) / "truth.jsonl").string(), truth, error))
+    return false;
   if (summary) {
-    *summary = "rendered " + std::to_string(frames) + " frames of '" + sc.name + "' (seed " + std::to_string(seed) +
-               ", " + std::to_string(sim->triangle_count()) + " triangles, " + std::to_string(sim->world().rocks().size()) +
-               " rocks, " + std::to_string(sim->world().obstacles().size()) + " obstacles, " + std::to_string(collisions) +
-               " blocked steps) into " + o.out_dir;
+    *summary = "rendered " + std::to_string(frames) + " frames of '" + sc.name + "' (seed " +
+               std::to_string(seed) + ", " + std::to_string(sim->triangle_count()) +
+               " triangles, " + std::to_string(sim->world().rocks().size()) + " rocks, " +
+               std::to_string(sim->world().obstacles().size()) + " obstacles, " +
+               std::to_string(collisions) + " blocked steps) into " + o.out_dir;
   }
   return true;
 }

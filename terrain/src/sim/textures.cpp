@@ -13,20 +13,27 @@ namespace {
 struct Rgb {
   float r, g, b;
 };
-Rgb Mix(Rgb a, Rgb b, float t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
+Rgb Mix(Rgb a, Rgb b, float t) {
+  return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
+}
 Rgb Scale(Rgb a, float s) { return {a.r * s, a.g * s, a.b * s}; }
 
 class Canvas {
  public:
-  explicit Canvas(int size) : size_(size), px_(static_cast<std::size_t>(size) * size, Rgb{0, 0, 0}) {}
+  explicit Canvas(int size)
+      : size_(size), px_(static_cast<std::size_t>(size) * size, Rgb{0, 0, 0}) {}
   int size() const { return size_; }
-  Rgb& At(int x, int y) { return px_[static_cast<std::size_t>(Wrap(y, size_)) * size_ + Wrap(x, size_)]; }
+  Rgb& At(int x, int y) {
+    return px_[static_cast<std::size_t>(Wrap(y, size_)) * size_ + Wrap(x, size_)];
+  }
   TextureImage ToTexture() const {
     TextureImage t;
     t.width = t.height = size_;
     t.rgba.resize(px_.size() * 4);
     for (std::size_t i = 0; i < px_.size(); ++i) {
-      auto q = [](float v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); };
+      auto q = [](float v) {
+        return static_cast<std::uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
+      };
       t.rgba[4 * i] = q(px_[i].r);
       t.rgba[4 * i + 1] = q(px_[i].g);
       t.rgba[4 * i + 2] = q(px_[i].b);
@@ -41,7 +48,8 @@ class Canvas {
 };
 
 // Tileable fbm over a texture: `cells` lattice cells across the tile at the base octave.
-float TileFbm(int x, int y, int size, int cells, int octaves, std::uint32_t seed, float gain = 0.5f) {
+float TileFbm(int x, int y, int size, int cells, int octaves, std::uint32_t seed,
+              float gain = 0.5f) {
   const float s = static_cast<float>(cells) / size;
   return Fbm(x * s, y * s, octaves, seed, cells, gain);
 }
@@ -65,14 +73,16 @@ TextureImage Grass(std::uint32_t seed, int size) {
     const float x0 = rnd() * size, y0 = rnd() * size;
     const float ang = rnd() * 6.2831853f;
     const float len = 4 + rnd() * 9;
-    const float patch = 0.5f + 0.5f * TileFbm(static_cast<int>(x0), static_cast<int>(y0), size, 4, 2, seed + 7);
+    const float patch =
+        0.5f + 0.5f * TileFbm(static_cast<int>(x0), static_cast<int>(y0), size, 4, 2, seed + 7);
     Rgb col = Mix(Rgb{0.18f, 0.36f, 0.08f}, Rgb{0.42f, 0.55f, 0.16f}, rnd());
     if (rnd() < 0.08f + 0.15f * patch) col = Mix(col, Rgb{0.62f, 0.58f, 0.32f}, 0.7f);  // dry blade
     col = Scale(col, 0.7f + 0.5f * rnd());
     const float dx = std::cos(ang), dy = std::sin(ang);
     for (float t = 0; t < len; t += 0.7f) {
       const float shade = 0.75f + 0.35f * (t / len);  // tips catch more light
-      c.At(static_cast<int>(std::floor(x0 + dx * t)), static_cast<int>(std::floor(y0 + dy * t))) = Scale(col, shade);
+      c.At(static_cast<int>(std::floor(x0 + dx * t)), static_cast<int>(std::floor(y0 + dy * t))) =
+          Scale(col, shade);
     }
   }
   return c.ToTexture();
@@ -86,7 +96,8 @@ TextureImage Gravel(std::uint32_t seed, int size, Rgb tint) {
     for (int x = 0; x < size; ++x) {
       float f1, f2;
       std::uint32_t id;
-      Worley(x * static_cast<float>(cells) / size, y * static_cast<float>(cells) / size, seed, cells, &f1, &f2, &id);
+      Worley(x * static_cast<float>(cells) / size, y * static_cast<float>(cells) / size, seed,
+             cells, &f1, &f2, &id);
       float g1, g2;
       std::uint32_t id2;
       Worley(x * 3.0f * cells / size, y * 3.0f * cells / size, seed + 5, cells * 3, &g1, &g2, &id2);

@@ -34,12 +34,13 @@ double AnalyticHeight(const TerrainSpec& t, std::uint32_t seed, double x, double
   const double a = t.slope_azimuth_deg * kDeg;
   double h = std::tan(t.slope_deg * kDeg) * (x * std::cos(a) + y * std::sin(a));
   if (t.hill_amplitude != 0) {
-    h += t.hill_amplitude *
-         detail::Fbm(static_cast<float>(x / t.hill_wavelength), static_cast<float>(y / t.hill_wavelength), 4, seed);
+    h += t.hill_amplitude * detail::Fbm(static_cast<float>(x / t.hill_wavelength),
+                                        static_cast<float>(y / t.hill_wavelength), 4, seed);
   }
   if (t.bump_amplitude != 0) {
     h += t.bump_amplitude * detail::Fbm(static_cast<float>(x / t.bump_wavelength),
-                                        static_cast<float>(y / t.bump_wavelength), 3, seed + 77u, 0, 0.45f);
+                                        static_cast<float>(y / t.bump_wavelength), 3, seed + 77u, 0,
+                                        0.45f);
   }
   for (const RampSpec& r : t.ramps) {
     const double c = std::cos(r.heading_deg * kDeg), s = std::sin(r.heading_deg * kDeg);
@@ -48,10 +49,15 @@ double AnalyticHeight(const TerrainSpec& t, std::uint32_t seed, double x, double
     // Up over [0, L], a 2 m plateau, down again; soft 1 m shoulders on the sides.
     const double top = r.length * std::tan(r.angle_deg * kDeg);
     double along = 0;
-    if (u > 0 && u <= r.length) along = u / r.length;
-    else if (u > r.length && u <= r.length + 2) along = 1;
-    else if (u > r.length + 2 && u < 2 * r.length + 2) along = 1 - (u - r.length - 2) / r.length;
-    const double side = detail::Smoothstep(static_cast<float>(r.width / 2 + 1), static_cast<float>(r.width / 2), static_cast<float>(std::abs(w)));
+    if (u > 0 && u <= r.length)
+      along = u / r.length;
+    else if (u > r.length && u <= r.length + 2)
+      along = 1;
+    else if (u > r.length + 2 && u < 2 * r.length + 2)
+      along = 1 - (u - r.length - 2) / r.length;
+    const double side =
+        detail::Smoothstep(static_cast<float>(r.width / 2 + 1), static_cast<float>(r.width / 2),
+                           static_cast<float>(std::abs(w)));
     h += top * along * side;
   }
   return h;
@@ -85,14 +91,17 @@ class WorldBuilder {
         const double x = w->x0_ + i * w->res_, y = w->y0_ + j * w->res_;
         const std::size_t k = static_cast<std::size_t>(j) * (w->nx_ + 1) + i;
         w->heights_[k] = AnalyticHeight(t, s32, x, y);
-        cover[k] = detail::Fbm(static_cast<float>(x / 7.0), static_cast<float>(y / 7.0), 4, s32 + 991u);
+        cover[k] =
+            detail::Fbm(static_cast<float>(x / 7.0), static_cast<float>(y / 7.0), 4, s32 + 991u);
       }
     }
     // Patch threshold from the noise's own quantile, so the covered share is exactly as asked.
     std::vector<float> sorted = cover;
-    const std::size_t q = std::min(n - 1, static_cast<std::size_t>((1.0 - t.patch_fraction) * (n - 1)));
+    const std::size_t q =
+        std::min(n - 1, static_cast<std::size_t>((1.0 - t.patch_fraction) * (n - 1)));
     std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
-    const float threshold = t.patch_fraction <= 0 ? 2.0f : (t.patch_fraction >= 1 ? -2.0f : sorted[q]);
+    const float threshold =
+        t.patch_fraction <= 0 ? 2.0f : (t.patch_fraction >= 1 ? -2.0f : sorted[q]);
     w->materials_.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
       const float p = detail::Smoothstep(threshold - 0.04f, threshold + 0.04f, cover[k]);
@@ -127,7 +136,8 @@ class WorldBuilder {
         o.size_y = 2 * o.radius * rand.Uniform(0.8, 1.6);
         o.height = rand.Uniform(ro.height_min, ro.height_max);
         o.yaw_deg = rand.Uniform(0, 180);
-        const double extent = o.type == ObstacleType::kBox ? 0.5 * std::hypot(o.size_x, o.size_y) : o.radius;
+        const double extent =
+            o.type == ObstacleType::kBox ? 0.5 * std::hypot(o.size_x, o.size_y) : o.radius;
         if (near_start(o.x, o.y, ro.keep_clear + extent) || near_goal(o.x, o.y, extent)) continue;
         if (w->ClearanceTo(o.x, o.y) < ro.min_spacing + extent) continue;
         w->obstacles_.push_back(MakeObstacle(*w, o));
@@ -173,11 +183,14 @@ class WorldBuilder {
       const Rock& r = w->rocks_[idx];
       const double rad = 0.5 * r.diameter * 1.3;
       const int i0 = std::max(0, static_cast<int>(std::floor(r.position.x() - rad - w->x0_)));
-      const int i1 = std::min(w->rock_cells_x_ - 1, static_cast<int>(std::floor(r.position.x() + rad - w->x0_)));
+      const int i1 = std::min(w->rock_cells_x_ - 1,
+                              static_cast<int>(std::floor(r.position.x() + rad - w->x0_)));
       const int j0 = std::max(0, static_cast<int>(std::floor(r.position.y() - rad - w->y0_)));
-      const int j1 = std::min(w->rock_cells_y_ - 1, static_cast<int>(std::floor(r.position.y() + rad - w->y0_)));
+      const int j1 = std::min(w->rock_cells_y_ - 1,
+                              static_cast<int>(std::floor(r.position.y() + rad - w->y0_)));
       for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) w->rock_cells_[static_cast<std::size_t>(j) * w->rock_cells_x_ + i].push_back(idx);
+        for (int i = i0; i <= i1; ++i)
+          w->rock_cells_[static_cast<std::size_t>(j) * w->rock_cells_x_ + i].push_back(idx);
     }
     return true;
   }
@@ -225,7 +238,8 @@ class WorldBuilder {
     double base = w.GroundHeight(ob.center.x(), ob.center.y());
     for (int k = 0; k < 8; ++k) {
       const double a = k * std::numbers::pi / 4;
-      base = std::min(base, w.GroundHeight(ob.center.x() + ext * std::cos(a), ob.center.y() + ext * std::sin(a)));
+      base = std::min(base, w.GroundHeight(ob.center.x() + ext * std::cos(a),
+                                           ob.center.y() + ext * std::sin(a)));
     }
     ob.base_z = base;
     return ob;
@@ -245,7 +259,8 @@ double World::GroundHeight(double x, double y) const {
   double gx = (x - x0_) / res_, gy = (y - y0_) / res_;
   gx = std::clamp(gx, 0.0, static_cast<double>(nx_));
   gy = std::clamp(gy, 0.0, static_cast<double>(ny_));
-  const int i = std::min(static_cast<int>(gx), nx_ - 1), j = std::min(static_cast<int>(gy), ny_ - 1);
+  const int i = std::min(static_cast<int>(gx), nx_ - 1),
+            j = std::min(static_cast<int>(gy), ny_ - 1);
   const double fx = gx - i, fy = gy - j;
   const double h00 = GridHeight(i, j), h10 = GridHeight(i + 1, j), h01 = GridHeight(i, j + 1),
                h11 = GridHeight(i + 1, j + 1);
@@ -257,7 +272,8 @@ double World::GroundHeight(double x, double y) const {
 Eigen::Vector3d World::GroundNormal(double x, double y) const {
   double gx = std::clamp((x - x0_) / res_, 0.0, static_cast<double>(nx_));
   double gy = std::clamp((y - y0_) / res_, 0.0, static_cast<double>(ny_));
-  const int i = std::min(static_cast<int>(gx), nx_ - 1), j = std::min(static_cast<int>(gy), ny_ - 1);
+  const int i = std::min(static_cast<int>(gx), nx_ - 1),
+            j = std::min(static_cast<int>(gy), ny_ - 1);
   const double fx = gx - i, fy = gy - j;
   const double h00 = GridHeight(i, j), h10 = GridHeight(i + 1, j), h01 = GridHeight(i, j + 1),
                h11 = GridHeight(i + 1, j + 1);
@@ -301,7 +317,8 @@ double World::SupportHeight(double x, double y) const {
     const double c = std::cos(r.yaw), s = std::sin(r.yaw);
     const double dx = x - r.position.x(), dy = y - r.position.y();
     const double u = dx * c + dy * s, v = -dx * s + dy * c;
-    const double ax = 0.5 * r.diameter * std::sqrt(r.elongation), ay = 0.5 * r.diameter / std::sqrt(r.elongation);
+    const double ax = 0.5 * r.diameter * std::sqrt(r.elongation),
+                 ay = 0.5 * r.diameter / std::sqrt(r.elongation);
     const double q = 1 - (u * u) / (ax * ax) - (v * v) / (ay * ay);
     if (q > 0) h = std::max(h, r.position.z() + r.height * std::sqrt(q));
   }

@@ -1,9 +1,9 @@
 // Camera models of the simulator: pinhole with optional OpenCV-style radial/tangential distortion,
 // mono or stereo rigs mounted on the robot, and their calibration in OpenCV FileStorage YAML.
 //
-// Frames: world x east, y north, z up; robot body x forward, y left, z up (origin on the ground under
-// the centre of the wheel axle); camera as in OpenCV: x right, y down, z along the optical axis.
-// Pixel coordinates follow OpenCV: the centre of the top-left pixel is (0, 0).
+// Frames: world x east, y north, z up; robot body x forward, y left, z up (origin on the ground
+// under the centre of the wheel axle); camera as in OpenCV: x right, y down, z along the optical
+// axis. Pixel coordinates follow OpenCV: the centre of the top-left pixel is (0, 0).
 #pragma once
 
 #include <Eigen/Core>

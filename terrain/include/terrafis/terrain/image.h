@@ -1,5 +1,5 @@
-// Plain image containers used by the simulator's public API, so that callers need neither OpenCV nor
-// GL headers. Rows are stored top-down (row 0 is the top of the picture), pixels interleaved.
+// Plain image containers used by the simulator's public API, so that callers need neither OpenCV
+// nor GL headers. Rows are stored top-down (row 0 is the top of the picture), pixels interleaved.
 #pragma once
 
 #include <cstdint>
@@ -16,13 +16,16 @@ struct Image8 {
   std::vector<std::uint8_t> pixels;  // width * height * channels, top row first
 
   bool Empty() const { return pixels.empty(); }
-  std::uint8_t* Row(int y) { return pixels.data() + static_cast<std::size_t>(y) * width * channels; }
+  std::uint8_t* Row(int y) {
+    return pixels.data() + static_cast<std::size_t>(y) * width * channels;
+  }
   const std::uint8_t* Row(int y) const {
     return pixels.data() + static_cast<std::size_t>(y) * width * channels;
   }
 };
 
-// Metric depth along the camera's optical axis (metres); +infinity where the ray hits nothing (sky).
+// Metric depth along the camera's optical axis (metres); +infinity where the ray hits nothing
+// (sky).
 struct DepthImage {
   int width = 0;
   int height = 0;
@@ -31,7 +34,13 @@ struct DepthImage {
 };
 
 // What each pixel shows. Rocks and obstacles carry their index in the world's lists.
-enum class PixelClass : std::uint8_t { kSky = 0, kBackdrop = 1, kGround = 2, kRock = 3, kObstacle = 4 };
+enum class PixelClass : std::uint8_t {
+  kSky = 0,
+  kBackdrop = 1,
+  kGround = 2,
+  kRock = 3,
+  kObstacle = 4
+};
 
 // Per-pixel object labels: class in the top byte, instance index (0-based) in the low 24 bits.
 struct LabelImage {
@@ -53,7 +62,8 @@ bool WritePng(const Image8& image, const std::string& path, std::string* error);
 // 16-bit PNG of depth in millimetres (0 = no surface), the usual form for depth ground truth.
 bool WriteDepthPng(const DepthImage& depth, const std::string& path, std::string* error);
 // 16-bit PNG mask of one pixel class: instance index + 1 where the label has class `c`, else 0.
-bool WriteInstanceMaskPng(const LabelImage& labels, PixelClass c, const std::string& path, std::string* error);
+bool WriteInstanceMaskPng(const LabelImage& labels, PixelClass c, const std::string& path,
+                          std::string* error);
 // Reads an 8-bit PNG/JPEG as RGB (channels = 3) or gray (channels = 1).
 bool ReadImage(const std::string& path, int channels, Image8* image, std::string* error);
 

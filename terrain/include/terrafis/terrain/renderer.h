@@ -25,8 +25,8 @@ struct Vertex {
   float position[3];
   float normal[3];
   float uv[2];
-  float color[3];    // tint multiplied with the textures
-  float weights[3];  // blend of the batch's three textures (ground cover); sums to 1
+  float color[3];       // tint multiplied with the textures
+  float weights[3];     // blend of the batch's three textures (ground cover); sums to 1
   std::uint32_t label;  // LabelImage::Encode(class, index)
 };
 
@@ -87,13 +87,15 @@ class Renderer {
   virtual bool SetScene(const RenderScene& scene, std::string* error) = 0;
   virtual bool Render(const RenderView& view, const RenderRequest& request, RenderOutput* output,
                       std::string* error) = 0;
-  // e.g. "OSMesa: llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Compatibility Profile) Mesa 22.3.6".
+  // e.g. "OSMesa: llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Compatibility Profile)
+  // Mesa 22.3.6".
   virtual std::string Describe() const = 0;
 };
 
 // Creates the OSMesa (software OpenGL) renderer; nullptr plus a reason when no context can be made.
-// Also raises glibc's mmap/trim thresholds (mallopt) for the whole process: with an llvmpipe context
-// current, large allocations otherwise go through mmap and page faults slow image processing ≈5×.
+// Also raises glibc's mmap/trim thresholds (mallopt) for the whole process: with an llvmpipe
+// context current, large allocations otherwise go through mmap and page faults slow image
+// processing ≈5×.
 std::unique_ptr<Renderer> CreateOsMesaRenderer(std::string* error);
 
 }  // namespace terrafis::terrain

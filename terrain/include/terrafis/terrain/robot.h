@@ -1,6 +1,6 @@
-// Differential-drive robot on the simulated terrain: speed and turn-rate limits, wheel odometry with
-// noise, an IMU (attitude and angular rates) with noise, attitude from the terrain under its wheels
-// (so the camera rolls and tilts over bumps), and collision with obstacles and tall rocks.
+// Differential-drive robot on the simulated terrain: speed and turn-rate limits, wheel odometry
+// with noise, an IMU (attitude and angular rates) with noise, attitude from the terrain under its
+// wheels (so the camera rolls and tilts over bumps), and collision with obstacles and tall rocks.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,7 +23,7 @@ struct Pose {
 };
 
 struct ImuReading {
-  double roll = 0, pitch = 0, yaw = 0;                // rad, with noise
+  double roll = 0, pitch = 0, yaw = 0;                 // rad, with noise
   double roll_rate = 0, pitch_rate = 0, yaw_rate = 0;  // rad/s, with noise (yaw rate also biased)
 };
 
@@ -36,9 +36,9 @@ struct DriveCommand {
 };
 
 struct StepResult {
-  bool collided = false;    // the motion was blocked (the robot stays where it was)
+  bool collided = false;  // the motion was blocked (the robot stays where it was)
   std::string collided_with;
-  double distance = 0;      // true distance travelled this step (m)
+  double distance = 0;  // true distance travelled this step (m)
 };
 
 class Robot {

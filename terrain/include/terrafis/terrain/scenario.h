@@ -38,7 +38,7 @@ struct RockSpec {
   double density = 0;  // rocks per square metre inside the region
   double min_diameter = 0.05, max_diameter = 0.5;
   double exponent = 2.5;
-  double height_ratio = 0.6;  // visible height / diameter (mean; each rock varies ±25 %)
+  double height_ratio = 0.6;        // visible height / diameter (mean; each rock varies ±25 %)
   double region[4] = {0, 0, 0, 0};  // x_min, x_max, y_min, y_max; all zero = whole terrain
   double keep_clear = 1.5;          // metres kept free around the robot's start
   struct Fixed {
@@ -84,17 +84,17 @@ struct BackdropSpec {
 
 struct CameraSpec {
   int width = 640, height = 480;
-  double hfov_deg = 45;  // horizontal field of view (Ravari et al. 2009)
-  double mount_height = 0.6;  // above the ground contact plane (m)
-  double mount_forward = 0.2;  // ahead of the robot's centre (m)
-  double tilt_deg = 10;  // downward pitch of the optical axis
-  double baseline = 0;   // stereo baseline (m); 0 = mono
+  double hfov_deg = 45;                           // horizontal field of view (Ravari et al. 2009)
+  double mount_height = 0.6;                      // above the ground contact plane (m)
+  double mount_forward = 0.2;                     // ahead of the robot's centre (m)
+  double tilt_deg = 10;                           // downward pitch of the optical axis
+  double baseline = 0;                            // stereo baseline (m); 0 = mono
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV radial/tangential distortion
 };
 
 struct RobotSpec {
   double start_x = 0, start_y = 0, start_yaw_deg = 0;
-  double wheel_base = 0.45;  // track width between the left and right wheels (m)
+  double wheel_base = 0.45;          // track width between the left and right wheels (m)
   double length = 0.6, width = 0.5;  // footprint (collision is a circle of radius = half-diagonal)
   double max_speed = 0.5;            // m/s
   double max_turn_rate_deg = 45;     // deg/s
@@ -139,7 +139,8 @@ struct Scenario {
   bool IsValid(std::string* why) const;
 };
 
-// Parses a scenario from YAML text; `source` names it in error messages (`source:line:col: error:`).
+// Parses a scenario from YAML text; `source` names it in error messages (`source:line:col:
+// error:`).
 bool ParseScenario(const std::string& yaml_text, const std::string& source, Scenario* scenario,
                    std::string* error);
 bool LoadScenario(const std::string& path, Scenario* scenario, std::string* error);

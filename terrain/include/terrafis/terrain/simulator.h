@@ -1,6 +1,6 @@
-// The simulator: a world, a robot with a camera rig and a renderer, stepped in time, producing frames
-// with ground truth (pose, depth, rock masks and sizes, terrain slope under the robot and per view
-// sector). Also the batch jobs behind `terrafis sim render`.
+// The simulator: a world, a robot with a camera rig and a renderer, stepped in time, producing
+// frames with ground truth (pose, depth, rock masks and sizes, terrain slope under the robot and
+// per view sector). Also the batch jobs behind `terrafis sim render`.
 #pragma once
 
 #include <array>
@@ -16,11 +16,11 @@
 namespace terrafis::terrain {
 
 struct RockTruth {
-  int index = 0;          // into World::rocks()
-  double diameter = 0;    // m
-  double height = 0;      // above ground (m)
-  double distance = 0;    // from the camera (m)
-  int pixels = 0;         // visible pixels in the view
+  int index = 0;               // into World::rocks()
+  double diameter = 0;         // m
+  double height = 0;           // above ground (m)
+  double distance = 0;         // from the camera (m)
+  int pixels = 0;              // visible pixels in the view
   int bbox[4] = {0, 0, 0, 0};  // x_min, y_min, x_max, y_max (inclusive)
 };
 
@@ -28,11 +28,11 @@ struct RockTruth {
 struct FrameTruth {
   int frame = 0;
   double time = 0;
-  Pose pose;       // true
-  Pose odometry;   // dead-reckoned
+  Pose pose;      // true
+  Pose odometry;  // dead-reckoned
   ImuReading imu;
   Eigen::Isometry3d world_from_camera[2];  // left (mono), right
-  double slope_under_robot_deg = 0;  // tilt of the plane through the wheel contacts
+  double slope_under_robot_deg = 0;        // tilt of the plane through the wheel contacts
   // Slope of the visible ground within `truth_range` metres: whole view, then left/front/right
   // thirds of the image. NaN where a sector shows too little ground (< 200 sampled points).
   double view_slope_deg = 0;
@@ -49,9 +49,9 @@ struct Frame {
 };
 
 struct SimulatorOptions {
-  bool depth = true;       // render depth (needed for the slope truth)
-  bool labels = true;      // render labels (needed for the rock truth)
-  bool right_view = true;  // render the right camera of a stereo rig
+  bool depth = true;        // render depth (needed for the slope truth)
+  bool labels = true;       // render labels (needed for the rock truth)
+  bool right_view = true;   // render the right camera of a stereo rig
   double truth_range = 10;  // metres of ground considered for the view slope
   bool IsValid(std::string* why) const;
 };
@@ -61,8 +61,7 @@ class Simulator {
   static std::unique_ptr<Simulator> Create(const Scenario& scenario, std::uint64_t seed,
                                            const SimulatorOptions& options, std::string* error);
   // As Create, with a caller-supplied renderer (e.g. another back end).
-  static std::unique_ptr<Simulator> CreateWithRenderer(const Scenario& scenario,
-                                                       std::uint64_t seed,
+  static std::unique_ptr<Simulator> CreateWithRenderer(const Scenario& scenario, std::uint64_t seed,
                                                        const SimulatorOptions& options,
                                                        std::unique_ptr<Renderer> renderer,
                                                        std::string* error);

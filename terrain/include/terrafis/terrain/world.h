@@ -17,19 +17,19 @@ struct Rock {
   double diameter = 0;       // horizontal extent (m)
   double height = 0;         // above ground (m)
   double yaw = 0;
-  double elongation = 1;     // footprint x/y aspect
+  double elongation = 1;  // footprint x/y aspect
   std::uint32_t shape_seed = 0;
 };
 
 struct Obstacle {
   ObstacleType type = ObstacleType::kBox;
   Eigen::Vector2d center{0, 0};
-  double yaw = 0;             // rad
+  double yaw = 0;                     // rad
   double half_x = 0.5, half_y = 0.5;  // box / wall half sizes in their own frame
-  double radius = 0;          // cylinder / trunk
+  double radius = 0;                  // cylinder / trunk
   double height = 1;
-  double base_z = 0;          // ground height at the centre
-  double canopy_radius = 0;   // trees only
+  double base_z = 0;         // ground height at the centre
+  double canopy_radius = 0;  // trees only
 };
 
 class World {
@@ -46,9 +46,13 @@ class World {
   double grid_x0() const { return x0_; }
   double grid_y0() const { return y0_; }
   double resolution() const { return res_; }
-  double GridHeight(int i, int j) const { return heights_[static_cast<std::size_t>(j) * (nx_ + 1) + i]; }
+  double GridHeight(int i, int j) const {
+    return heights_[static_cast<std::size_t>(j) * (nx_ + 1) + i];
+  }
   // Ground-cover weights (grass/gravel/sand) at a grid sample, summing to 1.
-  Eigen::Vector3f GridMaterial(int i, int j) const { return materials_[static_cast<std::size_t>(j) * (nx_ + 1) + i]; }
+  Eigen::Vector3f GridMaterial(int i, int j) const {
+    return materials_[static_cast<std::size_t>(j) * (nx_ + 1) + i];
+  }
 
   // Ground height exactly as the rendered mesh has it (same triangle split), outside = edge value.
   double GroundHeight(double x, double y) const;
