@@ -1,7 +1,7 @@
-# A path for teach and replay (Chen & Birchfield 2009): a 40 m route with three bends past trees,
+# A path for teach and replay (Chen & Birchfield 2009): a 45 m route with three bends past trees,
 # walls and boxes on mixed grass and gravel; the taught drive follows `drive.route`.
 name: teach_replay_path
-description: 40 m route with bends between trees, walls and boxes; landmarks at many distances.
+description: 45 m route with bends between trees, walls and boxes; landmarks at many distances.
 seed: 4
 terrain:
   size: [60, 50]
@@ -26,7 +26,7 @@ camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.6, tilt_deg: 5}
 robot: {start: [-20, 0, 0], max_speed: 0.5, max_turn_rate_deg: 30}
 goal: {x: 18, y: 14, radius: 1.5}
 drive:
-  frames: 250
+  frames: 330
   dt: 0.4
   speed: 0.4
   route: [[-20, 0], [-12, 0], [-6, 1], [0, 0], [4, -1], [6, 4], [10, 8], [14, 10], [18, 14]]

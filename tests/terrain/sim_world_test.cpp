@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <numbers>
 
+#include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/labelset.h"
 #include "terrafis/terrain/robot.h"
 #include "terrafis/terrain/world.h"
@@ -244,6 +245,24 @@ TEST(SimRobot, TallRocksBlockLowRocksTiltTheBody) {
   // The left wheels climbed the low rock: the body rolled (left side up) and pitched.
   EXPECT_GT(max_roll, 2 * kDeg);
   EXPECT_GT(max_pitch, 1 * kDeg);
+}
+
+TEST(SimCamera, PixelRayInvertsProjection) {
+  PinholeCamera c = PinholeCamera::FromHorizontalFov(640, 480, 60);
+  // 45° horizontal FOV as in Ravari et al.: f = 320 / tan(22.5°).
+  EXPECT_NEAR(PinholeCamera::FromHorizontalFov(640, 480, 45).fx, 320 / std::tan(22.5 * kDeg), 1e-9);
+  EXPECT_NEAR(c.HorizontalFovDeg(), 60, 1e-9);
+  c.k1 = -0.25;
+  c.k2 = 0.08;
+  c.p1 = 0.001;
+  c.p2 = -0.0005;
+  for (const Eigen::Vector3d p :
+       {Eigen::Vector3d(0, 0, 5), Eigen::Vector3d(1.5, -1.0, 4), Eigen::Vector3d(-2, 1.2, 5)}) {
+    Eigen::Vector2d px;
+    ASSERT_TRUE(c.Project(p, &px));
+    const Eigen::Vector3d back = c.PixelRay(px.x(), px.y()) * p.z();
+    EXPECT_NEAR((back - p).norm(), 0.0, 1e-6) << p.transpose();
+  }
 }
 
 TEST(SimLabels, FormulaByHand) {

@@ -32,6 +32,24 @@ Eigen::Vector2d PinholeCamera::Distort(const Eigen::Vector2d& n) const {
           y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
 }
 
+Eigen::Vector2d PinholeCamera::Undistort(const Eigen::Vector2d& d) const {
+  if (!HasDistortion()) return d;
+  Eigen::Vector2d n = d;
+  for (int k = 0; k < 20; ++k) {
+    const double x = n.x(), y = n.y(), r2 = x * x + y * y;
+    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double tx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+                 ty = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    n = {(d.x() - tx) / radial, (d.y() - ty) / radial};
+  }
+  return n;
+}
+
+Eigen::Vector3d PinholeCamera::PixelRay(double u, double v) const {
+  const Eigen::Vector2d n = Undistort({(u - cx) / fx, (v - cy) / fy});
+  return {n.x(), n.y(), 1.0};
+}
+
 bool PinholeCamera::Project(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const {
   if (p.z() <= 1e-9) return false;
   const Eigen::Vector2d d = Distort({p.x() / p.z(), p.y() / p.z()});

@@ -109,7 +109,7 @@ TerrainFacts ProcessedFacts(const World& world, const Frame& frame, const Pinhol
       if (LabelImage::ClassOf(lab) != PixelClass::kGround) continue;
       const double z = v.depth.At(x, y);
       if (!std::isfinite(z)) continue;
-      const Eigen::Vector3d pc((x - cam.cx) / cam.fx * z, (y - cam.cy) / cam.fy * z, z);
+      const Eigen::Vector3d pc = cam.PixelRay(x, y) * z;
       const Eigen::Vector3d pw = wc * pc;
       const double d = (pw - eye).head<2>().norm();
       if (d < lim.min_range || d > lim.max_range) continue;

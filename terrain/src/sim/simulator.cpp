@@ -168,8 +168,7 @@ bool Simulator::Render(Frame* frame, std::string* error) {
         if (LabelImage::ClassOf(lab) != PixelClass::kGround) continue;
         const float z = left.depth.At(x, y);
         if (!std::isfinite(z)) continue;
-        // Undistorted ray is enough here: the slope fit is insensitive to sub-pixel errors.
-        const Eigen::Vector3d pc((x - cam.cx) / cam.fx * z, (y - cam.cy) / cam.fy * z, z);
+        const Eigen::Vector3d pc = cam.PixelRay(x, y) * z;
         if (pc.norm() > m.options.truth_range) continue;
         const Eigen::Vector3d pw = wc * pc;
         all.push_back(pw);

@@ -26,6 +26,10 @@ struct PinholeCamera {
   double VerticalFovDeg() const;
   // Applies the distortion model to normalised coordinates (x/z, y/z).
   Eigen::Vector2d Distort(const Eigen::Vector2d& normalized) const;
+  // Inverse of Distort by fixed-point iteration (as OpenCV's undistortPoints does).
+  Eigen::Vector2d Undistort(const Eigen::Vector2d& distorted) const;
+  // Ray (z = 1) through a pixel, distortion removed.
+  Eigen::Vector3d PixelRay(double u, double v) const;
   // Projects a point in this camera's frame; false when it is behind the camera.
   bool Project(const Eigen::Vector3d& p_camera, Eigen::Vector2d* pixel) const;
   bool IsValid(std::string* why) const;
