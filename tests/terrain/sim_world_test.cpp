@@ -256,7 +256,7 @@ TEST(SimCamera, PixelRayInvertsProjection) {
   c.k2 = 0.08;
   c.p1 = 0.001;
   c.p2 = -0.0005;
-  for (const Eigen::Vector3d p :
+  for (const Eigen::Vector3d& p :
        {Eigen::Vector3d(0, 0, 5), Eigen::Vector3d(1.5, -1.0, 4), Eigen::Vector3d(-2, 1.2, 5)}) {
     Eigen::Vector2d px;
     ASSERT_TRUE(c.Project(p, &px));
