@@ -59,7 +59,8 @@ struct LabelImage {
 // PNG output for frames and masks; false with a reason when the file cannot be written. Writes to a
 // temporary name first and renames, so a failed write never leaves a half-written file.
 bool WritePng(const Image8& image, const std::string& path, std::string* error);
-// 16-bit PNG of depth in millimetres (0 = no surface), the usual form for depth ground truth.
+// 16-bit PNG of depth in millimetres (0 = sky, or farther than 65.535 m), the usual form for depth
+// ground truth.
 bool WriteDepthPng(const DepthImage& depth, const std::string& path, std::string* error);
 // 16-bit PNG mask of one pixel class: instance index + 1 where the label has class `c`, else 0.
 bool WriteInstanceMaskPng(const LabelImage& labels, PixelClass c, const std::string& path,
