@@ -24,3 +24,7 @@ add_executable(bench_rules bench_rules.cpp)
 target_link_libraries(bench_rules PRIVATE terrafis::fis benchmark::benchmark)
 target_compile_definitions(bench_rules PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(bench_rules)
+# Simulator: 640x480 OSMesa frames with readback (target >= 30 frames/s mono, <= 50 k triangles).
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE terrafis::terrain benchmark::benchmark)
+terrafis_warnings(bench_sim)

@@ -1,9 +1,9 @@
 // Camera models of the simulator: pinhole with optional OpenCV-style radial/tangential distortion,
 // mono or stereo rigs mounted on the robot, and their calibration in OpenCV FileStorage YAML.
 //
-// Frames: world x east, y north, z up; robot body x forward, y left, z up (origin on the ground under
-// the centre of the wheel axle); camera as in OpenCV: x right, y down, z along the optical axis.
-// Pixel coordinates follow OpenCV: the centre of the top-left pixel is (0, 0).
+// Frames: world x east, y north, z up; robot body x forward, y left, z up (origin on the ground
+// under the centre of the wheel axle); camera as in OpenCV: x right, y down, z along the optical
+// axis. Pixel coordinates follow OpenCV: the centre of the top-left pixel is (0, 0).
 #pragma once
 
 #include <Eigen/Core>
@@ -26,6 +26,10 @@ struct PinholeCamera {
   double VerticalFovDeg() const;
   // Applies the distortion model to normalised coordinates (x/z, y/z).
   Eigen::Vector2d Distort(const Eigen::Vector2d& normalized) const;
+  // Inverse of Distort by fixed-point iteration (as OpenCV's undistortPoints does).
+  Eigen::Vector2d Undistort(const Eigen::Vector2d& distorted) const;
+  // Ray (z = 1) through a pixel, distortion removed.
+  Eigen::Vector3d PixelRay(double u, double v) const;
   // Projects a point in this camera's frame; false when it is behind the camera.
   bool Project(const Eigen::Vector3d& p_camera, Eigen::Vector2d* pixel) const;
   bool IsValid(std::string* why) const;
