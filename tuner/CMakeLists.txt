@@ -14,6 +14,5 @@ target_compile_features(terrafis_tuner PUBLIC cxx_std_20)
 target_link_libraries(terrafis_tuner PUBLIC terrafis::fis PRIVATE NLopt::nlopt
   nlohmann_json::nlohmann_json)
 terrafis_warnings(terrafis_tuner)
-install(TARGETS terrafis_tuner EXPORT terrafisTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+terrafis_install_component(tuner TARGETS terrafis_tuner DEPENDENCIES "NLopt CONFIG" nlohmann_json)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
