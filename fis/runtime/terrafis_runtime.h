@@ -30,6 +30,7 @@
 
 #define TFRT_FN static inline
 #define TFRT_K(x) x
+#define TFRT_TINY 1e-300
 #define TFRT_NAN (0.0 / 0.0)
 #define TFRT_INF (1.0 / 0.0)
 #define TFRT_EXP exp
@@ -675,7 +676,7 @@ TFRT_FN void tfrt_exact_segment(tfrt_exact_acc* acc, tfrt_real x0, tfrt_real y0,
     } else {
       /* solve y0 t + (y1 - y0) t^2 / (2 hw) = target for t in [0, hw] */
       tfrt_real s = (y1 - y0) / hw, t;
-      if (tfrt_abs(s) < TFRT_K(1e-300)) {
+      if (tfrt_abs(s) < TFRT_TINY) { /* a flat segment */
         t = acc->target / y0;
       } else {
         tfrt_real disc = tfrt_max(TFRT_K(0.0), y0 * y0 + TFRT_K(2.0) * s * acc->target);
@@ -780,7 +781,9 @@ TFRT_FN void tfrt_exact_sweep(const tfrt_program* p, const tfrt_var* v, const tf
             tfrt_implied(w->act_impl[e], w->act_deg[e], xa, tfrt_membership(p, t, xa, sys, w->slot),
                         xb, tfrt_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
             s = (i1 - i0) / (y1 - z);
-            if (best < 0 || i0 > f0 || (i0 == f0 && s > slope)) {
+            /* values within rounding of each other tie: the steeper line leads after z */
+            if (best < 0 || i0 > f0 + TFRT_K(1e-12) * (TFRT_K(1.0) + tfrt_abs(f0)) ||
+                (i0 >= f0 - TFRT_K(1e-12) * (TFRT_K(1.0) + tfrt_abs(f0)) && s > slope)) {
               best = k;
               f0 = i0;
               slope = s;
@@ -1175,6 +1178,7 @@ TFRT_FN int tfrt_check_formula(const tfrt_program* p, const tfrt_header* h, int 
       case TFRT_F_VAR: if (!tfrt_range(arg, 1, h->n_slots)) return 0; ++depth; break;
       case TFRT_F_INPUT: if (!tfrt_range(arg, 1, h->n_vars)) return 0; ++depth; break;
       case TFRT_F_X: ++depth; break;
+      case TFRT_F_FN1: if (depth < 1 || arg < 0 || arg > 22) return 0; break;
       case TFRT_F_FN2: if (depth < 2 || arg < 0 || arg > 17) return 0; --depth; break;
       default: return 0;
     }

@@ -750,7 +750,7 @@ TFX_FN void tfx_exact_segment(tfx_exact_acc* acc, tfx_real x0, tfx_real y0, tfx_
     } else {
       /* solve y0 t + (y1 - y0) t^2 / (2 hw) = target for t in [0, hw] */
       tfx_real s = (y1 - y0) / hw, t;
-      if (tfx_abs(s) < TFX_K(1e-300)) {
+      if (tfx_abs(s) < TFX_TINY) { /* a flat segment */
         t = acc->target / y0;
       } else {
         tfx_real disc = tfx_max(TFX_K(0.0), y0 * y0 + TFX_K(2.0) * s * acc->target);
@@ -855,7 +855,9 @@ TFX_FN void tfx_exact_sweep(const tfx_program* p, const tfx_var* v, const tfx_wo
             tfx_implied(w->act_impl[e], w->act_deg[e], xa, tfx_membership(p, t, xa, sys, w->slot),
                         xb, tfx_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
             s = (i1 - i0) / (y1 - z);
-            if (best < 0 || i0 > f0 || (i0 == f0 && s > slope)) {
+            /* values within rounding of each other tie: the steeper line leads after z */
+            if (best < 0 || i0 > f0 + TFX_K(1e-12) * (TFX_K(1.0) + tfx_abs(f0)) ||
+                (i0 >= f0 - TFX_K(1e-12) * (TFX_K(1.0) + tfx_abs(f0)) && s > slope)) {
               best = k;
               f0 = i0;
               slope = s;

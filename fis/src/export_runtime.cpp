@@ -42,6 +42,7 @@ const char* const kRuntimePrologue = R"TFX(/* terrafis runtime: loads and evalua
 
 #define TFRT_FN static inline
 #define TFRT_K(x) x
+#define TFRT_TINY 1e-300
 #define TFRT_NAN (0.0 / 0.0)
 #define TFRT_INF (1.0 / 0.0)
 #define TFRT_EXP exp
@@ -268,6 +269,7 @@ TFRT_FN int tfrt_check_formula(const tfrt_program* p, const tfrt_header* h, int 
       case TFRT_F_VAR: if (!tfrt_range(arg, 1, h->n_slots)) return 0; ++depth; break;
       case TFRT_F_INPUT: if (!tfrt_range(arg, 1, h->n_vars)) return 0; ++depth; break;
       case TFRT_F_X: ++depth; break;
+      case TFRT_F_FN1: if (depth < 1 || arg < 0 || arg > 22) return 0; break;
       case TFRT_F_FN2: if (depth < 2 || arg < 0 || arg > 17) return 0; --depth; break;
       default: return 0;
     }
