@@ -12,3 +12,5 @@ terrafis_warnings(terrafis_fis)
 install(TARGETS terrafis_fis EXPORT terrafisTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The header-only runtime loader of exported program images (fis/runtime/FORMAT.md).
+install(FILES runtime/terrafis_runtime.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terrafis/runtime)

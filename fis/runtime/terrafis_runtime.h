@@ -31,6 +31,7 @@
 #define TFRT_FN static inline
 #define TFRT_K(x) x
 #define TFRT_TINY 1e-300
+#define TFRT_TIE 1e-12
 #define TFRT_NAN (0.0 / 0.0)
 #define TFRT_INF (1.0 / 0.0)
 #define TFRT_EXP exp
@@ -782,8 +783,8 @@ TFRT_FN void tfrt_exact_sweep(const tfrt_program* p, const tfrt_var* v, const tf
                         xb, tfrt_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
             s = (i1 - i0) / (y1 - z);
             /* values within rounding of each other tie: the steeper line leads after z */
-            if (best < 0 || i0 > f0 + TFRT_K(1e-12) * (TFRT_K(1.0) + tfrt_abs(f0)) ||
-                (i0 >= f0 - TFRT_K(1e-12) * (TFRT_K(1.0) + tfrt_abs(f0)) && s > slope)) {
+            if (best < 0 || i0 > f0 + TFRT_TIE * (TFRT_K(1.0) + tfrt_abs(f0)) ||
+                (i0 >= f0 - TFRT_TIE * (TFRT_K(1.0) + tfrt_abs(f0)) && s > slope)) {
               best = k;
               f0 = i0;
               slope = s;

@@ -856,8 +856,8 @@ TFX_FN void tfx_exact_sweep(const tfx_program* p, const tfx_var* v, const tfx_wo
                         xb, tfx_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
             s = (i1 - i0) / (y1 - z);
             /* values within rounding of each other tie: the steeper line leads after z */
-            if (best < 0 || i0 > f0 + TFX_K(1e-12) * (TFX_K(1.0) + tfx_abs(f0)) ||
-                (i0 >= f0 - TFX_K(1e-12) * (TFX_K(1.0) + tfx_abs(f0)) && s > slope)) {
+            if (best < 0 || i0 > f0 + TFX_TIE * (TFX_K(1.0) + tfx_abs(f0)) ||
+                (i0 >= f0 - TFX_TIE * (TFX_K(1.0) + tfx_abs(f0)) && s > slope)) {
               best = k;
               f0 = i0;
               slope = s;

@@ -43,6 +43,7 @@ const char* const kRuntimePrologue = R"TFX(/* terrafis runtime: loads and evalua
 #define TFRT_FN static inline
 #define TFRT_K(x) x
 #define TFRT_TINY 1e-300
+#define TFRT_TIE 1e-12
 #define TFRT_NAN (0.0 / 0.0)
 #define TFRT_INF (1.0 / 0.0)
 #define TFRT_EXP exp

@@ -281,6 +281,7 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   o << "#define " << P << "FN " << (w.cpp ? "inline" : "static inline") << "\n";
   o << "#define " << P << "K(x) " << (w.single ? "x##f" : "x") << "\n";
   o << "#define " << P << "TINY " << (w.single ? "1e-37f" : "1e-300") << "\n";
+  o << "#define " << P << "TIE " << (w.single ? "4e-6f" : "1e-12") << "\n";
   if (w.cpp) {
     o << "#define " << P << "NAN std::numeric_limits<" << real << ">::quiet_NaN()\n";
     o << "#define " << P << "INF std::numeric_limits<" << real << ">::infinity()\n";

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace terrafis::fis::testing {
 
@@ -51,63 +53,68 @@ inline int Run(const std::string& command, std::string* output) {
   return ::pclose(pipe);
 }
 
-// A generated evaluator loaded from a shared object: rows of double inputs → double outputs,
-// with one state carried across the rows when the header has one.
-class CompiledEvaluator {
+// Generated evaluators compiled together into one shared object and loaded: each entry's
+// driver_<prefix>(in, out, rows) evaluates rows of double inputs into double outputs, with one
+// state carried across the rows when the header has one. Tests so evaluate the generated code
+// itself (not a re-implementation of it), with one compiler run per variant.
+class CompiledEvaluators {
  public:
   using Fn = void (*)(const double* in, double* out, int rows);
-  CompiledEvaluator() = default;
-  CompiledEvaluator(const CompiledEvaluator&) = delete;
-  CompiledEvaluator& operator=(const CompiledEvaluator&) = delete;
-  ~CompiledEvaluator() {
+  struct Entry {
+    std::string prefix;  // a C identifier, unique among the entries
+    std::string header;
+    bool has_state = false;
+  };
+  CompiledEvaluators() = default;
+  CompiledEvaluators(const CompiledEvaluators&) = delete;
+  CompiledEvaluators& operator=(const CompiledEvaluators&) = delete;
+  ~CompiledEvaluators() {
     if (handle_) ::dlclose(handle_);
+    std::error_code ignored;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_, ignored);
   }
 
-  // Writes `header` and a driver, compiles with `compiler` and the strict flags, loads the result.
-  bool Build(const std::string& compiler, bool cpp, bool single, bool has_state,
-             const std::string& prefix, const std::string& header, const std::string& dir_name,
-             std::string* error) {
-    auto dir = ScratchDir(dir_name);
-    std::string ext = cpp ? "hpp" : "h";
-    WriteText(dir / ("generated." + ext), header);
-    std::string real = single ? "float" : "double";
+  // Writes the headers and a driver, compiles with `compiler` and the strict flags, loads.
+  bool Build(const std::string& compiler, bool cpp, bool single, const std::vector<Entry>& entries,
+             const std::string& dir_name, std::string* error) {
+    dir_ = ScratchDir(dir_name);
+    const std::string real = single ? "float" : "double";
     std::ostringstream d;
-    if (cpp) {
-      d << "#include \"generated.hpp\"\n"
-        << "extern \"C\" void driver_eval(const double* in, double* out, int rows);\n"
-        << "extern \"C\" void driver_eval(const double* in, double* out, int rows) {\n"
-        << (has_state ? "  " + prefix + "::State state;\n" : "")
-        << "  for (int r = 0; r < rows; ++r) {\n"
-        << "    " << real << " i[" << prefix << "::N_IN + 1], o[" << prefix << "::N_OUT + 1];\n"
-        << "    for (int k = 0; k < " << prefix << "::N_IN; ++k) i[k] = (" << real << ")in[r * "
-        << prefix << "::N_IN + k];\n"
-        << "    " << prefix << "::eval(i, o" << (has_state ? ", &state" : "") << ");\n"
-        << "    for (int k = 0; k < " << prefix << "::N_OUT; ++k) out[r * " << prefix
-        << "::N_OUT + k] = o[k];\n  }\n}\n";
-    } else {
-      std::string P = prefix;
+    for (const Entry& e : entries) {
+      const std::string file = "gen_" + e.prefix + (cpp ? ".hpp" : ".h");
+      WriteText(dir_ / file, e.header);
+      d << "#include \"" << file << "\"\n";
+    }
+    for (const Entry& e : entries) {
+      std::string P = e.prefix;
       for (char& c : P) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-      d << "#include \"generated.h\"\n"
-        << "void driver_eval(const double* in, double* out, int rows);\n"
-        << "void driver_eval(const double* in, double* out, int rows) {\n  int r, k;\n"
-        << (has_state ? "  " + prefix + "_state state;\n  " + prefix + "_state_init(&state);\n"
-                      : "")
-        << "  for (r = 0; r < rows; ++r) {\n"
-        << "    " << real << " i[" << P << "_N_IN + 1], o[" << P << "_N_OUT + 1];\n"
-        << "    for (k = 0; k < " << P << "_N_IN; ++k) i[k] = (" << real << ")in[r * " << P
-        << "_N_IN + k];\n"
-        << "    " << prefix << "_eval(i, o" << (has_state ? ", &state" : "") << ");\n"
-        << "    for (k = 0; k < " << P << "_N_OUT; ++k) out[r * " << P << "_N_OUT + k] = o[k];\n"
+      const std::string n_in = cpp ? e.prefix + "::N_IN" : P + "_N_IN";
+      const std::string n_out = cpp ? e.prefix + "::N_OUT" : P + "_N_OUT";
+      const std::string fn = "driver_" + e.prefix;
+      const std::string linkage = cpp ? "extern \"C\" " : "";
+      d << linkage << "void " << fn << "(const double* in, double* out, int rows);\n"
+        << linkage << "void " << fn << "(const double* in, double* out, int rows) {\n  int r, k;\n";
+      if (e.has_state) {
+        d << (cpp ? "  " + e.prefix + "::State state;\n"
+                  : "  " + e.prefix + "_state state;\n  " + e.prefix + "_state_init(&state);\n");
+      }
+      d << "  for (r = 0; r < rows; ++r) {\n"
+        << "    " << real << " i[" << n_in << " + 1], o[" << n_out << " + 1];\n"
+        << "    for (k = 0; k < " << n_in << "; ++k) i[k] = (" << real << ")in[r * " << n_in
+        << " + k];\n"
+        << "    " << (cpp ? e.prefix + "::eval" : e.prefix + "_eval") << "(i, o"
+        << (e.has_state ? ", &state" : "") << ");\n"
+        << "    for (k = 0; k < " << n_out << "; ++k) out[r * " << n_out << " + k] = o[k];\n"
         << "  }\n}\n";
     }
-    std::string src = cpp ? "driver.cpp" : "driver.c";
-    WriteText(dir / src, d.str());
-    std::string so = (dir / "driver.so").string();
-    std::string cmd = compiler + " " + StrictFlags(cpp) + " -O2 -fPIC -shared -o " + so + " " +
-                      (dir / src).string() + " -lm";
+    const std::string src = cpp ? "driver.cpp" : "driver.c";
+    WriteText(dir_ / src, d.str());
+    const std::string so = (dir_ / "driver.so").string();
+    const std::string cmd = compiler + " " + StrictFlags(cpp) + " -O2 -fPIC -shared -o " + so +
+                            " " + (dir_ / src).string() + " -lm";
     std::string output;
     if (Run(cmd, &output) != 0) {
-      *error = cmd + "\n" + output;
+      *error = cmd + "\n" + output.substr(0, 20000);
       return false;
     }
     handle_ = ::dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -115,19 +122,35 @@ class CompiledEvaluator {
       *error = ::dlerror();
       return false;
     }
-    fn_ = reinterpret_cast<Fn>(::dlsym(handle_, "driver_eval"));
-    if (!fn_) {
-      *error = "driver_eval not found";
-      return false;
-    }
     return true;
   }
 
-  void Eval(const double* in, double* out, int rows) const { fn_(in, out, rows); }
+  Fn Find(const std::string& prefix) const {
+    return handle_ ? reinterpret_cast<Fn>(::dlsym(handle_, ("driver_" + prefix).c_str())) : nullptr;
+  }
 
  private:
   void* handle_ = nullptr;
-  Fn fn_ = nullptr;
+  std::filesystem::path dir_;
+};
+
+// One generated evaluator on its own.
+class CompiledEvaluator {
+ public:
+  bool Build(const std::string& compiler, bool cpp, bool single, bool has_state,
+             const std::string& prefix, const std::string& header, const std::string& dir_name,
+             std::string* error) {
+    if (!all_.Build(compiler, cpp, single, {{prefix, header, has_state}}, dir_name, error))
+      return false;
+    fn_ = all_.Find(prefix);
+    if (!fn_) *error = "driver_" + prefix + " not found";
+    return fn_ != nullptr;
+  }
+  void Eval(const double* in, double* out, int rows) const { fn_(in, out, rows); }
+
+ private:
+  CompiledEvaluators all_;
+  CompiledEvaluators::Fn fn_ = nullptr;
 };
 
 }  // namespace terrafis::fis::testing

@@ -1,7 +1,8 @@
 // Generated C99 / C++17 code, compiled by gcc and clang at -Wall -Wextra -Werror -pedantic, against
 // the engine (program.h) on 10 000 inputs per system: equal to 1e-12 in double precision and to
 // 1e-5 of the output range in single precision; a sampled maxima or bisector defuzzifier may
-// differ by one sample step where two samples tie within 1e-6.
+// differ by one sample step where two samples tie within 1e-6. One test per language, precision
+// and compiler, each over every system (one compiler run for all of them).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,47 +36,23 @@ constexpr Variant kVariants[] = {
 
 constexpr int kRows = 10000;
 
-class GeneratedCode : public ::testing::TestWithParam<std::tuple<ExportCase, int>> {};
+struct Prepared {
+  ExportCase c;
+  testing::LoadedCase loaded;
+  CompileResult compiled;
+  std::string prefix;
+};
 
-TEST_P(GeneratedCode, CompilesCleanAndEqualsTheEngine) {
-  const ExportCase& c = std::get<0>(GetParam());
-  const Variant& variant = kVariants[std::get<1>(GetParam())];
-  testing::LoadedCase loaded = testing::LoadExportCase(c);
-  ASSERT_TRUE(loaded.ok) << loaded.error;
-  CompileResult compiled = Compile(loaded.model);
-  ASSERT_TRUE(compiled.ok) << FormatAll(compiled.diagnostics);
-  const Program& program = compiled.program;
-
-  ExportOptions options;
-  options.language = variant.language;
-  options.single_precision = variant.single;
-  options.prefix = "gen";
-  options.source_name = c.name;
-  options.source_text = loaded.source_text;
-  options.tool_version = "test";
-  ExportResult exported = ExportSource(loaded.model, options);
-  ASSERT_TRUE(exported.ok) << FormatAll(exported.diagnostics);
-
-  const bool state = testing::AnyLockPrevious(loaded.model);
-  testing::CompiledEvaluator generated;
-  std::string error;
-  ASSERT_TRUE(generated.Build(variant.compiler, variant.language == ExportLanguage::kCpp,
-                              variant.single, state, "gen", exported.text,
-                              c.name + "_" + variant.name, &error))
-      << error;
-
-  const std::vector<double> in = testing::RandomInputs(program, kRows, 20261213);
+// Compares the generated code's outputs with the engine's; returns a description of the first
+// mismatch, or "" when they agree.
+std::string Compare(const Prepared& p, const Variant& variant, const std::vector<double>& in,
+                    const std::vector<double>& expected, const std::vector<double>& actual) {
+  const Program& program = p.compiled.program;
   const std::size_t no = program.num_outputs();
-  std::vector<double> expected(kRows * no), actual(kRows * no);
-  Scratch scratch(program);
-  State engine_state(program);
-  EvaluateBatch(program, in.data(), kRows, expected.data(), scratch, state ? &engine_state : nullptr);
-  generated.Eval(in.data(), actual.data(), kRows);
-
-  const std::vector<double> steps = testing::TieSteps(loaded.model);
-  ASSERT_EQ(steps.size(), no);
+  const std::vector<double> steps = testing::TieSteps(p.loaded.model);
   int mismatches = 0, ties = 0;
   std::ostringstream first;
+  first.precision(17);
   for (int r = 0; r < kRows; ++r) {
     for (std::size_t k = 0; k < no; ++k) {
       const double e = expected[r * no + k], a = actual[r * no + k];
@@ -89,7 +66,6 @@ TEST_P(GeneratedCode, CompilesCleanAndEqualsTheEngine) {
         continue;
       }
       if (mismatches++ == 0) {
-        first.precision(17);
         first << "row " << r << " output " << program.outputs()[k].name << ": engine " << e
               << ", generated " << a << "; inputs";
         for (std::size_t i = 0; i < program.num_inputs(); ++i)
@@ -97,26 +73,75 @@ TEST_P(GeneratedCode, CompilesCleanAndEqualsTheEngine) {
       }
     }
   }
-  EXPECT_EQ(mismatches, 0) << first.str();
+  if (mismatches > 0) return std::to_string(mismatches) + " mismatches, first " + first.str();
   // A tie within 1e-6 between two samples is rare; many would mean a real difference.
-  EXPECT_LE(ties, kRows / 100) << ties << " rows differ by one sample step";
+  if (ties > kRows / 100) return std::to_string(ties) + " rows differ by one sample step";
+  return "";
 }
 
-std::string CaseName(const ::testing::TestParamInfo<std::tuple<ExportCase, int>>& info) {
-  return std::get<0>(info.param).name + "_" + kVariants[std::get<1>(info.param)].name;
+class GeneratedCode : public ::testing::TestWithParam<int> {};
+
+TEST_P(GeneratedCode, CompilesCleanAndEqualsTheEngineOnEverySystem) {
+  const Variant& variant = kVariants[GetParam()];
+  std::vector<Prepared> cases;
+  std::vector<testing::CompiledEvaluators::Entry> entries;
+  for (const ExportCase& c : AllExportCases()) {
+    Prepared p;
+    p.c = c;
+    p.loaded = testing::LoadExportCase(c);
+    ASSERT_TRUE(p.loaded.ok) << c.name << ": " << p.loaded.error;
+    p.compiled = Compile(p.loaded.model);
+    ASSERT_TRUE(p.compiled.ok) << c.name << ": " << FormatAll(p.compiled.diagnostics);
+    p.prefix = "gen_" + c.name;
+    ExportOptions options;
+    options.language = variant.language;
+    options.single_precision = variant.single;
+    options.prefix = p.prefix;
+    options.source_name = c.name;
+    options.source_text = p.loaded.source_text;
+    options.tool_version = "test";
+    ExportResult exported = ExportSource(p.loaded.model, options);
+    ASSERT_TRUE(exported.ok) << c.name << ": " << FormatAll(exported.diagnostics);
+    entries.push_back({p.prefix, exported.text, testing::AnyLockPrevious(p.loaded.model)});
+    cases.push_back(std::move(p));
+  }
+  testing::CompiledEvaluators generated;
+  std::string error;
+  ASSERT_TRUE(generated.Build(variant.compiler, variant.language == ExportLanguage::kCpp,
+                              variant.single, entries, variant.name, &error))
+      << error;
+  for (const Prepared& p : cases) {
+    SCOPED_TRACE(p.c.name);
+    const Program& program = p.compiled.program;
+    const bool state = testing::AnyLockPrevious(p.loaded.model);
+    const std::vector<double> in = testing::RandomInputs(program, kRows, 20261213);
+    const std::size_t no = program.num_outputs();
+    std::vector<double> expected(kRows * no), actual(kRows * no);
+    Scratch scratch(program);
+    State engine_state(program);
+    EvaluateBatch(program, in.data(), kRows, expected.data(), scratch,
+                  state ? &engine_state : nullptr);
+    auto fn = generated.Find(p.prefix);
+    ASSERT_NE(fn, nullptr);
+    fn(in.data(), actual.data(), kRows);
+    EXPECT_EQ(Compare(p, variant, in, expected, actual), "");
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(Systems, GeneratedCode,
-                         ::testing::Combine(::testing::ValuesIn(AllExportCases()),
-                                            ::testing::Range(0, 8)),
-                         CaseName);
+INSTANTIATE_TEST_SUITE_P(Variants, GeneratedCode, ::testing::Range(0, 8),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return std::string(kVariants[info.param].name);
+                         });
 
 }  // namespace
 }  // namespace terrafis::fis
 
 // libfuzzylite (the reference reader of the .fll examples) exports a `main` of its own command-line
-// tool; defining ours keeps the test runner's.
+// tool; defining ours keeps the test runner's. Scratch files go with the process.
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
+  const int status = RUN_ALL_TESTS();
+  std::error_code ignored;
+  std::filesystem::remove_all(terrafis::fis::testing::ScratchDir("").parent_path(), ignored);
+  return status;
 }
