@@ -162,6 +162,43 @@ std::string Row(const std::vector<std::string>& fields) {
 }
 std::string I(int v) { return std::to_string(v); }
 
+// The Tsukamoto inverses of the sigmoid and the S/Z shapes are ill-conditioned near 0 and 1
+// (dz/dw = 1 / (slope w (1 - w)) for the sigmoid): single-precision rounding of the degree alone
+// moves them by more than 1e-5 of the range, so such outputs are exported in double only.
+bool SinglePrecisionOk(const Model& model, std::vector<Diagnostic>* diagnostics) {
+  bool ok = true;
+  for (const System& s : model.systems) {
+    for (const Variable& v : s.outputs) {
+      const DefuzzifierType d = v.defuzzifier.type;
+      if (d != DefuzzifierType::kWeightedAverage && d != DefuzzifierType::kWeightedSum) continue;
+      bool all_tsk = true;
+      for (const Term& t : v.terms) {
+        all_tsk = all_tsk && (t.type == TermType::kConstant || t.type == TermType::kLinear ||
+                              t.type == TermType::kFunction);
+      }
+      const bool tsk = v.defuzzifier.weighted == WeightedType::kTakagiSugeno ||
+                       (v.defuzzifier.weighted == WeightedType::kAutomatic && all_tsk);
+      if (tsk) continue;
+      for (const Term& t : v.terms) {
+        if (t.type != TermType::kSigmoid && t.type != TermType::kSShape &&
+            t.type != TermType::kZShape)
+          continue;
+        Diagnostic diag;
+        diag.file = model.source_name;
+        diag.pos = t.pos;
+        diag.message = "output '" + v.name + "': single precision cannot reproduce the Tsukamoto " +
+                       "inverse of " + ToString(t.type) + " term '" + t.name +
+                       "' to 1e-5 of the range (it amplifies rounding near degrees 0 and 1); " +
+                       "export it in double precision";
+        diagnostics->push_back(diag);
+        ok = false;
+        break;
+      }
+    }
+  }
+  return ok;
+}
+
 }  // namespace
 }  // namespace detail
 
@@ -215,6 +252,7 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   }
   FlatProgram fp;
   if (!Flatten(model, &fp, &result.diagnostics)) return result;
+  if (options.single_precision && !SinglePrecisionOk(model, &result.diagnostics)) return result;
 
   Writer w;
   w.cpp = options.language == ExportLanguage::kCpp;

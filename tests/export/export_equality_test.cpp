@@ -101,6 +101,20 @@ TEST_P(GeneratedCode, CompilesCleanAndEqualsTheEngineOnEverySystem) {
     options.source_text = p.loaded.source_text;
     options.tool_version = "test";
     ExportResult exported = ExportSource(p.loaded.model, options);
+    if (variant.single && c.path.ends_with("tsukamoto.fll")) {
+      // Refused, with the reason, rather than exported imprecisely (see SinglePrecisionOk).
+      ASSERT_FALSE(exported.ok);
+      ASSERT_EQ(exported.diagnostics.size(), 2u);
+      EXPECT_EQ(exported.diagnostics[0].message,
+                "output 'Sigmoids': single precision cannot reproduce the Tsukamoto inverse of "
+                "sigmoid term 'b' to 1e-5 of the range (it amplifies rounding near degrees 0 and "
+                "1); export it in double precision");
+      EXPECT_EQ(exported.diagnostics[1].message,
+                "output 'ZSShapes': single precision cannot reproduce the Tsukamoto inverse of "
+                "z_shape term 'b' to 1e-5 of the range (it amplifies rounding near degrees 0 and "
+                "1); export it in double precision");
+      continue;
+    }
     ASSERT_TRUE(exported.ok) << c.name << ": " << FormatAll(exported.diagnostics);
     entries.push_back({p.prefix, exported.text, testing::AnyLockPrevious(p.loaded.model)});
     cases.push_back(std::move(p));

@@ -163,7 +163,7 @@ inline Model Sugeno() {
   y.aggregation = SNorm::kNone;
   s.outputs.push_back(y);
   Variable z = V("z", 0, 1, {T("UP", TermType::kRamp, {0.1, 0.9}),
-                             T("DOWN", TermType::kSShape, {0.2, 0.7}),
+                             T("DOWN", TermType::kRamp, {0.9, 0.2}),
                              T("CC", TermType::kConcave, {0.3, 0.6})});
   z.defuzzifier.type = DefuzzifierType::kWeightedAverage;
   z.aggregation = SNorm::kNone;
