@@ -25,3 +25,5 @@ terrafis_test_area(export_tests ${CMAKE_CURRENT_SOURCE_DIR}/export terrafis::fis
 if(TARGET export_tests)
   target_include_directories(export_tests PRIVATE ${TERRAFIS_SOURCE_DIR}/fis/runtime)
 endif()
+terrafis_test_area(interop_tests ${CMAKE_CURRENT_SOURCE_DIR}/interop terrafis::fis)
+terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
