@@ -488,6 +488,8 @@ typedef struct {
   int* act_impl;
   int* act_n;         /* per output (index = slot - n_in): entries used */
   tfrt_real* stack;
+  tfrt_real* line_a;   /* exact defuzzification: each entry's term at two points of a piece */
+  tfrt_real* line_b;
 } tfrt_work;
 
 /* fuzzylite's activation degree of an output term: the aggregation of its activations so far. */
@@ -753,15 +755,18 @@ TFRT_FN void tfrt_exact_sweep(const tfrt_program* p, const tfrt_var* v, const tf
     /* sample inside the piece: vertical sides sit on its ends */
     xa = x + (x1 - x) / TFRT_K(3.0);
     xb = x + TFRT_K(2.0) * (x1 - x) / TFRT_K(3.0);
+    for (k = 0; k < n; ++k) {
+      const tfrt_term* t = p->terms + w->act_term[v->first_act + k];
+      w->line_a[k] = tfrt_membership(p, t, xa, sys, w->slot);
+      w->line_b[k] = tfrt_membership(p, t, xb, sys, w->slot);
+    }
     y = x;
     while (y < x1) {
       /* next implication kink (a term line crossing its clipping level) after y */
       tfrt_real y1 = x1, z = y;
       for (k = 0; k < n; ++k) {
         int e = v->first_act + k;
-        const tfrt_term* t = p->terms + w->act_term[e];
-        tfrt_real ma = tfrt_membership(p, t, xa, sys, w->slot);
-        tfrt_real mb = tfrt_membership(p, t, xb, sys, w->slot);
+        tfrt_real ma = w->line_a[k], mb = w->line_b[k];
         tfrt_real level = w->act_impl[e] == TFRT_N_BOUNDED_DIFFERENCE
                              ? TFRT_K(1.0) - w->act_deg[e] : w->act_deg[e];
         if (w->act_impl[e] != TFRT_N_PROD && mb != ma) {
@@ -777,10 +782,9 @@ TFRT_FN void tfrt_exact_sweep(const tfrt_program* p, const tfrt_var* v, const tf
           /* the upper envelope leaves z on the highest line (the steepest among ties) … */
           for (k = 0; k < n; ++k) {
             int e = v->first_act + k;
-            const tfrt_term* t = p->terms + w->act_term[e];
             tfrt_real i0, i1, s;
-            tfrt_implied(w->act_impl[e], w->act_deg[e], xa, tfrt_membership(p, t, xa, sys, w->slot),
-                        xb, tfrt_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
+            tfrt_implied(w->act_impl[e], w->act_deg[e], xa, w->line_a[k], xb, w->line_b[k], z, y1,
+                        &i0, &i1);
             s = (i1 - i0) / (y1 - z);
             /* values within rounding of each other tie: the steeper line leads after z */
             if (best < 0 || i0 > f0 + TFRT_TIE * (TFRT_K(1.0) + tfrt_abs(f0)) ||
@@ -793,11 +797,10 @@ TFRT_FN void tfrt_exact_sweep(const tfrt_program* p, const tfrt_var* v, const tf
           /* … and follows it until a steeper line overtakes it */
           for (k = 0; k < n; ++k) {
             int e = v->first_act + k;
-            const tfrt_term* t = p->terms + w->act_term[e];
             tfrt_real i0, i1, s;
             if (k == best) continue;
-            tfrt_implied(w->act_impl[e], w->act_deg[e], xa, tfrt_membership(p, t, xa, sys, w->slot),
-                        xb, tfrt_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
+            tfrt_implied(w->act_impl[e], w->act_deg[e], xa, w->line_a[k], xb, w->line_b[k], z, y1,
+                        &i0, &i1);
             s = (i1 - i0) / (y1 - z);
             if (s > slope) {
               tfrt_real c = z + (f0 - i0) / (s - slope);
@@ -810,10 +813,9 @@ TFRT_FN void tfrt_exact_sweep(const tfrt_program* p, const tfrt_var* v, const tf
         } else {
           for (k = 0; k < n; ++k) {
             int e = v->first_act + k;
-            const tfrt_term* t = p->terms + w->act_term[e];
             tfrt_real i0, i1;
-            tfrt_implied(w->act_impl[e], w->act_deg[e], xa, tfrt_membership(p, t, xa, sys, w->slot),
-                        xb, tfrt_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
+            tfrt_implied(w->act_impl[e], w->act_deg[e], xa, w->line_a[k], xb, w->line_b[k], z, y1,
+                        &i0, &i1);
             f0 += i0;
             f1 += i1;
           }
@@ -957,6 +959,27 @@ TFRT_FN void tfrt_run(const tfrt_program* p, const tfrt_real* in, tfrt_real* out
         /* a disabled output, or the NaN rule: an input its rules read is NaN */
         w->slot[v->slot] = TFRT_NAN;
         continue;
+      }
+      if (v->aggregation == TFRT_S_MAX && v->defuzzifier <= TFRT_D_LOM) {
+        /* max of monotone implications: one entry per term and implication with the largest
+           degree gives the same set, exactly, with fewer terms to evaluate */
+        int a, b, kept = 0, base = v->first_act;
+        for (a = 0; a < n; ++a) {
+          for (b = 0; b < kept; ++b) {
+            if (w->act_term[base + b] == w->act_term[base + a] &&
+                w->act_impl[base + b] == w->act_impl[base + a]) {
+              w->act_deg[base + b] = tfrt_max(w->act_deg[base + b], w->act_deg[base + a]);
+              break;
+            }
+          }
+          if (b == kept) {
+            w->act_term[base + kept] = w->act_term[base + a];
+            w->act_impl[base + kept] = w->act_impl[base + a];
+            w->act_deg[base + kept] = w->act_deg[base + a];
+            ++kept;
+          }
+        }
+        n = kept;
       }
       if (n > 0) {
         switch (v->defuzzifier) {
@@ -1441,7 +1464,7 @@ TFRT_FN int tfrt_load(const void* data, size_t size, void* arena, size_t arena_s
   model->input_max = ranges + 1;
   model->output_min = ranges + 2 * h.n_in;
   model->output_max = ranges + 2 * h.n_in + 1;
-  model->scratch_bytes = ((size_t)h.n_slots + (size_t)h.n_acts + (size_t)h.stack_size) * sizeof(double) +
+  model->scratch_bytes = ((size_t)h.n_slots + 3u * (size_t)h.n_acts + (size_t)h.stack_size) * sizeof(double) +
                          (2u * (size_t)h.n_acts + (size_t)h.n_out + 1u) * sizeof(int);
   return TFRT_OK;
 }
@@ -1467,7 +1490,9 @@ TFRT_FN int tfrt_eval(const tfrt_model* model, const double* in, double* out, do
   w.slot = (double*)(void*)base;
   w.act_deg = w.slot + p->n_slots;
   w.stack = w.act_deg + p->n_acts;
-  w.act_term = (int*)(void*)(w.stack + p->stack_size);
+  w.line_a = w.stack + p->stack_size;
+  w.line_b = w.line_a + p->n_acts;
+  w.act_term = (int*)(void*)(w.line_b + p->n_acts);
   w.act_impl = w.act_term + p->n_acts;
   w.act_n = w.act_impl + p->n_acts;
   tfrt_run(p, in, out, previous, &w);

@@ -546,6 +546,8 @@ typedef struct {
   int* act_impl;
   int* act_n;         /* per output (index = slot - n_in): entries used */
   tfx_real* stack;
+  tfx_real* line_a;   /* exact defuzzification: each entry's term at two points of a piece */
+  tfx_real* line_b;
 } tfx_work;
 
 @if act
@@ -826,15 +828,18 @@ TFX_FN void tfx_exact_sweep(const tfx_program* p, const tfx_var* v, const tfx_wo
     /* sample inside the piece: vertical sides sit on its ends */
     xa = x + (x1 - x) / TFX_K(3.0);
     xb = x + TFX_K(2.0) * (x1 - x) / TFX_K(3.0);
+    for (k = 0; k < n; ++k) {
+      const tfx_term* t = p->terms + w->act_term[v->first_act + k];
+      w->line_a[k] = tfx_membership(p, t, xa, sys, w->slot);
+      w->line_b[k] = tfx_membership(p, t, xb, sys, w->slot);
+    }
     y = x;
     while (y < x1) {
       /* next implication kink (a term line crossing its clipping level) after y */
       tfx_real y1 = x1, z = y;
       for (k = 0; k < n; ++k) {
         int e = v->first_act + k;
-        const tfx_term* t = p->terms + w->act_term[e];
-        tfx_real ma = tfx_membership(p, t, xa, sys, w->slot);
-        tfx_real mb = tfx_membership(p, t, xb, sys, w->slot);
+        tfx_real ma = w->line_a[k], mb = w->line_b[k];
         tfx_real level = w->act_impl[e] == TFX_N_BOUNDED_DIFFERENCE
                              ? TFX_K(1.0) - w->act_deg[e] : w->act_deg[e];
         if (w->act_impl[e] != TFX_N_PROD && mb != ma) {
@@ -850,10 +855,9 @@ TFX_FN void tfx_exact_sweep(const tfx_program* p, const tfx_var* v, const tfx_wo
           /* the upper envelope leaves z on the highest line (the steepest among ties) … */
           for (k = 0; k < n; ++k) {
             int e = v->first_act + k;
-            const tfx_term* t = p->terms + w->act_term[e];
             tfx_real i0, i1, s;
-            tfx_implied(w->act_impl[e], w->act_deg[e], xa, tfx_membership(p, t, xa, sys, w->slot),
-                        xb, tfx_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
+            tfx_implied(w->act_impl[e], w->act_deg[e], xa, w->line_a[k], xb, w->line_b[k], z, y1,
+                        &i0, &i1);
             s = (i1 - i0) / (y1 - z);
             /* values within rounding of each other tie: the steeper line leads after z */
             if (best < 0 || i0 > f0 + TFX_TIE * (TFX_K(1.0) + tfx_abs(f0)) ||
@@ -866,11 +870,10 @@ TFX_FN void tfx_exact_sweep(const tfx_program* p, const tfx_var* v, const tfx_wo
           /* … and follows it until a steeper line overtakes it */
           for (k = 0; k < n; ++k) {
             int e = v->first_act + k;
-            const tfx_term* t = p->terms + w->act_term[e];
             tfx_real i0, i1, s;
             if (k == best) continue;
-            tfx_implied(w->act_impl[e], w->act_deg[e], xa, tfx_membership(p, t, xa, sys, w->slot),
-                        xb, tfx_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
+            tfx_implied(w->act_impl[e], w->act_deg[e], xa, w->line_a[k], xb, w->line_b[k], z, y1,
+                        &i0, &i1);
             s = (i1 - i0) / (y1 - z);
             if (s > slope) {
               tfx_real c = z + (f0 - i0) / (s - slope);
@@ -883,10 +886,9 @@ TFX_FN void tfx_exact_sweep(const tfx_program* p, const tfx_var* v, const tfx_wo
         } else {
           for (k = 0; k < n; ++k) {
             int e = v->first_act + k;
-            const tfx_term* t = p->terms + w->act_term[e];
             tfx_real i0, i1;
-            tfx_implied(w->act_impl[e], w->act_deg[e], xa, tfx_membership(p, t, xa, sys, w->slot),
-                        xb, tfx_membership(p, t, xb, sys, w->slot), z, y1, &i0, &i1);
+            tfx_implied(w->act_impl[e], w->act_deg[e], xa, w->line_a[k], xb, w->line_b[k], z, y1,
+                        &i0, &i1);
             f0 += i0;
             f1 += i1;
           }
@@ -1039,6 +1041,29 @@ TFX_FN void tfx_run(const tfx_program* p, const tfx_real* in, tfx_real* out, tfx
         w->slot[v->slot] = TFX_NAN;
         continue;
       }
+@if mamdani
+      if (v->aggregation == TFX_S_MAX && v->defuzzifier <= TFX_D_LOM) {
+        /* max of monotone implications: one entry per term and implication with the largest
+           degree gives the same set, exactly, with fewer terms to evaluate */
+        int a, b, kept = 0, base = v->first_act;
+        for (a = 0; a < n; ++a) {
+          for (b = 0; b < kept; ++b) {
+            if (w->act_term[base + b] == w->act_term[base + a] &&
+                w->act_impl[base + b] == w->act_impl[base + a]) {
+              w->act_deg[base + b] = tfx_max(w->act_deg[base + b], w->act_deg[base + a]);
+              break;
+            }
+          }
+          if (b == kept) {
+            w->act_term[base + kept] = w->act_term[base + a];
+            w->act_impl[base + kept] = w->act_impl[base + a];
+            w->act_deg[base + kept] = w->act_deg[base + a];
+            ++kept;
+          }
+        }
+        n = kept;
+      }
+@endif
       if (n > 0) {
         switch (v->defuzzifier) {
 @if weighted

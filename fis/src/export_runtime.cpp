@@ -532,7 +532,7 @@ TFRT_FN int tfrt_load(const void* data, size_t size, void* arena, size_t arena_s
   model->input_max = ranges + 1;
   model->output_min = ranges + 2 * h.n_in;
   model->output_max = ranges + 2 * h.n_in + 1;
-  model->scratch_bytes = ((size_t)h.n_slots + (size_t)h.n_acts + (size_t)h.stack_size) * sizeof(double) +
+  model->scratch_bytes = ((size_t)h.n_slots + 3u * (size_t)h.n_acts + (size_t)h.stack_size) * sizeof(double) +
                          (2u * (size_t)h.n_acts + (size_t)h.n_out + 1u) * sizeof(int);
   return TFRT_OK;
 }
@@ -558,7 +558,9 @@ TFRT_FN int tfrt_eval(const tfrt_model* model, const double* in, double* out, do
   w.slot = (double*)(void*)base;
   w.act_deg = w.slot + p->n_slots;
   w.stack = w.act_deg + p->n_acts;
-  w.act_term = (int*)(void*)(w.stack + p->stack_size);
+  w.line_a = w.stack + p->stack_size;
+  w.line_b = w.line_a + p->n_acts;
+  w.act_term = (int*)(void*)(w.line_b + p->n_acts);
   w.act_impl = w.act_term + p->n_acts;
   w.act_n = w.act_impl + p->n_acts;
   tfrt_run(p, in, out, previous, &w);

@@ -434,12 +434,14 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   o << fn << "void " << (w.cpp ? std::string("eval") : p + "eval") << "(" << in_decl << ", "
     << out_decl << (state ? ", " + state_type + "* state" : "") << ") {\n";
   o << "  " << real << " slot[" << std::max(fp.n_slots, 1) << "], act_deg[" << fp.n_acts
-    << "], stack[" << fp.stack_size << "];\n";
+    << "], stack[" << fp.stack_size << "], line_a[" << fp.n_acts << "], line_b[" << fp.n_acts
+    << "];\n";
   o << "  int act_term[" << fp.n_acts << "], act_impl[" << fp.n_acts << "], act_n["
     << std::max(n_out, 1) << "];\n";
   o << "  " << p << "work w;\n";
   o << "  w.slot = slot;\n  w.act_deg = act_deg;\n  w.act_term = act_term;\n"
-    << "  w.act_impl = act_impl;\n  w.act_n = act_n;\n  w.stack = stack;\n";
+    << "  w.act_impl = act_impl;\n  w.act_n = act_n;\n  w.stack = stack;\n"
+    << "  w.line_a = line_a;\n  w.line_b = line_b;\n";
   o << "  " << p << "run(&" << p << "tables, in, out, "
     << (state ? "state ? state->previous : 0" : "0") << ", &w);\n}\n";
   if (w.cpp) {

@@ -1,5 +1,5 @@
 // The systems every export test runs on: each rules/*.rules file, each fuzzylite example .fll
-// (read through libfuzzylite itself), and the models of test_models.h that cover what neither
+// (read by ReadFll), and the models of test_models.h that cover what neither
 // reaches (chaining with lock-previous, clamps, every hedge, weighted sum, Tsukamoto, …).
 #pragma once
 
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "compile_harness.h"
-#include "fuzzylite_reference.h"
+#include "terrafis/fis/fll.h"
 #include "terrafis/fis/model.h"
 #include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
@@ -98,14 +98,12 @@ inline LoadedCase LoadExportCase(const ExportCase& c) {
     }
     out.model = file.model();
   } else {
-    try {
-      auto engine = LoadFll(c.path);
-      out.model.source_name = c.path;
-      out.model.systems.push_back(FlSystem(*engine));
-    } catch (const std::exception& e) {
-      out.error = e.what();
+    FllReadResult fll = ReadFll(out.source_text, c.path);
+    if (!fll.ok) {
+      out.error = FormatAll(fll.diagnostics);
       return out;
     }
+    out.model = fll.model;
   }
   out.ok = true;
   return out;

@@ -150,8 +150,7 @@ INSTANTIATE_TEST_SUITE_P(Variants, GeneratedCode, ::testing::Range(0, 8),
 }  // namespace
 }  // namespace terrafis::fis
 
-// libfuzzylite (the reference reader of the .fll examples) exports a `main` of its own command-line
-// tool; defining ours keeps the test runner's. Scratch files go with the process.
+// The test runner's main, so that scratch files go with the process.
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   const int status = RUN_ALL_TESTS();

@@ -19,3 +19,28 @@ add_executable(bench_tuner bench_tuner.cpp)
 target_link_libraries(bench_tuner PRIVATE terrafis::tuner benchmark::benchmark)
 target_compile_definitions(bench_tuner PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(bench_tuner)
+# Generated C (terrafis export --c) against the engine on rules/traversability.rules, and the
+# generated code's object size: the header is exported at build time and compiled as C99 at -O2.
+set(TERRAFIS_EXPORT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/traversability_export.h)
+set(TERRAFIS_EXPORT_C ${CMAKE_CURRENT_BINARY_DIR}/traversability_export.c)
+add_custom_command(OUTPUT ${TERRAFIS_EXPORT_HEADER}
+  COMMAND terrafis export ${TERRAFIS_SOURCE_DIR}/rules/traversability.rules
+    --c ${TERRAFIS_EXPORT_HEADER} --prefix trav
+  DEPENDS terrafis ${TERRAFIS_SOURCE_DIR}/rules/traversability.rules
+  COMMENT "Exporting rules/traversability.rules as C")
+file(WRITE ${TERRAFIS_EXPORT_C} "#include \"traversability_export.h\"\n"
+  "void trav_bench_eval(const double* in, double* out);\n"
+  "int trav_bench_inputs(void);\nint trav_bench_outputs(void);\n"
+  "void trav_bench_eval(const double* in, double* out) { trav_eval(in, out); }\n"
+  "int trav_bench_inputs(void) { return TRAV_N_IN; }\n"
+  "int trav_bench_outputs(void) { return TRAV_N_OUT; }\n")
+set_source_files_properties(${TERRAFIS_EXPORT_C} PROPERTIES OBJECT_DEPENDS ${TERRAFIS_EXPORT_HEADER})
+add_library(bench_export_generated OBJECT ${TERRAFIS_EXPORT_C})
+target_include_directories(bench_export_generated PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+set_target_properties(bench_export_generated PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+target_compile_options(bench_export_generated PRIVATE -O2 -Wall -Wextra -pedantic)
+add_executable(bench_export bench_export.cpp $<TARGET_OBJECTS:bench_export_generated>)
+target_link_libraries(bench_export PRIVATE terrafis::fis benchmark::benchmark m)
+target_compile_definitions(bench_export PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}"
+  "TERRAFIS_EXPORT_OBJECT=\"$<TARGET_OBJECTS:bench_export_generated>\"")
+terrafis_warnings(bench_export)
