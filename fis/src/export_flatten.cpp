@@ -83,14 +83,13 @@ const FormulaCodes& EngineFormulaCodes() {
   static const FormulaCodes codes = [] {
     FormulaCodes c;
     static const char* const kUnary[] = {
-        "-x",       "!x",       "acos(x)",  "asin(x)",  "atan(x)", "ceil(x)",  "cos(x)",
-        "cosh(x)",  "exp(x)",   "fabs(x)",  "floor(x)", "log(x)",  "log10(x)", "round(x)",
-        "sin(x)",   "sinh(x)",  "sqrt(x)",  "tan(x)",   "tanh(x)", "log1p(x)", "acosh(x)",
-        "asinh(x)", "atanh(x)"};
-    static const char* const kBinary[] = {"x+x",      "x-x",      "x*x",     "x/x",      "x%x",
-                                          "x^x",      "x and x",  "x or x",  "gt(x,x)",  "ge(x,x)",
-                                          "eq(x,x)",  "neq(x,x)", "le(x,x)", "lt(x,x)",  "min(x,x)",
-                                          "max(x,x)", "atan2(x,x)", "fmod(x,x)"};
+        "-x",      "!x",      "acos(x)",  "asin(x)",  "atan(x)",  "ceil(x)",  "cos(x)",  "cosh(x)",
+        "exp(x)",  "fabs(x)", "floor(x)", "log(x)",   "log10(x)", "round(x)", "sin(x)",  "sinh(x)",
+        "sqrt(x)", "tan(x)",  "tanh(x)",  "log1p(x)", "acosh(x)", "asinh(x)", "atanh(x)"};
+    static const char* const kBinary[] = {
+        "x+x",     "x-x",     "x*x",      "x/x",      "x%x",        "x^x",
+        "x and x", "x or x",  "gt(x,x)",  "ge(x,x)",  "eq(x,x)",    "neq(x,x)",
+        "le(x,x)", "lt(x,x)", "min(x,x)", "max(x,x)", "atan2(x,x)", "fmod(x,x)"};
     const SlotResolver none = [](std::string_view) { return -1; };
     auto learn = [&](const char* text, int id, std::map<int, int>* into, FormulaOp::Code code) {
       Formula f;

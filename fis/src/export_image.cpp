@@ -87,9 +87,9 @@ ExportResult ExportProgramImage(const Model& model, const ExportOptions& options
     w.F64(v.min);
     w.F64(v.max);
     w.F64(v.default_value);
-    for (int x : {v.slot, v.clamp, v.first_term, v.n_terms, v.aggregation, v.defuzzifier,
-                  v.resolution, v.lock_previous, v.first_nan_dep, v.n_nan_deps, v.first_act,
-                  v.n_act})
+    for (int x :
+         {v.slot, v.clamp, v.first_term, v.n_terms, v.aggregation, v.defuzzifier, v.resolution,
+          v.lock_previous, v.first_nan_dep, v.n_nan_deps, v.first_act, v.n_act})
       w.I32(x);
   }
   for (int c : fp.code) w.I32(c);
@@ -103,8 +103,8 @@ ExportResult ExportProgramImage(const Model& model, const ExportOptions& options
   for (const auto& b : fp.blocks)
     for (int x : {b.conjunction, b.disjunction, b.implication, b.first_rule, b.n_rules}) w.I32(x);
   for (const auto& s : fp.systems)
-    for (int x : {s.first_input, s.n_inputs, s.first_output, s.n_outputs, s.first_block,
-                  s.n_blocks})
+    for (int x :
+         {s.first_input, s.n_inputs, s.first_output, s.n_outputs, s.first_block, s.n_blocks})
       w.I32(x);
   for (const auto& io : fp.inputs) {
     w.F64(io.min);
@@ -117,8 +117,8 @@ ExportResult ExportProgramImage(const Model& model, const ExportOptions& options
   w.Bytes(names.data(), names.size());
   const std::size_t total = w.bytes().size() + 8;
   w.PatchU32(12, static_cast<std::uint32_t>(total));
-  w.U64(Fnv1a64(std::string_view(reinterpret_cast<const char*>(w.bytes().data()),
-                                 w.bytes().size())));
+  w.U64(
+      Fnv1a64(std::string_view(reinterpret_cast<const char*>(w.bytes().data()), w.bytes().size())));
   result.bytes = std::move(w.bytes());
   result.ok = true;
   return result;

@@ -327,10 +327,9 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
     o << "#define " << P << "NAN (" << P << "K(0.0) / " << P << "K(0.0))\n";
     o << "#define " << P << "INF (" << P << "K(1.0) / " << P << "K(0.0))\n";
   }
-  static const char* const kMathFns[] = {"exp",  "sqrt", "log",  "log10", "cos",   "sin",
-                                         "tan",  "asin", "acos", "atan",  "atan2", "sinh",
-                                         "cosh", "tanh", "pow",  "fmod",  "floor", "ceil",
-                                         "log1p", "acosh", "asinh", "atanh"};
+  static const char* const kMathFns[] = {
+      "exp",  "sqrt", "log",  "log10", "cos",  "sin",   "tan",  "asin",  "acos",  "atan",  "atan2",
+      "sinh", "cosh", "tanh", "pow",   "fmod", "floor", "ceil", "log1p", "acosh", "asinh", "atanh"};
   for (const char* f : kMathFns) {
     std::string up = f;
     for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -350,21 +349,45 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   }
   std::string n_in_s = w.cpp ? "N_IN" : P + "N_IN";
   std::string n_out_s = w.cpp ? "N_OUT" : P + "N_OUT";
+  // The interface as data: constexpr arrays in C++; in C, macros that expand to initialisers
+  // (`static const char* const names[] = TRAV_INPUT_NAMES;`), so that a file that does not use
+  // them has no unused constants.
   auto names = [&](const std::string& what, const std::vector<FlatIo>& io, const std::string& n) {
     if (io.empty()) return;
-    o << (w.cpp ? "inline constexpr const char* const " : "static const char* const ") << p << what
-      << "_names[" << n << "] = {";
-    for (std::size_t i = 0; i < io.size(); ++i) o << (i ? ", " : "") << w.Str(io[i].name);
-    o << "};\n" << w.Const() << real << " " << p << what << "_min[" << n << "] = {";
-    for (std::size_t i = 0; i < io.size(); ++i) o << (i ? ", " : "") << w.Real(io[i].min);
-    o << "};\n" << w.Const() << real << " " << p << what << "_max[" << n << "] = {";
-    for (std::size_t i = 0; i < io.size(); ++i) o << (i ? ", " : "") << w.Real(io[i].max);
-    o << "};\n";
+    std::string upper = what;
+    for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    auto list = [&](auto item) {
+      std::string out = "{";
+      for (std::size_t i = 0; i < io.size(); ++i) {
+        if (i) out += ", ";
+        out += item(io[i]);
+      }
+      return out + "}";
+    };
+    const std::string names_list = list([&](const FlatIo& x) { return w.Str(x.name); });
+    const std::string min_list = list([&](const FlatIo& x) { return w.Real(x.min); });
+    const std::string max_list = list([&](const FlatIo& x) { return w.Real(x.max); });
+    if (w.cpp) {
+      o << "inline constexpr const char* const " << p << what << "_names[" << n
+        << "] = " << names_list << ";\n"
+        << "inline constexpr " << real << " " << p << what << "_min[" << n << "] = " << min_list
+        << ";\n"
+        << "inline constexpr " << real << " " << p << what << "_max[" << n << "] = " << max_list
+        << ";\n";
+    } else {
+      o << "#define " << P << upper << "_NAMES " << names_list << "\n"
+        << "#define " << P << upper << "_MIN " << min_list << "\n"
+        << "#define " << P << upper << "_MAX " << max_list << "\n";
+    }
   };
   names("input", fp.inputs, n_in_s);
   names("output", fp.outputs, n_out_s);
-  o << w.Const() << "char " << p << "source_hash[] = \"" << Hex64(Fnv1a64(options.source_text))
-    << "\";\n\n";
+  if (w.cpp) {
+    o << "inline constexpr char source_hash[] = \"" << Hex64(Fnv1a64(options.source_text))
+      << "\";\n\n";
+  } else {
+    o << "#define " << P << "SOURCE_HASH \"" << Hex64(Fnv1a64(options.source_text)) << "\"\n\n";
+  }
 
   // The tables.
   o << Table(

@@ -51,10 +51,11 @@ inline std::vector<ExportCase> AllExportCases() {
     std::string rel = std::filesystem::relative(p, kFuzzyliteExamples).replace_extension().string();
     cases.push_back({"fll_" + TestName(rel), p, ""});
   }
-  for (const char* b : {"traversability_exact", "traversability_sampled", "traversability_bisector",
-                        "traversability_exact_bisector", "traversability_mom", "traversability_som",
-                        "traversability_lom", "traversability_exact_mom", "traversability_exact_som",
-                        "traversability_exact_lom", "chained", "sugeno"})
+  for (const char* b :
+       {"traversability_exact", "traversability_sampled", "traversability_bisector",
+        "traversability_exact_bisector", "traversability_mom", "traversability_som",
+        "traversability_lom", "traversability_exact_mom", "traversability_exact_som",
+        "traversability_exact_lom", "chained", "sugeno"})
     cases.push_back({std::string("model_") + b, "", b});
   return cases;
 }

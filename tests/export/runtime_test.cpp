@@ -88,7 +88,8 @@ TEST_P(RuntimeLoader, EqualsTheEngine) {
   for (std::size_t k = 0; k < rows * no; ++k) {
     const double e = expected[k], a = actual[k];
     if ((std::isnan(e) && std::isnan(a)) || std::fabs(e - a) <= 1e-12) continue;
-    if (mismatches++ == 0) first << "row " << k / no << " output " << k % no << ": " << e << " vs " << a;
+    if (mismatches++ == 0)
+      first << "row " << k / no << " output " << k % no << ": " << e << " vs " << a;
   }
   EXPECT_EQ(mismatches, 0) << first.str();
 }
@@ -153,8 +154,8 @@ TEST(RuntimeImage, TruncatedImagesAreRefused) {
   const std::vector<std::uint8_t> valid = ValidImage();
   std::size_t need = 0;
   EXPECT_EQ(tfrt_arena_size(valid.data(), 0, &need), TFRT_ERR_TRUNCATED);
-  for (std::size_t n : {std::size_t{5}, std::size_t{11}, std::size_t{40},
-                        valid.size() / 2, valid.size() - 1}) {
+  for (std::size_t n :
+       {std::size_t{5}, std::size_t{11}, std::size_t{40}, valid.size() / 2, valid.size() - 1}) {
     std::vector<std::uint8_t> bytes(valid.begin(), valid.begin() + n);
     EXPECT_EQ(LoadImage(bytes).status, TFRT_ERR_TRUNCATED) << n << " bytes";
   }
@@ -165,8 +166,7 @@ TEST(RuntimeImage, ForeignFileIsRefused) {
   bytes[0] = 'X';
   EXPECT_EQ(LoadImage(bytes).status, TFRT_ERR_MAGIC);
   const std::string text = "system x { }\n";
-  EXPECT_EQ(LoadImage(std::vector<std::uint8_t>(text.begin(), text.end())).status,
-            TFRT_ERR_MAGIC);
+  EXPECT_EQ(LoadImage(std::vector<std::uint8_t>(text.begin(), text.end())).status, TFRT_ERR_MAGIC);
 }
 
 TEST(RuntimeImage, InconsistentTablesAreRefusedEvenWithAValidChecksum) {
@@ -222,8 +222,7 @@ TEST(RuntimeImage, StatusStringsNameTheProblem) {
   EXPECT_STREQ(tfrt_status_string(TFRT_ERR_CHECKSUM),
                "program image checksum mismatch (damaged file)");
   EXPECT_STREQ(tfrt_status_string(TFRT_ERR_TRUNCATED), "truncated program image");
-  EXPECT_STREQ(tfrt_status_string(TFRT_ERR_CORRUPT),
-               "corrupt program image (inconsistent tables)");
+  EXPECT_STREQ(tfrt_status_string(TFRT_ERR_CORRUPT), "corrupt program image (inconsistent tables)");
 }
 
 TEST(RuntimeHeader, CheckedInHeaderIsTheGeneratedOne) {
@@ -236,8 +235,12 @@ TEST(RuntimeHeader, CheckedInHeaderIsTheGeneratedOne) {
 
 TEST(RuntimeHeader, CompilesCleanAsC99AndCpp17) {
   auto dir = testing::ScratchDir("runtime_header");
-  testing::WriteText(dir / "use.c", "#include \"terrafis_runtime.h\"\nint main(void) { return tfrt_status_string(0)[0] == 'o' ? 0 : 1; }\n");
-  testing::WriteText(dir / "use.cpp", "#include \"terrafis_runtime.h\"\nint main() { return tfrt_status_string(0)[0] == 'o' ? 0 : 1; }\n");
+  testing::WriteText(dir / "use.c",
+                     "#include \"terrafis_runtime.h\"\nint main(void) { return "
+                     "tfrt_status_string(0)[0] == 'o' ? 0 : 1; }\n");
+  testing::WriteText(dir / "use.cpp",
+                     "#include \"terrafis_runtime.h\"\nint main() { return "
+                     "tfrt_status_string(0)[0] == 'o' ? 0 : 1; }\n");
   const std::string include = " -I" TERRAFIS_SOURCE_DIR "/fis/runtime ";
   for (const char* cc : {"gcc", "clang-14"}) {
     std::string out;

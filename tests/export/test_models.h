@@ -111,22 +111,22 @@ inline Model Chained() {
   s.name = "speed";
   s.inputs.push_back(V("traversability", 0, 10,
                        {T("POOR", TermType::kRamp, {6, 2}), T("GOOD", TermType::kRamp, {4, 8})}));
-  s.inputs.push_back(V("battery", 0, 1,
-                       {T("LOW", TermType::kZShape, {0.1, 0.4}),
-                        T("FULL", TermType::kSShape, {0.3, 0.9})}));
-  Variable out = V("speed", 0, 2,
-                   {T("CRAWL", TermType::kGaussian, {0.2, 0.2}),
-                    T("CRUISE", TermType::kBell, {1.0, 0.3, 2.0}),
-                    T("FAST", TermType::kSigmoid, {1.6, 12.0}, 0.9)});
+  s.inputs.push_back(
+      V("battery", 0, 1,
+        {T("LOW", TermType::kZShape, {0.1, 0.4}), T("FULL", TermType::kSShape, {0.3, 0.9})}));
+  Variable out =
+      V("speed", 0, 2,
+        {T("CRAWL", TermType::kGaussian, {0.2, 0.2}), T("CRUISE", TermType::kBell, {1.0, 0.3, 2.0}),
+         T("FAST", TermType::kSigmoid, {1.6, 12.0}, 0.9)});
   out.defuzzifier.type = DefuzzifierType::kBisector;
   out.defuzzifier.resolution = 200;
   out.lock_previous = true;
   out.default_value = 0.0;
   out.clamp = true;
   s.outputs.push_back(out);
-  Variable mode = V("mode", -1, 1,
-                    {T("BACK", TermType::kTriangle, {-1, -1, 0}),
-                     T("FWD", TermType::kTriangle, {0, 1, 1})});
+  Variable mode =
+      V("mode", -1, 1,
+        {T("BACK", TermType::kTriangle, {-1, -1, 0}), T("FWD", TermType::kTriangle, {0, 1, 1})});
   mode.defuzzifier.type = DefuzzifierType::kMeanOfMaximum;
   mode.defuzzifier.resolution = 0;
   mode.lock_previous = true;
@@ -152,19 +152,20 @@ inline Model Sugeno() {
   System s;
   s.name = "sugeno";
   s.type = SystemType::kTakagiSugeno;
-  s.inputs.push_back(V("a", -1, 1, {T("NEG", TermType::kSigmoid, {0, -6}),
-                                    T("POS", TermType::kSigmoid, {0, 6})}));
-  s.inputs.push_back(V("b", 0, 4, {T("LOW", TermType::kTrapezoid, {0, 0, 1, 3}),
-                                   T("HIGH", TermType::kTrapezoid, {1, 3, 4, 4})}));
-  Variable y = V("y", -10, 10, {T("L1", TermType::kLinear, {2, -1, 0.5}),
-                                T("C", TermType::kConstant, {3}),
-                                T("L2", TermType::kLinear, {-1, 0.25, 1})});
+  s.inputs.push_back(
+      V("a", -1, 1, {T("NEG", TermType::kSigmoid, {0, -6}), T("POS", TermType::kSigmoid, {0, 6})}));
+  s.inputs.push_back(V("b", 0, 4,
+                       {T("LOW", TermType::kTrapezoid, {0, 0, 1, 3}),
+                        T("HIGH", TermType::kTrapezoid, {1, 3, 4, 4})}));
+  Variable y = V("y", -10, 10,
+                 {T("L1", TermType::kLinear, {2, -1, 0.5}), T("C", TermType::kConstant, {3}),
+                  T("L2", TermType::kLinear, {-1, 0.25, 1})});
   y.defuzzifier.type = DefuzzifierType::kWeightedSum;
   y.aggregation = SNorm::kNone;
   s.outputs.push_back(y);
-  Variable z = V("z", 0, 1, {T("UP", TermType::kRamp, {0.1, 0.9}),
-                             T("DOWN", TermType::kRamp, {0.9, 0.2}),
-                             T("CC", TermType::kConcave, {0.3, 0.6})});
+  Variable z = V("z", 0, 1,
+                 {T("UP", TermType::kRamp, {0.1, 0.9}), T("DOWN", TermType::kRamp, {0.9, 0.2}),
+                  T("CC", TermType::kConcave, {0.3, 0.6})});
   z.defuzzifier.type = DefuzzifierType::kWeightedAverage;
   z.aggregation = SNorm::kNone;
   s.outputs.push_back(z);

@@ -53,7 +53,8 @@ TEST(TuneExportCompileEvaluate, TunedTraversabilityRunsAsGeneratedC) {
   ASSERT_TRUE(tuned.ok && start.ok);
   // The labelled samples themselves, then random inputs.
   std::vector<double> in;
-  for (const auto& sample : set.samples) in.insert(in.end(), sample.features.begin(), sample.features.end());
+  for (const auto& sample : set.samples)
+    in.insert(in.end(), sample.features.begin(), sample.features.end());
   const std::size_t ni = tuned.program.num_inputs(), no = tuned.program.num_outputs();
   std::vector<double> random = testing::RandomInputs(tuned.program, 2000, 3);
   in.insert(in.end(), random.begin(), random.end());

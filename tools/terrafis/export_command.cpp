@@ -70,9 +70,7 @@ class ExportCommand : public Command {
     if (!cpp_out_.empty()) emit(cpp_out_, fis::ExportLanguage::kCpp);
     if (!program_out_.empty()) {
       fis::ExportResult result = fis::ExportProgramImage(loaded.model, options);
-      ok = Write(program_out_, result,
-                 std::string(result.bytes.begin(), result.bytes.end())) &&
-           ok;
+      ok = Write(program_out_, result, std::string(result.bytes.begin(), result.bytes.end())) && ok;
     }
     return ok ? kExitOk : kExitBadInput;
   }
