@@ -26,4 +26,10 @@ if(TARGET export_tests)
   target_include_directories(export_tests PRIVATE ${TERRAFIS_SOURCE_DIR}/fis/runtime)
 endif()
 terrafis_test_area(interop_tests ${CMAKE_CURRENT_SOURCE_DIR}/interop terrafis::fis)
+# libfuzzylite is the reference; linked after gtest_main because it exports a main() of its own.
+target_link_libraries(interop_tests PRIVATE fuzzylite)
 terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
+if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
+  target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
+  add_dependencies(tuner_tests terrafis)
+endif()

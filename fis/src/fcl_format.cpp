@@ -803,6 +803,7 @@ class FclReader {
         continue;
       }
       rule.antecedent.pos = rule.pos;
+      detail::AccumulateConsequentHedges(&rule.consequents);
       rule.text = detail::RuleText(system_, rule);
       system_.blocks[pending.block].rules.push_back(std::move(rule));
     }
@@ -842,8 +843,8 @@ ImportResult ReadFcl(std::string_view text, std::string name) {
   return FclReader(text, std::move(name)).Read();
 }
 
-ExportResult WriteFcl(const Model& model, const WriterOptions& options) {
-  ExportResult result;
+WriteResult WriteFcl(const Model& model, const WriteOptions& options) {
+  WriteResult result;
   std::string& why = result.error;
   if (!options.IsValid(&why)) return result;
   if (model.systems.size() != 1) {

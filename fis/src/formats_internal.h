@@ -59,7 +59,7 @@ std::string Where(const System& system, const Variable& variable, bool output);
 // The sample count an integral defuzzifier is written with: its resolution, or
 // options.exact_resolution for an exact one; 0 with `why` when the model is exact and no
 // resolution was given.
-int WrittenResolution(const System& system, const Variable& output, const WriterOptions& options,
+int WrittenResolution(const System& system, const Variable& output, const WriteOptions& options,
                       std::string* why);
 
 // A weighted defuzzifier's explicit type is what fuzzylite's Automatic would infer for these
@@ -85,6 +85,15 @@ bool ParseFuzzyliteRule(std::string_view text, const System& system, Rule* rule,
 // Only the characters valid in an identifier are kept (fuzzylite's Op::validName, with `.` turned
 // into `_` and a leading digit prefixed by `_`), so that an imported name works in .rules text.
 std::string ValidName(std::string_view name);
+
+// fuzzylite 6's Consequent::modify hedges one degree in place, so each conclusion of a rule also
+// receives the hedges of the conclusions before it; the model gives every consequent its own
+// complete list. Readers spell the accumulation out (conclusion k gets its own hedges, then
+// those of conclusion k − 1, applied last to first); writers undo it, refusing a rule whose
+// hedges no fuzzylite text produces.
+void AccumulateConsequentHedges(std::vector<Consequent>* consequents);
+bool SeparateConsequentHedges(const std::vector<Consequent>& consequents,
+                              std::vector<std::vector<Hedge>>* own, std::string* why);
 
 // The one line "if … then …" kept in Rule::text for explanations.
 std::string RuleText(const System& system, const Rule& rule);

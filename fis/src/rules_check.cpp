@@ -198,9 +198,7 @@ class Checker {
 
  private:
   void Error(SourcePos pos, std::string message) { reporter_.Error(pos, std::move(message)); }
-  void Warn(SourcePos pos, std::string message) {
-    warnings_.emplace_back(pos, std::move(message));
-  }
+  void Warn(SourcePos pos, std::string message) { warnings_.emplace_back(pos, std::move(message)); }
 
   static std::string ItemWord(const Item& item) {
     if (item.kind == Kind::kRule) return "if";
@@ -226,14 +224,14 @@ class Checker {
   }
 
   static std::string Quote(const Word& w) {
-    if (w.kind == TokenKind::kString) return "a string";
+    if (w.kind == TokenKind::kString) return QuoteString(w.text);
     return "'" + w.text + "'";
   }
 
   // `keyword VALUE` where VALUE is one of `table`; reports and returns nullopt otherwise.
   template <typename T>
-  std::optional<T> OneOf(const Item& item, const std::vector<Spelling<T>>& table,
-                         const char* what, bool allow_none = true) {
+  std::optional<T> OneOf(const Item& item, const std::vector<Spelling<T>>& table, const char* what,
+                         bool allow_none = true) {
     const std::string& keyword = item.words[0].text;
     std::vector<std::string> names;
     for (const auto& s : table) {
@@ -245,8 +243,8 @@ class Checker {
     }
     const Word& value = item.words[1];
     if (item.words.size() > 2) {
-      Error(item.words[2].pos, "unexpected " + Quote(item.words[2]) + " after '" + keyword +
-                                   " " + value.text + "'");
+      Error(item.words[2].pos,
+            "unexpected " + Quote(item.words[2]) + " after '" + keyword + " " + value.text + "'");
       return std::nullopt;
     }
     for (const auto& s : table) {
@@ -326,7 +324,8 @@ class Checker {
       }
     }
     if (next < item.words.size()) {
-      Error(item.words[next].pos, "unexpected " + Quote(item.words[next]) + " after the defuzzifier");
+      Error(item.words[next].pos,
+            "unexpected " + Quote(item.words[next]) + " after the defuzzifier");
       return std::nullopt;
     }
     return spec;
@@ -334,8 +333,8 @@ class Checker {
 
   bool ExpectNoArgs(const Item& item) {
     if (item.words.size() > 1) {
-      Error(item.words[1].pos, "unexpected " + Quote(item.words[1]) + " after '" +
-                                   item.words[0].text + "'");
+      Error(item.words[1].pos,
+            "unexpected " + Quote(item.words[1]) + " after '" + item.words[0].text + "'");
       return false;
     }
     return true;
@@ -371,20 +370,17 @@ class Checker {
       Error(item.words[2].pos,
             "unexpected " + Quote(item.words[2]) + " after 'system " + system.name + "'");
     }
-    for (std::size_t s = 0; s < model_.systems.size(); ++s) {
-      if (model_.systems[s].name == system.name) {
-        Error(item.words[1].pos, "a system named '" + system.name +
-                                     "' is already defined at line " +
-                                     std::to_string(model_.systems[s].pos.line));
-        return;
-      }
+    if (auto it = system_lines_.find(system.name); it != system_lines_.end()) {
+      Error(item.words[1].pos, "a system named '" + system.name + "' is already defined at line " +
+                                   std::to_string(it->second));
+      return;
     }
 
     SystemSettings settings;
     std::vector<const Item*> inputs, outputs, blocks;
     static const std::vector<std::string> kSystemWords = {
-        "description", "type",  "and",   "or",    "implication", "aggregation",
-        "defuzzifier", "allow", "input", "output", "rules",      "table"};
+        "description", "type",  "and",   "or",     "implication", "aggregation",
+        "defuzzifier", "allow", "input", "output", "rules",       "table"};
     std::unordered_map<std::string, SourcePos> names;  // variable names, in source order
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return;
@@ -395,8 +391,7 @@ class Checker {
         const Word& name = child.words[1];
         if (auto [it, fresh] = names.emplace(name.text, name.pos); !fresh) {
           Error(name.pos, "a variable named '" + name.text + "' is already defined at line " +
-                              std::to_string(it->second.line) + " in system '" + system.name +
-                              "'");
+                              std::to_string(it->second.line) + " in system '" + system.name + "'");
           continue;
         }
       }
@@ -445,8 +440,8 @@ class Checker {
                 "expected 'allow gap' or 'allow contradiction'");
         }
       } else {
-        Error(child.pos, "unknown keyword '" + word + "' in a system" +
-                             DidYouMean(word, kSystemWords));
+        Error(child.pos,
+              "unknown keyword '" + word + "' in a system" + DidYouMean(word, kSystemWords));
       }
     }
 
@@ -514,6 +509,10 @@ class Checker {
       CheckDuplicates(system, settings.allow_contradiction);
       if (!settings.allow_gap) CheckCoverage(system);
     }
+    system_lines_.emplace(system.name, system.pos.line);
+    for (std::size_t o = 0; o < system.outputs.size(); ++o) {
+      earlier_outputs_.emplace(system.outputs[o].name, std::make_pair(model_.systems.size(), o));
+    }
     model_.systems.push_back(std::move(system));
   }
 
@@ -524,10 +523,10 @@ class Checker {
     const bool weighted = spec.type == DefuzzifierType::kWeightedAverage ||
                           spec.type == DefuzzifierType::kWeightedSum;
     if (system.type != SystemType::kMamdani && !weighted) {
-      Error(spec.pos, "a " + std::string(system.type == SystemType::kTakagiSugeno ? "tsk"
-                                                                                 : "tsukamoto") +
-                          " system needs 'defuzzifier weighted_average' or 'weighted_sum', not '" +
-                          spec.spelling + "'");
+      Error(spec.pos,
+            "a " + std::string(system.type == SystemType::kTakagiSugeno ? "tsk" : "tsukamoto") +
+                " system needs 'defuzzifier weighted_average' or 'weighted_sum', not '" +
+                spec.spelling + "'");
       return;
     }
     if (weighted) {
@@ -583,11 +582,9 @@ class Checker {
 
   // Finds an output of an earlier system with this name (the file's chaining).
   const Variable* ChainedOutput(const std::string& name) const {
-    for (const System& s : model_.systems) {
-      const int o = s.FindOutput(name);
-      if (o >= 0) return &s.outputs[o];
-    }
-    return nullptr;
+    const auto it = earlier_outputs_.find(name);
+    if (it == earlier_outputs_.end()) return nullptr;
+    return &model_.systems[it->second.first].outputs[it->second.second];
   }
 
   bool CheckVariable(const Item& item, bool is_output, const System& system, Variable* variable,
@@ -648,7 +645,7 @@ class Checker {
 
     std::unordered_map<std::string, int> term_lines;
     static const std::vector<std::string> kInputWords = {"description", "clamp", "disabled",
-                                                          "term"};
+                                                         "term"};
     static const std::vector<std::string> kOutputWords = {
         "description", "clamp", "disabled", "term", "default", "aggregation", "defuzzifier"};
     for (const Item& child : item.children) {
@@ -680,12 +677,12 @@ class Checker {
         if (auto s = OneOf(child, SNorms(), "aggregation (S-norm)")) own->aggregation = *s;
       } else if (is_output && word == "defuzzifier") {
         if (auto d = ParseDefuzzifier(child)) own->defuzzifier = *d;
-      } else if (!is_output && (word == "default" || word == "aggregation" ||
-                                word == "defuzzifier")) {
+      } else if (!is_output &&
+                 (word == "default" || word == "aggregation" || word == "defuzzifier")) {
         Error(child.pos, "'" + word + "' applies to outputs only");
       } else {
-        Error(child.pos, "unknown keyword '" + word + "' in " + kind + " '" + variable->name +
-                             "'" + DidYouMean(word, is_output ? kOutputWords : kInputWords));
+        Error(child.pos, "unknown keyword '" + word + "' in " + kind + " '" + variable->name + "'" +
+                             DidYouMean(word, is_output ? kOutputWords : kInputWords));
       }
     }
     return true;
@@ -725,9 +722,8 @@ class Checker {
     term->pos = w[1].pos;
     const std::vector<std::string> type_names = NamesOf(TermTypes());
     if (w.size() < 3 || w[2].kind != TokenKind::kIdentifier) {
-      Error(w.size() < 3 ? w[1].pos : w[2].pos,
-            "expected a term type after 'term " + term->name + "' (" + Join(type_names, ", ") +
-                ")");
+      Error(w.size() < 3 ? w[1].pos : w[2].pos, "expected a term type after 'term " + term->name +
+                                                    "' (" + Join(type_names, ", ") + ")");
       return false;
     }
     bool found = false;
@@ -739,8 +735,7 @@ class Checker {
       }
     }
     if (!found) {
-      Error(w[2].pos, "unknown term type '" + w[2].text + "'" +
-                          DidYouMean(w[2].text, type_names));
+      Error(w[2].pos, "unknown term type '" + w[2].text + "'" + DidYouMean(w[2].text, type_names));
       return false;
     }
     const std::string type_name = w[2].text;
@@ -797,14 +792,14 @@ class Checker {
       const int want = static_cast<int>(system.inputs.size()) + 1;
       if (count != want) {
         Error(w[2].pos, "'linear' takes " + std::to_string(want) + " parameter" +
-                            (want == 1 ? "" : "s") + " here (one per input of system '" + system.name +
-                            "' and a constant), found " + std::to_string(count));
+                            (want == 1 ? "" : "s") + " here (one per input of system '" +
+                            system.name + "' and a constant), found " + std::to_string(count));
         return false;
       }
     } else if (term->type == TermType::kDiscrete) {
       if (count < 2 || count % 2 != 0) {
-        Error(w[2].pos, "'discrete' takes pairs of numbers 'x y', found " +
-                            std::to_string(count) + " number" + (count == 1 ? "" : "s"));
+        Error(w[2].pos, "'discrete' takes pairs of numbers 'x y', found " + std::to_string(count) +
+                            " number" + (count == 1 ? "" : "s"));
         return false;
       }
     } else if (count != expected) {
@@ -866,9 +861,8 @@ class Checker {
         Error(w[2].pos, "unexpected " + Quote(w[2]) + " after 'rules " + w[1].text + "'");
       }
     }
-    static const std::vector<std::string> kBlockWords = {"description", "disabled", "and",
-                                                          "or",          "implication", "if",
-                                                          "table"};
+    static const std::vector<std::string> kBlockWords = {"description", "disabled", "and",  "or",
+                                                         "implication", "if",       "table"};
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return;
       if (child.syntax_error) continue;
@@ -892,8 +886,7 @@ class Checker {
         if (auto t = OneOf(child, TNorms(), "implication (T-norm)")) block.implication = *t;
       } else {
         Error(child.pos, "unknown keyword '" + word + "' in a rule block" +
-                             DidYouMean(word, kBlockWords) +
-                             " (rules start with 'if')");
+                             DidYouMean(word, kBlockWords) + " (rules start with 'if')");
       }
     }
   }
@@ -930,8 +923,8 @@ class Checker {
       if (o < 0) {
         std::vector<std::string> outputs;
         for (const Variable& v : system.outputs) outputs.push_back(v.name);
-        Error(node.variable.pos, "'" + name + "' is not an output of system '" + system.name +
-                                     "'" + DidYouMean(name, outputs));
+        Error(node.variable.pos, "'" + name + "' is not an output of system '" + system.name + "'" +
+                                     DidYouMean(name, outputs));
         return false;
       }
       out->variable = VariableRef{true, o};
@@ -942,7 +935,8 @@ class Checker {
         if (system.FindOutput(name) >= 0) {
           Error(node.variable.pos, "'" + name + "' is an output of system '" + system.name +
                                        "'; to read the activation degree of its term write "
-                                       "'activation(" + name + ") is " + node.term.text + "'");
+                                       "'activation(" +
+                                       name + ") is " + node.term.text + "'");
         } else {
           Error(node.variable.pos, "unknown variable '" + name + "' in system '" + system.name +
                                        "'" + DidYouMean(name, VariableNames(system)));
@@ -1263,6 +1257,11 @@ class Checker {
       }
       const int index = arrow ? OutputIndex(system, word) : InputIndex(system, word);
       if (index < 0) return;
+      const std::vector<int>& seen = arrow ? outputs : inputs;
+      if (std::find(seen.begin(), seen.end(), index) != seen.end()) {
+        Error(word.pos, "'" + word.text + "' appears twice in the table header");
+        return;
+      }
       (arrow ? outputs : inputs).push_back(index);
     }
     if (!arrow || outputs.empty() || inputs.empty()) {
@@ -1407,7 +1406,7 @@ class Checker {
 
   void CheckDuplicates(const System& system, bool allow_contradiction) {
     struct Seen {
-      std::unordered_map<std::string, int> conclusions;  // full conclusion key -> line
+      std::unordered_map<std::string, int> conclusions;        // full conclusion key -> line
       std::unordered_map<int, std::pair<int, int>> by_output;  // output -> (term, line)
     };
     std::unordered_map<std::string, Seen> seen;
@@ -1441,7 +1440,8 @@ class Checker {
               Warn(rule.pos, "contradictory rule: the rule at line " +
                                  std::to_string(it->second.second) +
                                  " has the same condition but concludes '" + out.name + " is " +
-                                 out.terms[it->second.first].name + "' (mark the system 'allow "
+                                 out.terms[it->second.first].name +
+                                 "' (mark the system 'allow "
                                  "contradiction' if this is deliberate)");
             }
           }
@@ -1467,21 +1467,27 @@ class Checker {
   // about whether a degree is zero, except for products of tiny degrees).
   static double HedgeDegree(Hedge h, double x) {
     switch (h) {
-      case Hedge::kNot: return 1.0 - x;
-      case Hedge::kVery: return x * x;
-      case Hedge::kSomewhat: return std::sqrt(x);
-      case Hedge::kExtremely: return x <= 0.5 ? 2 * x * x : 1 - 2 * (1 - x) * (1 - x);
-      case Hedge::kSeldom: return x <= 0.5 ? std::sqrt(x / 2) : 1 - std::sqrt((1 - x) / 2);
-      case Hedge::kAny: return 1.0;
+      case Hedge::kNot:
+        return 1.0 - x;
+      case Hedge::kVery:
+        return x * x;
+      case Hedge::kSomewhat:
+        return std::sqrt(x);
+      case Hedge::kExtremely:
+        return x <= 0.5 ? 2 * x * x : 1 - 2 * (1 - x) * (1 - x);
+      case Hedge::kSeldom:
+        return x <= 0.5 ? std::sqrt(x / 2) : 1 - std::sqrt((1 - x) / 2);
+      case Hedge::kAny:
+        return 1.0;
     }
     return x;
   }
 
   struct Grid {
-    std::vector<int> sampled;                    // input index -> grid axis, -1 when not read
-    std::vector<std::vector<double>> points;     // axis -> sample values
+    std::vector<int> sampled;                 // input index -> grid axis, -1 when not read
+    std::vector<std::vector<double>> points;  // axis -> sample values
     std::vector<std::vector<std::vector<double>>> degree;  // input -> term -> sample
-    std::vector<int> at;                         // axis -> current sample
+    std::vector<int> at;                                   // axis -> current sample
   };
 
   static double Degree(const Expression& e, const Grid& g) {
@@ -1557,8 +1563,7 @@ class Checker {
       const Variable& v = system.inputs[i];
       std::vector<double>& xs = g.points[g.sampled[i]];
       for (int k = 0; k < per_axis; ++k) {
-        xs.push_back(k == per_axis - 1 ? v.max
-                                       : v.min + (v.max - v.min) * k / (per_axis - 1));
+        xs.push_back(k == per_axis - 1 ? v.max : v.min + (v.max - v.min) * k / (per_axis - 1));
       }
       for (const Term& t : v.terms) {
         std::vector<double> d;
@@ -1621,6 +1626,9 @@ class Checker {
   Model& model_;
   std::vector<std::pair<SourcePos, std::string>> warnings_;
   std::vector<std::pair<SourcePos, std::string>> notes_;
+  // Hash lookups keep files with many systems linear.
+  std::unordered_map<std::string, int> system_lines_;
+  std::unordered_map<std::string, std::pair<std::size_t, std::size_t>> earlier_outputs_;
 };
 
 }  // namespace

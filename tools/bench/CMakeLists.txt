@@ -19,6 +19,11 @@ add_executable(bench_tuner bench_tuner.cpp)
 target_link_libraries(bench_tuner PRIVATE terrafis::tuner benchmark::benchmark)
 target_compile_definitions(bench_tuner PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(bench_tuner)
+# The .rules front end: parse + check of a 100 000-rule file, fmt, and checking a shipped file.
+add_executable(bench_rules bench_rules.cpp)
+target_link_libraries(bench_rules PRIVATE terrafis::fis benchmark::benchmark)
+target_compile_definitions(bench_rules PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
+terrafis_warnings(bench_rules)
 # Generated C (terrafis export --c) against the engine on rules/traversability.rules, and the
 # generated code's object size: the header is exported at build time and compiled as C99 at -O2.
 set(TERRAFIS_EXPORT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/traversability_export.h)
