@@ -42,6 +42,8 @@ const char* const kRuntimePrologue = R"TFX(/* terrafis runtime: loads and evalua
 
 #define TFRT_FN static inline
 #define TFRT_K(x) x
+#define TFRT_TINY 1e-300
+#define TFRT_TIE 1e-12
 #define TFRT_NAN (0.0 / 0.0)
 #define TFRT_INF (1.0 / 0.0)
 #define TFRT_EXP exp
@@ -268,6 +270,7 @@ TFRT_FN int tfrt_check_formula(const tfrt_program* p, const tfrt_header* h, int 
       case TFRT_F_VAR: if (!tfrt_range(arg, 1, h->n_slots)) return 0; ++depth; break;
       case TFRT_F_INPUT: if (!tfrt_range(arg, 1, h->n_vars)) return 0; ++depth; break;
       case TFRT_F_X: ++depth; break;
+      case TFRT_F_FN1: if (depth < 1 || arg < 0 || arg > 22) return 0; break;
       case TFRT_F_FN2: if (depth < 2 || arg < 0 || arg > 17) return 0; --depth; break;
       default: return 0;
     }
@@ -529,7 +532,7 @@ TFRT_FN int tfrt_load(const void* data, size_t size, void* arena, size_t arena_s
   model->input_max = ranges + 1;
   model->output_min = ranges + 2 * h.n_in;
   model->output_max = ranges + 2 * h.n_in + 1;
-  model->scratch_bytes = ((size_t)h.n_slots + (size_t)h.n_acts + (size_t)h.stack_size) * sizeof(double) +
+  model->scratch_bytes = ((size_t)h.n_slots + 3u * (size_t)h.n_acts + (size_t)h.stack_size) * sizeof(double) +
                          (2u * (size_t)h.n_acts + (size_t)h.n_out + 1u) * sizeof(int);
   return TFRT_OK;
 }
@@ -555,7 +558,9 @@ TFRT_FN int tfrt_eval(const tfrt_model* model, const double* in, double* out, do
   w.slot = (double*)(void*)base;
   w.act_deg = w.slot + p->n_slots;
   w.stack = w.act_deg + p->n_acts;
-  w.act_term = (int*)(void*)(w.stack + p->stack_size);
+  w.line_a = w.stack + p->stack_size;
+  w.line_b = w.line_a + p->n_acts;
+  w.act_term = (int*)(void*)(w.line_b + p->n_acts);
   w.act_impl = w.act_term + p->n_acts;
   w.act_n = w.act_impl + p->n_acts;
   tfrt_run(p, in, out, previous, &w);

@@ -162,6 +162,43 @@ std::string Row(const std::vector<std::string>& fields) {
 }
 std::string I(int v) { return std::to_string(v); }
 
+// The Tsukamoto inverses of the sigmoid and the S/Z shapes are ill-conditioned near 0 and 1
+// (dz/dw = 1 / (slope w (1 - w)) for the sigmoid): single-precision rounding of the degree alone
+// moves them by more than 1e-5 of the range, so such outputs are exported in double only.
+bool SinglePrecisionOk(const Model& model, std::vector<Diagnostic>* diagnostics) {
+  bool ok = true;
+  for (const System& s : model.systems) {
+    for (const Variable& v : s.outputs) {
+      const DefuzzifierType d = v.defuzzifier.type;
+      if (d != DefuzzifierType::kWeightedAverage && d != DefuzzifierType::kWeightedSum) continue;
+      bool all_tsk = true;
+      for (const Term& t : v.terms) {
+        all_tsk = all_tsk && (t.type == TermType::kConstant || t.type == TermType::kLinear ||
+                              t.type == TermType::kFunction);
+      }
+      const bool tsk = v.defuzzifier.weighted == WeightedType::kTakagiSugeno ||
+                       (v.defuzzifier.weighted == WeightedType::kAutomatic && all_tsk);
+      if (tsk) continue;
+      for (const Term& t : v.terms) {
+        if (t.type != TermType::kSigmoid && t.type != TermType::kSShape &&
+            t.type != TermType::kZShape)
+          continue;
+        Diagnostic diag;
+        diag.file = model.source_name;
+        diag.pos = t.pos;
+        diag.message = "output '" + v.name + "': single precision cannot reproduce the Tsukamoto " +
+                       "inverse of " + ToString(t.type) + " term '" + t.name +
+                       "' to 1e-5 of the range (it amplifies rounding near degrees 0 and 1); " +
+                       "export it in double precision";
+        diagnostics->push_back(diag);
+        ok = false;
+        break;
+      }
+    }
+  }
+  return ok;
+}
+
 }  // namespace
 }  // namespace detail
 
@@ -215,6 +252,7 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   }
   FlatProgram fp;
   if (!Flatten(model, &fp, &result.diagnostics)) return result;
+  if (options.single_precision && !SinglePrecisionOk(model, &result.diagnostics)) return result;
 
   Writer w;
   w.cpp = options.language == ExportLanguage::kCpp;
@@ -280,6 +318,8 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   // Scalar helpers the core expects.
   o << "#define " << P << "FN " << (w.cpp ? "inline" : "static inline") << "\n";
   o << "#define " << P << "K(x) " << (w.single ? "x##f" : "x") << "\n";
+  o << "#define " << P << "TINY " << (w.single ? "1e-37f" : "1e-300") << "\n";
+  o << "#define " << P << "TIE " << (w.single ? "4e-6f" : "1e-12") << "\n";
   if (w.cpp) {
     o << "#define " << P << "NAN std::numeric_limits<" << real << ">::quiet_NaN()\n";
     o << "#define " << P << "INF std::numeric_limits<" << real << ">::infinity()\n";
@@ -287,10 +327,9 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
     o << "#define " << P << "NAN (" << P << "K(0.0) / " << P << "K(0.0))\n";
     o << "#define " << P << "INF (" << P << "K(1.0) / " << P << "K(0.0))\n";
   }
-  static const char* const kMathFns[] = {"exp",  "sqrt", "log",  "log10", "cos",   "sin",
-                                         "tan",  "asin", "acos", "atan",  "atan2", "sinh",
-                                         "cosh", "tanh", "pow",  "fmod",  "floor", "ceil",
-                                         "log1p", "acosh", "asinh", "atanh"};
+  static const char* const kMathFns[] = {
+      "exp",  "sqrt", "log",  "log10", "cos",  "sin",   "tan",  "asin",  "acos",  "atan",  "atan2",
+      "sinh", "cosh", "tanh", "pow",   "fmod", "floor", "ceil", "log1p", "acosh", "asinh", "atanh"};
   for (const char* f : kMathFns) {
     std::string up = f;
     for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -310,21 +349,45 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   }
   std::string n_in_s = w.cpp ? "N_IN" : P + "N_IN";
   std::string n_out_s = w.cpp ? "N_OUT" : P + "N_OUT";
+  // The interface as data: constexpr arrays in C++; in C, macros that expand to initialisers
+  // (`static const char* const names[] = TRAV_INPUT_NAMES;`), so that a file that does not use
+  // them has no unused constants.
   auto names = [&](const std::string& what, const std::vector<FlatIo>& io, const std::string& n) {
     if (io.empty()) return;
-    o << (w.cpp ? "inline constexpr const char* const " : "static const char* const ") << p << what
-      << "_names[" << n << "] = {";
-    for (std::size_t i = 0; i < io.size(); ++i) o << (i ? ", " : "") << w.Str(io[i].name);
-    o << "};\n" << w.Const() << real << " " << p << what << "_min[" << n << "] = {";
-    for (std::size_t i = 0; i < io.size(); ++i) o << (i ? ", " : "") << w.Real(io[i].min);
-    o << "};\n" << w.Const() << real << " " << p << what << "_max[" << n << "] = {";
-    for (std::size_t i = 0; i < io.size(); ++i) o << (i ? ", " : "") << w.Real(io[i].max);
-    o << "};\n";
+    std::string upper = what;
+    for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    auto list = [&](auto item) {
+      std::string out = "{";
+      for (std::size_t i = 0; i < io.size(); ++i) {
+        if (i) out += ", ";
+        out += item(io[i]);
+      }
+      return out + "}";
+    };
+    const std::string names_list = list([&](const FlatIo& x) { return w.Str(x.name); });
+    const std::string min_list = list([&](const FlatIo& x) { return w.Real(x.min); });
+    const std::string max_list = list([&](const FlatIo& x) { return w.Real(x.max); });
+    if (w.cpp) {
+      o << "inline constexpr const char* const " << p << what << "_names[" << n
+        << "] = " << names_list << ";\n"
+        << "inline constexpr " << real << " " << p << what << "_min[" << n << "] = " << min_list
+        << ";\n"
+        << "inline constexpr " << real << " " << p << what << "_max[" << n << "] = " << max_list
+        << ";\n";
+    } else {
+      o << "#define " << P << upper << "_NAMES " << names_list << "\n"
+        << "#define " << P << upper << "_MIN " << min_list << "\n"
+        << "#define " << P << upper << "_MAX " << max_list << "\n";
+    }
   };
   names("input", fp.inputs, n_in_s);
   names("output", fp.outputs, n_out_s);
-  o << w.Const() << "char " << p << "source_hash[] = \"" << Hex64(Fnv1a64(options.source_text))
-    << "\";\n\n";
+  if (w.cpp) {
+    o << "inline constexpr char source_hash[] = \"" << Hex64(Fnv1a64(options.source_text))
+      << "\";\n\n";
+  } else {
+    o << "#define " << P << "SOURCE_HASH \"" << Hex64(Fnv1a64(options.source_text)) << "\"\n\n";
+  }
 
   // The tables.
   o << Table(
@@ -394,12 +457,14 @@ ExportResult ExportSource(const Model& model, const ExportOptions& options) {
   o << fn << "void " << (w.cpp ? std::string("eval") : p + "eval") << "(" << in_decl << ", "
     << out_decl << (state ? ", " + state_type + "* state" : "") << ") {\n";
   o << "  " << real << " slot[" << std::max(fp.n_slots, 1) << "], act_deg[" << fp.n_acts
-    << "], stack[" << fp.stack_size << "];\n";
+    << "], stack[" << fp.stack_size << "], line_a[" << fp.n_acts << "], line_b[" << fp.n_acts
+    << "];\n";
   o << "  int act_term[" << fp.n_acts << "], act_impl[" << fp.n_acts << "], act_n["
     << std::max(n_out, 1) << "];\n";
   o << "  " << p << "work w;\n";
   o << "  w.slot = slot;\n  w.act_deg = act_deg;\n  w.act_term = act_term;\n"
-    << "  w.act_impl = act_impl;\n  w.act_n = act_n;\n  w.stack = stack;\n";
+    << "  w.act_impl = act_impl;\n  w.act_n = act_n;\n  w.stack = stack;\n"
+    << "  w.line_a = line_a;\n  w.line_b = line_b;\n";
   o << "  " << p << "run(&" << p << "tables, in, out, "
     << (state ? "state ? state->previous : 0" : "0") << ", &w);\n}\n";
   if (w.cpp) {
