@@ -172,6 +172,15 @@ struct ProgramData {
   static void Install(Program& program, std::shared_ptr<const ProgramData> data) {
     program.data_ = std::move(data);
   }
+  // Write access for UpdateTermParameters(), copy-on-write: data that other Program objects share
+  // (possibly evaluating on other threads) is first copied, so they keep what they had. Every
+  // ProgramData is created non-const (make_shared<ProgramData>), so the const_cast is sound.
+  static ProgramData& Mutable(Program& program) {
+    if (program.data_.use_count() != 1) {
+      program.data_ = std::make_shared<ProgramData>(*program.data_);
+    }
+    return const_cast<ProgramData&>(*program.data_);
+  }
 };
 
 // Aggregated membership of an output at x from the current scratch contents (for Explain()).

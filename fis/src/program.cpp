@@ -31,6 +31,115 @@ constexpr int kMaxExpressionDepth = 2000;
 
 std::size_t AlignUp(std::size_t n) { return (n + 63) & ~std::size_t{63}; }
 
+// What depends on term parameters is computed by the functions below, shared by the compiler and
+// UpdateTermParameters() so that an updated program is exactly a freshly compiled one.
+
+// Whether a term's membership can change from one evaluation to the next.
+bool IsDynamicTerm(const ProgramData& pd, const CTerm& t) {
+  if (t.type == TermType::kLinear) return true;
+  if (t.type == TermType::kFunction) return t.formula < 0 || !pd.formulas[t.formula].slots.empty();
+  return false;
+}
+
+double StaticTermValue(const ProgramData& pd, const CTerm& t, double x) {
+  const double* p = pd.params.data() + t.param_offset;
+  if (t.type == TermType::kConstant) return p[0];
+  if (t.type == TermType::kFunction) {
+    std::vector<double> stack(pd.formulas[t.formula].max_stack + 1);
+    const Formula& f = pd.formulas[t.formula];
+    return EvaluateFormula(f.ops.data(), f.ops.size(), nullptr, x, stack.data());
+  }
+  return ShapeMembership(t.type, p, t.param_count, t.height, x);
+}
+
+// The sampled memberships of one output term (local index `local_term`) of a `resolution N`
+// output, in place in ProgramData::tables; dynamic terms are evaluated per row instead (zeros).
+void FillTable(ProgramData& pd, const COutput& co, int local_term) {
+  const int n = co.resolution;
+  const CTerm& term = pd.terms[pd.out_terms[co.term_begin + local_term]];
+  double* table = pd.tables.data() + co.table_offset + static_cast<std::size_t>(local_term) * n;
+  const bool dynamic = IsDynamicTerm(pd, term);
+  for (int i = 0; i < n; ++i) {
+    table[i] = dynamic ? 0.0 : StaticTermValue(pd, term, pd.samples[co.sample_offset + i]);
+  }
+}
+
+int CountFirings(const ProgramData& pd, const COutput& co, int local_term) {
+  int n = 0;
+  const int global = co.term_begin + local_term;
+  for (const CConsequent& c : pd.consequents) {
+    if (c.out_term == global) ++n;
+  }
+  return n;
+}
+
+// The static intervals of an exact output (between the knots of its terms) and the linear piece of
+// every term on each, appended to `intervals` and `pieces`; sets co's interval range and polyline
+// capacity (the points the non-centroid exact defuzzifiers write; the centroid needs none).
+void BuildIntervals(const ProgramData& pd, COutput& co, std::vector<CInterval>* intervals,
+                    std::vector<CPiece>* pieces) {
+  std::vector<double> knots{co.min, co.max};
+  for (int t = co.term_begin; t < co.term_end; ++t) {
+    const CTerm& term = pd.terms[pd.out_terms[t]];
+    PiecewiseLinearKnots(term.type, pd.params.data() + term.param_offset, term.param_count,
+                         [&](double k) {
+                           if (std::isfinite(k) && k > co.min && k < co.max) knots.push_back(k);
+                         });
+  }
+  std::sort(knots.begin(), knots.end());
+  knots.erase(std::unique(knots.begin(), knots.end()), knots.end());
+  co.interval_begin = static_cast<int>(intervals->size());
+  int capacity = 0;
+  for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
+    CInterval in;
+    in.x0 = knots[k];
+    in.x1 = knots[k + 1];
+    in.piece_begin = static_cast<int>(pieces->size());
+    if (co.term_end - co.term_begin <= 64) in.term_mask = 0;
+    const double xa = in.x0 + (in.x1 - in.x0) / 3.0;
+    const double xb = in.x0 + 2.0 * (in.x1 - in.x0) / 3.0;
+    int per_term_firings = 0;
+    for (int t = co.term_begin; t < co.term_end; ++t) {
+      const CTerm& term = pd.terms[pd.out_terms[t]];
+      const double ya = StaticTermValue(pd, term, xa);
+      const double yb = StaticTermValue(pd, term, xb);
+      if (ya == 0.0 && yb == 0.0) continue;
+      CPiece piece;
+      piece.local_term = t - co.term_begin;
+      piece.beta = (yb - ya) / (xb - xa);
+      piece.alpha = ya - piece.beta * (xa - in.x0);  // value at x0
+      if (piece.beta != 0.0) in.flat = false;
+      if (co.term_end - co.term_begin <= 64) {
+        in.term_mask |= std::uint64_t{1} << piece.local_term;
+      }
+      pieces->push_back(piece);
+      if (!co.merged) per_term_firings += CountFirings(pd, co, piece.local_term);
+    }
+    in.piece_end = static_cast<int>(pieces->size());
+    const int p = in.piece_end - in.piece_begin;
+    // Two points per segment; segments end at candidates (and, bounded, at crossings of 1).
+    capacity += 2 * (co.merged ? 2 + p + 3 * p * (p - 1) / 2 : 2 * (2 + per_term_firings));
+    intervals->push_back(in);
+  }
+  co.interval_end = static_cast<int>(intervals->size());
+  // Room for any parameters of these terms (at most one interval more than knots, every term on
+  // each), so that new term parameters never outgrow a compiled scratch layout; an output whose
+  // worst case is unreasonably large gets room for its current parameters only.
+  const long terms = co.term_end - co.term_begin;
+  long knot_count = 0;
+  for (int t = co.term_begin; t < co.term_end; ++t) {
+    const CTerm& term = pd.terms[pd.out_terms[t]];
+    PiecewiseLinearKnots(term.type, pd.params.data() + term.param_offset, term.param_count,
+                         [&](double) { ++knot_count; });
+  }
+  const long firings = co.firing_capacity;
+  const long worst = (knot_count + 1) * 2 *
+                     (co.merged ? 2 + terms + 3 * terms * (terms - 1) / 2 : 2 * (2 + firings));
+  constexpr long kMaxWorstCasePoints = 1 << 16;
+  if (worst <= kMaxWorstCasePoints) capacity = std::max(capacity, static_cast<int>(worst));
+  co.polyline_capacity = co.defuzzifier == DefuzzifierType::kCentroid ? 0 : capacity;
+}
+
 class Compiler {
  public:
   explicit Compiler(const Model& model) : model_(model) {}
@@ -135,23 +244,7 @@ class Compiler {
     return static_cast<int>(pd_->terms.size()) - 1;
   }
 
-  // Whether a term's membership can change from one evaluation to the next.
-  bool IsDynamic(const CTerm& t) const {
-    if (t.type == TermType::kLinear) return true;
-    if (t.type == TermType::kFunction)
-      return t.formula < 0 || !pd_->formulas[t.formula].slots.empty();
-    return false;
-  }
-  double StaticValue(const CTerm& t, double x) const {
-    const double* p = pd_->params.data() + t.param_offset;
-    if (t.type == TermType::kConstant) return p[0];
-    if (t.type == TermType::kFunction) {
-      std::vector<double> stack(pd_->formulas[t.formula].max_stack + 1);
-      const Formula& f = pd_->formulas[t.formula];
-      return EvaluateFormula(f.ops.data(), f.ops.size(), nullptr, x, stack.data());
-    }
-    return ShapeMembership(t.type, p, t.param_count, t.height, x);
-  }
+  bool IsDynamic(const CTerm& t) const { return IsDynamicTerm(*pd_, t); }
 
   struct SystemContext {
     int index = 0;
@@ -553,13 +646,9 @@ class Compiler {
     const double dx = (co.max - co.min) / n;
     for (int i = 0; i < n; ++i) pd_->samples.push_back(co.min + (i + 0.5) * dx);
     co.table_offset = static_cast<int>(pd_->tables.size());
-    for (int t = co.term_begin; t < co.term_end; ++t) {
-      const CTerm& term = pd_->terms[pd_->out_terms[t]];
-      for (int i = 0; i < n; ++i) {
-        const double x = pd_->samples[co.sample_offset + i];
-        pd_->tables.push_back(IsDynamic(term) ? 0.0 : StaticValue(term, x));
-      }
-    }
+    const int terms = co.term_end - co.term_begin;
+    pd_->tables.resize(pd_->tables.size() + static_cast<std::size_t>(terms) * n);
+    for (int t = 0; t < terms; ++t) FillTable(*pd_, co, t);
   }
 
   void CompileExact(COutput& co, const Variable& var, const std::set<TNorm>& implications) {
@@ -587,61 +676,8 @@ class Compiler {
                          "implication operator); give a resolution");
       return;
     }
-    std::vector<double> knots{co.min, co.max};
-    for (int t = co.term_begin; t < co.term_end; ++t) {
-      const CTerm& term = pd_->terms[pd_->out_terms[t]];
-      PiecewiseLinearKnots(term.type, pd_->params.data() + term.param_offset, term.param_count,
-                           [&](double k) {
-                             if (std::isfinite(k) && k > co.min && k < co.max) knots.push_back(k);
-                           });
-    }
-    std::sort(knots.begin(), knots.end());
-    knots.erase(std::unique(knots.begin(), knots.end()), knots.end());
-    co.interval_begin = static_cast<int>(pd_->intervals.size());
-    int capacity = 0;
-    for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
-      CInterval in;
-      in.x0 = knots[k];
-      in.x1 = knots[k + 1];
-      in.piece_begin = static_cast<int>(pd_->pieces.size());
-      if (co.term_end - co.term_begin <= 64) in.term_mask = 0;
-      const double xa = in.x0 + (in.x1 - in.x0) / 3.0;
-      const double xb = in.x0 + 2.0 * (in.x1 - in.x0) / 3.0;
-      int per_term_firings = 0;
-      for (int t = co.term_begin; t < co.term_end; ++t) {
-        const CTerm& term = pd_->terms[pd_->out_terms[t]];
-        const double ya = StaticValue(term, xa);
-        const double yb = StaticValue(term, xb);
-        if (ya == 0.0 && yb == 0.0) continue;
-        CPiece piece;
-        piece.local_term = t - co.term_begin;
-        piece.beta = (yb - ya) / (xb - xa);
-        piece.alpha = ya - piece.beta * (xa - in.x0);  // value at x0
-        if (piece.beta != 0.0) in.flat = false;
-        if (co.term_end - co.term_begin <= 64) {
-          in.term_mask |= std::uint64_t{1} << piece.local_term;
-        }
-        pd_->pieces.push_back(piece);
-        per_term_firings += CountFirings(co, piece.local_term);
-      }
-      in.piece_end = static_cast<int>(pd_->pieces.size());
-      const int p = in.piece_end - in.piece_begin;
-      // Two points per segment; segments end at candidates (and, bounded, at crossings of 1).
-      capacity += 2 * (co.merged ? 2 + p + 3 * p * (p - 1) / 2 : 2 * (2 + per_term_firings));
-      pd_->intervals.push_back(in);
-    }
-    co.interval_end = static_cast<int>(pd_->intervals.size());
-    co.polyline_capacity = capacity;
-    max_polyline_ = std::max(max_polyline_, capacity);
-  }
-
-  int CountFirings(const COutput& co, int local_term) const {
-    int n = 0;
-    const int global = co.term_begin + local_term;
-    for (const CConsequent& c : pd_->consequents) {
-      if (c.out_term == global) ++n;
-    }
-    return n;
+    BuildIntervals(*pd_, co, &pd_->intervals, &pd_->pieces);
+    max_polyline_ = std::max(max_polyline_, co.polyline_capacity);
   }
 
   void Layout() {
@@ -699,6 +735,128 @@ int Program::FindOutput(const std::string& name) const {
 const Model& Program::model() const { return data_->model; }
 
 CompileResult Compile(const Model& model) { return detail::Compiler(model).Run(); }
+
+namespace detail {
+namespace {
+
+bool SameBits(const double* a, const double* b, std::size_t n) {
+  return n == 0 || std::memcmp(a, b, n * sizeof(double)) == 0;
+}
+
+// Whether `tuned` has the term layout `pd` was compiled for, and parameters Compile() accepts.
+bool SameTermLayout(const ProgramData& pd, const Model& tuned) {
+  const Model& model = pd.model;
+  if (tuned.systems.size() != model.systems.size()) return false;
+  auto same_variables = [](const std::vector<Variable>& a, const std::vector<Variable>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t v = 0; v < a.size(); ++v) {
+      if (a[v].terms.size() != b[v].terms.size()) return false;
+      for (std::size_t t = 0; t < a[v].terms.size(); ++t) {
+        const Term& x = a[v].terms[t];
+        const Term& y = b[v].terms[t];
+        if (x.type != y.type || x.params.size() != y.params.size()) return false;
+        if (x.type == TermType::kFunction && x.formula != y.formula) return false;
+        if (x.type == TermType::kDiscrete) {
+          for (std::size_t i = 2; i < y.params.size(); i += 2) {
+            if (y.params[i] < y.params[i - 2]) return false;  // Compile() rejects it
+          }
+        }
+      }
+    }
+    return true;
+  };
+  for (std::size_t s = 0; s < model.systems.size(); ++s) {
+    if (!same_variables(model.systems[s].inputs, tuned.systems[s].inputs) ||
+        !same_variables(model.systems[s].outputs, tuned.systems[s].outputs))
+      return false;
+  }
+  return true;
+}
+
+// Copies the parameters and heights of `source`'s terms into pd.params/pd.terms (compiled term
+// order: per system, its inputs' terms then its outputs' terms) and refreshes the membership
+// tables of the sampled output terms that changed. Returns whether an exact output's term changed
+// (its intervals must be rebuilt).
+bool CopyTermParameters(ProgramData& pd, const Model& source) {
+  bool exact_changed = false;
+  std::size_t k = 0;
+  int global_output = 0;
+  for (const System& system : source.systems) {
+    for (const Variable& v : system.inputs) {
+      for (const Term& t : v.terms) {
+        CTerm& ct = pd.terms[k++];
+        std::copy(t.params.begin(), t.params.end(), pd.params.begin() + ct.param_offset);
+        ct.height = t.height;
+      }
+    }
+    for (const Variable& v : system.outputs) {
+      const COutput& co = pd.out[global_output++];
+      for (std::size_t j = 0; j < v.terms.size(); ++j) {
+        const Term& t = v.terms[j];
+        CTerm& ct = pd.terms[k++];
+        double* p = pd.params.data() + ct.param_offset;
+        if (SameBits(p, t.params.data(), t.params.size()) && ct.height == t.height) continue;
+        std::copy(t.params.begin(), t.params.end(), p);
+        ct.height = t.height;
+        if (co.weighted) continue;  // weighted defuzzifiers read the parameters directly
+        if (co.resolution > 0) {
+          FillTable(pd, co, static_cast<int>(j));
+        } else {
+          exact_changed = true;
+        }
+      }
+    }
+  }
+  return exact_changed;
+}
+
+}  // namespace
+}  // namespace detail
+
+bool UpdateTermParameters(Program& program, const Model& tuned) {
+  using detail::ProgramData;
+  if (!detail::SameTermLayout(program.data(), tuned)) return false;
+  ProgramData& pd = ProgramData::Mutable(program);
+  if (detail::CopyTermParameters(pd, tuned)) {
+    std::vector<detail::CInterval> intervals;
+    std::vector<detail::CPiece> pieces;
+    intervals.reserve(pd.intervals.size());
+    pieces.reserve(pd.pieces.size());
+    std::vector<detail::COutput> out = pd.out;
+    std::size_t needed = 0;
+    for (detail::COutput& co : out) {
+      if (co.weighted || co.resolution != 0) continue;
+      detail::BuildIntervals(pd, co, &intervals, &pieces);
+      needed = std::max(needed, 2 * sizeof(double) * static_cast<std::size_t>(co.polyline_capacity));
+    }
+    // The scratch layout is fixed at compile time (Scratch objects made for the program stay
+    // valid); tuned terms needing a longer polyline than it has room for need a fresh Compile().
+    if (needed > pd.scratch_size - pd.off_points) {
+      detail::CopyTermParameters(pd, pd.model);
+      return false;
+    }
+    pd.intervals = std::move(intervals);
+    pd.pieces = std::move(pieces);
+    pd.out = std::move(out);
+  }
+  // The program's model records the parameters it now evaluates.
+  for (std::size_t s = 0; s < tuned.systems.size(); ++s) {
+    System& system = pd.model.systems[s];
+    auto copy = [](std::vector<Variable>& to, const std::vector<Variable>& from) {
+      for (std::size_t v = 0; v < from.size(); ++v) {
+        for (std::size_t t = 0; t < from[v].terms.size(); ++t) {
+          Term& term = to[v].terms[t];
+          std::copy(from[v].terms[t].params.begin(), from[v].terms[t].params.end(),
+                    term.params.begin());
+          term.height = from[v].terms[t].height;
+        }
+      }
+    };
+    copy(system.inputs, tuned.systems[s].inputs);
+    copy(system.outputs, tuned.systems[s].outputs);
+  }
+  return true;
+}
 
 Scratch::Scratch(const Program& program) : size_(program.data().scratch_size) {
   buffer_ = ::operator new (size_ ? size_ : 64, std::align_val_t{64});

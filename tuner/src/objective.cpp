@@ -20,7 +20,9 @@ bool Objective::Init(const fis::Model& model, const ParameterSpace* space, const
     if (!compiled.diagnostics.empty()) *error += ": " + compiled.diagnostics.front().Header();
     return false;
   }
-  const fis::Program& program = compiled.program;
+  program_ = compiled.program;
+  scratch_.emplace(program_);
+  const fis::Program& program = program_;
   num_inputs_ = program.num_inputs();
   num_outputs_ = program.num_outputs();
   output_index_ = program.FindOutput(output);
@@ -52,15 +54,19 @@ bool Objective::Init(const fis::Model& model, const ParameterSpace* space, const
 
 double Objective::Run(const fis::Model& model, std::vector<double>* fc) {
   ++evaluations_;
-  fis::CompileResult compiled = fis::Compile(model);
   const std::size_t n = labels_.size();
-  if (!compiled.ok) {
-    // Valid parameters always compile; should one not, every sample counts as failed.
-    if (fc != nullptr) fc->assign(n, std::numeric_limits<double>::quiet_NaN());
-    return nan_penalty_ * static_cast<double>(n);
+  if (!fis::UpdateTermParameters(program_, model)) {
+    // Not a parameter change the program can take in place: compile the model afresh.
+    fis::CompileResult compiled = fis::Compile(model);
+    if (!compiled.ok) {
+      // Valid parameters always compile; should one not, every sample counts as failed.
+      if (fc != nullptr) fc->assign(n, std::numeric_limits<double>::quiet_NaN());
+      return nan_penalty_ * static_cast<double>(n);
+    }
+    program_ = std::move(compiled.program);
+    scratch_.emplace(program_);
   }
-  fis::Scratch scratch(compiled.program);
-  fis::EvaluateBatch(compiled.program, inputs_.data(), n, outputs_.data(), scratch, nullptr);
+  fis::EvaluateBatch(program_, inputs_.data(), n, outputs_.data(), *scratch_, nullptr);
   const double scale = (kLabelMax - kLabelMin) / (output_max_ - output_min_);
   double pi = 0.0;
   for (std::size_t r = 0; r < n; ++r) {

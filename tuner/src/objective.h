@@ -2,10 +2,12 @@
 // compiled program of the model with the box point's parameters applied.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "terrafis/fis/model.h"
+#include "terrafis/fis/program.h"
 #include "terrafis/tuner/labeled_set.h"
 #include "terrafis/tuner/parameter_space.h"
 
@@ -39,6 +41,10 @@ class Objective {
   double Run(const fis::Model& model, std::vector<double>* fc);
 
   fis::Model working_;
+  // The compiled working model, owned by this objective alone: each evaluation only swaps in the
+  // new term parameters (fis::UpdateTermParameters), which costs a fraction of a Compile().
+  fis::Program program_;
+  std::optional<fis::Scratch> scratch_;
   const ParameterSpace* space_ = nullptr;
   std::vector<double> inputs_;  // rows x num_inputs, row-major, in the program's input order
   std::vector<double> labels_;

@@ -61,6 +61,24 @@ struct CompileResult {
 };
 CompileResult Compile(const Model& model);
 
+// Gives a compiled program the term parameters (Term::params and Term::height) of `tuned` without
+// recompiling it: what depends on them (the sampled membership tables of `resolution N` outputs,
+// the intervals and linear pieces of exact ones) is refreshed, everything else is kept, so the
+// result evaluates exactly like Compile(tuned).program. For a tuner, which evaluates thousands of
+// parameter sets of one model.
+//
+// `tuned` must be program.model() with only term parameters changed: same systems, variables and
+// terms, same term types, parameter counts and formulas (checked); its rules, operators, ranges
+// and names are not read (the program keeps its own). Returns false and leaves the program as it
+// was when the term layout differs or the parameters are ones Compile() rejects; compile `tuned`
+// afresh then.
+//
+// Copy-on-write: a Program shares its compiled data with its copies; when the data is shared, the
+// update first makes `program` a private copy, so copies held elsewhere (other threads evaluating
+// them) keep their parameters. Scratch and State objects made for `program` stay valid. As with
+// any object, `program` itself must not be evaluated by another thread while it is updated.
+bool UpdateTermParameters(Program& program, const Model& tuned);
+
 // Per-thread working memory of an evaluation; sized once for a program.
 class Scratch {
  public:
