@@ -298,16 +298,27 @@ struct ActivePiece {
   double y0, slope, degree;
   TNorm implication;
 };
+// kImpl: the implication of every piece when the caller knows it (merged outputs have one):
+// kClip (min), kScale (prod), or kPerPiece (read each piece's).
+enum ImplicationKind { kPerPiece, kClip, kScale };
+template <int kImpl>
+inline bool Clips(const ActivePiece& p) {
+  if constexpr (kImpl == kClip) return true;
+  if constexpr (kImpl == kScale) return false;
+  return p.implication == TNorm::kMinimum;
+}
+template <int kImpl>
 inline double PieceValue(const ActivePiece& p, double x, double x0) {
   const double mu = p.y0 + p.slope * (x - x0);
-  return p.implication == TNorm::kMinimum ? (mu < p.degree ? mu : p.degree) : mu * p.degree;
+  return Clips<kImpl>(p) ? (mu < p.degree ? mu : p.degree) : mu * p.degree;
 }
 
 // Walks the aggregated set of an exact output from left to right as linear segments
 // segment(xa, ya, xb, yb). Within one interval between the output's static knots every active term
 // is one line; the set is linear between the interval ends, the clip crossings and (for max) the
 // pairwise crossings of the lines, so those are the segment ends.
-template <bool kSum, typename Segment>
+// kSkipZero: the caller ignores zero-height segments (the centroid: they add exactly zero).
+template <bool kSum, int kImpl, bool kSkipZero, typename Segment>
 void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Segment& segment) {
   constexpr int kLocal = 64;
   ActivePiece local_pieces[kLocal];
@@ -335,7 +346,7 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
   for (int k = co.interval_begin; k < co.interval_end; ++k) {
     const CInterval& in = intervals[k];
     if (!(in.term_mask & active_terms)) {
-      segment(in.x0, 0.0, in.x1, 0.0);
+      if constexpr (!kSkipZero) segment(in.x0, 0.0, in.x1, 0.0);
       continue;
     }
     int active = 0;
@@ -361,7 +372,7 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
       }
     }
     if (active == 0) {
-      segment(in.x0, 0.0, in.x1, 0.0);
+      if constexpr (!kSkipZero) segment(in.x0, 0.0, in.x1, 0.0);
       continue;
     }
     if (active == 1) {
@@ -369,7 +380,7 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
       const ActivePiece& p = local_pieces[0];
       const double y0 = p.y0, y1 = p.y0 + p.slope * (in.x1 - in.x0);
       double g0, g1;
-      if (p.implication == TNorm::kMinimum) {
+      if (Clips<kImpl>(p)) {
         g0 = y0 < p.degree ? y0 : p.degree;
         g1 = y1 < p.degree ? y1 : p.degree;
         if ((y0 - p.degree) * (y1 - p.degree) < 0.0) {
@@ -400,19 +411,19 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
         double ks[4];
         int nk = 0;
         ks[nk++] = in.x0;
-        if (pa.implication == TNorm::kMinimum && pa.slope != 0.0) {
+        if (Clips<kImpl>(pa) && pa.slope != 0.0) {
           AddCandidate(ks, &nk, in.x0 + (pa.degree - pa.y0) / pa.slope, in.x0, in.x1);
         }
-        if (pb.implication == TNorm::kMinimum && pb.slope != 0.0) {
+        if (Clips<kImpl>(pb) && pb.slope != 0.0) {
           AddCandidate(ks, &nk, in.x0 + (pb.degree - pb.y0) / pb.slope, in.x0, in.x1);
         }
         if (nk == 3 && ks[2] < ks[1]) std::swap(ks[1], ks[2]);
         ks[nk++] = in.x1;
         double xl = ks[0];
-        double al = PieceValue(pa, xl, in.x0), bl = PieceValue(pb, xl, in.x0);
+        double al = PieceValue<kImpl>(pa, xl, in.x0), bl = PieceValue<kImpl>(pb, xl, in.x0);
         for (int c = 1; c < nk; ++c) {
           const double xr = ks[c];
-          const double ar = PieceValue(pa, xr, in.x0), br = PieceValue(pb, xr, in.x0);
+          const double ar = PieceValue<kImpl>(pa, xr, in.x0), br = PieceValue<kImpl>(pb, xr, in.x0);
           const double dl = al - bl, dr = ar - br;
           const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
           if (dl * dr < 0.0) {
@@ -435,10 +446,10 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
     auto raw = [&](double x) {
       double g = 0.0;
       if constexpr (sum) {
-        for (int j = 0; j < active; ++j) g += PieceValue(local_pieces[j], x, in.x0);
+        for (int j = 0; j < active; ++j) g += PieceValue<kImpl>(local_pieces[j], x, in.x0);
       } else {
         for (int j = 0; j < active; ++j) {
-          const double f = PieceValue(local_pieces[j], x, in.x0);
+          const double f = PieceValue<kImpl>(local_pieces[j], x, in.x0);
           g = g < f ? f : g;
         }
       }
@@ -454,18 +465,18 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
     cand[n++] = in.x0;
     for (int j = 0; j < active; ++j) {
       const ActivePiece& p = local_pieces[j];
-      if (p.implication == TNorm::kMinimum && p.slope != 0.0) {
+      if (Clips<kImpl>(p) && p.slope != 0.0) {
         AddCandidate(cand, &n, in.x0 + (p.degree - p.y0) / p.slope, in.x0, in.x1);
       }
     }
     if constexpr (!sum) {
       for (int j = 0; j < active && n < 500; ++j) {
         const ActivePiece& a = local_pieces[j];
-        const bool clip_a = a.implication == TNorm::kMinimum;
+        const bool clip_a = Clips<kImpl>(a);
         const Line la = clip_a ? Line{a.y0, a.slope} : Line{a.y0 * a.degree, a.slope * a.degree};
         for (int i = j + 1; i < active && n < 500; ++i) {
           const ActivePiece& b = local_pieces[i];
-          const bool clip_b = b.implication == TNorm::kMinimum;
+          const bool clip_b = Clips<kImpl>(b);
           const Line lb = clip_b ? Line{b.y0, b.slope} : Line{b.y0 * b.degree, b.slope * b.degree};
           Intersect(la, lb, in.x0, in.x1, cand, &n);
           if (clip_b) Intersect(la, Line{b.degree, 0.0}, in.x0, in.x1, cand, &n);
@@ -494,27 +505,31 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
   }
 }
 
-template <typename Segment>
+template <bool kSkipZero = false, typename Segment>
 void Segments(const ProgramData& pd, const COutput& co, const View& v, Segment&& segment) {
-  if (co.merged)
-    ForEachSegment<false>(pd, co, v, segment);
+  if (!co.merged)
+    ForEachSegment<true, kPerPiece, kSkipZero>(pd, co, v, segment);
+  else if (co.merged_implication == TNorm::kMinimum)
+    ForEachSegment<false, kClip, kSkipZero>(pd, co, v, segment);
   else
-    ForEachSegment<true>(pd, co, v, segment);
+    ForEachSegment<false, kScale, kSkipZero>(pd, co, v, segment);
 }
 
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   const double origin = co.min;  // moments about the range start, for accuracy
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
-    double area = 0.0, moment = 0.0;
-    Segments(pd, co, v, [&](double xa, double ya, double xb, double yb) {
+    // Twice the area and six times the moment: the constant factors are applied once at the end
+    // rather than per segment (a division per segment is what the integration would wait on).
+    double area2 = 0.0, moment6 = 0.0;
+    Segments<true>(pd, co, v, [&](double xa, double ya, double xb, double yb) {
       // Zero-width and zero-height segments add exactly zero: no branch needed.
       const double w = xb - xa;
       xa -= origin;
       xb -= origin;
-      area += 0.5 * w * (ya + yb);
-      moment += w / 6.0 * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
+      area2 += w * (ya + yb);
+      moment6 += w * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
     });
-    return origin + moment / area;
+    return origin + (moment6 / 6.0) / (0.5 * area2);
   }
   // The other defuzzifiers read the set as a polyline of points.
   double* p = v.points;
