@@ -17,6 +17,22 @@ include(GNUInstallDirs)
 
 option(TERRAFIS_BUILD_TESTS "Build the tests" ON)
 option(TERRAFIS_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# Hardening builds (tools/run test, tools/fuzz.sh): every target under AddressSanitizer and
+# UndefinedBehaviorSanitizer, and with TERRAFIS_FUZZ (clang only) the libFuzzer targets.
+option(TERRAFIS_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+option(TERRAFIS_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; implies TERRAFIS_SANITIZE)" OFF)
+if(TERRAFIS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TERRAFIS_FUZZ needs clang (configure with CXX=clang++-14; see tools/fuzz.sh)")
+  endif()
+  set(TERRAFIS_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(TERRAFIS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 set(TERRAFIS_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -28,6 +44,9 @@ add_subdirectory(tools)
 if(TERRAFIS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TERRAFIS_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation: headers, libraries and a terrafisConfig.cmake for find_package(terrafis). The core

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz) with clang-14 under ASan+UBSan in build-fuzz/ and runs
+# each for a bounded time, seeded with the project's own files.
+#   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET…]   (default 30 s; targets: rules fll fis fcl manifest)
+# Corpora grow in build-fuzz/corpus/<target>/ across runs; a crash leaves its input in
+# build-fuzz/artifacts/<target>/ and makes the script exit non-zero (add the input under
+# tests/fuzz/regressions/<target>/ once fixed).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+FUZZ_DIR=${TERRAFIS_FUZZ_DIR:-$ROOT/build-fuzz}
+JOBS=${TERRAFIS_JOBS:-$(nproc)}
+SECONDS_PER_TARGET=${1:-30}
+shift || true
+TARGETS=("$@")
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(rules fll fis fcl manifest)
+EXAMPLES=/usr/share/doc/fuzzylite/examples
+
+if [ ! -f "$FUZZ_DIR/build.ninja" ]; then
+  CC=clang-14 CXX=clang++-14 cmake -S "$ROOT" -B "$FUZZ_DIR" -G Ninja \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTERRAFIS_FUZZ=ON \
+    -DTERRAFIS_BUILD_TESTS=OFF -DTERRAFIS_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+cmake --build "$FUZZ_DIR" -j "$JOBS" --target $(printf 'fuzz_%s ' "${TARGETS[@]}")
+
+seed() {  # seed TARGET DIR: copies the project's files of TARGET's format into DIR
+  local dir=$2
+  case $1 in
+    rules) cp "$ROOT"/rules/*.rules "$dir"/ ;;
+    fll | fis | fcl) find "$EXAMPLES" -name "*.$1" -exec cp -t "$dir" {} + 2>/dev/null || true ;;
+    manifest)
+      for m in "$ROOT"/labeled_sets/*/manifest.csv; do
+        cp "$m" "$dir/$(basename "$(dirname "$m")").csv"
+      done
+      ;;
+  esac
+  if [ -d "$ROOT/tests/fuzz/regressions/$1" ]; then cp "$ROOT/tests/fuzz/regressions/$1"/* "$dir"/ 2>/dev/null || true; fi
+}
+
+status=0
+for t in "${TARGETS[@]}"; do
+  corpus=$FUZZ_DIR/corpus/$t
+  artifacts=$FUZZ_DIR/artifacts/$t
+  mkdir -p "$corpus" "$artifacts"
+  seed "$t" "$corpus"
+  echo "terrafis fuzz: fuzz_$t for ${SECONDS_PER_TARGET}s (corpus $(ls "$corpus" | wc -l) files)"
+  if ! "$FUZZ_DIR/tests/fuzz/fuzz_$t" "$corpus" -max_total_time="$SECONDS_PER_TARGET" \
+    -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$artifacts/" >"$FUZZ_DIR/fuzz_$t.log" 2>&1; then
+    echo "terrafis fuzz: fuzz_$t FAILED; input in $artifacts/, log $FUZZ_DIR/fuzz_$t.log" >&2
+    grep -A30 -m1 'ERROR\|SUMMARY\|deadly' "$FUZZ_DIR/fuzz_$t.log" >&2 || tail -30 "$FUZZ_DIR/fuzz_$t.log" >&2
+    status=1
+  else
+    grep -E 'stat::number_of_executed_units|Done [0-9]+ runs' "$FUZZ_DIR/fuzz_$t.log" | tail -1
+  fi
+done
+exit $status
