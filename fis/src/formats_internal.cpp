@@ -321,7 +321,22 @@ class RuleParser {
     return true;
   }
 
+  // Parentheses and `not` recurse; a bound keeps a hostile file (10 000 `(`) from overflowing the
+  // stack. Hand-written rules never come near it.
+  static constexpr int kMaxNesting = 200;
+
   bool ParseFactor(Expression* out) {
+    if (Peek().kind == RuleToken::kOpen || IsKeyword("not")) {
+      if (depth_ >= kMaxNesting) return Fail("rule is nested too deeply");
+      ++depth_;
+      const bool ok = ParseNested(out);
+      --depth_;
+      return ok;
+    }
+    return ParseProposition(out);
+  }
+
+  bool ParseNested(Expression* out) {
     if (Peek().kind == RuleToken::kOpen) {
       ++pos_;
       if (!ParseOr(out)) return false;
@@ -329,15 +344,12 @@ class RuleParser {
       ++pos_;
       return true;
     }
-    if (IsKeyword("not")) {  // IEC 61131-7: NOT before a condition
-      ++pos_;
-      Expression child;
-      if (!ParseFactor(&child)) return false;
-      out->kind = Expression::Kind::kNot;
-      out->children.push_back(std::move(child));
-      return true;
-    }
-    return ParseProposition(out);
+    ++pos_;  // IEC 61131-7: NOT before a condition
+    Expression child;
+    if (!ParseFactor(&child)) return false;
+    out->kind = Expression::Kind::kNot;
+    out->children.push_back(std::move(child));
+    return true;
   }
 
   bool ParseProposition(Expression* out) {
@@ -421,6 +433,7 @@ class RuleParser {
   std::vector<RuleToken> tokens_;
   const System& system_;
   std::size_t pos_ = 0;
+  int depth_ = 0;  // parentheses and `not`s open around the current position
   std::string* why_ = nullptr;
   std::size_t* offset_ = nullptr;
 };
