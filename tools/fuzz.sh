@@ -27,7 +27,12 @@ seed() {  # seed TARGET DIR: copies the project's files of TARGET's format into 
   local dir=$2
   case $1 in
     rules) cp "$ROOT"/rules/*.rules "$dir"/ ;;
-    fll | fis | fcl) find "$EXAMPLES" -name "*.$1" -exec cp -t "$dir" {} + 2>/dev/null || true ;;
+    fll | fis | fcl)  # examples share file names across folders: name the copies by their path
+      while IFS= read -r f; do
+        local rel=${f#"$EXAMPLES"/}
+        cp "$f" "$dir/${rel//\//_}"
+      done < <(find "$EXAMPLES" -name "*.$1" 2>/dev/null)
+      ;;
     manifest)
       for m in "$ROOT"/labeled_sets/*/manifest.csv; do
         cp "$m" "$dir/$(basename "$(dirname "$m")").csv"
