@@ -28,18 +28,17 @@ std::vector<std::filesystem::path> Inputs(const std::string& target) {
   return files;
 }
 
-// Returns how many inputs were replayed.
-std::size_t Replay(const std::string& target, const Target& run) {
-  std::size_t count = 0;
+void Replay(const std::string& target, const Target& run) {
   for (const auto& path : Inputs(target)) {
     SCOPED_TRACE(path.string());
     std::ifstream in(path, std::ios::binary);
-    ASSERT_TRUE(in) << "cannot read " << path;
+    if (!in) {
+      ADD_FAILURE() << "cannot read " << path;
+      continue;
+    }
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     run(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
-    ++count;
   }
-  return count;
 }
 
 TEST(FuzzRegression, Rules) { Replay("rules", FuzzRules); }
