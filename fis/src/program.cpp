@@ -334,6 +334,9 @@ class Compiler {
       CompileOutput(ctx, o, firing_counts[o], implications[o]);
     }
     cs.output_end = static_cast<int>(pd_->out.size());
+    // An output that failed to compile was not appended; the consequents below would index past
+    // pd_->out, and the program is discarded anyway.
+    if (has_errors_) return;
     for (int c = first_consequent; c < static_cast<int>(pd_->consequents.size()); ++c) {
       CConsequent& cc = pd_->consequents[c];
       const COutput& co = pd_->out[cc.output];
