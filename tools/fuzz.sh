@@ -50,7 +50,7 @@ for t in "${TARGETS[@]}"; do
   seed "$t" "$corpus"
   echo "terrafis fuzz: fuzz_$t for ${SECONDS_PER_TARGET}s (corpus $(ls "$corpus" | wc -l) files)"
   if ! "$FUZZ_DIR/tests/fuzz/fuzz_$t" "$corpus" -max_total_time="$SECONDS_PER_TARGET" \
-    -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -seed="${TERRAFIS_FUZZ_SEED:-1}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" >"$FUZZ_DIR/fuzz_$t.log" 2>&1; then
     echo "terrafis fuzz: fuzz_$t FAILED; input in $artifacts/, log $FUZZ_DIR/fuzz_$t.log" >&2
     grep -A30 -m1 'ERROR\|SUMMARY\|deadly' "$FUZZ_DIR/fuzz_$t.log" >&2 || tail -30 "$FUZZ_DIR/fuzz_$t.log" >&2
