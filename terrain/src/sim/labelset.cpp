@@ -12,6 +12,8 @@
 #include <random>
 #include <sstream>
 
+#include "files.h"
+
 namespace terrafis::terrain {
 namespace {
 
@@ -135,25 +137,6 @@ std::string Fmt(double v, int digits = 4) {
   o.precision(digits);
   o << std::fixed << v;
   return o.str();
-}
-
-bool WriteText(const std::string& path, const std::string& text, std::string* error) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) {
-      if (error) *error = path + ": cannot write";
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    if (error) *error = path + ": cannot write: " + ec.message();
-    return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -323,9 +306,9 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
          << "over the visible ground area in range (pixel footprints from the true depth), and the "
             "slope of a plane fitted to the visible\n"
          << "ground points. The slope is relative to gravity in both.\n";
-  if (!WriteText((dir / "facts.csv").string(), facts, error)) return false;
-  if (!WriteText((dir / "README.md").string(), readme.str(), error)) return false;
-  if (!WriteText((dir / "manifest.csv").string(), manifest, error)) return false;
+  if (!detail::WriteTextAtomically((dir / "facts.csv").string(), facts, error)) return false;
+  if (!detail::WriteTextAtomically((dir / "README.md").string(), readme.str(), error)) return false;
+  if (!detail::WriteTextAtomically((dir / "manifest.csv").string(), manifest, error)) return false;
   if (summary) {
     *summary = "wrote " + std::to_string(o.count) + " stereo pairs to " + o.out_dir +
                " (mean label_raw " + Fmt(sum_raw / o.count, 2) + ", mean label_processed " +

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "files.h"
 #include "scene_builder.h"
 
 namespace terrafis::terrain {
@@ -36,6 +37,10 @@ double PlaneSlopeDeg(const std::vector<Eigen::Vector3d>& pts) {
   return std::atan(std::hypot(s.x(), s.y())) / kDeg;
 }
 
+}  // namespace
+
+namespace detail {
+
 bool WriteTextAtomically(const std::string& path, const std::string& text, std::string* error) {
   const std::string tmp = path + ".tmp";
   {
@@ -55,7 +60,7 @@ bool WriteTextAtomically(const std::string& path, const std::string& text, std::
   return true;
 }
 
-}  // namespace
+}  // namespace detail
 
 bool SimulatorOptions::IsValid(std::string* why) const {
   if (!(truth_range > 0)) {
@@ -364,8 +369,8 @@ bool RunRenderJob(const RenderJobOptions& o, std::string* summary, std::string* 
   if (!sim) return false;
   if (!sim->rig().WriteCalibration((fs::path(o.out_dir) / "calibration.yaml").string(), error))
     return false;
-  if (!WriteTextAtomically((fs::path(o.out_dir) / "world.json").string(), WorldJson(sim->world()),
-                           error))
+  if (!detail::WriteTextAtomically((fs::path(o.out_dir) / "world.json").string(),
+                                   WorldJson(sim->world()), error))
     return false;
   const int frames = o.frames >= 0 ? o.frames : sc.drive.frames;
   std::string truth;
@@ -401,7 +406,7 @@ bool RunRenderJob(const RenderJobOptions& o, std::string* summary, std::string* 
     }
     if (sim->Step(cmd, sc.drive.dt).collided) ++collisions;
   }
-  if (!WriteTextAtomically((fs::path(o.out_dir) / "truth.jsonl").string(), truth, error))
+  if (!detail::WriteTextAtomically((fs::path(o.out_dir) / "truth.jsonl").string(), truth, error))
     return false;
   if (summary) {
     *summary = "rendered " + std::to_string(frames) + " frames of '" + sc.name + "' (seed " +
