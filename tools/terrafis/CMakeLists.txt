@@ -4,6 +4,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 
 add_subdirectory(plot)
+add_subdirectory(label)
 
 # The demo's default system is compiled into the binary, so `terrafis demo` needs no files: the
 # shipped rules/traversability.rules when it exists, otherwise the Howard et al. (2001) Table 2
@@ -27,7 +28,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TERRAFIS_SOURCE
 file(GLOB TERRAFIS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(terrafis ${TERRAFIS_CLI_SOURCES} ${TERRAFIS_DEMO_CPP})
 target_include_directories(terrafis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(terrafis PRIVATE terrafis::fis terrafis::tuner terrafis::terrain terrafis_plot
+target_link_libraries(terrafis PRIVATE terrafis::fis terrafis::tuner terrafis::terrain terrafis_plot terrafis_label
   CLI11::CLI11 fmt::fmt)
 target_compile_definitions(terrafis PRIVATE TERRAFIS_VERSION="${PROJECT_VERSION}"
   TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")

@@ -98,9 +98,15 @@ bool ParseFinite(const std::string& text, double* value) {
   return true;
 }
 
+// Columns starting with "label_" other than the two ratings annotate them (who rated and when,
+// a second rater's ratings: `terrafis label`); the tuner reads none of them.
+bool IsAnnotation(const std::string& column) {
+  return column.rfind("label_", 0) == 0 && column != "label_raw" && column != "label_processed";
+}
+
 bool IsReserved(const std::string& column) {
   return column == "id" || column == "left" || column == "right" || column == "label_raw" ||
-         column == "label_processed";
+         column == "label_processed" || IsAnnotation(column);
 }
 
 }  // namespace
@@ -169,6 +175,8 @@ bool ParseLabeledSet(const std::string& text, const std::string& name, const std
       raw_col = col;
     } else if (column == "label_processed") {
       processed_col = col;
+    } else if (IsAnnotation(column)) {
+      continue;
     } else if (inputs.empty() || std::find(inputs.begin(), inputs.end(), column) != inputs.end()) {
       set->feature_names.push_back(column);
       feature_cols.push_back(col);

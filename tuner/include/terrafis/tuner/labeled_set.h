@@ -5,6 +5,8 @@
 // (relative to the manifest's folder), one column per input of the system being tuned, named after
 // the input, and `label_raw` / `label_processed`: the expert's traversability ratings on 0..10 of
 // the raw and of the processed image (Howard et al. 2001's two DOP phases); either may be empty.
+// Every other column whose name starts with `label_` is an annotation of the ratings (rater, time,
+// a second rater's ratings; written by `terrafis label`) and is ignored.
 #pragma once
 
 #include <string>
