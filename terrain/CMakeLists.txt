@@ -8,9 +8,21 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED osmesa)
+# PCL's plane fit (VoxelGrid + SACSegmentation) for the stereo slope; private to src/stereo/.
+find_package(PCL 1.10 REQUIRED COMPONENTS common filters sample_consensus segmentation)
 
 file(GLOB_RECURSE TERRAFIS_TERRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES})
+# The stereo assessment embeds the shipped rule file, so that it needs no files at run time.
+set(TERRAFIS_TERRAIN_RULES ${TERRAFIS_SOURCE_DIR}/rules/traversability.rules)
+set(TERRAFIS_TERRAIN_RULES_CPP ${CMAKE_CURRENT_BINARY_DIR}/embedded_traversability_rules.cpp)
+add_custom_command(OUTPUT ${TERRAFIS_TERRAIN_RULES_CPP}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${TERRAFIS_TERRAIN_RULES} -DOUTPUT=${TERRAFIS_TERRAIN_RULES_CPP}
+    "-DNAME=rules/traversability.rules" "-DNAMESPACE=terrafis::terrain::detail"
+    "-DHEADER=embedded_traversability_rules.h" "-DPREFIX=kTraversabilityRules"
+    -P ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
+  DEPENDS ${TERRAFIS_TERRAIN_RULES} ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
+  COMMENT "Embedding ${TERRAFIS_TERRAIN_RULES} for the stereo assessment")
+add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES} ${TERRAFIS_TERRAIN_RULES_CPP})
 add_library(terrafis::terrain ALIAS terrafis_terrain)
 set_target_properties(terrafis_terrain PROPERTIES EXPORT_NAME terrain OUTPUT_NAME terrafis_terrain
   POSITION_INDEPENDENT_CODE ON)
@@ -20,7 +32,11 @@ target_include_directories(terrafis_terrain PUBLIC
 target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
 # Eigen is the only third-party library visible in the public headers (header-only).
 target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
-  PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json ${OSMESA_LINK_LIBRARIES})
+  PRIVATE terrafis::fis ${OpenCV_LIBS} ${PCL_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json
+  ${OSMESA_LINK_LIBRARIES})
+target_include_directories(terrafis_terrain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo)
+target_include_directories(terrafis_terrain SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(terrafis_terrain PRIVATE ${PCL_DEFINITIONS})
 # OSMesa by full path (not an imported target), so the installed package needs no pkg-config.
 target_include_directories(terrafis_terrain PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_compile_definitions(terrafis_terrain PRIVATE
@@ -28,5 +44,5 @@ target_compile_definitions(terrafis_terrain PRIVATE
 terrafis_warnings(terrafis_terrain)
 terrafis_install_component(terrain TARGETS terrafis_terrain
   DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d"
-  "yaml-cpp" "nlohmann_json")
+  "yaml-cpp" "nlohmann_json" "PCL COMPONENTS common filters sample_consensus segmentation")
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

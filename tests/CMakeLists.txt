@@ -31,6 +31,14 @@ target_link_libraries(interop_tests PRIVATE fuzzylite)
 # Replays tests/fuzz/regressions/<target>/* through the fuzz targets' code in every build.
 terrafis_test_area(fuzz_regression_tests ${CMAKE_CURRENT_SOURCE_DIR}/fuzz terrafis::tuner)
 terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
+# The stereo assessment: accuracy on rendered scenes, the Middlebury pair (ground truth read with
+# Debian's python3-numpy), and the `terrafis terrain` command's messages.
+terrafis_test_area(stereo_tests ${CMAKE_CURRENT_SOURCE_DIR}/stereo terrafis::terrain opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
+if(TARGET stereo_tests)
+  target_compile_definitions(stereo_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>"
+    TERRAFIS_PYTHON3="/usr/bin/python3")
+  add_dependencies(stereo_tests terrafis)
+endif()
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)

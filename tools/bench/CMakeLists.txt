@@ -28,6 +28,10 @@ terrafis_warnings(bench_rules)
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE terrafis::terrain benchmark::benchmark)
 terrafis_warnings(bench_sim)
+# Stereo terrain assessment: full pipeline at 640x480 (target >= 10 Hz) with per-stage shares.
+add_executable(bench_stereo bench_stereo.cpp)
+target_link_libraries(bench_stereo PRIVATE terrafis::terrain benchmark::benchmark)
+terrafis_warnings(bench_stereo)
 # Generated C (terrafis export --c) against the engine on rules/traversability.rules, and the
 # generated code's object size: the header is exported at build time and compiled as C99 at -O2.
 set(TERRAFIS_EXPORT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/traversability_export.h)

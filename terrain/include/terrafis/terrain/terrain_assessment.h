@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,19 +24,70 @@ inline constexpr int kSectorCount = 3;
 // How rocks are told small from large: the paper's pixel count, or metric size from depth.
 enum class RockSizeRule { kPixelCount, kMetricSize };
 
-struct TerrainAssessmentOptions {
-  // Disparity (OpenCV StereoSGBM); the defaults are justified in terrain/README.md.
+// A stereo calibration as a calibration file gives it: both cameras' intrinsics and distortion and
+// the right camera's pose (x_right = R x_left + T, metres). `rectified` is true when the pair
+// needs no remapping (no distortion, R = I, T along -x, equal intrinsics); otherwise the assessor
+// rectifies with cv::stereoRectify. `rig` carries the left camera and the mounting (height,
+// tilt), which the slope needs.
+struct StereoCalibration {
+  CameraRig rig;
+  PinholeCamera right;
+  double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double T[3] = {0, 0, 0};
+  bool rectified = true;
+  // The calibration of a rectified rig (the simulator's): R = I, T = (-baseline, 0, 0).
+  static StereoCalibration FromRig(const CameraRig& rig);
+  bool IsValid(std::string* why) const;
+};
+
+// Reads a stereo calibration (OpenCV FileStorage YAML as CameraRig::WriteCalibration writes it, or
+// any file with M1 D1 M2 D2 R T and image_width/image_height). The text is checked field by field
+// before OpenCV computes anything with it; errors name the file and the field.
+bool ReadStereoCalibration(const std::string& path, StereoCalibration* calibration,
+                           std::string* error);
+
+// StereoSGBM settings (OpenCV). The defaults are the project's, justified in terrain/README.md.
+struct DisparitySettings {
+  int min_disparity = 0;
   int num_disparities = 128;  // multiple of 16
   int block_size = 5;         // odd
+  int p1_per_pixel = 8;       // P1 = p1_per_pixel * channels * block_size^2
+  int p2_per_pixel = 32;      // P2 = p2_per_pixel * channels * block_size^2
+  int disp12_max_diff = 1;
+  int pre_filter_cap = 31;
+  int uniqueness_ratio = 10;
+  int speckle_window = 100;
+  int speckle_range = 2;  // in disparity pixels (OpenCV multiplies by 16 internally)
+  bool three_way = true;  // MODE_SGBM_3WAY (parallel, 8 paths' worth of smoothing for 1/2 the time)
+  bool IsValid(std::string* why) const;
+};
+
+// Disparity of a rectified pair (left-referenced, x_right = x_left - d) in pixels; NaN where the
+// matcher gives none. Images must have equal size; colour images are matched in grey.
+bool ComputeDisparity(const Image8& left, const Image8& right, const DisparitySettings& settings,
+                      std::vector<float>* disparity, std::string* error);
+
+struct TerrainAssessmentOptions {
+  DisparitySettings disparity;
   // Rocks.
   RockSizeRule size_rule = RockSizeRule::kPixelCount;
   int large_rock_pixels = 400;      // kPixelCount: at least this many pixels = large
   double large_rock_height = 0.15;  // kMetricSize: at least this tall above the ground (m) = large
   int min_rock_pixels = 30;         // smaller blobs are not rocks (noise)
+  double min_rock_height = 0.04;    // a target stands at least this far above the local ground (m)
   // Ground considered (m ahead of the camera).
   double min_range = 1.0, max_range = 8.0;
   // Body attitude from the IMU (rad), removed from the plane fit's incline; 0 = level body.
   double body_pitch = 0, body_roll = 0;
+  // Normalisations (terrain/README.md): what maps to 1.0 on each input of the rule base.
+  double small_rocks_full = 0.5;  // small rocks per m² of visible ground
+  double large_rocks_full = 0.2;  // large rocks per m² of visible ground
+  double separation_full = 3.0;   // mean nearest-neighbour gap between rocks (m)
+  double max_slope_deg = 30;      // the steepest incline the rover is rated for
+  // Too little ground → unknown: fewer 3-D ground points than this (in a view or sector), or less
+  // ground area than min_ground_area_m2.
+  int min_ground_points = 300;
+  double min_ground_area_m2 = 0.5;
   bool IsValid(std::string* why) const;
 };
 
@@ -44,6 +96,7 @@ struct DetectedRock {
   int bbox[4] = {0, 0, 0, 0};  // x_min, y_min, x_max, y_max (inclusive), left image
   double distance = 0;         // m, NaN when no depth
   double height = 0;           // above the fitted ground (m), NaN when no depth
+  double width = 0;            // across the view (m), NaN when no depth
   bool large = false;
   Sector sector = Sector::kFront;
 };
@@ -60,6 +113,8 @@ struct TerrainVerdict {
   double traversability = 0;  // Table 2 output, 0..10
   double ground_area_m2 = 0;  // visible ground assessed
   int small_count = 0, large_count = 0;
+  double separation_m = 0;  // mean nearest-neighbour gap between rocks before normalisation
+  int ground_points = 0;    // 3-D ground points the slope was fitted to
 };
 
 struct TerrainAssessment {
@@ -67,6 +122,12 @@ struct TerrainAssessment {
   std::array<TerrainVerdict, kSectorCount> sectors;  // left, front, right
   std::vector<DetectedRock> rocks;
   double horizon_row = 0;  // image row of the horizon line at the image centre; NaN if none
+  // Per image column, the row of the horizon line (the top of the visible ground); -1 where the
+  // column shows no ground.
+  std::vector<int> horizon;
+  // Per pixel of the (rectified) left image: index into `rocks`, or -1.
+  int width = 0, height = 0;
+  std::vector<std::int32_t> rock_labels;
   // Stage timings (ms) for the benchmark's breakdown.
   double ms_disparity = 0, ms_rocks = 0, ms_plane = 0, ms_fuzzy = 0;
 };
@@ -84,16 +145,27 @@ class TerrainAssessor {
   static std::unique_ptr<TerrainAssessor> Create(const CameraRig& rig,
                                                  const TerrainAssessmentOptions& options,
                                                  const std::string& rules_path, std::string* error);
+  // As above, for a calibration that may need rectification.
+  static std::unique_ptr<TerrainAssessor> Create(const StereoCalibration& calibration,
+                                                 const TerrainAssessmentOptions& options,
+                                                 const std::string& rules_path, std::string* error);
   ~TerrainAssessor();
   // Left and right of one rig; false with a reason (naming nothing: the caller names files) when
   // the images do not match the calibration or each other.
   bool Assess(const Image8& left, const Image8& right, TerrainAssessment* result,
               TerrainDebugImages* debug, std::string* error);
+  // Body attitude for the next Assess calls (from the IMU), in rad.
+  void SetBodyAttitude(double pitch, double roll);
+  const TerrainAssessmentOptions& options() const;
 
  private:
   TerrainAssessor();
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The rule file embedded in the library (rules/traversability.rules at build time).
+const char* EmbeddedTraversabilityRulesName();
+const char* EmbeddedTraversabilityRulesText();
 
 }  // namespace terrafis::terrain

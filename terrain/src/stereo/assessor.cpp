@@ -1,0 +1,675 @@
+// The stereo terrain assessment of Howard, Tunstel, Edwards and Carlson (2001), Section 2: a stereo
+// pair → disparity → 3-D points in a gravity-aligned frame → ground plane, horizon line, rocks on
+// the ground (ground signature, edges, region growing, connected targets), small/large rock
+// concentration and separation, slope → the traversability rule base (Tables 1 and 2), for the
+// whole view and its left/front/right thirds.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "embedded_traversability_rules.h"
+#include "stereo_internal.h"
+#include "terrafis/fis/formats.h"
+#include "terrafis/fis/program.h"
+
+namespace terrafis::terrain {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// 3-D points are taken on every second pixel in both directions for the plane fits and the local
+// ground grid: a quarter of the work, and still thousands of points per sector.
+constexpr int kPointStep = 2;
+constexpr double kVoxel = 0.05;           // m, the plane fit's voxel grid
+constexpr double kInlierDistance = 0.05;  // m, RANSAC inlier band around the ground plane
+constexpr double kGroundCell = 1.0;       // m, the local-ground grid that follows gentle undulation
+constexpr double kAreaCell = 0.25;        // m, cells counted for the visible ground area
+
+double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+TerrainVerdict UnknownVerdict(int ground_points) {
+  TerrainVerdict v;
+  v.known = false;
+  v.small_rocks = v.large_rocks = v.separation = v.slope = kNaN;
+  v.slope_deg = v.roughness = v.traversability = v.ground_area_m2 = v.separation_m = kNaN;
+  v.small_count = v.large_count = 0;
+  v.ground_points = ground_points;
+  return v;
+}
+
+cv::Mat ViewOf(const Image8& im) {
+  return cv::Mat(im.height, im.width, im.channels == 3 ? CV_8UC3 : CV_8UC1,
+                 const_cast<std::uint8_t*>(im.pixels.data()));
+}
+
+Image8 ImageFrom(const cv::Mat& rgb) {
+  Image8 im;
+  im.width = rgb.cols;
+  im.height = rgb.rows;
+  im.channels = rgb.channels();
+  const cv::Mat c = rgb.isContinuous() ? rgb : rgb.clone();
+  im.pixels.assign(c.data, c.data + c.total() * c.elemSize());
+  return im;
+}
+
+}  // namespace
+
+bool TerrainAssessmentOptions::IsValid(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!disparity.IsValid(why)) return false;
+  if (large_rock_pixels < 1 || min_rock_pixels < 1) return fail("rock pixel counts must be >= 1");
+  if (!(large_rock_height > 0) || !(min_rock_height > 0)) return fail("rock heights must be > 0");
+  if (!(min_range >= 0) || !(max_range > min_range) || max_range > 100)
+    return fail("ranges must satisfy 0 <= min_range < max_range <= 100");
+  if (!std::isfinite(body_pitch) || !std::isfinite(body_roll) || std::abs(body_pitch) > 1.5 ||
+      std::abs(body_roll) > 1.5)
+    return fail("body_pitch and body_roll must be finite and within ±1.5 rad");
+  if (!(small_rocks_full > 0) || !(large_rocks_full > 0) || !(separation_full > 0) ||
+      !(max_slope_deg > 0) || max_slope_deg > 90)
+    return fail("normalisation constants must be > 0 (max_slope_deg <= 90)");
+  if (min_ground_points < 3 || !(min_ground_area_m2 >= 0))
+    return fail("min_ground_points must be >= 3 and min_ground_area_m2 >= 0");
+  return true;
+}
+
+const char* EmbeddedTraversabilityRulesName() { return detail::kTraversabilityRulesName; }
+const char* EmbeddedTraversabilityRulesText() { return detail::kTraversabilityRulesText; }
+
+struct TerrainAssessor::Impl {
+  StereoCalibration calibration;
+  TerrainAssessmentOptions options;
+  PinholeCamera camera;  // of the rectified left image
+  double baseline = 0;
+  bool remap = false;
+  cv::Mat map_left[2], map_right[2];
+  Eigen::Matrix3d body_from_rectified = Eigen::Matrix3d::Identity();
+  fis::Program program;
+  std::optional<fis::Scratch> scratch;
+  int in_small = -1, in_large = -1, in_separation = -1, in_slope = -1;
+  int out_roughness = -1, out_traversability = -1;
+
+  bool Run(const Image8& left, const Image8& right, TerrainAssessment* result,
+           TerrainDebugImages* debug, std::string* error);
+  TerrainVerdict Judge(const detail::GroundPlane& plane, int ground_points, double area,
+                       const std::vector<const DetectedRock*>& rocks,
+                       const std::vector<Eigen::Vector2d>& rock_xy);
+};
+
+TerrainAssessor::TerrainAssessor() : impl_(std::make_unique<Impl>()) {}
+TerrainAssessor::~TerrainAssessor() = default;
+const TerrainAssessmentOptions& TerrainAssessor::options() const { return impl_->options; }
+void TerrainAssessor::SetBodyAttitude(double pitch, double roll) {
+  impl_->options.body_pitch = pitch;
+  impl_->options.body_roll = roll;
+}
+
+std::unique_ptr<TerrainAssessor> TerrainAssessor::Create(const CameraRig& rig,
+                                                         const TerrainAssessmentOptions& options,
+                                                         const std::string& rules_path,
+                                                         std::string* error) {
+  if (!rig.IsStereo()) {
+    if (error) *error = "the camera rig is not a stereo rig (baseline 0)";
+    return nullptr;
+  }
+  return Create(StereoCalibration::FromRig(rig), options, rules_path, error);
+}
+
+std::unique_ptr<TerrainAssessor> TerrainAssessor::Create(const StereoCalibration& calibration,
+                                                         const TerrainAssessmentOptions& options,
+                                                         const std::string& rules_path,
+                                                         std::string* error) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    if (error) *error = "invalid assessment options: " + why;
+    return nullptr;
+  }
+  if (!calibration.IsValid(&why)) {
+    if (error) *error = "invalid calibration: " + why;
+    return nullptr;
+  }
+  std::unique_ptr<TerrainAssessor> a(new TerrainAssessor());
+  Impl& m = *a->impl_;
+  m.calibration = calibration;
+  m.options = options;
+  const PinholeCamera& L = calibration.rig.camera;
+  m.camera = L;
+  m.baseline = calibration.rig.baseline;
+  Eigen::Matrix3d rect_from_left = Eigen::Matrix3d::Identity();
+  if (!calibration.rectified) {
+    const PinholeCamera& R = calibration.right;
+    const cv::Mat K1 = (cv::Mat_<double>(3, 3) << L.fx, 0, L.cx, 0, L.fy, L.cy, 0, 0, 1);
+    const cv::Mat K2 = (cv::Mat_<double>(3, 3) << R.fx, 0, R.cx, 0, R.fy, R.cy, 0, 0, 1);
+    const cv::Mat D1 = (cv::Mat_<double>(1, 5) << L.k1, L.k2, L.p1, L.p2, L.k3);
+    const cv::Mat D2 = (cv::Mat_<double>(1, 5) << R.k1, R.k2, R.p1, R.p2, R.k3);
+    cv::Mat Rm(3, 3, CV_64F), Tm(3, 1, CV_64F);
+    for (int i = 0; i < 9; ++i) Rm.at<double>(i / 3, i % 3) = calibration.R[i];
+    for (int i = 0; i < 3; ++i) Tm.at<double>(i) = calibration.T[i];
+    cv::Mat R1, R2, P1, P2, Q;
+    const cv::Size size(L.width, L.height);
+    try {
+      // alpha 0: only valid pixels in the rectified views, so that no black border reads as sky.
+      cv::stereoRectify(K1, D1, K2, D2, size, Rm, Tm, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
+                        0, size);
+      cv::initUndistortRectifyMap(K1, D1, R1, P1, size, CV_16SC2, m.map_left[0], m.map_left[1]);
+      cv::initUndistortRectifyMap(K2, D2, R2, P2, size, CV_16SC2, m.map_right[0], m.map_right[1]);
+    } catch (const cv::Exception& e) {
+      if (error) *error = std::string("cannot rectify with this calibration: ") + e.what();
+      return nullptr;
+    }
+    m.remap = true;
+    m.camera = PinholeCamera();
+    m.camera.width = L.width;
+    m.camera.height = L.height;
+    m.camera.fx = P1.at<double>(0, 0);
+    m.camera.fy = P1.at<double>(1, 1);
+    m.camera.cx = P1.at<double>(0, 2);
+    m.camera.cy = P1.at<double>(1, 2);
+    m.baseline = -P2.at<double>(0, 3) / P2.at<double>(0, 0);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) rect_from_left(r, c) = R1.at<double>(r, c);
+    if (!(m.baseline > 0)) {
+      if (error) *error = "cannot rectify with this calibration: the baseline is not horizontal";
+      return nullptr;
+    }
+  }
+  m.body_from_rectified = calibration.rig.BodyFromCamera(0).linear() * rect_from_left.transpose();
+
+  fis::ImportResult imported =
+      rules_path.empty() ? fis::ParseModel(detail::kTraversabilityRulesText,
+                                           detail::kTraversabilityRulesName, fis::Format::kRules)
+                         : fis::LoadModel(rules_path);
+  const std::string rules_name = rules_path.empty() ? detail::kTraversabilityRulesName : rules_path;
+  auto first_error = [](const std::vector<fis::Diagnostic>& ds) {
+    for (const fis::Diagnostic& d : ds)
+      if (d.severity == fis::Severity::kError) return d.Format();
+    return std::string("unknown error");
+  };
+  if (!imported.ok) {
+    if (error) *error = first_error(imported.diagnostics);
+    return nullptr;
+  }
+  fis::CompileResult compiled = fis::Compile(imported.model);
+  if (!compiled.ok) {
+    if (error) *error = first_error(compiled.diagnostics);
+    return nullptr;
+  }
+  m.program = compiled.program;
+  m.in_small = m.program.FindInput("small_rocks");
+  m.in_large = m.program.FindInput("large_rocks");
+  m.in_separation = m.program.FindInput("separation");
+  m.in_slope = m.program.FindInput("slope");
+  m.out_roughness = m.program.FindOutput("roughness");
+  m.out_traversability = m.program.FindOutput("traversability");
+  for (const auto& [index, what] : {std::pair{m.in_small, "input 'small_rocks'"},
+                                    {m.in_large, "input 'large_rocks'"},
+                                    {m.in_separation, "input 'separation'"},
+                                    {m.in_slope, "input 'slope'"},
+                                    {m.out_traversability, "output 'traversability'"}}) {
+    if (index < 0) {
+      if (error) *error = rules_name + ": error: the traversability rules need an external " + what;
+      return nullptr;
+    }
+  }
+  m.scratch.emplace(m.program);
+  return a;
+}
+
+bool TerrainAssessor::Assess(const Image8& left, const Image8& right, TerrainAssessment* result,
+                             TerrainDebugImages* debug, std::string* error) {
+  return impl_->Run(left, right, result, debug, error);
+}
+
+TerrainVerdict TerrainAssessor::Impl::Judge(const detail::GroundPlane& plane, int ground_points,
+                                            double area,
+                                            const std::vector<const DetectedRock*>& rocks,
+                                            const std::vector<Eigen::Vector2d>& rock_xy) {
+  if (!plane.ok || ground_points < options.min_ground_points || area < options.min_ground_area_m2 ||
+      !(area > 0))
+    return UnknownVerdict(ground_points);
+  TerrainVerdict v;
+  v.known = true;
+  v.ground_points = ground_points;
+  v.ground_area_m2 = area;
+  for (const DetectedRock* r : rocks) (r->large ? v.large_count : v.small_count)++;
+  v.small_rocks = std::min(1.0, v.small_count / area / options.small_rocks_full);
+  v.large_rocks = std::min(1.0, v.large_count / area / options.large_rocks_full);
+  // Mean gap to the nearest neighbour (edge to edge on the ground); fewer than two rocks leave the
+  // whole view free, which normalises to 1 (FAR).
+  if (rocks.size() >= 2) {
+    double sum = 0;
+    for (std::size_t i = 0; i < rocks.size(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < rocks.size(); ++j) {
+        if (i == j) continue;
+        const double gap = (rock_xy[i] - rock_xy[j]).norm() -
+                           0.5 * (std::isfinite(rocks[i]->width) ? rocks[i]->width : 0) -
+                           0.5 * (std::isfinite(rocks[j]->width) ? rocks[j]->width : 0);
+        best = std::min(best, std::max(0.0, gap));
+      }
+      sum += best;
+    }
+    v.separation_m = sum / static_cast<double>(rocks.size());
+  } else {
+    v.separation_m = options.separation_full;
+  }
+  v.separation = std::min(1.0, v.separation_m / options.separation_full);
+  v.slope_deg = plane.SlopeDeg();
+  v.slope = std::min(1.0, v.slope_deg / options.max_slope_deg);
+
+  std::vector<double> in(program.num_inputs(), kNaN), out(program.num_outputs(), kNaN);
+  in[in_small] = v.small_rocks;
+  in[in_large] = v.large_rocks;
+  in[in_separation] = v.separation;
+  in[in_slope] = v.slope;
+  fis::Evaluate(program, in.data(), out.data(), *scratch);
+  v.roughness = out_roughness >= 0 ? out[out_roughness] : kNaN;
+  v.traversability = out[out_traversability];
+  return v;
+}
+
+bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, TerrainAssessment* result,
+                                TerrainDebugImages* debug, std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  const int W = calibration.rig.camera.width, H = calibration.rig.camera.height;
+  for (const Image8* im : {&left, &right}) {
+    if (im->Empty() || (im->channels != 1 && im->channels != 3) ||
+        im->pixels.size() != static_cast<std::size_t>(im->width) * im->height * im->channels)
+      return fail("empty image or unsupported channel count");
+  }
+  if (left.width != right.width || left.height != right.height)
+    return fail("left and right images differ in size (" + std::to_string(left.width) + "x" +
+                std::to_string(left.height) + " and " + std::to_string(right.width) + "x" +
+                std::to_string(right.height) + ")");
+  if (left.width != W || left.height != H)
+    return fail("the images are " + std::to_string(left.width) + "x" + std::to_string(left.height) +
+                " but the calibration is for " + std::to_string(W) + "x" + std::to_string(H));
+
+  TerrainAssessment& res = *result;
+  res = TerrainAssessment();
+  res.width = W;
+  res.height = H;
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // --- Disparity -------------------------------------------------------------------------------
+  cv::Mat left_gray, right_gray, left_rgb;
+  auto to_gray = [](const Image8& im, cv::Mat* g) {
+    if (im.channels == 3)
+      cv::cvtColor(ViewOf(im), *g, cv::COLOR_RGB2GRAY);
+    else
+      *g = ViewOf(im).clone();
+  };
+  to_gray(left, &left_gray);
+  to_gray(right, &right_gray);
+  if (remap) {
+    cv::remap(left_gray, left_gray, map_left[0], map_left[1], cv::INTER_LINEAR);
+    cv::remap(right_gray, right_gray, map_right[0], map_right[1], cv::INTER_LINEAR);
+  }
+  const cv::Mat disparity = detail::ComputeDisparityMat(left_gray, right_gray, options.disparity);
+  const auto t1 = std::chrono::steady_clock::now();
+  res.ms_disparity = Ms(t0, t1);
+
+  // --- 3-D points in the level frame (x forward, y left, z up against gravity) -----------------
+  // The camera's mounting tilt (calibration) and the body's pitch and roll (IMU) rotate camera
+  // rays into the gravity-aligned frame, so that the plane's incline is relative to gravity.
+  const Eigen::Matrix3d level_from_body =
+      (Eigen::AngleAxisd(-options.body_pitch, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(options.body_roll, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  const Eigen::Matrix3f level_from_camera = (level_from_body * body_from_rectified).cast<float>();
+  const float fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
+  const float cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
+  const float fb = static_cast<float>(camera.fx * baseline);
+  cv::Mat points(H, W, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
+  for (int y = 0; y < H; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; ++x) {
+      if (!(d[x] > 0.25f)) continue;  // NaN or at infinity
+      const float z = fb / d[x];
+      const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
+      const Eigen::Vector3f l = level_from_camera * c;
+      p[x] = cv::Vec3f(l.x(), l.y(), l.z());
+    }
+  }
+  auto range_of = [](const cv::Vec3f& p) { return std::hypot(p[0], p[1]); };
+  const float min_r = static_cast<float>(options.min_range),
+              max_r = static_cast<float>(options.max_range);
+
+  // --- Ground plane (PCL) over the whole view -------------------------------------------------
+  std::vector<Eigen::Vector3f> candidates;
+  candidates.reserve(static_cast<std::size_t>(W) * H / (kPointStep * kPointStep));
+  for (int y = 0; y < H; y += kPointStep) {
+    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; x += kPointStep) {
+      if (!std::isfinite(p[x][0])) continue;
+      const float r = range_of(p[x]);
+      if (r >= min_r && r <= max_r) candidates.emplace_back(p[x][0], p[x][1], p[x][2]);
+    }
+  }
+  const detail::GroundPlane view_plane =
+      detail::FitGroundPlane(candidates, kVoxel, kInlierDistance);
+  const auto t2 = std::chrono::steady_clock::now();
+  res.ms_plane = Ms(t1, t2);
+
+  // --- Horizon line: per column, the top of the run of pixels lying on the ground -------------
+  // A pixel is on the ground when its point lies near the fitted plane (a band that widens with
+  // range, as stereo depth error grows); the horizon is where that stops (backdrop, sky, trees).
+  res.horizon.assign(W, -1);
+  cv::Mat on_ground(H, W, CV_8U, cv::Scalar(0));
+  if (view_plane.ok) {
+    for (int y = 0; y < H; ++y) {
+      const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+      std::uint8_t* g = on_ground.ptr<std::uint8_t>(y);
+      for (int x = 0; x < W; ++x) {
+        if (!std::isfinite(p[x][0])) continue;
+        const double r = range_of(p[x]);
+        if (r > 80) continue;
+        const double h = view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
+        if (std::abs(h) < 0.3 + 0.03 * r) g[x] = 1;
+      }
+    }
+    // The topmost row whose 12 rows below hold at least 8 ground pixels.
+    constexpr int kWindow = 12, kNeed = 8;
+    std::vector<int> raw(W, -1);
+    for (int x = 0; x < W; ++x) {
+      int count = 0;
+      for (int y = H - 1; y >= 0; --y) {
+        count += on_ground.at<std::uint8_t>(y, x);
+        if (y + kWindow < H) count -= on_ground.at<std::uint8_t>(y + kWindow, x);
+        if (count >= kNeed) raw[x] = y;
+      }
+    }
+    // A median across neighbouring columns removes single-column spikes (a tree trunk's edge).
+    constexpr int kHalf = 7;
+    for (int x = 0; x < W; ++x) {
+      std::vector<int> window;
+      for (int k = std::max(0, x - kHalf); k <= std::min(W - 1, x + kHalf); ++k)
+        if (raw[k] >= 0) window.push_back(raw[k]);
+      if (window.size() * 2 <=
+          static_cast<std::size_t>(std::min(W - 1, x + kHalf) - std::max(0, x - kHalf) + 1))
+        continue;
+      std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
+      res.horizon[x] = window[window.size() / 2];
+    }
+  }
+  res.horizon_row = res.horizon[W / 2] >= 0 ? res.horizon[W / 2] : kNaN;
+
+  // --- Rocks: local ground signature, then region growing from seeds standing above it ---------
+  // Ground signature: the median height above the plane on a 1 m grid of the level frame, which
+  // follows gentle undulation (a single plane would call the crest of a hill a rock).
+  const int gx_n = static_cast<int>(std::ceil((options.max_range + 1) / kGroundCell));
+  const int gy_n = 2 * gx_n;
+  std::vector<std::vector<float>> cell_heights(static_cast<std::size_t>(gx_n) * gy_n);
+  auto cell_of = [&](float px, float py, int* ix, int* iy) {
+    *ix = static_cast<int>(std::floor(px / kGroundCell));
+    *iy = static_cast<int>(std::floor(py / kGroundCell)) + gx_n;
+    return *ix >= 0 && *ix < gx_n && *iy >= 0 && *iy < gy_n;
+  };
+  cv::Mat height_above(H, W, CV_32F, cv::Scalar(kNaN));
+  if (view_plane.ok) {
+    for (int y = 0; y < H; ++y) {
+      const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+      float* h = height_above.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {
+        if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
+        const float r = range_of(p[x]);
+        if (r > max_r + 1) continue;
+        h[x] =
+            static_cast<float>(view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2])));
+        int ix, iy;
+        if (y % kPointStep == 0 && x % kPointStep == 0 && cell_of(p[x][0], p[x][1], &ix, &iy))
+          cell_heights[static_cast<std::size_t>(ix) * gy_n + iy].push_back(h[x]);
+      }
+    }
+  }
+  std::vector<float> cell_ground(cell_heights.size(), 0.0f);
+  std::vector<std::uint8_t> cell_known(cell_heights.size(), 0);
+  for (std::size_t i = 0; i < cell_heights.size(); ++i) {
+    std::vector<float>& v = cell_heights[i];
+    if (v.size() < 8) continue;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    cell_ground[i] = v[v.size() / 2];
+    cell_known[i] = 1;
+  }
+  // Bilinear interpolation between cell centres; unknown cells fall back to the plane (0).
+  auto local_ground = [&](float px, float py) {
+    const float gx = px / static_cast<float>(kGroundCell) - 0.5f;
+    const float gy = py / static_cast<float>(kGroundCell) + gx_n - 0.5f;
+    const int x0 = static_cast<int>(std::floor(gx)), y0 = static_cast<int>(std::floor(gy));
+    const float fxw = gx - x0, fyw = gy - y0;
+    float sum = 0, weight = 0;
+    for (int dx = 0; dx < 2; ++dx)
+      for (int dy = 0; dy < 2; ++dy) {
+        const int ix = x0 + dx, iy = y0 + dy;
+        if (ix < 0 || ix >= gx_n || iy < 0 || iy >= gy_n) continue;
+        const std::size_t i = static_cast<std::size_t>(ix) * gy_n + iy;
+        if (!cell_known[i]) continue;
+        const float w = (dx ? fxw : 1 - fxw) * (dy ? fyw : 1 - fyw);
+        sum += w * cell_ground[i];
+        weight += w;
+      }
+    return weight > 1e-3f ? sum / weight : 0.0f;
+  };
+  const float seed_height = static_cast<float>(options.min_rock_height);
+  cv::Mat seeds(H, W, CV_8U, cv::Scalar(0)), grow(H, W, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < H; ++y) {
+    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    float* h = height_above.ptr<float>(y);
+    for (int x = 0; x < W; ++x) {
+      if (!std::isfinite(h[x])) continue;
+      h[x] -= local_ground(p[x][0], p[x][1]);
+      if (h[x] > 0.5f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
+      if (h[x] > seed_height) seeds.at<std::uint8_t>(y, x) = 1;
+    }
+  }
+  // Edges of the left image (Canny) bound the growth: a rock's silhouette against the ground is
+  // an intensity edge, and cutting along it keeps neighbouring rocks apart.
+  cv::Mat edges;
+  cv::Canny(left_gray, edges, 60, 150);
+  cv::dilate(edges, edges, cv::Mat());
+  cv::Mat grow_cut = grow.clone();
+  grow_cut.setTo(0, edges & (seeds == 0));
+  cv::morphologyEx(grow_cut, grow_cut, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
+  std::vector<int> seed_count(n, 0);
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const std::uint8_t* s = seeds.ptr<std::uint8_t>(y);
+    for (int x = 0; x < W; ++x)
+      if (l[x] > 0 && s[x]) ++seed_count[l[x]];
+  }
+  std::vector<int> rock_of(n, -1);
+  std::vector<Eigen::Vector2d> rock_xy;
+  struct Acc {
+    std::vector<float> range, height;
+    double sx = 0, sy = 0;
+    int points = 0;
+  };
+  std::vector<Acc> acc(n);
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    const float* h = height_above.ptr<float>(y);
+    for (int x = 0; x < W; ++x) {
+      if (l[x] <= 0 || !std::isfinite(h[x])) continue;
+      Acc& a = acc[l[x]];
+      a.range.push_back(range_of(p[x]));
+      a.height.push_back(h[x]);
+      a.sx += p[x][0];
+      a.sy += p[x][1];
+      ++a.points;
+    }
+  }
+  for (int k = 1; k < n; ++k) {
+    const int pixels = stats.at<int>(k, cv::CC_STAT_AREA);
+    // A target needs a seed well above the ground, enough pixels, and a minimum share of seed
+    // pixels (a long thin strip of barely raised ground is undulation, not a rock).
+    if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
+    Acc& a = acc[k];
+    if (a.points < 3) continue;
+    std::nth_element(a.range.begin(), a.range.begin() + a.range.size() / 2, a.range.end());
+    const double distance = a.range[a.range.size() / 2];
+    if (distance < options.min_range || distance > options.max_range) continue;
+    std::sort(a.height.begin(), a.height.end());
+    DetectedRock rock;
+    rock.pixels = pixels;
+    rock.bbox[0] = stats.at<int>(k, cv::CC_STAT_LEFT);
+    rock.bbox[1] = stats.at<int>(k, cv::CC_STAT_TOP);
+    rock.bbox[2] = rock.bbox[0] + stats.at<int>(k, cv::CC_STAT_WIDTH) - 1;
+    rock.bbox[3] = rock.bbox[1] + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
+    rock.distance = distance;
+    rock.height = a.height[static_cast<std::size_t>(0.9 * (a.height.size() - 1))];
+    rock.width = stats.at<int>(k, cv::CC_STAT_WIDTH) * distance / camera.fx;
+    rock.large = options.size_rule == RockSizeRule::kPixelCount
+                     ? pixels >= options.large_rock_pixels
+                     : rock.height >= options.large_rock_height;
+    const double centre = 0.5 * (rock.bbox[0] + rock.bbox[2]);
+    rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * centre / W)));
+    rock_of[k] = static_cast<int>(res.rocks.size());
+    res.rocks.push_back(rock);
+    rock_xy.emplace_back(a.sx / a.points, a.sy / a.points);
+  }
+  res.rock_labels.assign(static_cast<std::size_t>(W) * H, -1);
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < W; ++x)
+      if (l[x] > 0) res.rock_labels[static_cast<std::size_t>(y) * W + x] = rock_of[l[x]];
+  }
+  const auto t3 = std::chrono::steady_clock::now();
+  res.ms_rocks = Ms(t2, t3);
+
+  // --- Per-sector planes, ground area and the fuzzy verdicts ----------------------------------
+  // Ground points: within range, below the horizon, not on a rock.
+  std::array<std::vector<Eigen::Vector3f>, kSectorCount> sector_points;
+  const int area_n = static_cast<int>(std::ceil(options.max_range / kAreaCell));
+  std::array<std::vector<std::uint8_t>, kSectorCount + 1> area_cells;
+  for (auto& c : area_cells) c.assign(static_cast<std::size_t>(area_n) * 2 * area_n, 0);
+  std::array<int, kSectorCount + 1> ground_points{0, 0, 0, 0};
+  for (int y = 0; y < H; y += kPointStep) {
+    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; x += kPointStep) {
+      if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
+      if (res.rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) continue;
+      const float r = range_of(p[x]);
+      if (r < min_r || r > max_r) continue;
+      const int s = std::min(2, 3 * x / W);
+      sector_points[s].emplace_back(p[x][0], p[x][1], p[x][2]);
+      ++ground_points[s];
+      ++ground_points[kSectorCount];
+      const int ix = static_cast<int>(p[x][0] / kAreaCell);
+      const int iy = static_cast<int>(std::floor(p[x][1] / kAreaCell)) + area_n;
+      if (ix >= 0 && ix < area_n && iy >= 0 && iy < 2 * area_n) {
+        const std::size_t i = static_cast<std::size_t>(ix) * 2 * area_n + iy;
+        area_cells[s][i] = 1;
+        area_cells[kSectorCount][i] = 1;
+      }
+    }
+  }
+  auto area_of = [&](int k) {
+    return kAreaCell * kAreaCell *
+           std::count(area_cells[k].begin(), area_cells[k].end(), std::uint8_t{1});
+  };
+  std::array<detail::GroundPlane, kSectorCount> sector_planes;
+  for (int s = 0; s < kSectorCount; ++s)
+    sector_planes[s] = detail::FitGroundPlane(sector_points[s], kVoxel, kInlierDistance);
+  const auto t4 = std::chrono::steady_clock::now();
+  res.ms_plane += Ms(t3, t4);
+
+  std::vector<const DetectedRock*> all_rocks;
+  for (const DetectedRock& r : res.rocks) all_rocks.push_back(&r);
+  if (ground_points[kSectorCount] < options.min_ground_points) {
+    res.view = UnknownVerdict(ground_points[kSectorCount]);
+  } else {
+    res.view =
+        Judge(view_plane, ground_points[kSectorCount], area_of(kSectorCount), all_rocks, rock_xy);
+  }
+  for (int s = 0; s < kSectorCount; ++s) {
+    std::vector<const DetectedRock*> in_sector;
+    std::vector<Eigen::Vector2d> xy;
+    for (std::size_t i = 0; i < res.rocks.size(); ++i)
+      if (static_cast<int>(res.rocks[i].sector) == s) {
+        in_sector.push_back(&res.rocks[i]);
+        xy.push_back(rock_xy[i]);
+      }
+    res.sectors[s] = Judge(sector_planes[s], ground_points[s], area_of(s), in_sector, xy);
+  }
+  const auto t5 = std::chrono::steady_clock::now();
+  res.ms_fuzzy = Ms(t4, t5);
+
+  // --- Debug pictures (the paper's Fig. 1) -----------------------------------------------------
+  if (debug) {
+    cv::Mat overlay;
+    if (remap || left.channels == 1) {
+      cv::cvtColor(left_gray, overlay, cv::COLOR_GRAY2RGB);
+      if (!remap && left.channels == 3) overlay = ViewOf(left).clone();
+    } else {
+      overlay = ViewOf(left).clone();
+    }
+    if (remap && left.channels == 3) {
+      cv::remap(ViewOf(left), overlay, map_left[0], map_left[1], cv::INTER_LINEAR);
+    }
+    const cv::Scalar small_colour(40, 220, 40), large_colour(230, 40, 40);  // RGB
+    cv::Mat tint = overlay.clone();
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const int k = res.rock_labels[static_cast<std::size_t>(y) * W + x];
+        if (k < 0) continue;
+        const cv::Scalar& c = res.rocks[k].large ? large_colour : small_colour;
+        tint.at<cv::Vec3b>(y, x) =
+            cv::Vec3b(static_cast<std::uint8_t>(c[0]), static_cast<std::uint8_t>(c[1]),
+                      static_cast<std::uint8_t>(c[2]));
+      }
+    cv::addWeighted(overlay, 0.45, tint, 0.55, 0, overlay);
+    for (const DetectedRock& r : res.rocks)
+      cv::rectangle(overlay, cv::Point(r.bbox[0], r.bbox[1]), cv::Point(r.bbox[2], r.bbox[3]),
+                    r.large ? large_colour : small_colour, 1);
+    std::vector<cv::Point> line;
+    for (int x = 0; x < W; ++x) {
+      if (res.horizon[x] >= 0) {
+        line.emplace_back(x, res.horizon[x]);
+      } else if (!line.empty()) {
+        cv::polylines(overlay, line, false, cv::Scalar(255, 230, 0), 2);
+        line.clear();
+      }
+    }
+    if (!line.empty()) cv::polylines(overlay, line, false, cv::Scalar(255, 230, 0), 2);
+    for (int s = 1; s < kSectorCount; ++s)
+      cv::line(overlay, cv::Point(s * W / 3, 0), cv::Point(s * W / 3, H - 1),
+               cv::Scalar(255, 255, 255), 1);
+    debug->overlay = ImageFrom(overlay);
+    cv::Mat scaled(H, W, CV_8U, cv::Scalar(0)), colour;
+    const float scale = 255.0f / static_cast<float>(options.disparity.num_disparities);
+    cv::Mat invalid(H, W, CV_8U, cv::Scalar(0));
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const float d = disparity.at<float>(y, x);
+        if (std::isfinite(d))
+          scaled.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(d * scale);
+        else
+          invalid.at<std::uint8_t>(y, x) = 1;
+      }
+    cv::applyColorMap(scaled, colour, cv::COLORMAP_JET);
+    cv::cvtColor(colour, colour, cv::COLOR_BGR2RGB);
+    colour.setTo(cv::Scalar(0, 0, 0), invalid);
+    debug->disparity = ImageFrom(colour);
+  }
+  return true;
+}
+
+}  // namespace terrafis::terrain

@@ -1,0 +1,201 @@
+// Accuracy of the stereo terrain assessment (Howard et al. 2001) on simulator scenes with known
+// ground truth: the slope of the visible ground relative to gravity (RMS error over 0..30°, with
+// the body pitched or rolled on the incline, so the IMU attitude must be removed), and rock
+// detection (F1 of detections against the label image's rock masks, IoU ≥ 0.3, one-to-one).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <vector>
+
+#include "stereo_testing.h"
+
+namespace terrafis::terrain {
+namespace {
+
+using testing::LoadShipped;
+using testing::RenderFrame;
+
+struct SlopeCase {
+  double angle_deg;
+  bool across;  // the robot faces across the incline (rolled) rather than up it (pitched)
+};
+
+// The robot stands on a wide ramp 1.5 m past its foot; the whole view ahead is the ramp.
+Scenario RampScene(const SlopeCase& c) {
+  Scenario s = LoadShipped("slanted_ramp");
+  RampSpec& ramp = s.terrain.ramps.at(0);
+  ramp.angle_deg = c.angle_deg;
+  ramp.width = 30;
+  ramp.length = 14;
+  s.rocks.density = 0.05;
+  if (c.across) {
+    s.robot.start_x = ramp.x + 7;
+    s.robot.start_y = -6;
+    s.robot.start_yaw_deg = 90;
+  } else {
+    s.robot.start_x = ramp.x + 1.5;
+    s.robot.start_y = 0;
+    s.robot.start_yaw_deg = 0;
+  }
+  return s;
+}
+
+TEST(StereoAccuracy, SlopeRmsErrorWithinOneAndAHalfDegreesOverZeroToThirty) {
+  std::vector<SlopeCase> cases;
+  for (double a : {0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0}) cases.push_back({a, false});
+  for (double a : {10.0, 20.0}) cases.push_back({a, true});
+  TerrainAssessmentOptions options;
+  double sum_sq = 0;
+  int n = 0;
+  for (const SlopeCase& c : cases) {
+    Frame frame;
+    CameraRig rig;
+    ASSERT_TRUE(RenderFrame(RampScene(c), 5, options.max_range, &frame, &rig));
+    ASSERT_TRUE(std::isfinite(frame.truth.view_slope_deg));
+    std::string error;
+    TerrainAssessmentOptions o = options;
+    o.body_pitch = frame.truth.imu.pitch;
+    o.body_roll = frame.truth.imu.roll;
+    auto assessor = TerrainAssessor::Create(rig, o, "", &error);
+    ASSERT_TRUE(assessor) << error;
+    TerrainAssessment result;
+    ASSERT_TRUE(
+        assessor->Assess(frame.views[0].color, frame.views[1].color, &result, nullptr, &error))
+        << error;
+    ASSERT_TRUE(result.view.known) << "ramp " << c.angle_deg;
+    const double e = result.view.slope_deg - frame.truth.view_slope_deg;
+    std::printf("ramp %4.1f° %s: truth %6.2f° estimated %6.2f° (error %+.2f°)\n", c.angle_deg,
+                c.across ? "across" : "up    ", frame.truth.view_slope_deg, result.view.slope_deg,
+                e);
+    sum_sq += e * e;
+    ++n;
+    // Sectors with enough truth ground are judged too.
+    for (int s = 0; s < kSectorCount; ++s) {
+      if (!std::isfinite(frame.truth.sector_slope_deg[s]) || !result.sectors[s].known) continue;
+      const double es = result.sectors[s].slope_deg - frame.truth.sector_slope_deg[s];
+      sum_sq += es * es;
+      ++n;
+    }
+  }
+  const double rms = std::sqrt(sum_sq / n);
+  std::printf("slope RMS error over %d views and sectors: %.3f°\n", n, rms);
+  EXPECT_LE(rms, 1.5);
+}
+
+// Rock detection against the label image's masks: greedy one-to-one matching by IoU (≥ 0.3).
+struct RockScore {
+  int tp = 0, fp = 0, fn = 0;
+  double F1() const { return tp == 0 ? 0.0 : 2.0 * tp / (2.0 * tp + fp + fn); }
+};
+
+// Truth rocks that count: at least `min_pixels` visible pixels within the assessed range. A
+// detection overlapping only a rock that does not count (too small or too far) is neither a hit
+// nor a false alarm.
+void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pixels,
+                double min_range, double max_range, RockScore* score) {
+  const LabelImage& labels = frame.views[0].labels;
+  const int W = labels.width, H = labels.height;
+  std::map<int, int> truth_slot;  // world rock index → slot in frame.truth.rocks
+  for (std::size_t i = 0; i < frame.truth.rocks.size(); ++i)
+    truth_slot[frame.truth.rocks[i].index] = static_cast<int>(i);
+  const int nt = static_cast<int>(frame.truth.rocks.size());
+  const int nd = static_cast<int>(result.rocks.size());
+  std::vector<int> truth_area(nt, 0), det_area(nd, 0);
+  std::map<std::pair<int, int>, int> overlap;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::uint32_t lab = labels.At(x, y);
+      int t = -1;
+      if (LabelImage::ClassOf(lab) == PixelClass::kRock) {
+        auto it = truth_slot.find(static_cast<int>(LabelImage::IndexOf(lab)));
+        if (it != truth_slot.end()) t = it->second;
+      }
+      const int d = result.rock_labels[static_cast<std::size_t>(y) * W + x];
+      if (t >= 0) ++truth_area[t];
+      if (d >= 0) ++det_area[d];
+      if (t >= 0 && d >= 0) ++overlap[{t, d}];
+    }
+  struct Pair {
+    double iou;
+    int t, d;
+  };
+  std::vector<Pair> pairs;
+  for (const auto& [key, inter] : overlap) {
+    const double iou =
+        static_cast<double>(inter) / (truth_area[key.first] + det_area[key.second] - inter);
+    if (iou >= 0.3) pairs.push_back({iou, key.first, key.second});
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
+  auto counts = [&](int t) {
+    const RockTruth& r = frame.truth.rocks[t];
+    return r.pixels >= min_pixels && r.distance >= min_range && r.distance <= max_range;
+  };
+  std::vector<bool> t_used(nt, false), d_used(nd, false), d_ignored(nd, false);
+  for (const Pair& p : pairs) {
+    if (t_used[p.t] || d_used[p.d]) continue;
+    t_used[p.t] = d_used[p.d] = true;
+    if (counts(p.t))
+      ++score->tp;
+    else
+      d_ignored[p.d] = true;
+  }
+  for (int t = 0; t < nt; ++t)
+    if (!t_used[t] && counts(t)) ++score->fn;
+  for (int d = 0; d < nd; ++d) {
+    if (d_used[d]) continue;
+    // An unmatched detection lying mostly on rocks that do not count is not a false alarm either.
+    int on_small = 0;
+    for (const auto& [key, inter] : overlap)
+      if (key.second == d && !counts(key.first)) on_small += inter;
+    if (2 * on_small >= det_area[d]) continue;
+    ++score->fp;
+  }
+}
+
+TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
+  // Rocks of at least 150 visible pixels (about 12 x 12): the paper's targets are rocks the
+  // expert sees in the processed image, not gravel.
+  constexpr int kMinPixels = 150;
+  TerrainAssessmentOptions options;
+  RockScore total;
+  struct SceneCase {
+    const char* scenario;
+    std::uint64_t seed;
+    int steps;
+  };
+  for (const SceneCase& c :
+       {SceneCase{"mars_yard", 1, 0}, SceneCase{"mars_yard", 2, 4}, SceneCase{"rough_ground", 3, 0},
+        SceneCase{"rough_ground", 4, 6}, SceneCase{"slanted_ramp", 5, 0}}) {
+    Scenario s = LoadShipped(c.scenario);
+    if (s.camera.baseline <= 0) s.camera.baseline = 0.15;  // a stereo rig on the mono scenes
+    Frame frame;
+    CameraRig rig;
+    ASSERT_TRUE(RenderFrame(s, c.seed, options.max_range, &frame, &rig, c.steps));
+    std::string error;
+    TerrainAssessmentOptions o = options;
+    o.body_pitch = frame.truth.imu.pitch;
+    o.body_roll = frame.truth.imu.roll;
+    auto assessor = TerrainAssessor::Create(rig, o, "", &error);
+    ASSERT_TRUE(assessor) << error;
+    TerrainAssessment result;
+    ASSERT_TRUE(
+        assessor->Assess(frame.views[0].color, frame.views[1].color, &result, nullptr, &error))
+        << error;
+    RockScore score;
+    ScoreRocks(frame, result, kMinPixels, o.min_range, o.max_range, &score);
+    std::printf("%s seed %llu: TP %d FP %d FN %d (F1 %.3f)\n", c.scenario,
+                static_cast<unsigned long long>(c.seed), score.tp, score.fp, score.fn, score.F1());
+    total.tp += score.tp;
+    total.fp += score.fp;
+    total.fn += score.fn;
+  }
+  std::printf("rocks: TP %d FP %d FN %d, F1 %.3f\n", total.tp, total.fp, total.fn, total.F1());
+  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
+  EXPECT_GE(total.F1(), 0.85);
+}
+
+}  // namespace
+}  // namespace terrafis::terrain

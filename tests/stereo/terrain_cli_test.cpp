@@ -1,0 +1,276 @@
+// Tests of `terrafis terrain`: the real binary on files written here, asserting exit codes and the
+// whole text of every error message (bad images, mismatched sizes, bad calibrations), the defined
+// "unknown" result for a view without visible ground, and the debug pictures of a rendered pair.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "stereo_testing.h"
+#include "terrafis/terrain/camera.h"
+#include "terrafis/terrain/image.h"
+
+namespace terrafis::terrain {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+Image8 Noise(int width, int height, std::uint32_t seed) {
+  Image8 im;
+  im.width = width;
+  im.height = height;
+  im.channels = 3;
+  im.pixels.resize(static_cast<std::size_t>(width) * height * 3);
+  std::mt19937 rng(seed);
+  for (auto& p : im.pixels) p = static_cast<std::uint8_t>(rng() & 0xFF);
+  return im;
+}
+
+Image8 Uniform(int width, int height, std::uint8_t value) {
+  Image8 im;
+  im.width = width;
+  im.height = height;
+  im.channels = 3;
+  im.pixels.assign(static_cast<std::size_t>(width) * height * 3, value);
+  return im;
+}
+
+class TerrainCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(TERRAFIS_BINARY_DIR) / "stereo_cli_tmp" / info->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    rig_.camera = PinholeCamera::FromHorizontalFov(160, 120, 45);
+    rig_.baseline = 0.15;
+    rig_.tilt_deg = 8;
+    std::string error;
+    ASSERT_TRUE(rig_.WriteCalibration((dir_ / "calib.yaml").string(), &error)) << error;
+    ASSERT_TRUE(WritePng(Noise(160, 120, 1), (dir_ / "left.png").string(), &error)) << error;
+    ASSERT_TRUE(WritePng(Noise(160, 120, 2), (dir_ / "right.png").string(), &error)) << error;
+  }
+
+  Result Run(const std::vector<std::string>& args) {
+    std::string command = "cd '" + dir_.string() + "' && '" + TERRAFIS_CLI + "'";
+    for (const std::string& arg : args) {
+      command += " '";
+      command += arg;
+      command += "'";
+    }
+    command += " >stdout.txt 2>stderr.txt";
+    const int status = std::system(command.c_str());
+    Result r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadFile(dir_ / "stdout.txt");
+    r.err = ReadFile(dir_ / "stderr.txt");
+    return r;
+  }
+
+  // Runs with the default pair and calibration, replacing `file` by `content` first.
+  Result RunWith(const std::string& file, const std::string& content) {
+    WriteFile(dir_ / file, content);
+    return Run({"terrain", "left.png", "right.png", "--calib", "calib.yaml"});
+  }
+
+  void ExpectError(const Result& r, const std::string& message) {
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err, "terrafis terrain: error: " + message + "\n");
+  }
+
+  std::string Calibration() { return ReadFile(dir_ / "calib.yaml"); }
+
+  fs::path dir_;
+  CameraRig rig_;
+};
+
+TEST_F(TerrainCliTest, MissingImageIsNamed) {
+  ExpectError(Run({"terrain", "nope.png", "right.png", "--calib", "calib.yaml"}),
+              "nope.png: no such file");
+}
+
+TEST_F(TerrainCliTest, EmptyImageFileIsNamed) {
+  ExpectError(RunWith("right.png", ""), "right.png: empty file, not an image");
+}
+
+TEST_F(TerrainCliTest, NonImageIsNamed) {
+  ExpectError(RunWith("left.png", "hello, I am text\n"), "left.png: not a PNG or JPEG image");
+}
+
+TEST_F(TerrainCliTest, TruncatedPngIsRefused) {
+  const std::string png = ReadFile(dir_ / "left.png");
+  ExpectError(RunWith("left.png", png.substr(0, png.size() / 2)),
+              "left.png: truncated PNG (no IEND chunk at the end)");
+}
+
+TEST_F(TerrainCliTest, TruncatedJpegIsRefusedThoughOpenCvDecodesIt) {
+  const cv::Mat noise = cv::imread((dir_ / "left.png").string(), cv::IMREAD_COLOR);
+  ASSERT_TRUE(cv::imwrite((dir_ / "full.jpg").string(), noise));
+  const std::string jpeg = ReadFile(dir_ / "full.jpg");
+  WriteFile(dir_ / "cut.jpg", jpeg.substr(0, jpeg.size() * 3 / 4));
+  // The reason for the container check: OpenCV returns a picture for the cut file.
+  EXPECT_FALSE(cv::imread((dir_ / "cut.jpg").string(), cv::IMREAD_COLOR).empty());
+  ExpectError(Run({"terrain", "cut.jpg", "right.png", "--calib", "calib.yaml"}),
+              "cut.jpg: truncated JPEG (no end-of-image marker)");
+}
+
+TEST_F(TerrainCliTest, SizeMismatchNamesBothImages) {
+  std::string error;
+  ASSERT_TRUE(WritePng(Noise(150, 120, 3), (dir_ / "small.png").string(), &error)) << error;
+  ExpectError(Run({"terrain", "left.png", "small.png", "--calib", "calib.yaml"}),
+              "small.png: image is 150x120 but left.png is 160x120");
+}
+
+TEST_F(TerrainCliTest, ImagesOfAnotherSizeThanTheCalibration) {
+  std::string error;
+  ASSERT_TRUE(WritePng(Noise(150, 120, 3), (dir_ / "a.png").string(), &error)) << error;
+  ASSERT_TRUE(WritePng(Noise(150, 120, 4), (dir_ / "b.png").string(), &error)) << error;
+  ExpectError(Run({"terrain", "a.png", "b.png", "--calib", "calib.yaml"}),
+              "a.png: image is 150x120 but calibration calib.yaml is for 160x120");
+}
+
+TEST_F(TerrainCliTest, MissingCalibration) {
+  ExpectError(Run({"terrain", "left.png", "right.png", "--calib", "none.yaml"}),
+              "none.yaml: cannot read calibration");
+}
+
+TEST_F(TerrainCliTest, MalformedCalibration) {
+  ExpectError(RunWith("calib.yaml", "this: is: not\n  - calibration ["),
+              "calib.yaml: malformed calibration: expected OpenCV FileStorage YAML (starting "
+              "with %YAML)");
+  ExpectError(RunWith("calib.yaml", "%YAML:1.0\n---\nM1: [unclosed\n"),
+              "calib.yaml: malformed calibration: cannot parse");
+}
+
+std::string Without(const std::string& text, const std::string& key) {
+  // Drops the line `key: ...` and, for a matrix, its indented continuation lines.
+  std::string out;
+  std::size_t pos = 0;
+  bool skipping = false;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(pos, end - pos);
+    if (line.rfind(key + ":", 0) == 0) {
+      skipping = true;
+    } else if (skipping && !line.empty() && line[0] == ' ') {
+    } else {
+      skipping = false;
+      out += line + "\n";
+    }
+    pos = end + 1;
+  }
+  return out;
+}
+
+TEST_F(TerrainCliTest, CalibrationMissingFieldsAreNamed) {
+  const std::string full = Calibration();
+  ExpectError(RunWith("calib.yaml", Without(full, "camera_tilt_deg")),
+              "calib.yaml: calibration lacks 'camera_tilt_deg' (the mounting tilt the slope is "
+              "measured against)");
+  ExpectError(RunWith("calib.yaml", Without(Without(full, "M1"), "camera_matrix")),
+              "calib.yaml: calibration lacks 'M1' (left camera matrix, 3x3)");
+  ExpectError(RunWith("calib.yaml", Without(full, "T")),
+              "calib.yaml: calibration lacks 'T' (translation left to right, 3x1, metres)");
+  ExpectError(RunWith("calib.yaml", Without(full, "image_width")),
+              "calib.yaml: calibration lacks 'image_width'");
+}
+
+TEST_F(TerrainCliTest, CalibrationBadValuesAreNamed) {
+  const std::string full = Calibration();
+  std::string text = full;
+  const std::size_t at = text.find("image_width: 160");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 16, "image_width: wide");
+  ExpectError(RunWith("calib.yaml", text), "calib.yaml: 'image_width' is not a number");
+  // A translation along +x puts the right camera on the left.
+  text = full;
+  const std::size_t t = text.find("T: !!opencv-matrix");
+  ASSERT_NE(t, std::string::npos);
+  const std::size_t data = text.find("data: [ -", t);
+  ASSERT_NE(data, std::string::npos);
+  text.replace(data, 9, "data: [ ");
+  ExpectError(RunWith("calib.yaml", text),
+              "calib.yaml: the right camera must lie to the right of the left one (T.x < 0)");
+}
+
+TEST_F(TerrainCliTest, ViewWithoutGroundIsUnknown) {
+  std::string error;
+  ASSERT_TRUE(WritePng(Uniform(160, 120, 128), (dir_ / "grey_l.png").string(), &error));
+  ASSERT_TRUE(WritePng(Uniform(160, 120, 128), (dir_ / "grey_r.png").string(), &error));
+  const Result r = Run({"terrain", "grey_l.png", "grey_r.png", "--calib", "calib.yaml"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out,
+            "region  ground_m2  small  large c_small c_large     sep  slope°   slope   rough    "
+            "trav\n"
+            "view            -  unknown (too little visible ground: 0 points)\n"
+            "left            -  unknown (too little visible ground: 0 points)\n"
+            "front           -  unknown (too little visible ground: 0 points)\n"
+            "right           -  unknown (too little visible ground: 0 points)\n"
+            "horizon row at the centre: unknown\n");
+  const Result j = Run({"terrain", "grey_l.png", "grey_r.png", "--calib", "calib.yaml", "--json"});
+  EXPECT_EQ(j.exit_code, 0);
+  const std::string unknown =
+      "{\"known\": false, \"ground_points\": 0, \"ground_area_m2\": null, \"small_count\": 0, "
+      "\"large_count\": 0, \"small_rocks\": null, \"large_rocks\": null, \"separation_m\": null, "
+      "\"separation\": null, \"slope_deg\": null, \"slope\": null, \"roughness\": null, "
+      "\"traversability\": null}";
+  EXPECT_EQ(j.out.substr(0, j.out.find(", \"ms\"")),
+            "{\"view\": " + unknown + ", \"sectors\": {\"left\": " + unknown + ", \"front\": " +
+                unknown + ", \"right\": " + unknown + "}, \"horizon_row\": null, \"rocks\": []");
+}
+
+TEST_F(TerrainCliTest, RenderedPairGivesVerdictsAndDebugPictures) {
+  Scenario s = testing::LoadShipped("mars_yard");
+  Frame frame;
+  CameraRig rig;
+  ASSERT_TRUE(testing::RenderFrame(s, 1, 8, &frame, &rig));
+  std::string error;
+  ASSERT_TRUE(rig.WriteCalibration((dir_ / "rig.yaml").string(), &error)) << error;
+  ASSERT_TRUE(WritePng(frame.views[0].color, (dir_ / "l.png").string(), &error));
+  ASSERT_TRUE(WritePng(frame.views[1].color, (dir_ / "r.png").string(), &error));
+  const Result r =
+      Run({"terrain", "l.png", "r.png", "--calib", "rig.yaml", "--debug-out", "debug"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out.find("unknown"), std::string::npos) << r.out;
+  Image8 overlay, disparity;
+  ASSERT_TRUE(ReadImage((dir_ / "debug" / "overlay.png").string(), 3, &overlay, &error)) << error;
+  ASSERT_TRUE(ReadImage((dir_ / "debug" / "disparity.png").string(), 3, &disparity, &error))
+      << error;
+  EXPECT_EQ(overlay.width, 640);
+  EXPECT_EQ(disparity.height, 480);
+  // Atomic writes leave no temporaries behind.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "debug")) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 2);
+}
+
+}  // namespace
+}  // namespace terrafis::terrain
