@@ -37,6 +37,14 @@ if(TARGET label_tests)  # the end-to-end test runs the binary in headless Chromi
   target_link_libraries(label_tests PRIVATE PkgConfig::HTTPLIB)
   add_dependencies(label_tests terrafis)
 endif()
+# The stereo assessment: accuracy on rendered scenes, the Middlebury pair (ground truth read with
+# Debian's python3-numpy), and the `terrafis terrain` command's messages.
+terrafis_test_area(stereo_tests ${CMAKE_CURRENT_SOURCE_DIR}/stereo terrafis::terrain opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
+if(TARGET stereo_tests)
+  target_compile_definitions(stereo_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>"
+    TERRAFIS_PYTHON3="/usr/bin/python3")
+  add_dependencies(stereo_tests terrafis)
+endif()
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)
