@@ -5,7 +5,8 @@ read its fd 4). Opens URL, waits for the labelling page to be ready, types KEYS 
 (each a rating, so it waits for the server's confirmation before the next), and optionally saves
 a screenshot. Exit status 0 on success; a message on stderr otherwise.
 
-usage: cdp_drive.py --url URL [--keys K ...] [--screenshot FILE] [--width W --height H]
+usage: cdp_drive.py --url URL [--keys K ...] [--then K ...] [--screenshot FILE]
+                    [--width W --height H]
 """
 import argparse
 import base64
@@ -118,6 +119,8 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--url", required=True)
     parser.add_argument("--keys", nargs="*", default=[], help="rating keys: 0-9 or t (10)")
+    parser.add_argument("--then", nargs="*", default=[],
+                        help="keys pressed after the ratings, not waited on (e.g. f)")
     parser.add_argument("--screenshot")
     parser.add_argument("--width", type=int, default=1280)
     parser.add_argument("--height", type=int, default=720)
@@ -140,6 +143,8 @@ def main():
             press(browser, session, key)
             wait_for(browser, session, f"window.labelSaved > {before}",
                      f"the rating of key {key!r} (#{i + 1}) to be stored")
+        for key in args.then:
+            press(browser, session, key)
         wait_for(browser, session,
                  "document.getElementById('image').complete && "
                  "document.getElementById('image').naturalWidth > 0", "the image")

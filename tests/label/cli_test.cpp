@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "label_fixture.h"
+#include "label_server.h"
 #include "manifest.h"
+#include "processed.h"
 
 namespace terrafis::label {
 namespace {
@@ -150,6 +152,41 @@ TEST(LabelCli, ReportComparesPhasesWithTheShippedRules) {
   ASSERT_EQ(json["samples"].size(), 2u);
   EXPECT_TRUE(json["samples"][0]["fuzzy"].is_number()) << "every input is a manifest column";
   EXPECT_EQ(json["raw_vs_processed"]["samples"], 2);
+}
+
+TEST(LabelCli, ProcessedImagesAreMadeOnceFromTheStereoPairs) {
+  const std::string set = testing::MakeTempDir() + "/sim";
+  const Result sim = RunCli("sim labelset mars_yard --count 2 --out " + set);
+  ASSERT_EQ(sim.status, 0) << sim.err;
+  ProcessedSummary summary;
+  std::string error;
+  ASSERT_TRUE(MakeProcessedImages(set, "", nullptr, &summary, &error)) << error;
+  EXPECT_EQ(summary.made, 2);
+  EXPECT_EQ(summary.cached, 0);
+  EXPECT_TRUE(summary.failed.empty()) << summary.failed[0];
+  Table table;
+  ASSERT_TRUE(ManifestFile(set + "/manifest.csv").Read(&table, &error)) << error;
+  for (const auto& row : table.rows) {
+    const std::string id = row[table.Find("id")];
+    terrain::Image8 overlay, left;
+    ASSERT_TRUE(terrain::ReadImage(ProcessedImagePath(set, id), 3, &overlay, &error)) << error;
+    ASSERT_TRUE(terrain::ReadImage(set + "/" + row[table.Find("left")], 3, &left, &error));
+    EXPECT_EQ(overlay.width, left.width);
+    EXPECT_EQ(overlay.height, left.height);
+    EXPECT_NE(overlay.pixels, left.pixels) << "the overlay draws the horizon and rocks";
+    const auto measured = nlohmann::json::parse(ReadFile(set + "/processed/" + id + ".json"));
+    EXPECT_EQ(measured["id"], id);
+    ASSERT_TRUE(measured.contains("known"));
+  }
+  // Cached: nothing is made again until a pair changes.
+  ASSERT_TRUE(MakeProcessedImages(set, "", nullptr, &summary, &error)) << error;
+  EXPECT_EQ(summary.made, 0);
+  EXPECT_EQ(summary.cached, 2);
+  LabelOptions options;
+  options.set_path = set;
+  options.rater = "alice";
+  options.phase = Phase::kProcessed;
+  EXPECT_NE(LabelServer::Create(options, &error), nullptr) << error;
 }
 
 TEST(LabelCli, ChromiumRatesThreeSamplesWithTheKeyboard) {

@@ -98,13 +98,18 @@ std::string AgreementText(const Agreement& a) {
                      Stat(a.mean_abs_diff), Stat(a.spearman), Stat(a.kappa));
 }
 
+// NaN when no sample has both (a PI of 0 would read as perfect agreement).
 double SquaredErrorSum(const std::vector<SampleRow>& rows, bool raw) {
   double sum = 0;
+  int count = 0;
   for (const auto& row : rows) {
     const auto& human = raw ? row.raw : row.processed;
-    if (human && row.fuzzy) sum += (*row.fuzzy - *human) * (*row.fuzzy - *human);
+    if (human && row.fuzzy) {
+      sum += (*row.fuzzy - *human) * (*row.fuzzy - *human);
+      ++count;
+    }
   }
-  return sum;
+  return count > 0 ? sum : kNaN;
 }
 
 }  // namespace
