@@ -1,11 +1,17 @@
-// `terrafis sim render|labelset`: the headless outdoor simulator. `render` drives a scenario and
-// writes frames, ground truth and calibration; `labelset` writes a labelled stereo set for the
-// tuner (labels from the rover's mechanical limits, see terrafis/terrain/labelset.h).
+// `terrafis sim render|labelset|drive`: the headless outdoor simulator. `render` drives a scenario
+// and writes frames, ground truth and calibration; `labelset` writes a labelled stereo set for the
+// tuner (labels from the rover's mechanical limits, see terrafis/terrain/labelset.h); `drive` runs
+// a navigator in closed loop and reports collisions, clearance and success with a top-view plot.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "command.h"
+#include "terrafis/terrain/drive.h"
 #include "terrafis/terrain/labelset.h"
 #include "terrafis/terrain/simulator.h"
 
@@ -53,11 +59,75 @@ class SimCommand : public Command {
                           "farthest assessed ground (m)");
     labelset_->add_option("--detection-pixels", label_options_.limits.detection_pixels,
                           "smallest rock a processed image shows (pixels)");
+
+    drive_ = app.add_subcommand("drive", "drive a scenario in closed loop with a navigator");
+    drive_
+        ->add_option("SCENARIO", drive_options_.scenario,
+                     "scenario file, or the name of a shipped one")
+        ->required();
+    drive_->add_option("--controller", controller_, "navigator")
+        ->check(CLI::IsMember(terrain::ControllerNames()))
+        ->required();
+    drive_->add_option("--seed", drive_options_.seed, "world seed (default: the scenario's)");
+    drive_->add_option("--out", drive_options_.out_dir,
+                       "write report.json, path.csv and top_view.png here");
+    drive_
+        ->add_option("--time", drive_options_.time_limit,
+                     "time limit in simulated seconds (default: the scenario's drive)")
+        ->check(CLI::Range(0.0, 36000.0));
+    drive_
+        ->add_option("--frame-rate", drive_options_.frame_rate,
+                     "frames per simulated second the navigator sees")
+        ->check(CLI::Range(0.1, 100.0));
+    drive_->add_flag("--stop-on-collision", drive_options_.stop_on_collision,
+                     "end the run at the first collision");
+    drive_->add_option("--set", controller_settings_, "navigator option as key=value (repeatable)");
+    drive_->add_flag("--json", drive_json_, "print the report as JSON");
+  }
+
+  int RunDrive() {
+    std::string error;
+    terrain::ControllerOptions settings;
+    for (const std::string& kv : controller_settings_) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        std::fprintf(stderr, "terrafis: error: --set expects key=value, got '%s'\n", kv.c_str());
+        return kExitUsage;
+      }
+      settings[kv.substr(0, eq)] = kv.substr(eq + 1);
+    }
+    auto controller = terrain::MakeController(controller_, settings, &error);
+    if (!controller) {
+      std::fprintf(stderr, "terrafis: error: %s\n", error.c_str());
+      return kExitUsage;
+    }
+    if (isatty(STDERR_FILENO)) {
+      drive_options_.progress = [](int step, int steps, const terrain::DriveSample& s) {
+        if (step % 10 != 0 && step != steps) return;
+        std::fprintf(stderr, "\rstep %d/%d  t=%.1f s  x=%.2f y=%.2f  clearance %.2f m   ", step,
+                     steps, s.time, s.pose.x, s.pose.y, s.clearance);
+        if (step == steps) std::fprintf(stderr, "\n");
+      };
+    }
+    terrain::DriveReport report;
+    if (!terrain::RunDrive(drive_options_, controller.get(), &report, &error)) {
+      if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
+      std::fprintf(stderr, "%s\n",
+                   error.find("error:") == std::string::npos ? ("terrafis: error: " + error).c_str()
+                                                             : error.c_str());
+      return kExitBadInput;
+    }
+    if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
+    std::printf("%s\n", drive_json_ ? report.Json().c_str() : report.BriefReport().c_str());
+    if (!drive_options_.out_dir.empty() && !drive_json_)
+      std::printf("wrote %s/{report.json,path.csv,top_view.png}\n", drive_options_.out_dir.c_str());
+    return kExitOk;
   }
 
   int Run() override {
     std::string summary, error;
     bool ok = false;
+    if (drive_->parsed()) return RunDrive();
     if (render_->parsed()) {
       ok = RunRenderJob(render_options_, &summary, &error);
     } else {
@@ -76,6 +146,11 @@ class SimCommand : public Command {
  private:
   CLI::App* render_ = nullptr;
   CLI::App* labelset_ = nullptr;
+  CLI::App* drive_ = nullptr;
+  terrain::DriveOptions drive_options_;
+  std::string controller_;
+  std::vector<std::string> controller_settings_;
+  bool drive_json_ = false;
   terrain::RenderJobOptions render_options_;
   terrain::LabelSetOptions label_options_;
 };

@@ -4,6 +4,7 @@
 // top-view plot. Behind `terrafis sim drive SCENARIO --controller NAME`.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -25,6 +26,7 @@ struct ControllerInput {
   Pose odometry;                  // dead-reckoned (planar)
   ImuReading imu;
   const CameraRig* rig = nullptr;
+  const Scenario* scenario = nullptr;  // the mission (goal, route, robot limits), not the world
 };
 
 class Controller {
@@ -37,16 +39,6 @@ class Controller {
   virtual std::map<std::string, double> Statistics() const { return {}; }
 };
 
-struct DriveOptions {
-  std::string scenario;    // path or shipped name
-  std::uint64_t seed = 0;  // 0 = the scenario's seed
-  double time_limit = 0;   // s; 0 = the scenario's drive duration
-  double frame_rate = 10;  // frames the controller sees per simulated second
-  bool stop_on_collision = false;
-  std::string out_dir;  // "" = write nothing; else report.json, path.csv, top_view.png
-  bool IsValid(std::string* why) const;
-};
-
 struct DriveSample {
   double time = 0;
   Pose pose;      // true
@@ -54,6 +46,18 @@ struct DriveSample {
   DriveCommand command;
   double clearance = 0;
   bool collided = false;
+};
+
+struct DriveOptions {
+  std::string scenario;    // path or shipped name
+  std::uint64_t seed = 0;  // 0 = the scenario's seed
+  double time_limit = 0;   // s; 0 = the scenario's drive duration
+  double frame_rate = 10;  // frames the controller sees per simulated second
+  bool stop_on_collision = false;
+  std::string out_dir;  // "" = write nothing; else report.json, path.csv, top_view.png
+  // Called after every step (e.g. a progress line on a terminal); may be empty.
+  std::function<void(int step, int steps, const DriveSample& sample)> progress;
+  bool IsValid(std::string* why) const;
 };
 
 struct DriveReport {
