@@ -580,4 +580,44 @@ TEST_F(CliTest, DemoRunsWithNoFiles) {
   EXPECT_EQ(lines[18].rfind("  phase processed (label_processed): PI before ", 0), 0u);
 }
 
+// --- sim drive
+// ------------------------------------------------------------------------------------
+
+TEST_F(CliTest, SimDriveReportsTheRunAndWritesItsFiles) {
+  WriteFile(Path("wall.yaml"), R"(name: wall_ahead
+seed: 3
+terrain: {size: [30, 24], resolution: 0.5, hill_amplitude: 0, bump_amplitude: 0}
+rocks: {density: 0}
+obstacles:
+  - {type: wall, x: -6, y: -5, x2: -6, y2: 5, thickness: 0.3, height: 1}
+camera: {width: 160, height: 120, hfov_deg: 45}
+robot: {start: [-8, 0, 0], max_speed: 0.5, max_turn_rate_deg: 45}
+drive: {frames: 20, dt: 0.5, speed: 0.5}
+)");
+  Result r = Run({"sim", "drive", "wall.yaml", "--controller", "straight", "--frame-rate", "2",
+                  "--out", "run"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 2u) << r.out;
+  // 2 m to the wall minus the footprint at 0.5 m/s: blocked after about 3 s of the 10 s run.
+  EXPECT_EQ(lines[0].rfind("straight on wall_ahead (seed 3): failure, ", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find(" collisions, 1."), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find(" m in 10.0 s, min clearance "), std::string::npos) << lines[0];
+  EXPECT_EQ(lines[1], "wrote run/{report.json,path.csv,top_view.png}");
+  EXPECT_TRUE(fs::exists(Path("run/top_view.png")));
+  EXPECT_TRUE(fs::exists(Path("run/path.csv")));
+  EXPECT_NE(ReadFile(Path("run/report.json")).find("\"controller\": \"straight\""),
+            std::string::npos);
+
+  r = Run({"sim", "drive", "wall.yaml", "--controller", "straight", "--set", "speed"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "terrafis: error: --set expects key=value, got 'speed'\n");
+  r = Run({"sim", "drive", "wall.yaml", "--controller", "straight", "--set", "sped=1"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "terrafis: error: controller 'straight' has no option 'sped'\n");
+  r = Run({"sim", "drive", "missing.yaml", "--controller", "straight"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("missing.yaml"), std::string::npos) << r.err;
+}
+
 }  // namespace
