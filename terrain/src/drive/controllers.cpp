@@ -74,20 +74,15 @@ class RouteController : public Controller {
 
 using Factory = std::unique_ptr<Controller> (*)(const ControllerOptions&, std::string*);
 
-std::unique_ptr<Controller> MakeStraight(const ControllerOptions& options, std::string* error) {
+// The baselines take one option, `speed` (m/s; default: the scenario's drive speed).
+template <class BaselineController>
+std::unique_ptr<Controller> MakeBaseline(const ControllerOptions& options, std::string* error) {
   double speed = 0;
-  if (!OnlyKnownOptions(options, {"speed"}, "straight", error) ||
+  const std::string name = BaselineController(0).Name();
+  if (!OnlyKnownOptions(options, {"speed"}, name, error) ||
       !NumberOption(options, "speed", &speed, error))
     return nullptr;
-  return std::make_unique<StraightController>(speed);
-}
-
-std::unique_ptr<Controller> MakeRoute(const ControllerOptions& options, std::string* error) {
-  double speed = 0;
-  if (!OnlyKnownOptions(options, {"speed"}, "route", error) ||
-      !NumberOption(options, "speed", &speed, error))
-    return nullptr;
-  return std::make_unique<RouteController>(speed);
+  return std::make_unique<BaselineController>(speed);
 }
 
 struct Entry {
@@ -97,8 +92,8 @@ struct Entry {
 
 // One line per controller.
 const Entry kControllers[] = {
-    {"straight", MakeStraight},
-    {"route", MakeRoute},
+    {"straight", MakeBaseline<StraightController>},
+    {"route", MakeBaseline<RouteController>},
 };
 
 }  // namespace
