@@ -137,7 +137,7 @@ def main():
                      {"width": args.width, "height": args.height, "deviceScaleFactor": 1,
                       "mobile": False}, session)
         browser.call("Page.navigate", {"url": args.url}, session)
-        wait_for(browser, session, "window.labelReady === true", "the page to load")
+        wait_for(browser, session, "window.labelReady === true", "the page to load", timeout=60)
         for i, key in enumerate(args.keys):
             before = evaluate(browser, session, "window.labelSaved")
             press(browser, session, key)
