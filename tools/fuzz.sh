@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (tests/fuzz) with clang-14 under ASan+UBSan in build-fuzz/ and runs
 # each for a bounded time, seeded with the project's own files.
-#   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET…]   (default 30 s; targets: rules fll fis fcl manifest)
+#   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET…]   (default 30 s; targets: rules fll fis fcl manifest
+#   calibration image)
 # Corpora grow in build-fuzz/corpus/<target>/ across runs; a crash leaves its input in
 # build-fuzz/artifacts/<target>/ and makes the script exit non-zero (add the input under
 # tests/fuzz/regressions/<target>/ once fixed).
@@ -13,7 +14,7 @@ JOBS=${TERRAFIS_JOBS:-$(nproc)}
 SECONDS_PER_TARGET=${1:-30}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(rules fll fis fcl manifest)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(rules fll fis fcl manifest calibration image)
 EXAMPLES=/usr/share/doc/fuzzylite/examples
 
 if [ ! -f "$FUZZ_DIR/build.ninja" ]; then
@@ -39,6 +40,8 @@ seed() {  # seed TARGET DIR: copies the project's files of TARGET's format into 
       done
       ;;
   esac
+  # Seeds that the project has no files of its own for (calibrations, images) are kept here.
+  if [ -d "$ROOT/tests/fuzz/seeds/$1" ]; then cp "$ROOT/tests/fuzz/seeds/$1"/* "$dir"/; fi
   if [ -d "$ROOT/tests/fuzz/regressions/$1" ]; then cp "$ROOT/tests/fuzz/regressions/$1"/* "$dir"/ 2>/dev/null || true; fi
 }
 

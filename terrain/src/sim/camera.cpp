@@ -1,10 +1,12 @@
-// Pinhole camera model, rig mounting and calibration files (OpenCV FileStorage YAML).
+// Pinhole camera model, rig mounting and writing calibration files (OpenCV FileStorage YAML; the
+// reader is in calibration.cpp).
 #include "terrafis/terrain/camera.h"
 
 #include <cmath>
-#include <filesystem>
 #include <numbers>
 #include <opencv2/core.hpp>
+
+#include "files.h"
 
 namespace terrafis::terrain {
 
@@ -100,13 +102,12 @@ Eigen::Isometry3d CameraRig::BodyFromCamera(int index) const {
 }
 
 bool CameraRig::WriteCalibration(const std::string& path, std::string* error) const {
-  const std::string tmp = path + ".tmp.yaml";
+  // Built in memory and written by the atomic writer: FileStorage's own file output would leave a
+  // half-written file on a full disk without saying so.
+  std::string text;
   try {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) {
-      if (error) *error = path + ": cannot write calibration";
-      return false;
-    }
+    cv::FileStorage fs(
+        ".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     const cv::Mat K =
         (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
     const cv::Mat D =
@@ -135,73 +136,12 @@ bool CameraRig::WriteCalibration(const std::string& path, std::string* error) co
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) Bm.at<double>(r, c) = B(r, c);
     fs << "body_from_camera" << Bm;
-    fs.release();
+    text = fs.releaseAndGetString();
   } catch (const cv::Exception& e) {
-    std::filesystem::remove(tmp);
-    if (error) *error = path + ": cannot write calibration: " + e.what();
+    if (error) *error = path + ": cannot write: " + e.what();
     return false;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    if (error) *error = path + ": cannot write calibration: " + ec.message();
-    return false;
-  }
-  return true;
-}
-
-bool ReadCalibration(const std::string& path, CameraRig* rig, std::string* error) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) {
-      if (error) *error = path + ": cannot read calibration";
-      return false;
-    }
-    cv::Mat K, D;
-    fs["camera_matrix"] >> K;
-    fs["distortion_coefficients"] >> D;
-    int w = 0, h = 0;
-    fs["image_width"] >> w;
-    fs["image_height"] >> h;
-    if (K.rows != 3 || K.cols != 3 || w <= 0 || h <= 0) {
-      if (error)
-        *error = path + ": calibration lacks camera_matrix (3x3) or image_width/image_height";
-      return false;
-    }
-    K.convertTo(K, CV_64F);
-    CameraRig r;
-    r.camera.width = w;
-    r.camera.height = h;
-    r.camera.fx = K.at<double>(0, 0);
-    r.camera.fy = K.at<double>(1, 1);
-    r.camera.cx = K.at<double>(0, 2);
-    r.camera.cy = K.at<double>(1, 2);
-    if (!D.empty()) {
-      D.convertTo(D, CV_64F);
-      const double* d = D.ptr<double>();
-      const int n = static_cast<int>(D.total());
-      r.camera.k1 = n > 0 ? d[0] : 0;
-      r.camera.k2 = n > 1 ? d[1] : 0;
-      r.camera.p1 = n > 2 ? d[2] : 0;
-      r.camera.p2 = n > 3 ? d[3] : 0;
-      r.camera.k3 = n > 4 ? d[4] : 0;
-    }
-    if (!fs["baseline"].empty()) fs["baseline"] >> r.baseline;
-    if (!fs["camera_height"].empty()) fs["camera_height"] >> r.mount_height;
-    if (!fs["camera_forward"].empty()) fs["camera_forward"] >> r.mount_forward;
-    if (!fs["camera_tilt_deg"].empty()) fs["camera_tilt_deg"] >> r.tilt_deg;
-    std::string why;
-    if (!r.camera.IsValid(&why)) {
-      if (error) *error = path + ": " + why;
-      return false;
-    }
-    *rig = r;
-  } catch (const cv::Exception& e) {
-    if (error) *error = path + ": malformed calibration: " + e.what();
-    return false;
-  }
-  return true;
+  return detail::WriteTextAtomically(path, text, error);
 }
 
 }  // namespace terrafis::terrain

@@ -39,28 +39,6 @@ double PlaneSlopeDeg(const std::vector<Eigen::Vector3d>& pts) {
 
 }  // namespace
 
-namespace detail {
-
-bool WriteTextAtomically(const std::string& path, const std::string& text, std::string* error) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) {
-      if (error) *error = path + ": cannot write";
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    if (error) *error = path + ": cannot write: " + ec.message();
-    return false;
-  }
-  return true;
-}
-
-}  // namespace detail
 
 bool SimulatorOptions::IsValid(std::string* why) const {
   if (!(truth_range > 0)) {

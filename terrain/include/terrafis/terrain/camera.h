@@ -51,8 +51,13 @@ struct CameraRig {
   bool WriteCalibration(const std::string& path, std::string* error) const;
 };
 
-// Reads the intrinsics of a calibration written by WriteCalibration (or any OpenCV camera file with
-// camera_matrix / distortion_coefficients / image_width / image_height).
+// Reads the intrinsics and mounting of a calibration written by WriteCalibration (or any OpenCV
+// FileStorage YAML camera file with camera_matrix / distortion_coefficients / image_width /
+// image_height). Every field is checked (types, matrix sizes, finite and plausible values); on a
+// bad file returns false with *error = "PATH[:LINE:COL]: error: MESSAGE".
 bool ReadCalibration(const std::string& path, CameraRig* rig, std::string* error);
+// As ReadCalibration, from the file's text already in memory; `name` names it in errors.
+bool ParseCalibration(const std::string& text, const std::string& name, CameraRig* rig,
+                      std::string* error);
 
 }  // namespace terrafis::terrain

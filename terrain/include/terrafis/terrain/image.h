@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace terrafis::terrain {
@@ -65,7 +66,11 @@ bool WriteDepthPng(const DepthImage& depth, const std::string& path, std::string
 // 16-bit PNG mask of one pixel class: instance index + 1 where the label has class `c`, else 0.
 bool WriteInstanceMaskPng(const LabelImage& labels, PixelClass c, const std::string& path,
                           std::string* error);
-// Reads an 8-bit PNG/JPEG as RGB (channels = 3) or gray (channels = 1).
+// Reads an 8-bit PNG/JPEG as RGB (channels = 3) or gray (channels = 1). Anything else, and a
+// truncated PNG (no IEND chunk) or JPEG (no EOI marker), is refused with "PATH: reason".
 bool ReadImage(const std::string& path, int channels, Image8* image, std::string* error);
+// As ReadImage, from the file's bytes already in memory; `name` names them in errors.
+bool DecodeImage(std::string_view bytes, const std::string& name, int channels, Image8* image,
+                 std::string* error);
 
 }  // namespace terrafis::terrain
