@@ -22,7 +22,10 @@ bool WriteFileAtomically(const std::string& path, std::string_view bytes, std::s
   std::filesystem::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   // Hidden and in the target's directory, so that the rename never crosses file systems.
-  const std::string pattern = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  std::string temp_name = ".";  // appended piecewise: `"." + string&&` trips GCC 12's -Wrestrict
+  temp_name += target.filename().string();
+  temp_name += ".tmp.XXXXXX";
+  const std::string pattern = (dir / temp_name).string();
   std::vector<char> name(pattern.begin(), pattern.end());
   name.push_back('\0');
   const int fd = ::mkstemp(name.data());
