@@ -2,7 +2,9 @@
 // (atomically), and implements `terrafis convert`.
 #include "terrafis/fis/formats.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -72,11 +74,59 @@ ImportResult ParseModel(std::string_view text, std::string name, Format format) 
   return {};
 }
 
+namespace {
+
+// The .rules writer prints names as they are, so each must read back as one identifier
+// ([A-Za-z_][A-Za-z0-9_]*, not a word of the rule syntax; rules/README.md): an imported model
+// may carry any string (FCL and .fis names are free text), and a name that is not an identifier
+// would give a file that does not parse.
+std::string RulesNameProblem(const std::string& name) {
+  static const char* const kReserved[] = {"if",        "then",   "and", "or",   "not",
+                                          "is",        "with",   "any", "very", "somewhat",
+                                          "extremely", "seldom", "nan", "inf"};
+  const auto start = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+  };
+  const auto rest = [&](char c) { return start(c) || (c >= '0' && c <= '9'); };
+  bool ok = !name.empty() && start(name[0]);
+  for (char c : name) ok = ok && rest(c);
+  if (!ok) return "is not an identifier ([A-Za-z_][A-Za-z0-9_]*)";
+  for (const char* word : kReserved)
+    if (name == word) return "is a reserved word of the rules language";
+  return {};
+}
+
+// Empty when every name of `model` can be written as .rules; otherwise the first that cannot.
+std::string RulesNamesError(const Model& model) {
+  auto quoted = [](const std::string& name) { return "'" + name + "'"; };
+  for (const System& system : model.systems) {
+    if (std::string why = RulesNameProblem(system.name); !why.empty())
+      return "system name " + quoted(system.name) + " " + why;
+    for (const std::vector<Variable>* variables : {&system.inputs, &system.outputs})
+      for (const Variable& variable : *variables) {
+        if (std::string why = RulesNameProblem(variable.name); !why.empty())
+          return "variable name " + quoted(variable.name) + " in system " + system.name + " " + why;
+        for (const Term& term : variable.terms)
+          if (std::string why = RulesNameProblem(term.name); !why.empty())
+            return "term name " + quoted(term.name) + " of variable " + variable.name + " " + why;
+      }
+    for (const RuleBlock& block : system.blocks)
+      if (!block.name.empty())
+        if (std::string why = RulesNameProblem(block.name); !why.empty())
+          return "rule block name " + quoted(block.name) + " in system " + system.name + " " + why;
+  }
+  return {};
+}
+
+}  // namespace
+
 WriteResult WriteModel(const Model& model, Format format, const WriteOptions& options) {
   switch (format) {
     case Format::kRules: {
       WriteResult result;
       if (!options.IsValid(&result.error)) return result;
+      result.error = RulesNamesError(model);
+      if (!result.error.empty()) return result;
       result.text = WriteRules(model);
       result.ok = true;
       return result;
@@ -153,13 +203,18 @@ SaveResult SaveModel(const Model& model, const std::string& path, std::optional<
       result.error = path + ": cannot create a temporary file beside it";
       return result;
     }
-    out << exported.text;
+    // A full disk shows at the write, the flush or the close (whichever finally hands the
+    // buffered bytes to the system), so every one of them is checked.
+    errno = 0;
+    out.write(exported.text.data(), static_cast<std::streamsize>(exported.text.size()));
     out.flush();
-    if (!out) {
-      out.close();
+    out.close();
+    if (out.fail()) {
+      const int saved = errno;
       std::error_code ignored;
       std::filesystem::remove(temporary, ignored);
       result.error = path + ": writing failed";
+      if (saved != 0) result.error += std::string(": ") + std::strerror(saved);
       return result;
     }
   }
