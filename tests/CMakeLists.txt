@@ -31,6 +31,12 @@ target_link_libraries(interop_tests PRIVATE fuzzylite)
 # Replays tests/fuzz/regressions/<target>/* through the fuzz targets' code in every build.
 terrafis_test_area(fuzz_regression_tests ${CMAKE_CURRENT_SOURCE_DIR}/fuzz terrafis::tuner)
 terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
+# Writers on a really full disk (a small tmpfs; skipped without root).
+terrafis_test_area(disk_tests ${CMAKE_CURRENT_SOURCE_DIR}/disk terrafis::fis terrafis::tuner terrafis::terrain)
+if(TARGET disk_tests)  # `fmt --in-place` and `convert` run the binary
+  target_compile_definitions(disk_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
+  add_dependencies(disk_tests terrafis)
+endif()
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)

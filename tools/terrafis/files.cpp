@@ -1,10 +1,7 @@
-// File helpers of the terrafis CLI (see files.h). POSIX calls are used for the atomic write because
-// std::filesystem has no way to flush a file to disk before the rename.
+// File helpers of the terrafis CLI (see files.h).
 #include "files.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -14,6 +11,8 @@
 #include <iterator>
 #include <sstream>
 #include <vector>
+
+#include "terrafis/tuner/output.h"
 
 namespace terrafis::cli {
 
@@ -53,50 +52,11 @@ bool ReadWholeFile(const std::string& path, std::string* text, std::string* erro
 }
 
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
-  std::string temp = path + ".tmp.XXXXXX";
-  std::vector<char> name(temp.begin(), temp.end());
-  name.push_back('\0');
-  int fd = ::mkstemp(name.data());
-  if (fd < 0) {
-    *error = path + ": error: cannot create temporary file: " + std::strerror(errno);
-    return false;
-  }
-  temp.assign(name.data());
-  auto fail = [&](const char* what) {
-    *error = path + ": error: " + what + ": " + std::strerror(errno);
-    ::close(fd);
-    ::unlink(temp.c_str());
-    return false;
-  };
-
-  struct stat info;
-  mode_t mode = 0644;
-  if (::stat(path.c_str(), &info) == 0) mode = info.st_mode & 07777;
-  if (::fchmod(fd, mode) != 0) return fail("cannot set permissions of temporary file");
-
-  const char* data = content.data();
-  std::size_t left = content.size();
-  while (left > 0) {
-    ssize_t written = ::write(fd, data, left);
-    if (written < 0) {
-      if (errno == EINTR) continue;
-      return fail("cannot write temporary file");
-    }
-    data += written;
-    left -= static_cast<std::size_t>(written);
-  }
-  if (::fsync(fd) != 0) return fail("cannot flush temporary file");
-  if (::close(fd) != 0) {
-    *error = path + ": error: cannot close temporary file: " + std::strerror(errno);
-    ::unlink(temp.c_str());
-    return false;
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    *error = path + ": error: cannot replace file: " + std::strerror(errno);
-    ::unlink(temp.c_str());
-    return false;
-  }
-  return true;
+  // One implementation for the whole toolkit above fis: the tuner's (mkstemp, fsync, rename).
+  std::string why;
+  if (tuner::WriteFileAtomically(path, content, &why)) return true;
+  *error = "error: " + why;
+  return false;
 }
 
 }  // namespace terrafis::cli

@@ -6,5 +6,6 @@ find_package(fmt REQUIRED)
 
 add_library(terrafis_plot STATIC plot.cpp)
 target_include_directories(terrafis_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(terrafis_plot PUBLIC terrafis::fis PRIVATE PkgConfig::CAIRO fmt::fmt)
+# terrafis::tuner for its atomic file writer, shared with the CLI.
+target_link_libraries(terrafis_plot PUBLIC terrafis::fis PRIVATE terrafis::tuner PkgConfig::CAIRO fmt::fmt)
 terrafis_warnings(terrafis_plot)

@@ -5,10 +5,7 @@
 
 #include <cairo-svg.h>
 #include <cairo.h>
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -18,6 +15,8 @@
 #include <cstring>
 #include <functional>
 #include <map>
+
+#include "terrafis/tuner/output.h"
 
 namespace terrafis::plot {
 namespace {
@@ -54,38 +53,6 @@ cairo_status_t AppendToString(void* closure, const unsigned char* data, unsigned
   return CAIRO_STATUS_SUCCESS;
 }
 
-// Temporary file in the target's directory, then rename: never a half-written image.
-bool WriteAtomically(const std::string& path, const std::string& bytes, std::string* error) {
-  std::string temp = path + ".tmp.XXXXXX";
-  std::vector<char> name(temp.begin(), temp.end());
-  name.push_back('\0');
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) {
-    *error = path + ": error: cannot create file: " + std::strerror(errno);
-    return false;
-  }
-  temp.assign(name.data());
-  ::fchmod(fd, 0644);
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      *error = path + ": error: cannot write file: " + std::strerror(errno);
-      ::close(fd);
-      ::unlink(temp.c_str());
-      return false;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::close(fd) != 0 || ::rename(temp.c_str(), path.c_str()) != 0) {
-    *error = path + ": error: cannot write file: " + std::strerror(errno);
-    ::unlink(temp.c_str());
-    return false;
-  }
-  return true;
-}
-
 // Runs `draw` on a surface of the path's format and writes the result to `path`.
 bool Render(const std::string& path, int width, int height,
             const std::function<void(cairo_t*)>& draw, std::string* error) {
@@ -110,7 +77,12 @@ bool Render(const std::string& path, int width, int height,
     *error = path + ": error: drawing failed: " + cairo_status_to_string(status);
     return false;
   }
-  return WriteAtomically(path, bytes, error);
+  std::string why;
+  if (!tuner::WriteFileAtomically(path, bytes, &why)) {
+    *error = "error: " + why;
+    return false;
+  }
+  return true;
 }
 
 void SetColor(cairo_t* cr, Color c, double alpha = 1.0) {
