@@ -121,6 +121,12 @@ TEST_F(ImageRead, RefusesWhatIsNotAnImage) {
   const std::string text = WriteBytes("text.png", "not an image\n");
   EXPECT_FALSE(ReadImage(text, 3, &image, &error));
   EXPECT_EQ(error, text + ": not a PNG or JPEG image");
+  // A header claiming 100000 x 100000 pixels is refused before OpenCV allocates for it.
+  const std::string huge = (std::filesystem::path(TERRAFIS_SOURCE_DIR) /
+                            "tests/fuzz/regressions/image/huge_dimensions.png")
+                               .string();
+  EXPECT_FALSE(ReadImage(huge, 3, &image, &error));
+  EXPECT_EQ(error, huge + ": image size 100000x100000 is outside 1..8192 pixels a side");
   // Complete in structure, but the compressed data is garbage: the decoder's refusal comes out.
   std::string png = Encode(".png");
   for (std::size_t i = 100; i < 400; ++i) png[i] = static_cast<char>(i * 31);
