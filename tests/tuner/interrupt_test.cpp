@@ -59,12 +59,13 @@ TEST(AtomicWrite, FailureLeavesTheOldFileAndNoTemporary) {
   const std::filesystem::path dir = TestDir("tuner_atomic_fail");
   std::string error;
   EXPECT_FALSE(WriteFileAtomically((dir / "missing" / "out.rules").string(), "x", &error));
-  EXPECT_EQ(error.rfind("cannot write '" + (dir / "missing" / "out.rules").string() +
-                            "': cannot create a temporary file in '" + (dir / "missing").string() +
-                            "': No such file or directory",
-                        0),
-            0u)
-      << error;
+  // Built piecewise: `"literal" + path.string()` trips a GCC 12 -Wrestrict false positive.
+  std::string expected = "cannot write '";
+  expected += (dir / "missing" / "out.rules").string();
+  expected += "': cannot create a temporary file in '";
+  expected += (dir / "missing").string();
+  expected += "': No such file or directory";
+  EXPECT_EQ(error, expected);
 }
 
 // A child rewrites a 4 MB file in a loop and is killed with SIGKILL at varied moments; the file

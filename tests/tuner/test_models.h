@@ -89,7 +89,11 @@ inline LabeledSet Grid(int per_axis) {
   for (int i = 0; i < per_axis; ++i) {
     for (int j = 0; j < per_axis; ++j) {
       Sample s;
-      s.id = std::string("g") + std::to_string(i) + "_" + std::to_string(j);
+      // Appended piecewise: `string&& + string&&` trips a GCC 12 -Wrestrict false positive.
+      s.id = "g";
+      s.id += std::to_string(i);
+      s.id += '_';
+      s.id += std::to_string(j);
       s.features = {(i + 0.5) / per_axis, (j + 0.5) / per_axis};
       set.samples.push_back(s);
     }

@@ -51,7 +51,8 @@ const Problem& GetProblem() {
     p.set.feature_names = {"roughness", "slope"};
     for (int i = 0; i < 17; ++i) {
       Sample s;
-      s.id = std::string("s") + std::to_string(i);
+      s.id = "s";  // then appended: `string&& + string&&` trips a GCC 12 -Wrestrict false positive
+      s.id += std::to_string(i);
       s.features = {unit(generator), unit(generator)};
       double in[2];
       in[roughness] = s.features[0];
