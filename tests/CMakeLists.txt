@@ -45,6 +45,12 @@ if(TARGET stereo_tests)
     TERRAFIS_PYTHON3="/usr/bin/python3")
   add_dependencies(stereo_tests terrafis)
 endif()
+# Writers on a really full disk (a small tmpfs; skipped without root).
+terrafis_test_area(disk_tests ${CMAKE_CURRENT_SOURCE_DIR}/disk terrafis::fis terrafis::tuner terrafis::terrain)
+if(TARGET disk_tests)  # `fmt --in-place` and `convert` run the binary
+  target_compile_definitions(disk_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
+  add_dependencies(disk_tests terrafis)
+endif()
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)
