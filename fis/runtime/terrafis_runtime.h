@@ -992,8 +992,9 @@ TFRT_FN void tfrt_run(const tfrt_program* p, const tfrt_real* in, tfrt_real* out
             value = tfrt_maxima(p, v, w, n, sys);
             break;
         }
-      } else {
-        /* no rule fired */
+      }
+      if (TFRT_ISNAN(value)) {
+        /* no rule fired, or the fired set has no area to defuzzify: the default */
         value = (v->lock_previous && previous && !TFRT_ISNAN(previous[o])) ? previous[o]
                                                                          : v->default_value;
       }

@@ -122,6 +122,28 @@ inline double Implication(TNorm implication, double mu, double degree) {
   return ApplyTNorm(implication, mu, degree);
 }
 
+// TrapezoidShape() without data-dependent branches, times the height, NaN for a NaN x: the same
+// value for every x (infinite vertices included), computed with selects so that random inputs
+// cost no mispredicted branches and loops over degrees or rows vectorise. One division: the rising
+// or the falling side, whichever x is on (inf / inf, an infinite vertex, is NaN and reads as 1).
+// `triangle` nonzero: fuzzylite's Triangle a b d (b == c), whose falling side reaches d itself.
+inline double TrapezoidDegree(double a, double b, double c, double d, double height,
+                              double triangle, double x) {
+  const bool outside = (a - x >= kMachEps) | (x - d >= kMachEps);
+  const bool rising = b - x >= kMachEps;                         // isLt(x, b)
+  const bool core = !(x - c >= kMachEps);                        // isLE(x, c)
+  const bool falling = (d - x >= kMachEps) | (triangle != 0.0);  // isLt(x, d)
+  const double num = rising ? x - a : d - x;
+  const double den = rising ? b - a : d - c;
+  double r = num / den;
+  r = r < 1.0 ? r : 1.0;
+  const double tail = d == kInf ? 1.0 : 0.0;
+  double m = falling ? r : tail;
+  m = core ? 1.0 : m;
+  m = rising ? r : m;
+  m = outside ? 0.0 : m;
+  return x != x ? kNaN : height * m;
+}
 // The vectorisable inner loops of sampled Mamdani aggregation (max of clipped/scaled terms).
 __attribute__((target_clones("avx2", "default"))) void AggregateMaxMin(double* y,
                                                                        const double* table,
@@ -313,6 +335,145 @@ inline double PieceValue(const ActivePiece& p, double x, double x0) {
   return Clips<kImpl>(p) ? (mu < p.degree ? mu : p.degree) : mu * p.degree;
 }
 
+// The segments of the aggregated set on one static interval `in`, from its `active` pieces (each
+// a line with its degree and implication): see ForEachSegment. `cand` has room for 512 points.
+template <bool kSum, int kImpl, bool kSkipZero, typename Segment>
+void IntervalSegments(const CInterval& in, const ActivePiece* local_pieces, int active,
+                      bool bounded, double* cand, Segment& segment) {
+  constexpr bool sum = kSum;
+  if (active == 0) {
+    if constexpr (!kSkipZero) segment(in.x0, 0.0, in.x1, 0.0);
+    return;
+  }
+  if (active == 1) {
+    // One term: its line, clipped (min) or scaled (prod); at most one kink.
+    const ActivePiece& p = local_pieces[0];
+    const double y0 = p.y0, y1 = p.y0 + p.slope * (in.x1 - in.x0);
+    double g0, g1;
+    if (Clips<kImpl>(p)) {
+      g0 = y0 < p.degree ? y0 : p.degree;
+      g1 = y1 < p.degree ? y1 : p.degree;
+      if ((y0 - p.degree) * (y1 - p.degree) < 0.0) {
+        const double xc = in.x0 + (p.degree - y0) / p.slope;
+        if (xc > in.x0 && xc < in.x1) {
+          segment(in.x0, g0, xc, p.degree);
+          segment(xc, p.degree, in.x1, g1);
+          return;
+        }
+      }
+    } else {
+      g0 = y0 * p.degree;
+      g1 = y1 * p.degree;
+    }
+    if (bounded) {
+      g0 = g0 > 1.0 ? 1.0 : g0;
+      g1 = g1 > 1.0 ? 1.0 : g1;
+    }
+    segment(in.x0, g0, in.x1, g1);
+    return;
+  }
+  if constexpr (!sum) {
+    if (active == 2) {
+      // Two terms: between their kinks both are linear, and their max has at most one more
+      // kink where they cross.
+      const ActivePiece& pa = local_pieces[0];
+      const ActivePiece& pb = local_pieces[1];
+      double ks[4];
+      int nk = 0;
+      ks[nk++] = in.x0;
+      if (Clips<kImpl>(pa) && pa.slope != 0.0) {
+        AddCandidate(ks, &nk, in.x0 + (pa.degree - pa.y0) / pa.slope, in.x0, in.x1);
+      }
+      if (Clips<kImpl>(pb) && pb.slope != 0.0) {
+        AddCandidate(ks, &nk, in.x0 + (pb.degree - pb.y0) / pb.slope, in.x0, in.x1);
+      }
+      if (nk == 3 && ks[2] < ks[1]) std::swap(ks[1], ks[2]);
+      ks[nk++] = in.x1;
+      double xl = ks[0];
+      double al = PieceValue<kImpl>(pa, xl, in.x0), bl = PieceValue<kImpl>(pb, xl, in.x0);
+      for (int c = 1; c < nk; ++c) {
+        const double xr = ks[c];
+        const double ar = PieceValue<kImpl>(pa, xr, in.x0), br = PieceValue<kImpl>(pb, xr, in.x0);
+        const double dl = al - bl, dr = ar - br;
+        const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
+        if (dl * dr < 0.0) {
+          const double t = dl / (dl - dr);
+          const double xm = xl + t * (xr - xl);
+          const double ym = al + t * (ar - al);
+          segment(xl, gl, xm, ym);
+          segment(xm, ym, xr, gr);
+        } else {
+          segment(xl, gl, xr, gr);
+        }
+        xl = xr;
+        al = ar;
+        bl = br;
+      }
+      return;
+    }
+  }
+  // The unbounded aggregate at x (sum or max of the active pieces).
+  auto raw = [&](double x) {
+    double g = 0.0;
+    if constexpr (sum) {
+      for (int j = 0; j < active; ++j) g += PieceValue<kImpl>(local_pieces[j], x, in.x0);
+    } else {
+      for (int j = 0; j < active; ++j) {
+        const double f = PieceValue<kImpl>(local_pieces[j], x, in.x0);
+        g = g < f ? f : g;
+      }
+    }
+    return g;
+  };
+  if (in.flat) {
+    double g = raw(in.x0);
+    if (bounded && g > 1.0) g = 1.0;
+    segment(in.x0, g, in.x1, g);
+    return;
+  }
+  int n = 0;
+  cand[n++] = in.x0;
+  for (int j = 0; j < active; ++j) {
+    const ActivePiece& p = local_pieces[j];
+    if (Clips<kImpl>(p) && p.slope != 0.0) {
+      AddCandidate(cand, &n, in.x0 + (p.degree - p.y0) / p.slope, in.x0, in.x1);
+    }
+  }
+  if constexpr (!sum) {
+    for (int j = 0; j < active && n < 500; ++j) {
+      const ActivePiece& a = local_pieces[j];
+      const bool clip_a = Clips<kImpl>(a);
+      const Line la = clip_a ? Line{a.y0, a.slope} : Line{a.y0 * a.degree, a.slope * a.degree};
+      for (int i = j + 1; i < active && n < 500; ++i) {
+        const ActivePiece& b = local_pieces[i];
+        const bool clip_b = Clips<kImpl>(b);
+        const Line lb = clip_b ? Line{b.y0, b.slope} : Line{b.y0 * b.degree, b.slope * b.degree};
+        Intersect(la, lb, in.x0, in.x1, cand, &n);
+        if (clip_b) Intersect(la, Line{b.degree, 0.0}, in.x0, in.x1, cand, &n);
+        if (clip_a) Intersect(Line{a.degree, 0.0}, lb, in.x0, in.x1, cand, &n);
+      }
+    }
+  }
+  cand[n++] = in.x1;
+  SortSmall(cand + 1, n - 2);
+  double xa = cand[0], ga = raw(xa);
+  for (int c = 1; c < n; ++c) {
+    const double xb = cand[c], gb = raw(xb);
+    if (bounded && (ga - 1.0) * (gb - 1.0) < 0.0) {
+      // The sum crosses 1 inside the segment: split there.
+      const double xm = xa + (1.0 - ga) / (gb - ga) * (xb - xa);
+      segment(xa, ga > 1.0 ? 1.0 : ga, xm, 1.0);
+      segment(xm, 1.0, xb, gb > 1.0 ? 1.0 : gb);
+    } else if (bounded) {
+      segment(xa, ga > 1.0 ? 1.0 : ga, xb, gb > 1.0 ? 1.0 : gb);
+    } else {
+      segment(xa, ga, xb, gb);
+    }
+    xa = xb;
+    ga = gb;
+  }
+}
+
 // Walks the aggregated set of an exact output from left to right as linear segments
 // segment(xa, ya, xb, yb). Within one interval between the output's static knots every active term
 // is one line; the set is linear between the interval ends, the clip crossings and (for max) the
@@ -371,137 +532,7 @@ void ForEachSegment(const ProgramData& pd, const COutput& co, const View& v, Seg
         }
       }
     }
-    if (active == 0) {
-      if constexpr (!kSkipZero) segment(in.x0, 0.0, in.x1, 0.0);
-      continue;
-    }
-    if (active == 1) {
-      // One term: its line, clipped (min) or scaled (prod); at most one kink.
-      const ActivePiece& p = local_pieces[0];
-      const double y0 = p.y0, y1 = p.y0 + p.slope * (in.x1 - in.x0);
-      double g0, g1;
-      if (Clips<kImpl>(p)) {
-        g0 = y0 < p.degree ? y0 : p.degree;
-        g1 = y1 < p.degree ? y1 : p.degree;
-        if ((y0 - p.degree) * (y1 - p.degree) < 0.0) {
-          const double xc = in.x0 + (p.degree - y0) / p.slope;
-          if (xc > in.x0 && xc < in.x1) {
-            segment(in.x0, g0, xc, p.degree);
-            segment(xc, p.degree, in.x1, g1);
-            continue;
-          }
-        }
-      } else {
-        g0 = y0 * p.degree;
-        g1 = y1 * p.degree;
-      }
-      if (bounded) {
-        g0 = g0 > 1.0 ? 1.0 : g0;
-        g1 = g1 > 1.0 ? 1.0 : g1;
-      }
-      segment(in.x0, g0, in.x1, g1);
-      continue;
-    }
-    if constexpr (!sum) {
-      if (active == 2) {
-        // Two terms: between their kinks both are linear, and their max has at most one more
-        // kink where they cross.
-        const ActivePiece& pa = local_pieces[0];
-        const ActivePiece& pb = local_pieces[1];
-        double ks[4];
-        int nk = 0;
-        ks[nk++] = in.x0;
-        if (Clips<kImpl>(pa) && pa.slope != 0.0) {
-          AddCandidate(ks, &nk, in.x0 + (pa.degree - pa.y0) / pa.slope, in.x0, in.x1);
-        }
-        if (Clips<kImpl>(pb) && pb.slope != 0.0) {
-          AddCandidate(ks, &nk, in.x0 + (pb.degree - pb.y0) / pb.slope, in.x0, in.x1);
-        }
-        if (nk == 3 && ks[2] < ks[1]) std::swap(ks[1], ks[2]);
-        ks[nk++] = in.x1;
-        double xl = ks[0];
-        double al = PieceValue<kImpl>(pa, xl, in.x0), bl = PieceValue<kImpl>(pb, xl, in.x0);
-        for (int c = 1; c < nk; ++c) {
-          const double xr = ks[c];
-          const double ar = PieceValue<kImpl>(pa, xr, in.x0), br = PieceValue<kImpl>(pb, xr, in.x0);
-          const double dl = al - bl, dr = ar - br;
-          const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
-          if (dl * dr < 0.0) {
-            const double t = dl / (dl - dr);
-            const double xm = xl + t * (xr - xl);
-            const double ym = al + t * (ar - al);
-            segment(xl, gl, xm, ym);
-            segment(xm, ym, xr, gr);
-          } else {
-            segment(xl, gl, xr, gr);
-          }
-          xl = xr;
-          al = ar;
-          bl = br;
-        }
-        continue;
-      }
-    }
-    // The unbounded aggregate at x (sum or max of the active pieces).
-    auto raw = [&](double x) {
-      double g = 0.0;
-      if constexpr (sum) {
-        for (int j = 0; j < active; ++j) g += PieceValue<kImpl>(local_pieces[j], x, in.x0);
-      } else {
-        for (int j = 0; j < active; ++j) {
-          const double f = PieceValue<kImpl>(local_pieces[j], x, in.x0);
-          g = g < f ? f : g;
-        }
-      }
-      return g;
-    };
-    if (in.flat) {
-      double g = raw(in.x0);
-      if (bounded && g > 1.0) g = 1.0;
-      segment(in.x0, g, in.x1, g);
-      continue;
-    }
-    int n = 0;
-    cand[n++] = in.x0;
-    for (int j = 0; j < active; ++j) {
-      const ActivePiece& p = local_pieces[j];
-      if (Clips<kImpl>(p) && p.slope != 0.0) {
-        AddCandidate(cand, &n, in.x0 + (p.degree - p.y0) / p.slope, in.x0, in.x1);
-      }
-    }
-    if constexpr (!sum) {
-      for (int j = 0; j < active && n < 500; ++j) {
-        const ActivePiece& a = local_pieces[j];
-        const bool clip_a = Clips<kImpl>(a);
-        const Line la = clip_a ? Line{a.y0, a.slope} : Line{a.y0 * a.degree, a.slope * a.degree};
-        for (int i = j + 1; i < active && n < 500; ++i) {
-          const ActivePiece& b = local_pieces[i];
-          const bool clip_b = Clips<kImpl>(b);
-          const Line lb = clip_b ? Line{b.y0, b.slope} : Line{b.y0 * b.degree, b.slope * b.degree};
-          Intersect(la, lb, in.x0, in.x1, cand, &n);
-          if (clip_b) Intersect(la, Line{b.degree, 0.0}, in.x0, in.x1, cand, &n);
-          if (clip_a) Intersect(Line{a.degree, 0.0}, lb, in.x0, in.x1, cand, &n);
-        }
-      }
-    }
-    cand[n++] = in.x1;
-    SortSmall(cand + 1, n - 2);
-    double xa = cand[0], ga = raw(xa);
-    for (int c = 1; c < n; ++c) {
-      const double xb = cand[c], gb = raw(xb);
-      if (bounded && (ga - 1.0) * (gb - 1.0) < 0.0) {
-        // The sum crosses 1 inside the segment: split there.
-        const double xm = xa + (1.0 - ga) / (gb - ga) * (xb - xa);
-        segment(xa, ga > 1.0 ? 1.0 : ga, xm, 1.0);
-        segment(xm, 1.0, xb, gb > 1.0 ? 1.0 : gb);
-      } else if (bounded) {
-        segment(xa, ga > 1.0 ? 1.0 : ga, xb, gb > 1.0 ? 1.0 : gb);
-      } else {
-        segment(xa, ga, xb, gb);
-      }
-      xa = xb;
-      ga = gb;
-    }
+    IntervalSegments<kSum, kImpl, kSkipZero>(in, local_pieces, active, bounded, cand, segment);
   }
 }
 
@@ -515,12 +546,142 @@ void Segments(const ProgramData& pd, const COutput& co, const View& v, Segment&&
     ForEachSegment<false, kScale, kSkipZero>(pd, co, v, segment);
 }
 
+// ----- exact centroid of merged max outputs: straight-line code shared by Run() and the lanes
+// -----
+//
+// Twice the area and six times the moment about `origin` of the aggregated set, interval by
+// interval. Intervals with one or two pieces (the usual case: neighbouring terms overlap pairwise)
+// take code whose decisions are selects, not branches, so that random inputs cost no
+// mispredictions and rows can be evaluated side by side with the very same operations. It adds
+// the segments IntervalSegments() would (plus zero-width ones, which add exactly zero).
+
+// Adds segment (xa, ya)-(xb, yb); a zero width adds exactly zero.
+inline void AddSegment(double origin, double xa, double ya, double xb, double yb, double& area2,
+                       double& moment6) {
+  const double w = xb - xa;
+  xa -= origin;
+  xb -= origin;
+  area2 += w * (ya + yb);
+  moment6 += w * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
+}
+
+// One piece y = y0 + slope (x - x0) on [x0, x1] at clip level (scale) h; nothing when h <= 0.
+template <int kImpl>
+inline void SingleSums(double origin, double x0, double x1, double y0, double slope, double h,
+                       double& area2, double& moment6) {
+  const bool on = h > 0.0;
+  const double y1 = y0 + slope * (x1 - x0);
+  if constexpr (kImpl == kClip) {
+    const double g0 = y0 < h ? y0 : h, g1 = y1 < h ? y1 : h;
+    const double xc = x0 + (h - y0) / slope;
+    const bool split = ((y0 - h) * (y1 - h) < 0.0) & (xc > x0) & (xc < x1);
+    const double xm = on ? (split ? xc : x1) : x0, gm = split ? h : g1;
+    AddSegment(origin, x0, g0, xm, gm, area2, moment6);
+    AddSegment(origin, xm, gm, on ? x1 : x0, g1, area2, moment6);
+  } else {
+    AddSegment(origin, x0, y0 * h, on ? x1 : x0, y1 * h, area2, moment6);
+  }
+}
+
+// Two pieces (alpha, beta) at levels ha, hb on [x0, x1]. A piece at level <= 0 is replaced by
+// the other one (the max of a piece with itself is the piece); none: nothing (zero widths).
+template <int kImpl>
+inline void PairSums(double origin, double x0, double x1, double alpha_a, double beta_a, double ha,
+                     double alpha_b, double beta_b, double hb, double& area2, double& moment6) {
+  const bool a_on = ha > 0.0, b_on = hb > 0.0;
+  const ActivePiece a{a_on ? alpha_a : alpha_b, a_on ? beta_a : beta_b, a_on ? ha : hb,
+                      TNorm::kMinimum};
+  const ActivePiece b{b_on ? alpha_b : alpha_a, b_on ? beta_b : beta_a, b_on ? hb : ha,
+                      TNorm::kMinimum};
+  const double xe = a_on | b_on ? x1 : x0;
+  // Kinks strictly inside the interval (where a line meets its clip level), else at x0 (a
+  // zero-width sub-interval).
+  double k1 = x0, k2 = x0;
+  if constexpr (kImpl == kClip) {
+    const double ka = x0 + (a.degree - a.y0) / a.slope;
+    const double kb = x0 + (b.degree - b.y0) / b.slope;
+    const double ka_in = (a.slope != 0.0) & (ka > x0) & (ka < xe) ? ka : x0;
+    const double kb_in = (b.slope != 0.0) & (kb > x0) & (kb < xe) ? kb : x0;
+    k1 = ka_in < kb_in ? ka_in : kb_in;
+    k2 = ka_in < kb_in ? kb_in : ka_in;
+  }
+  // Between the kinks both are linear; their max has at most one more kink, where they cross.
+  const double ks[4] = {x0, k1, k2, xe};
+  double xl = x0;
+  double al = PieceValue<kImpl>(a, xl, x0), bl = PieceValue<kImpl>(b, xl, x0);
+  for (int c = kImpl == kClip ? 1 : 3; c < 4; ++c) {
+    const double xr = ks[c];
+    const double ar = PieceValue<kImpl>(a, xr, x0), br = PieceValue<kImpl>(b, xr, x0);
+    const double dl = al - bl, dr = ar - br;
+    const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
+    const bool cross = dl * dr < 0.0;
+    const double t = dl / (dl - dr);
+    const double xm = cross ? xl + t * (xr - xl) : xr;
+    const double ym = cross ? al + t * (ar - al) : gr;
+    AddSegment(origin, xl, gl, xm, ym, area2, moment6);
+    AddSegment(origin, xm, ym, xr, gr, area2, moment6);
+    xl = xr;
+    al = ar;
+    bl = br;
+  }
+}
+
+template <int kImpl>
+void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v, double origin,
+                        double* area2_out, double* moment6_out) {
+  const CInterval* const intervals = pd.intervals.data();
+  const CPiece* const pieces = pd.pieces.data();
+  const double* const act = v.act + co.term_begin;
+  double area2 = 0.0, moment6 = 0.0;
+  for (int k = co.interval_begin; k < co.interval_end; ++k) {
+    const CInterval& in = intervals[k];
+    const int count = in.piece_end - in.piece_begin;
+    if (count == 0) continue;
+    if (count == 1) {
+      const CPiece& p = pieces[in.piece_begin];
+      SingleSums<kImpl>(origin, in.x0, in.x1, p.alpha, p.beta, act[p.local_term], area2, moment6);
+      continue;
+    }
+    if (count == 2) {
+      const CPiece& pa = pieces[in.piece_begin];
+      const CPiece& pb = pieces[in.piece_begin + 1];
+      PairSums<kImpl>(origin, in.x0, in.x1, pa.alpha, pa.beta, act[pa.local_term], pb.alpha,
+                      pb.beta, act[pb.local_term], area2, moment6);
+      continue;
+    }
+    // Three or more pieces: the general interval walk.
+    ActivePiece local_pieces[64];
+    double cand[512];
+    int active = 0;
+    const int piece_end = std::min(in.piece_end, in.piece_begin + 64);
+    for (int p = in.piece_begin; p < piece_end; ++p) {
+      const double h = act[pieces[p].local_term];
+      if (h > 0.0) {
+        local_pieces[active++] = {pieces[p].alpha, pieces[p].beta, h, co.merged_implication};
+      }
+    }
+    const auto add = [&](double xa, double ya, double xb, double yb) {
+      AddSegment(origin, xa, ya, xb, yb, area2, moment6);
+    };
+    IntervalSegments<false, kImpl, true>(in, local_pieces, active, false, cand, add);
+  }
+  *area2_out = area2;
+  *moment6_out = moment6;
+}
+
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   const double origin = co.min;  // moments about the range start, for accuracy
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
     // Twice the area and six times the moment: the constant factors are applied once at the end
     // rather than per segment (a division per segment is what the integration would wait on).
     double area2 = 0.0, moment6 = 0.0;
+    if (co.merged) {
+      if (co.merged_implication == TNorm::kMinimum)
+        MergedCentroidSums<kClip>(pd, co, v, origin, &area2, &moment6);
+      else
+        MergedCentroidSums<kScale>(pd, co, v, origin, &area2, &moment6);
+      return origin + (moment6 / 6.0) / (0.5 * area2);
+    }
     Segments<true>(pd, co, v, [&](double xa, double ya, double xb, double yb) {
       // Zero-width and zero-height segments add exactly zero: no branch needed.
       const double w = xb - xa;
@@ -613,6 +774,127 @@ double DefuzzifyWeighted(const ProgramData& pd, const COutput& co, const View& v
   return co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
 }
 
+// ----- lanes: kLanes rows side by side (ProgramData::lanes) -----
+//
+// Every quantity of one row has kLanes copies, one per row, and each step is a loop over the
+// rows that the compiler vectorises. Per row the operations are exactly those of Run() (the same
+// inline functions, in the same order), so a row gives the same bits either way. Rows past `n`
+// (a short last block) repeat row 0 and are dropped.
+struct Lanes {
+  double* values;  // [slot][kLanes]
+  double* mu;      // [mu][kLanes]
+  double* act;     // [output term][kLanes]
+  double* fired;   // [output][kLanes]: 1 when a rule fired
+  double* result;  // [output][kLanes]: the defuzzified value
+};
+
+template <int kImpl>
+__attribute__((always_inline)) inline void LanesCentroid(const ProgramData& pd, const COutput& co,
+                                                         const Lanes& l, double* result) {
+  const double origin = co.min;
+  double area2[kLanes] = {}, moment6[kLanes] = {};
+  const double* act = l.act + static_cast<std::size_t>(co.term_begin) * kLanes;
+  for (int k = co.interval_begin; k < co.interval_end; ++k) {
+    const CInterval& in = pd.intervals[k];
+    const int count = in.piece_end - in.piece_begin;
+    if (count == 1) {
+      const CPiece& p = pd.pieces[in.piece_begin];
+      const double* h = act + p.local_term * kLanes;
+      for (int r = 0; r < kLanes; ++r) {
+        SingleSums<kImpl>(origin, in.x0, in.x1, p.alpha, p.beta, h[r], area2[r], moment6[r]);
+      }
+    } else if (count == 2) {
+      const CPiece& pa = pd.pieces[in.piece_begin];
+      const CPiece& pb = pd.pieces[in.piece_begin + 1];
+      const double* ha = act + pa.local_term * kLanes;
+      const double* hb = act + pb.local_term * kLanes;
+      for (int r = 0; r < kLanes; ++r) {
+        PairSums<kImpl>(origin, in.x0, in.x1, pa.alpha, pa.beta, ha[r], pb.alpha, pb.beta, hb[r],
+                        area2[r], moment6[r]);
+      }
+    }
+  }
+  for (int r = 0; r < kLanes; ++r) result[r] = origin + (moment6[r] / 6.0) / (0.5 * area2[r]);
+}
+
+__attribute__((target_clones("avx2", "default"))) void RunLanes(const ProgramData& pd,
+                                                                const Lanes& l,
+                                                                const double* inputs, int n,
+                                                                double* outputs, State* state) {
+  const std::size_t ni = pd.inputs.size(), no = pd.outputs.size();
+  for (std::size_t i = 0; i < ni; ++i) {
+    for (int r = 0; r < kLanes; ++r) l.values[i * kLanes + r] = inputs[(r < n ? r : 0) * ni + i];
+  }
+  double* previous = state ? state->previous().data() : nullptr;
+  const TrapezoidTable& tt = pd.trapezoids;
+  for (const CSystem& sys : pd.systems) {
+    for (int i = sys.input_begin; i < sys.input_end; ++i) {
+      const CInput& in = pd.system_inputs[i];
+      const double* x = l.values + static_cast<std::size_t>(in.source_slot) * kLanes;
+      double* y = l.values + static_cast<std::size_t>(in.local_slot) * kLanes;
+      for (int r = 0; r < kLanes; ++r) y[r] = in.clamp ? FlBound(x[r], in.min, in.max) : x[r];
+    }
+    for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
+      const double* x = l.values + static_cast<std::size_t>(tt.slot[m]) * kLanes;
+      double* mu = l.mu + static_cast<std::size_t>(m) * kLanes;
+      const double a = tt.a[m], b = tt.b[m], c = tt.c[m], d = tt.d[m], h = tt.height[m],
+                   tri = tt.triangle[m];
+      for (int r = 0; r < kLanes; ++r) mu[r] = TrapezoidDegree(a, b, c, d, h, tri, x[r]);
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      std::fill(l.act + static_cast<std::size_t>(co.term_begin) * kLanes,
+                l.act + static_cast<std::size_t>(co.term_end) * kLanes, 0.0);
+      std::fill(l.fired + o * kLanes, l.fired + (o + 1) * kLanes, 0.0);
+    }
+    for (int rule = sys.rule_begin; rule < sys.rule_end; ++rule) {
+      const CPlainRule& pr = pd.plain_rules[rule];
+      const double* ma = l.mu + static_cast<std::size_t>(pr.mu_a) * kLanes;
+      const double* mb = l.mu + static_cast<std::size_t>(pr.mu_b) * kLanes;
+      double* act = l.act + static_cast<std::size_t>(pr.act) * kLanes;
+      double* fired = l.fired + static_cast<std::size_t>(pr.output) * kLanes;
+      for (int r = 0; r < kLanes; ++r) {
+        const double degree = pr.weight * FlMin(ma[r], mb[r]);
+        const bool fires = Fires(degree);
+        const double d = fires ? degree : 0.0;
+        act[r] = d > act[r] ? d : act[r];
+        fired[r] = fires ? 1.0 : fired[r];
+      }
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      double* result = l.result + static_cast<std::size_t>(o) * kLanes;
+      if (co.merged_implication == TNorm::kMinimum)
+        LanesCentroid<kClip>(pd, co, l, result);
+      else
+        LanesCentroid<kScale>(pd, co, l, result);
+      // What Run() does after defuzzifying, row by row in order (the previous value carries).
+      double* y = l.values + static_cast<std::size_t>(co.slot) * kLanes;
+      for (int r = 0; r < kLanes; ++r) {
+        bool nan_input = false;
+        for (int d = co.dep_begin; d < co.dep_end; ++d) {
+          nan_input |= IsNaN(l.values[static_cast<std::size_t>(pd.deps[d]) * kLanes + r]);
+        }
+        double value;
+        if (nan_input) {
+          value = kNaN;
+        } else {
+          value = l.fired[o * kLanes + r] != 0.0 ? result[r] : kNaN;
+          if (IsNaN(value)) {  // as in Run(): no rule fired, or no area
+            value = (co.lock_previous && previous && r < n && !IsNaN(previous[o]))
+                        ? previous[o]
+                        : co.default_value;
+          }
+          if (co.clamp) value = FlBound(value, co.min, co.max);
+          if (co.lock_previous && previous && r < n && IsFinite(value)) previous[o] = value;
+        }
+        y[r] = value;
+        if (r < n) outputs[r * no + o] = value;
+      }
+    }
+  }
+}
+
 struct NoRecorder {
   void Rule(int, double) {}
 };
@@ -630,7 +912,6 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
   for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
   double* previous = state ? state->previous().data() : nullptr;
   const CTerm* terms = pd.terms.data();
-  const double* params = pd.params.data();
 
   for (const CSystem& sys : pd.systems) {
     for (int i = sys.input_begin; i < sys.input_end; ++i) {
@@ -639,12 +920,16 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
     }
     if (sys.trapezoid_mus) {
+      // One row: branches on x cost less than the select form here (same values as the lanes).
+      const TrapezoidTable& tt = pd.trapezoids;
       for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
-        const CMu& mu = pd.mus[m];
-        const CTerm& t = terms[mu.term];
-        const double* p = params + t.param_offset;
-        const double x = v.values[mu.slot];
-        v.mu[m] = IsNaN(x) ? kNaN : t.height * TrapezoidShape(p[0], p[1], p[2], p[3], x);
+        const double x = v.values[tt.slot[m]];
+        if (tt.triangle[m] != 0.0) {
+          v.mu[m] = TermValue(pd, terms[pd.mus[m].term], x, v);
+        } else {
+          v.mu[m] = IsNaN(x) ? kNaN
+                             : tt.height[m] * TrapezoidShape(tt.a[m], tt.b[m], tt.c[m], tt.d[m], x);
+        }
       }
     } else {
       for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
@@ -658,7 +943,21 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       v.fired[o] = 0;
       v.count[o] = 0;
     }
-    for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+    if (sys.plain_rules) {
+      // min of two degrees, max into the term's clip level: selects, no branches.
+      const CPlainRule* plain = pd.plain_rules.data();
+      for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+        const CPlainRule& rule = plain[r];
+        const double degree = rule.weight * FlMin(v.mu[rule.mu_a], v.mu[rule.mu_b]);
+        recorder.Rule(r, degree);
+        const bool fires = Fires(degree);
+        const double d = fires ? degree : 0.0;  // clip levels are >= 0: 0 changes nothing
+        double& a = v.act[rule.act];
+        a = d > a ? d : a;
+        v.fired[rule.output] |= static_cast<std::int32_t>(fires);
+      }
+    }
+    for (int r = sys.plain_rules ? sys.rule_end : sys.rule_begin; r < sys.rule_end; ++r) {
       const CRule& rule = pd.rules[r];
       double antecedent;
       switch (rule.fast) {
@@ -710,19 +1009,21 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       const COutput& co = pd.out[o];
       double value;
       bool nan_input = false;
-      for (int d = co.dep_begin; d < co.dep_end; ++d) {
-        if (IsNaN(v.values[pd.deps[d]])) nan_input = true;
-      }
+      for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
       if (!co.enabled) {
         value = kNaN;
       } else if (nan_input) {
         value = kNaN;  // the NaN rule: NaN in, NaN out
       } else {
+        value = kNaN;
         if (v.fired[o]) {
           value = co.weighted          ? DefuzzifyWeighted(pd, co, v)
                   : co.resolution == 0 ? DefuzzifyExact(pd, co, v)
                                        : DefuzzifySampled(pd, co, v);
-        } else {
+        }
+        // No rule fired, or the fired set cannot be defuzzified (no area: the centroid is 0/0):
+        // what the output declares for that (rules/README.md, `default`).
+        if (IsNaN(value)) {
           value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
                                                                         : co.default_value;
         }
@@ -776,7 +1077,21 @@ void EvaluateBatch(const Program& program, const double* inputs, std::size_t row
   const std::size_t ni = pd.inputs.size(), no = pd.outputs.size();
   detail::NoRecorder recorder;
   const detail::View v = detail::MakeView(pd, scratch.data());
-  for (std::size_t r = 0; r < rows; ++r) {
+  std::size_t r = 0;
+  if (pd.lanes) {
+    double* base = reinterpret_cast<double*>(static_cast<char*>(scratch.data()) + pd.off_lanes);
+    const std::size_t L = detail::kLanes;
+    detail::Lanes l;
+    l.values = base;
+    l.mu = l.values + L * pd.num_slots;
+    l.act = l.mu + L * pd.mus.size();
+    l.fired = l.act + L * pd.out_terms.size();
+    l.result = l.fired + L * pd.out.size();
+    for (; r + L <= rows; r += L) {
+      detail::RunLanes(pd, l, inputs + r * ni, static_cast<int>(L), outputs + r * no, state);
+    }
+  }
+  for (; r < rows; ++r) {
     detail::Run(pd, v, inputs + r * ni, outputs + r * no, state, recorder);
   }
 }

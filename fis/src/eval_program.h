@@ -74,6 +74,26 @@ struct CRule {
   double weight = 1.0;
 };
 
+// A rule of a CSystem::plain_rules system: act[act] max= weight * min(mu[mu_a], mu[mu_b]) when
+// that fires (a single membership degree has mu_b == mu_a), and output `output` has fired.
+struct CPlainRule {
+  std::int32_t mu_a = 0, mu_b = 0, act = 0, output = 0;
+  double weight = 1.0;
+};
+
+// The membership degrees of CSystem::trapezoid_mus systems as trapezoids a b c d in flat arrays
+// indexed like ProgramData::mus (structure of arrays, so that their loop vectorises), with the
+// value slot each reads. Shoulders are trapezoids with infinite vertices; a triangle a b c is
+// a b b c with `triangle` 1 (its falling side has no 1e-6 tail at c, fuzzylite's Triangle).
+// Derived from ProgramData::params (refreshed with them).
+struct TrapezoidTable {
+  std::vector<double> a, b, c, d, height, triangle;
+  std::vector<std::int32_t> slot;
+};
+
+// Rows evaluated side by side by EvaluateBatch() when ProgramData::lanes (see eval.cpp).
+inline constexpr int kLanes = 8;
+
 struct CBlock {
   std::int32_t rule_begin = 0, rule_end = 0;
 };
@@ -126,7 +146,11 @@ struct COutput {
 };
 
 struct CSystem {
-  bool trapezoid_mus = false;  // every membership its rules read is a trapezoid
+  // every membership its rules read is a trapezoid, triangle or shoulder (TrapezoidTable)
+  bool trapezoid_mus = false;
+  // Every rule is a single membership degree or the min of two, with one unhedged consequent on
+  // a merged max output: the rules run from ProgramData::plain_rules without any dispatch.
+  bool plain_rules = false;
   std::int32_t input_begin = 0, input_end = 0;
   std::int32_t mu_begin = 0, mu_end = 0;
   std::int32_t block_begin = 0, block_end = 0;
@@ -147,6 +171,8 @@ struct ProgramData {
   std::vector<std::uint8_t> hedges;
   std::vector<CConsequent> consequents;
   std::vector<CRule> rules;
+  std::vector<CPlainRule> plain_rules;  // indexed like rules; used by plain_rules systems
+  TrapezoidTable trapezoids;
   std::vector<CBlock> blocks;
   std::vector<COutput> out;
   std::vector<std::int32_t> out_terms;  // output-term index -> CTerm index
@@ -160,6 +186,11 @@ struct ProgramData {
   std::vector<std::int32_t> rule_block;
   std::vector<std::int32_t> block_system;
 
+  // Every system has trapezoid_mus and plain_rules, and every output is an enabled exact centroid
+  // of a merged output with at most two pieces per interval: rows can be evaluated kLanes at a
+  // time, in lockstep (the same operations per row, so results equal a row-by-row evaluation).
+  bool lanes = false;
+
   std::size_t num_slots = 0;
   int max_stack = 1;
   int max_formula_stack = 1;
@@ -167,7 +198,8 @@ struct ProgramData {
 
   // Scratch layout, in bytes from the (64-byte aligned) start.
   std::size_t off_values = 0, off_mu = 0, off_stack = 0, off_fstack = 0, off_act = 0, off_fired = 0,
-              off_count = 0, off_firings = 0, off_buffer = 0, off_points = 0, scratch_size = 0;
+              off_count = 0, off_firings = 0, off_buffer = 0, off_points = 0, off_lanes = 0,
+              scratch_size = 0;
 
   static void Install(Program& program, std::shared_ptr<const ProgramData> data) {
     program.data_ = std::move(data);

@@ -1089,8 +1089,9 @@ TFX_FN void tfx_run(const tfx_program* p, const tfx_real* in, tfx_real* out, tfx
             break;
 @endif
         }
-      } else {
-        /* no rule fired */
+      }
+      if (TFX_ISNAN(value)) {
+        /* no rule fired, or the fired set has no area to defuzzify: the default */
         value = (v->lock_previous && previous && !TFX_ISNAN(previous[o])) ? previous[o]
                                                                          : v->default_value;
       }

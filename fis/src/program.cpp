@@ -140,6 +140,100 @@ void BuildIntervals(const ProgramData& pd, COutput& co, std::vector<CInterval>* 
   co.polyline_capacity = co.defuzzifier == DefuzzifierType::kCentroid ? 0 : capacity;
 }
 
+// Terms whose membership TrapezoidTable holds exactly (see eval_program.h).
+bool IsTrapezoidFamily(const CTerm& t) {
+  switch (t.type) {
+    case TermType::kTrapezoid:
+      return t.param_count == 4;
+    case TermType::kTriangle:
+      return t.param_count == 3;
+    case TermType::kLeftShoulder:
+    case TermType::kRightShoulder:
+      return t.param_count == 2;
+    default:
+      return false;
+  }
+}
+
+// Whether rows can be evaluated in lanes (ProgramData::lanes); depends on the intervals, so it is
+// decided again when they are rebuilt.
+bool LanesApply(const ProgramData& pd) {
+  for (const CSystem& sys : pd.systems) {
+    if (!sys.trapezoid_mus || !sys.plain_rules) return false;
+  }
+  for (const COutput& co : pd.out) {
+    if (!co.enabled || co.weighted || !co.merged || co.resolution != 0 || co.dynamic_terms ||
+        co.defuzzifier != DefuzzifierType::kCentroid || co.aggregation != SNorm::kMaximum)
+      return false;
+    for (int k = co.interval_begin; k < co.interval_end; ++k) {
+      if (pd.intervals[k].piece_end - pd.intervals[k].piece_begin > 2) return false;
+    }
+  }
+  return !pd.systems.empty();
+}
+
+// The flat trapezoid table of the membership degrees (eval_program.h), from pd.params: built by
+// the compiler and refreshed by UpdateTermParameters().
+void FillTrapezoidTable(ProgramData& pd) {
+  TrapezoidTable& t = pd.trapezoids;
+  const std::size_t n = pd.mus.size();
+  t.a.assign(n, 0.0);
+  t.b.assign(n, 0.0);
+  t.c.assign(n, 0.0);
+  t.d.assign(n, 0.0);
+  t.height.assign(n, 0.0);
+  t.triangle.assign(n, 0.0);
+  t.slot.assign(n, 0);
+  for (std::size_t m = 0; m < n; ++m) {
+    const CTerm& term = pd.terms[pd.mus[m].term];
+    t.slot[m] = pd.mus[m].slot;
+    if (!IsTrapezoidFamily(term)) continue;
+    const double* p = pd.params.data() + term.param_offset;
+    double v[4];
+    switch (term.type) {
+      case TermType::kTriangle:
+        v[0] = p[0], v[1] = p[1], v[2] = p[1], v[3] = p[2];
+        t.triangle[m] = 1.0;
+        break;
+      case TermType::kLeftShoulder:
+        v[0] = -kInf, v[1] = -kInf, v[2] = p[0], v[3] = p[1];
+        break;
+      case TermType::kRightShoulder:
+        v[0] = p[0], v[1] = p[1], v[2] = kInf, v[3] = kInf;
+        break;
+      default:
+        v[0] = p[0], v[1] = p[1], v[2] = p[2], v[3] = p[3];
+    }
+    t.a[m] = v[0];
+    t.b[m] = v[1];
+    t.c[m] = v[2];
+    t.d[m] = v[3];
+    t.height[m] = term.height;
+  }
+}
+
+// The rules of systems whose every rule is a plain min-of-two (or single degree) into a merged
+// max output, in the flat form the evaluator's fast rule loop reads.
+void BuildPlainRules(ProgramData& pd) {
+  pd.plain_rules.assign(pd.rules.size(), CPlainRule{});
+  for (CSystem& sys : pd.systems) {
+    sys.plain_rules = true;
+    for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+      const CRule& rule = pd.rules[r];
+      CPlainRule& plain = pd.plain_rules[r];
+      if (rule.plain_act < 0 || (rule.fast != CRule::kSingle && rule.fast != CRule::kMinOfTwo)) {
+        sys.plain_rules = false;
+        continue;
+      }
+      plain.mu_a = rule.mu_a;
+      plain.mu_b = rule.fast == CRule::kSingle ? rule.mu_a : rule.mu_b;
+      plain.act = rule.plain_act;
+      plain.output = rule.plain_output;
+      plain.weight = rule.weight;
+    }
+  }
+}
+
 class Compiler {
  public:
   explicit Compiler(const Model& model) : model_(model) {}
@@ -153,6 +247,9 @@ class Compiler {
     for (std::size_t s = 0; s < model_.systems.size() && !has_errors_; ++s) CompileSystem(s);
     CompileResult result;
     if (!has_errors_) {
+      FillTrapezoidTable(*pd_);
+      BuildPlainRules(*pd_);
+      pd_->lanes = LanesApply(*pd_);
       Layout();
       ProgramData::Install(result.program, std::move(pd));
       result.ok = true;
@@ -352,7 +449,7 @@ class Compiler {
     }
     cs.trapezoid_mus = true;
     for (int m = cs.mu_begin; m < cs.mu_end; ++m) {
-      if (pd_->terms[pd_->mus[m].term].type != TermType::kTrapezoid) cs.trapezoid_mus = false;
+      if (!IsTrapezoidFamily(pd_->terms[pd_->mus[m].term])) cs.trapezoid_mus = false;
     }
     pd_->systems.push_back(cs);
   }
@@ -701,6 +798,10 @@ class Compiler {
     pd_->off_firings = take(sizeof(Firing) * static_cast<std::size_t>(firing_total_));
     pd_->off_buffer = take(sizeof(double) * static_cast<std::size_t>(pd_->max_resolution));
     pd_->off_points = take(sizeof(double) * 2 * static_cast<std::size_t>(max_polyline_));
+    // Lanes: values, degrees, clip levels, fired flags and defuzzified values of kLanes rows.
+    pd_->off_lanes =
+        take(sizeof(double) * kLanes *
+             (pd_->num_slots + pd_->mus.size() + pd_->out_terms.size() + 2 * pd_->out.size()));
     pd_->scratch_size = off;
   }
 
@@ -820,7 +921,9 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
   using detail::ProgramData;
   if (!detail::SameTermLayout(program.data(), tuned)) return false;
   ProgramData& pd = ProgramData::Mutable(program);
-  if (detail::CopyTermParameters(pd, tuned)) {
+  const bool exact_changed = detail::CopyTermParameters(pd, tuned);
+  detail::FillTrapezoidTable(pd);
+  if (exact_changed) {
     std::vector<detail::CInterval> intervals;
     std::vector<detail::CPiece> pieces;
     intervals.reserve(pd.intervals.size());
@@ -830,17 +933,20 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     for (detail::COutput& co : out) {
       if (co.weighted || co.resolution != 0) continue;
       detail::BuildIntervals(pd, co, &intervals, &pieces);
-      needed = std::max(needed, 2 * sizeof(double) * static_cast<std::size_t>(co.polyline_capacity));
+      needed =
+          std::max(needed, 2 * sizeof(double) * static_cast<std::size_t>(co.polyline_capacity));
     }
     // The scratch layout is fixed at compile time (Scratch objects made for the program stay
     // valid); tuned terms needing a longer polyline than it has room for need a fresh Compile().
     if (needed > pd.scratch_size - pd.off_points) {
       detail::CopyTermParameters(pd, pd.model);
+      detail::FillTrapezoidTable(pd);
       return false;
     }
     pd.intervals = std::move(intervals);
     pd.pieces = std::move(pieces);
     pd.out = std::move(out);
+    pd.lanes = detail::LanesApply(pd);
   }
   // The program's model records the parameters it now evaluates.
   for (std::size_t s = 0; s < tuned.systems.size(); ++s) {

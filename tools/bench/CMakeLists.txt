@@ -1,9 +1,11 @@
 # Google Benchmark programs (bench_*): speed targets live here, not in unit tests.
 find_package(benchmark REQUIRED)
 
-# Evaluator speed: Howard et al. Table 2 and the chained rocks -> roughness -> traversability system.
+# Evaluator speed: Howard et al. Table 2 and the chained rocks -> roughness -> traversability system
+# (the shipped rules/ files).
 add_executable(bench_fis bench_fis.cpp)
 target_link_libraries(bench_fis PRIVATE terrafis::fis benchmark::benchmark)
+target_compile_definitions(bench_fis PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(bench_fis)
 # terrafis against fuzzylite 6 (Debian's libfuzzylite-dev) on the same systems, in the same run.
 find_library(TERRAFIS_FUZZYLITE_LIBRARY fuzzylite)
