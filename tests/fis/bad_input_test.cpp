@@ -79,8 +79,9 @@ TEST(BadInput, EmptyRuleBaseGivesTheDefault) {
 }
 
 // Zero-width and degenerate terms: a crisp spike as input term, a zero-area output set. The
-// result is a value inside the output's range, or NaN where a fired set has no area to
-// defuzzify (fuzzylite 6 answers NaN there too; the default applies only when no rule fired).
+// result is a value inside the output's range: where a fired set has no area to defuzzify, the
+// output's default (0.9 here) answers, as when no rule fired (fuzzylite 6 answers NaN there; its
+// examples all declare `default: nan`, which gives the same).
 TEST(BadInput, ZeroWidthAndDegenerateTrapezoids) {
   const std::vector<std::string> input_terms = {"trapezoid 0.5 0.5 0.5 0.5", "triangle 0.5 0.5 0.5",
                                                 "trapezoid 0 0 1 1", "trapezoid 0.2 0.2 0.8 0.8",
@@ -98,12 +99,35 @@ TEST(BadInput, ZeroWidthAndDegenerateTrapezoids) {
                                       " }\n  rules { if a is T then y is Z }\n}\n");
         for (double x : {0.0, 0.2, 0.5, 0.8, 1.0, 2.0}) {
           const double y = Eval1(p, x);
-          if (std::isnan(y)) continue;
+          ASSERT_FALSE(std::isnan(y)) << "x=" << x;
           ASSERT_GE(y, 0.0) << "x=" << x;
           ASSERT_LE(y, 1.0) << "x=" << x;
         }
       }
     }
+  }
+}
+
+// A rule fires (degree 1) on an output term with no area: the centroid is 0/0, so the output
+// gives what it declares for an undefined result (rules/README.md, `default`): the number, NaN, or
+// the previous value kept in the caller's State.
+TEST(BadInput, ZeroAreaOutputSetGivesTheDefault) {
+  for (const char* defuzzifier : {"centroid exact", "centroid resolution 100", "bisector exact"}) {
+    SCOPED_TRACE(defuzzifier);
+    const auto text = [&](const std::string& fallback) {
+      return "system s {\n  input a [0, 1] { term T triangle 0 0.5 1 }\n"
+             "  output y [0, 1] { term Z trapezoid 0.7 0.7 0.7 0.7; default " +
+             fallback + "; defuzzifier " + defuzzifier +
+             " }\n  rules { if a is T then y is Z }\n}\n";
+    };
+    EXPECT_EQ(Eval1(CompileText(text("0.9")), 0.5), 0.9);
+    EXPECT_TRUE(std::isnan(Eval1(CompileText(text("nan")), 0.5)));
+    const Program p = CompileText(text("previous or 0.2"));
+    Scratch scratch(p);
+    State state(p);
+    double x = 0.5, y = -1;
+    Evaluate(p, &x, &y, scratch, &state);
+    EXPECT_EQ(y, 0.2);  // no previous value yet
   }
 }
 

@@ -5,11 +5,13 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <thread>
 
 #include "eval_models.h"
 #include "terrafis/fis/program.h"
+#include "terrafis/fis/rules.h"
 
 namespace terrafis::fis {
 namespace {
@@ -46,6 +48,70 @@ TEST(EvalRuntime, BatchEqualsSingleRows) {
       Evaluate(p, in.data() + r * p.num_inputs(), single.data(), other);
       for (std::size_t o = 0; o < p.num_outputs(); ++o) {
         ASSERT_TRUE(SameBits(single[o], batch[r * p.num_outputs() + o])) << "row " << r;
+      }
+    }
+  }
+}
+
+// EvaluateBatch() evaluates eligible programs 8 rows at a time (vectorised); every row must still
+// give the bits of Evaluate(): the shipped traversability files, and triangles and shoulders
+// (whose degrees the batch path computes as trapezoids), at random inputs, at every vertex and
+// 1e-6 around it, NaN, infinities and out-of-range values, with a row count that leaves a short
+// last block, and an output that keeps its previous value (State carries from row to row).
+TEST(EvalRuntime, BatchOfLanesEqualsSingleRowsBitForBit) {
+  const std::string shapes =
+      "system s {\n  defuzzifier centroid exact\n"
+      "  input a [0, 10] {\n    term L left_shoulder 2 4\n    term M triangle 3 5 7\n"
+      "    term H right_shoulder 6 8\n    term T trapezoid 1 2 2 9 height 0.8\n  }\n"
+      "  input b [0, 10] {\n    term L triangle 0 0 5\n    term H triangle 5 10 10\n  }\n"
+      "  output y [0, 1] {\n    term A triangle 0 0.2 0.5\n    term B trapezoid 0.3 0.5 0.6 0.9\n"
+      "    term C triangle 0.6 1 1\n    default previous or 0.25\n  }\n"
+      "  rules {\n    if a is L and b is L then y is A\n    if a is M then y is B with 0.7\n"
+      "    if a is H and b is H then y is C\n    if a is T and b is H then y is B\n  }\n}\n";
+  std::vector<Model> models;
+  for (const char* file : {"traversability_table2.rules", "traversability.rules"}) {
+    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
+    ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+    models.push_back(f.model());
+  }
+  const RulesFile f = ParseRules(shapes, "shapes.rules");
+  ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+  models.push_back(f.model());
+  for (const Model& model : models) {
+    const Program p = CompileOk(model);
+    const std::size_t ni = p.num_inputs(), no = p.num_outputs();
+    std::vector<double> special = {std::nan(""), std::numeric_limits<double>::infinity(),
+                                   -std::numeric_limits<double>::infinity(), -3.0, 42.0};
+    for (const System& system : model.systems) {
+      for (const Variable& v : system.inputs) {
+        for (const Term& t : v.terms) {
+          for (double x : t.params) {
+            for (double d : {0.0, 0.99e-6, -0.99e-6, 1.01e-6, -1.01e-6}) special.push_back(x + d);
+          }
+        }
+      }
+    }
+    std::mt19937_64 rng(11);
+    const std::size_t rows = 8 * 64 + 5;
+    std::vector<double> in(rows * ni);
+    for (std::size_t r = 0; r < rows; ++r) {
+      for (std::size_t i = 0; i < ni; ++i) {
+        const VariableInfo& info = p.inputs()[i];
+        in[r * ni + i] = r % 3 == 0 ? special[rng() % special.size()]
+                                    : std::uniform_real_distribution<double>(info.min - 0.1,
+                                                                             info.max + 0.1)(rng);
+      }
+    }
+    std::vector<double> batch(rows * no), single(no);
+    Scratch scratch(p), other(p);
+    State batch_state(p), single_state(p);
+    EvaluateBatch(p, in.data(), rows, batch.data(), scratch, &batch_state);
+    for (std::size_t r = 0; r < rows; ++r) {
+      Evaluate(p, in.data() + r * ni, single.data(), other, &single_state);
+      for (std::size_t o = 0; o < no; ++o) {
+        ASSERT_TRUE(SameBits(single[o], batch[r * no + o]))
+            << model.source_name << " row " << r << " output " << o << ": " << single[o] << " vs "
+            << batch[r * no + o];
       }
     }
   }
