@@ -23,8 +23,14 @@ target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
   PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json ${OSMESA_LINK_LIBRARIES})
 # OSMesa by full path (not an imported target), so the installed package needs no pkg-config.
 target_include_directories(terrafis_terrain PRIVATE ${OSMESA_INCLUDE_DIRS})
+# Shipped scenarios: the source tree for builds, <prefix>/share/terrafis/scenarios when installed
+# (found beside the running binary, at the configured prefix, or via $TERRAFIS_SCENARIO_DIR).
+include(GNUInstallDirs)
 target_compile_definitions(terrafis_terrain PRIVATE
-  TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+  TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
+  TERRAFIS_TERRAIN_INSTALLED_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terrafis/scenarios")
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/terrafis/scenarios
+  FILES_MATCHING PATTERN "*.yaml" PATTERN "README.md" PATTERN "previews" EXCLUDE)
 terrafis_warnings(terrafis_terrain)
 terrafis_install_component(terrain TARGETS terrafis_terrain
   DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d"

@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(terrafis_consumer LANGUAGES CXX)
 
-find_package(terrafis 0.1 REQUIRED COMPONENTS fis OPTIONAL_COMPONENTS tuner)
+find_package(terrafis 0.1 REQUIRED COMPONENTS fis OPTIONAL_COMPONENTS tuner terrain)
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE terrafis::fis)
@@ -13,4 +13,10 @@ target_link_libraries(consumer PRIVATE terrafis::fis)
 if(terrafis_tuner_FOUND)
   add_executable(consumer_tuner tuner_main.cpp)
   target_link_libraries(consumer_tuner PRIVATE terrafis::tuner)
+endif()
+
+# The terrain component: scenario lookup in the installed tree.
+if(terrafis_terrain_FOUND)
+  add_executable(consumer_terrain terrain_main.cpp)
+  target_link_libraries(consumer_terrain PRIVATE terrafis::terrain)
 endif()

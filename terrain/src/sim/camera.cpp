@@ -81,7 +81,24 @@ CameraRig CameraRig::FromSpec(const CameraSpec& s) {
   r.mount_height = s.mount_height;
   r.mount_forward = s.mount_forward;
   r.tilt_deg = s.tilt_deg;
+  if (!s.rigs.empty()) {
+    r.yaw_deg = s.rigs.front().yaw_deg;
+    r.name = s.rigs.front().name;
+  }
   return r;
+}
+
+std::vector<CameraRig> CameraRig::AllFromSpec(const CameraSpec& s) {
+  std::vector<CameraRig> rigs;
+  CameraRig base = FromSpec(s);
+  if (s.rigs.empty()) return {base};
+  for (const CameraSpec::Rig& spec : s.rigs) {
+    CameraRig r = base;
+    r.yaw_deg = spec.yaw_deg;
+    r.name = spec.name;
+    rigs.push_back(r);
+  }
+  return rigs;
 }
 
 Eigen::Isometry3d CameraRig::BodyFromCamera(int index) const {
@@ -96,6 +113,11 @@ Eigen::Isometry3d CameraRig::BodyFromCamera(int index) const {
   T.linear() = R;
   const double lateral = IsStereo() ? (index == 0 ? 0.5 * baseline : -0.5 * baseline) : 0.0;
   T.translation() = Eigen::Vector3d(mount_forward, lateral, mount_height);
+  if (yaw_deg != 0) {
+    // The rig turns as a whole about the vertical through the robot's centre.
+    const Eigen::Isometry3d turn(Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()));
+    T = turn * T;
+  }
   return T;
 }
 
@@ -135,6 +157,7 @@ bool CameraRig::WriteCalibration(const std::string& path, std::string* error) co
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) Bm.at<double>(r, c) = B(r, c);
     fs << "body_from_camera" << Bm;
+    if (!name.empty() || yaw_deg != 0) fs << "rig_name" << name << "rig_yaw_deg" << yaw_deg;
     fs.release();
   } catch (const cv::Exception& e) {
     std::filesystem::remove(tmp);

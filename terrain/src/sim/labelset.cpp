@@ -201,6 +201,9 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
       "visible_ground_m2,"
       "label_raw,label_processed\n";
   double sum_raw = 0, sum_proc = 0;
+  // One GL context for every sample: each world is uploaded into the renderer the previous one
+  // used (a fresh context per sample costs a shader compilation and a new llvmpipe setup).
+  std::unique_ptr<Renderer> renderer;
   for (int i = 0; i < o.count; ++i) {
     const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(i);
     // Vary the terrain around the scenario: incline (1.1 × max slope × u^1.4, so gentle slopes are
@@ -219,7 +222,9 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
     sc.drive.route.clear();
     SimulatorOptions so;
     so.truth_range = lim.max_range;
-    auto sim = Simulator::Create(sc, seed, so, error);
+    if (!renderer) renderer = CreateOsMesaRenderer(error);
+    if (!renderer) return false;
+    auto sim = Simulator::CreateWithRenderer(sc, seed, so, std::move(renderer), error);
     if (!sim) return false;
     Frame frame;
     if (!sim->Render(&frame, error)) return false;
@@ -254,6 +259,7 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
              Fmt(proc.small_rocks_per_m2) + "," + Fmt(proc.large_rocks_per_m2) + "," +
              Fmt(proc.separation_m, 3) + "," + Fmt(proc.ground_area_m2, 2) + "," + Fmt(lr, 1) +
              "," + Fmt(lp, 1) + "\n";
+    renderer = sim->ReleaseRenderer();
   }
   std::ostringstream readme;
   readme << "# Labelled set: " << dir.filename().string() << "\n\n"

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -201,6 +202,7 @@ void ReadAll(const YAML::Node& root, Scenario* s) {
     l.Get("ambient", &s->lighting.ambient);
     l.Get("haze", &s->lighting.haze);
     l.Get("mars", &s->lighting.mars);
+    l.Get("shadows", &s->lighting.shadows);
     l.Finish();
   }
   if (const YAML::Node n = r.Child("backdrop")) {
@@ -224,6 +226,18 @@ void ReadAll(const YAML::Node& root, Scenario* s) {
     c.Get("p1", &s->camera.p1);
     c.Get("p2", &s->camera.p2);
     c.Get("k3", &s->camera.k3);
+    if (const YAML::Node rigs = c.Child("rigs")) {
+      if (!rigs.IsSequence())
+        throw ScenarioError(rigs.Mark(), "'camera.rigs' must be a list of {name, yaw_deg}");
+      for (const auto& rn : rigs) {
+        Reader rr(rn, "camera.rigs[]");
+        CameraSpec::Rig rig;
+        rr.Get("name", &rig.name);
+        rr.Get("yaw_deg", &rig.yaw_deg);
+        rr.Finish();
+        s->camera.rigs.push_back(rig);
+      }
+    }
     c.Finish();
   }
   if (const YAML::Node n = r.Child("robot")) {
@@ -357,6 +371,15 @@ bool Scenario::IsValid(std::string* why) const {
     return fail("camera.hfov_deg must be in (1, 170)");
   if (!Positive(camera.mount_height) || camera.baseline < 0)
     return fail("camera.mount_height must be > 0 and baseline >= 0");
+  if (camera.rigs.size() > 8) return fail("camera.rigs: at most 8 rigs");
+  for (std::size_t i = 0; i < camera.rigs.size(); ++i) {
+    const CameraSpec::Rig& rig = camera.rigs[i];
+    if (!(std::abs(rig.yaw_deg) <= 180))
+      return fail("camera.rigs[" + std::to_string(i) + "].yaw_deg must be in [-180, 180]");
+    for (std::size_t j = 0; j < i; ++j)
+      if (!rig.name.empty() && rig.name == camera.rigs[j].name)
+        return fail("camera.rigs: duplicate name '" + rig.name + "'");
+  }
   if (!Positive(robot.wheel_base) || !Positive(robot.length) || !Positive(robot.width) ||
       !Positive(robot.max_speed) || !Positive(robot.max_turn_rate_deg))
     return fail("robot dimensions and limits must be > 0");
@@ -402,7 +425,20 @@ bool LoadScenario(const std::string& path, Scenario* scenario, std::string* erro
   return ParseScenario(buffer.str(), path, scenario, error);
 }
 
-std::string ShippedScenarioDir() { return TERRAFIS_TERRAIN_SCENARIO_DIR; }
+std::string ShippedScenarioDir() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (const char* env = std::getenv("TERRAFIS_SCENARIO_DIR"); env && *env) return env;
+  // An installed binary finds the scenarios installed beside it (relocatable prefix).
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path beside = exe.parent_path().parent_path() / "share" / "terrafis" / "scenarios";
+    if (fs::is_directory(beside, ec)) return beside.string();
+  }
+  if (fs::is_directory(TERRAFIS_TERRAIN_INSTALLED_SCENARIO_DIR, ec))
+    return TERRAFIS_TERRAIN_INSTALLED_SCENARIO_DIR;
+  return TERRAFIS_TERRAIN_SCENARIO_DIR;
+}
 
 std::string ResolveScenarioPath(const std::string& name_or_path) {
   namespace fs = std::filesystem;

@@ -109,34 +109,30 @@ float Noise3(const Vector3f& p, std::uint32_t seed) {
          3.0f;
 }
 
-void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t label,
-             const Vector3f& tint) {
-  const int level = r.diameter < 0.2 ? 1 : (r.diameter < 0.6 ? 2 : 3);
+// Projected size (pixels across) above which an icosphere level is worth drawing: level 3 for
+// objects over 150 px, 2 over 50 px, 1 over 18 px, else 0 (20 faces).
+constexpr float kLevelMinPixels[4] = {0, 18, 50, 150};
+
+// Appends one level of a rock (an icosphere level displaced by the rock's own noise) to the batch
+// and returns its index range. Faces entirely below the ground are left out: a third of every
+// rock is buried and nobody sees it.
+std::pair<std::uint32_t, std::uint32_t> AddRockLevel(MeshBatch* b, const World& world,
+                                                     const Rock& r, int level, float z_center,
+                                                     std::uint32_t label, const Vector3f& tint) {
   const UnitSphere& s = SphereLevel(level);
   const std::size_t first_v = b->vertices.size(), first_i = b->indices.size();
   const float ax = static_cast<float>(0.5 * r.diameter * std::sqrt(r.elongation));
   const float ay = static_cast<float>(0.5 * r.diameter / std::sqrt(r.elongation));
-  // A fraction of the ellipsoid is buried: the vertical semi-axis c follows from the visible
-  // height.
   constexpr float kBuried = 0.3f;
   const float c = static_cast<float>(r.height) / (2.0f * (1.0f - kBuried));
   const float cy = std::cos(static_cast<float>(r.yaw)), sy = std::sin(static_cast<float>(r.yaw));
   const Vector3f base = r.position.cast<float>();
-  std::vector<Vector3f> local(s.points.size());
-  float top = -1e9f;
+  std::vector<bool> buried(s.points.size());
   for (std::size_t k = 0; k < s.points.size(); ++k) {
     const Vector3f& d = s.points[k];
     const float bump =
         1.0f + 0.22f * Noise3(d * 1.8f, r.shape_seed) + 0.07f * Noise3(d * 5.0f, r.shape_seed + 9);
-    // Flatten the underside a little and sharpen into facets: rocks are not eggs.
-    Vector3f p(d.x() * ax * bump, d.y() * ay * bump, d.z() * c * bump);
-    local[k] = p;
-    top = std::max(top, p.z());
-  }
-  // Scale vertically so that the highest point is exactly `height` above the ground (ground truth).
-  const float z_center = static_cast<float>(r.height) - top;
-  for (std::size_t k = 0; k < s.points.size(); ++k) {
-    const Vector3f& p = local[k];
+    const Vector3f p(d.x() * ax * bump, d.y() * ay * bump, d.z() * c * bump);
     const Vector3f w(base.x() + cy * p.x() - sy * p.y(), base.y() + sy * p.x() + cy * p.y(),
                      base.z() + z_center + p.z());
     // Darker towards the ground: the contact shadow a rock casts on itself.
@@ -145,12 +141,47 @@ void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t labe
     const Vector3f uvw = w / 0.5f;
     b->vertices.push_back(MakeVertex(w, Vector3f(0, 0, 1), uvw.x() + 0.6f * uvw.z(),
                                      uvw.y() - 0.6f * uvw.z(), tint * ao, label));
+    buried[k] = w.z() < world.GroundHeight(w.x(), w.y()) - 0.01f;
   }
-  for (const auto& f : s.faces)
+  for (const auto& f : s.faces) {
+    if (buried[f[0]] && buried[f[1]] && buried[f[2]]) continue;
     AddTri(b, static_cast<std::uint32_t>(first_v + f[0]),
            static_cast<std::uint32_t>(first_v + f[1]), static_cast<std::uint32_t>(first_v + f[2]));
+  }
   SmoothNormals(b, first_v, first_i);
-  (void)world;
+  return {static_cast<std::uint32_t>(first_i),
+          static_cast<std::uint32_t>(b->indices.size() - first_i)};
+}
+
+// A rock as a noise-displaced, partly buried ellipsoid, with levels of detail from its finest
+// icosphere level (by diameter) down to the 20-face one.
+void AddRock(MeshBatch* b, const World& world, const Rock& r, std::uint32_t label,
+             const Vector3f& tint) {
+  const int finest = r.diameter < 0.2 ? 1 : (r.diameter < 0.6 ? 2 : 3);
+  // Scale vertically so that the highest point of the finest level is exactly `height` above the
+  // ground (ground truth); coarser levels use the same placement.
+  const UnitSphere& s = SphereLevel(finest);
+  constexpr float kBuried = 0.3f;
+  const float c = static_cast<float>(r.height) / (2.0f * (1.0f - kBuried));
+  float top = -1e9f;
+  for (const Vector3f& d : s.points) {
+    const float bump =
+        1.0f + 0.22f * Noise3(d * 1.8f, r.shape_seed) + 0.07f * Noise3(d * 5.0f, r.shape_seed + 9);
+    top = std::max(top, d.z() * c * bump);
+  }
+  const float z_center = static_cast<float>(r.height) - top;
+  LodObject o;
+  for (int k = 0; k < 3; ++k) o.center[k] = static_cast<float>(r.position[k]);
+  o.center[2] += 0.5f * static_cast<float>(r.height);
+  o.size = static_cast<float>(r.diameter);
+  for (int level = finest; level >= 0; --level) {
+    const auto [first, count] = AddRockLevel(b, world, r, level, z_center, label, tint);
+    o.first_index[o.levels] = first;
+    o.index_count[o.levels] = count;
+    o.min_pixels[o.levels] = kLevelMinPixels[level];
+    ++o.levels;
+  }
+  b->lod_objects.push_back(o);
 }
 
 void AddQuad(MeshBatch* b, const Vector3f& p0, const Vector3f& p1, const Vector3f& p2,
@@ -284,6 +315,7 @@ RenderScene BuildRenderScene(const World& world) {
       AddTri(&terrain, a, d, c);
     }
   }
+  terrain.casts_shadow = true;
   scene.batches.push_back(std::move(terrain));
 
   // 2. Rocks.
@@ -297,6 +329,7 @@ RenderScene BuildRenderScene(const World& world) {
     AddRock(&rocks, world, r, LabelImage::Encode(PixelClass::kRock, static_cast<std::uint32_t>(k)),
             tint);
   }
+  rocks.casts_shadow = true;
   if (!rocks.vertices.empty()) scene.batches.push_back(std::move(rocks));
 
   // 3. Obstacles: concrete boxes and walls, painted cylinders, trees (bark + foliage).
@@ -335,21 +368,40 @@ RenderScene BuildRenderScene(const World& world) {
                     12, Vector3f(1, 1, 1) * t, label, 0.8f, false);
         const float cr = static_cast<float>(o.canopy_radius);
         const float cz = static_cast<float>(o.base_z + 0.7 * o.height);
-        for (int blob = 0; blob < 3; ++blob) {
-          const float a = 2 * kPi * (blob + HashUnit(static_cast<int>(k), blob, seed)) / 3;
-          const Vector3f off(0.4f * cr * std::cos(a), 0.4f * cr * std::sin(a),
-                             (blob == 0 ? 0.25f : -0.05f) * cr);
-          const Vector3f radii(0.75f * cr, 0.75f * cr, 0.6f * cr);
-          AddBlob(&foliage, Vector3f(x, y, cz) + off, radii,
-                  seed + static_cast<std::uint32_t>(k * 7 + blob), 2, Vector3f(1, 1, 1) * t, label,
-                  0.7f);
+        // The canopy: three blobs, at two levels of detail (320 faces each when the crown spans
+        // over 120 pixels, 80 otherwise).
+        LodObject lod;
+        lod.center[0] = x;
+        lod.center[1] = y;
+        lod.center[2] = cz;
+        lod.size = 2 * cr;
+        lod.levels = 2;
+        lod.min_pixels[0] = 120;
+        for (int level = 0; level < 2; ++level) {
+          lod.first_index[level] = static_cast<std::uint32_t>(foliage.indices.size());
+          for (int blob = 0; blob < 3; ++blob) {
+            const float a = 2 * kPi * (blob + HashUnit(static_cast<int>(k), blob, seed)) / 3;
+            const Vector3f off(0.4f * cr * std::cos(a), 0.4f * cr * std::sin(a),
+                               (blob == 0 ? 0.25f : -0.05f) * cr);
+            const Vector3f radii(0.75f * cr, 0.75f * cr, 0.6f * cr);
+            AddBlob(&foliage, Vector3f(x, y, cz) + off, radii,
+                    seed + static_cast<std::uint32_t>(k * 7 + blob), 2 - level,
+                    Vector3f(1, 1, 1) * t, label, 0.7f);
+          }
+          lod.index_count[level] =
+              static_cast<std::uint32_t>(foliage.indices.size()) - lod.first_index[level];
         }
+        foliage.lod_objects.push_back(lod);
         break;
       }
     }
   }
-  for (MeshBatch* b : {&concrete, &bark, &foliage})
+  for (MeshBatch* b : {&concrete, &bark, &foliage}) {
+    b->casts_shadow = true;
+    // Foliage blobs have LOD objects; trunks and boxes are few triangles and drawn whole. Objects
+    // without LOD in a LOD batch would not be drawn, so every canopy has one.
     if (!b->vertices.empty()) scene.batches.push_back(std::move(*b));
+  }
 
   // 4. Skirt: coarse ground from the patch to the hills, 5 cm below the patch where they overlap.
   const float far = static_cast<float>(sc.backdrop.distance);
@@ -362,7 +414,7 @@ RenderScene BuildRenderScene(const World& world) {
     Vector3f w = Vector3f::Zero();
     w[static_cast<int>(sc.terrain.material)] = 1;
     const std::uint32_t label = LabelImage::Encode(PixelClass::kGround, 1);
-    const int rings = 24, segs = 96;
+    const int rings = 16, segs = 64;
     const float r0 = 0.3f * static_cast<float>(std::min(sc.terrain.size_x, sc.terrain.size_y));
     const auto first = static_cast<std::uint32_t>(skirt.vertices.size());
     for (int ri = 0; ri <= rings; ++ri) {
@@ -479,6 +531,30 @@ RenderScene BuildRenderScene(const World& world) {
       }
     scene.batches.push_back(std::move(sky));
     scene.infinity_beyond = 0.5 * R;
+  }
+
+  // Sun shadows over the terrain patch, from the ground's lowest point to the tallest obstacle.
+  {
+    double z_lo = 1e30, z_hi = -1e30;
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        z_lo = std::min(z_lo, world.GridHeight(i, j));
+        z_hi = std::max(z_hi, world.GridHeight(i, j));
+      }
+    double top = 1.0;
+    for (const Obstacle& o : world.obstacles())
+      top = std::max(top, o.height + 0.5 * o.canopy_radius);
+    for (const Rock& r : world.rocks()) top = std::max(top, r.height);
+    scene.shadows = sc.lighting.shadows;
+    const float b[6] = {static_cast<float>(world.grid_x0()),
+                        static_cast<float>(world.grid_x0() + nx * world.resolution()),
+                        static_cast<float>(world.grid_y0()),
+                        static_cast<float>(world.grid_y0() + ny * world.resolution()),
+                        static_cast<float>(z_lo - 0.5),
+                        static_cast<float>(z_hi + top)};
+    std::copy(b, b + 6, scene.shadow_bounds);
+    // About 3 cm per texel on a 60 m patch.
+    scene.shadow_map_size = 2048;
   }
 
   // Lighting.

@@ -74,8 +74,10 @@ struct Simulator::Impl {
   World world;
   std::unique_ptr<Robot> robot;
   CameraRig rig;
+  std::vector<CameraRig> rigs;  // rigs[0] == rig
   SimulatorOptions options;
   std::unique_ptr<Renderer> renderer;
+  RenderScene scene;  // kept for the level-of-detail triangle counts (geometry only on the CPU)
   std::size_t triangles = 0;
   int frame = 0;
   bool collided_since_render = false;
@@ -105,12 +107,23 @@ std::unique_ptr<Simulator> Simulator::CreateWithRenderer(const Scenario& scenari
   Impl& m = *sim->impl_;
   if (!World::Build(scenario, seed, &m.world, error)) return nullptr;
   m.options = options;
-  m.rig = CameraRig::FromSpec(scenario.camera);
+  m.rigs = CameraRig::AllFromSpec(scenario.camera);
+  m.rig = m.rigs.front();
   m.robot = std::make_unique<Robot>(scenario.robot, &m.world, seed);
   m.renderer = std::move(renderer);
-  const RenderScene scene = detail::BuildRenderScene(m.world);
+  RenderScene scene = detail::BuildRenderScene(m.world);
   m.triangles = scene.TriangleCount();
   if (!m.renderer->SetScene(scene, error)) return nullptr;
+  // Only the LOD bookkeeping is needed later; drop the textures and vertex data.
+  scene.textures.clear();
+  for (MeshBatch& b : scene.batches) {
+    if (b.lod_objects.empty()) {
+      const std::size_t n = b.indices.size();
+      b.indices.assign(n, 0);
+    }
+    b.vertices.clear();
+  }
+  m.scene = std::move(scene);
   return sim;
 }
 
@@ -123,45 +136,82 @@ StepResult Simulator::Step(const DriveCommand& command, double dt) {
 const World& Simulator::world() const { return impl_->world; }
 Robot& Simulator::robot() { return *impl_->robot; }
 const CameraRig& Simulator::rig() const { return impl_->rig; }
+int Simulator::rig_count() const { return static_cast<int>(impl_->rigs.size()); }
+const CameraRig& Simulator::rig(int index) const { return impl_->rigs.at(index); }
 Renderer& Simulator::renderer() { return *impl_->renderer; }
 std::size_t Simulator::triangle_count() const { return impl_->triangles; }
+std::size_t Simulator::drawn_triangle_count() const {
+  return impl_->scene.TrianglesDrawn(ViewFor(0));
+}
+std::size_t Simulator::TrianglesDrawnFor(const RenderView& view) const {
+  return impl_->scene.TrianglesDrawn(view);
+}
+std::unique_ptr<Renderer> Simulator::ReleaseRenderer() { return std::move(impl_->renderer); }
 int Simulator::frame_index() const { return impl_->frame; }
 
-RenderView Simulator::ViewFor(int index) const {
+RenderView Simulator::ViewFor(int index) const { return ViewForRig(0, index); }
+
+RenderView Simulator::ViewForRig(int rig, int camera) const {
+  const CameraRig& r = impl_->rigs.at(rig);
   RenderView v;
-  v.camera = impl_->rig.camera;
-  v.world_from_camera = impl_->robot->pose().WorldFromBody() * impl_->rig.BodyFromCamera(index);
+  v.camera = r.camera;
+  v.world_from_camera = impl_->robot->pose().WorldFromBody() * r.BodyFromCamera(camera);
   return v;
 }
 
 bool Simulator::Render(Frame* frame, std::string* error) {
+  if (!impl_->renderer) {
+    if (error) *error = "the simulator's renderer was released";
+    return false;
+  }
+  if (!RenderRig(0, frame, error)) return false;
+  ++impl_->frame;
+  impl_->collided_since_render = false;
+  return true;
+}
+
+bool Simulator::RenderRigs(std::vector<Frame>* frames, std::string* error) {
+  if (!impl_->renderer) {
+    if (error) *error = "the simulator's renderer was released";
+    return false;
+  }
+  frames->assign(impl_->rigs.size(), Frame());
+  for (int k = 0; k < rig_count(); ++k)
+    if (!RenderRig(k, &(*frames)[k], error)) return false;
+  ++impl_->frame;
+  impl_->collided_since_render = false;
+  return true;
+}
+
+bool Simulator::RenderRig(int rig, Frame* frame, std::string* error) {
   Impl& m = *impl_;
+  const CameraRig& cam_rig = m.rigs[rig];
   RenderRequest req;
   req.color = true;
   req.depth = m.options.depth;
   req.labels = m.options.labels;
-  const int views = (m.rig.IsStereo() && m.options.right_view) ? 2 : 1;
+  const int views = (cam_rig.IsStereo() && m.options.right_view) ? 2 : 1;
   *frame = Frame();
   for (int i = 0; i < views; ++i) {
     RenderRequest r = req;
     if (i == 1) r.depth = r.labels = false;  // truth comes from the left view
-    if (!m.renderer->Render(ViewFor(i), r, &frame->views[i], error)) return false;
+    if (!m.renderer->Render(ViewForRig(rig, i), r, &frame->views[i], error)) return false;
   }
   FrameTruth& t = frame->truth;
-  t.frame = m.frame++;
+  t.rig = rig;
+  t.frame = m.frame;
   t.time = m.robot->time();
   t.pose = m.robot->pose();
   t.odometry = m.robot->odometry();
   t.imu = m.robot->imu();
-  for (int i = 0; i < 2; ++i) t.world_from_camera[i] = ViewFor(i).world_from_camera;
+  for (int i = 0; i < 2; ++i) t.world_from_camera[i] = ViewForRig(rig, i).world_from_camera;
   t.slope_under_robot_deg =
       std::acos(std::clamp(std::cos(t.pose.pitch) * std::cos(t.pose.roll), -1.0, 1.0)) / kDeg;
   t.collided = m.collided_since_render;
-  m.collided_since_render = false;
   t.obstacle_clearance = m.world.ClearanceTo(t.pose.x, t.pose.y) - m.robot->FootprintRadius();
 
   const RenderOutput& left = frame->views[0];
-  const PinholeCamera& cam = m.rig.camera;
+  const PinholeCamera& cam = cam_rig.camera;
   // Visible ground within range → world points → plane fits for the whole view and each third.
   if (!left.depth.depth.empty() && !left.labels.labels.empty()) {
     std::vector<Eigen::Vector3d> all, sector[3];
@@ -288,6 +338,7 @@ std::string FrameTruthJson(const FrameTruth& t) {
   j["sector_ground_points"] = t.sector_ground_points;
   j["collided"] = t.collided;
   j["obstacle_clearance"] = NumberOrNull(t.obstacle_clearance);
+  j["rig"] = t.rig;
   nlohmann::json rocks = nlohmann::json::array();
   for (const RockTruth& r : t.rocks)
     rocks.push_back({{"index", r.index},
@@ -367,38 +418,51 @@ bool RunRenderJob(const RenderJobOptions& o, std::string* summary, std::string* 
   so.labels = true;
   auto sim = Simulator::Create(sc, seed, so, error);
   if (!sim) return false;
-  if (!sim->rig().WriteCalibration((fs::path(o.out_dir) / "calibration.yaml").string(), error))
-    return false;
-  if (!detail::WriteTextAtomically((fs::path(o.out_dir) / "world.json").string(),
-                                   WorldJson(sim->world()), error))
+  // Several rigs: every file name starts with the rig's name (rig0_, rig1_, ... when unnamed);
+  // calibration.yaml stays the first rig's.
+  const int rigs = sim->rig_count();
+  std::vector<std::string> prefix(rigs);
+  if (rigs > 1)
+    for (int k = 0; k < rigs; ++k)
+      prefix[k] = (sim->rig(k).name.empty() ? "rig" + std::to_string(k) : sim->rig(k).name) + "_";
+  const fs::path dir(o.out_dir);
+  if (!sim->rig().WriteCalibration((dir / "calibration.yaml").string(), error)) return false;
+  if (rigs > 1)
+    for (int k = 0; k < rigs; ++k)
+      if (!sim->rig(k).WriteCalibration((dir / (prefix[k] + "calibration.yaml")).string(), error))
+        return false;
+  if (!detail::WriteTextAtomically((dir / "world.json").string(), WorldJson(sim->world()), error))
     return false;
   const int frames = o.frames >= 0 ? o.frames : sc.drive.frames;
-  std::string truth;
+  std::vector<std::string> truth(rigs);
   std::size_t next = 0;
   int collisions = 0;
   char name[64];
+  std::vector<Frame> rig_frames;
   for (int f = 0; f < frames; ++f) {
-    Frame frame;
-    if (!sim->Render(&frame, error)) return false;
-    const fs::path dir(o.out_dir);
-    std::snprintf(name, sizeof name, "left_%06d.png", f);
-    if (!WritePng(frame.views[0].color, (dir / name).string(), error)) return false;
-    if (!frame.views[1].color.Empty()) {
-      std::snprintf(name, sizeof name, "right_%06d.png", f);
-      if (!WritePng(frame.views[1].color, (dir / name).string(), error)) return false;
+    if (!sim->RenderRigs(&rig_frames, error)) return false;
+    for (int k = 0; k < rigs; ++k) {
+      const Frame& frame = rig_frames[k];
+      const std::string& p = prefix[k];
+      std::snprintf(name, sizeof name, "left_%06d.png", f);
+      if (!WritePng(frame.views[0].color, (dir / (p + name)).string(), error)) return false;
+      if (!frame.views[1].color.Empty()) {
+        std::snprintf(name, sizeof name, "right_%06d.png", f);
+        if (!WritePng(frame.views[1].color, (dir / (p + name)).string(), error)) return false;
+      }
+      if (o.write_depth) {
+        std::snprintf(name, sizeof name, "depth_%06d.png", f);
+        if (!WriteDepthPng(frame.views[0].depth, (dir / (p + name)).string(), error)) return false;
+      }
+      if (o.write_labels) {
+        // Rock mask: 16-bit, rock index + 1 per pixel (0 = no rock).
+        std::snprintf(name, sizeof name, "rocks_%06d.png", f);
+        if (!WriteInstanceMaskPng(frame.views[0].labels, PixelClass::kRock,
+                                  (dir / (p + name)).string(), error))
+          return false;
+      }
+      truth[k] += FrameTruthJson(frame.truth) + "\n";
     }
-    if (o.write_depth) {
-      std::snprintf(name, sizeof name, "depth_%06d.png", f);
-      if (!WriteDepthPng(frame.views[0].depth, (dir / name).string(), error)) return false;
-    }
-    if (o.write_labels) {
-      // Rock mask: 16-bit, rock index + 1 per pixel (0 = no rock).
-      std::snprintf(name, sizeof name, "rocks_%06d.png", f);
-      if (!WriteInstanceMaskPng(frame.views[0].labels, PixelClass::kRock, (dir / name).string(),
-                                error))
-        return false;
-    }
-    truth += FrameTruthJson(frame.truth) + "\n";
     DriveCommand cmd{sc.drive.speed, sc.drive.turn_rate_deg * kDeg};
     if (!sc.drive.route.empty()) {
       cmd = FollowRoute(sim->robot().pose(), sc.drive.route, sc.drive.speed,
@@ -406,8 +470,9 @@ bool RunRenderJob(const RenderJobOptions& o, std::string* summary, std::string* 
     }
     if (sim->Step(cmd, sc.drive.dt).collided) ++collisions;
   }
-  if (!detail::WriteTextAtomically((fs::path(o.out_dir) / "truth.jsonl").string(), truth, error))
-    return false;
+  for (int k = 0; k < rigs; ++k)
+    if (!detail::WriteTextAtomically((dir / (prefix[k] + "truth.jsonl")).string(), truth[k], error))
+      return false;
   if (summary) {
     *summary = "rendered " + std::to_string(frames) + " frames of '" + sc.name + "' (seed " +
                std::to_string(seed) + ", " + std::to_string(sim->triangle_count()) +

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
+#include <vector>
 
 #include "terrafis/terrain/scenario.h"
 
@@ -40,8 +41,14 @@ struct CameraRig {
   PinholeCamera camera;  // both cameras of a stereo pair share intrinsics
   double baseline = 0;   // 0 = mono
   double mount_height = 0.6, mount_forward = 0.2, tilt_deg = 10;
+  // Turn of the whole rig about the body's vertical axis (left positive), for rigs that look into
+  // a side sector; `name` labels its files ("front", "left", ...; empty for a single rig).
+  double yaw_deg = 0;
+  std::string name;
 
   static CameraRig FromSpec(const CameraSpec& spec);
+  // Every rig of the spec (one when `spec.rigs` is empty), in the listed order.
+  static std::vector<CameraRig> AllFromSpec(const CameraSpec& spec);
   bool IsStereo() const { return baseline > 0; }
   // Pose of camera `index` (0 = left / mono, 1 = right) in the body frame: maps camera → body.
   Eigen::Isometry3d BodyFromCamera(int index) const;

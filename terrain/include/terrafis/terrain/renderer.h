@@ -16,6 +16,8 @@
 
 namespace terrafis::terrain {
 
+struct RenderView;
+
 struct TextureImage {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgba;  // top row first; must tile seamlessly
@@ -30,6 +32,20 @@ struct Vertex {
   std::uint32_t label;  // LabelImage::Encode(class, index)
 };
 
+// An object drawn at one of several levels of detail, chosen per view from its projected size:
+// level k (finest first) is used while the object spans at least `min_pixels[k]` pixels (fy ·
+// size / distance), the coarsest level otherwise. Each level is a range of the batch's indices.
+struct LodObject {
+  float center[3] = {0, 0, 0};
+  float size = 0;  // metres (e.g. a rock's diameter)
+  int levels = 0;  // 1..4
+  std::uint32_t first_index[4] = {0, 0, 0, 0};
+  std::uint32_t index_count[4] = {0, 0, 0, 0};
+  float min_pixels[4] = {0, 0, 0, 0};
+  // The level drawn from a camera at `eye` with vertical focal length `fy` (pixels).
+  int LevelFor(const Eigen::Vector3f& eye, double fy) const;
+};
+
 struct MeshBatch {
   std::vector<Vertex> vertices;
   std::vector<std::uint32_t> indices;  // triangles
@@ -38,6 +54,11 @@ struct MeshBatch {
   float uv_scale = 1;                  // texture repeats per uv unit
   bool unlit = false;                  // sky and backdrop: colour only, no sun shading
   bool fog = true;
+  // When non-empty, only these objects' index ranges are drawn, one level each per view.
+  std::vector<LodObject> lod_objects;
+  bool casts_shadow = false;  // drawn into the sun's shadow map (coarsest level of LOD objects)
+  // Triangles drawn from a camera at `eye` (all of them unless the batch has LOD objects).
+  std::size_t TrianglesFrom(const Eigen::Vector3f& eye, double fy) const;
 };
 
 struct SceneLighting {
@@ -57,7 +78,16 @@ struct RenderScene {
   SceneLighting lighting;
   // Depth at or beyond this distance (the sky dome) is reported as +infinity; 0 = never.
   double infinity_beyond = 0;
+  // Triangles stored in the scene (every level of every LOD object).
   std::size_t TriangleCount() const;
+  // Triangles drawn for one view (the LOD levels it selects): the per-frame cost of the scene.
+  std::size_t TrianglesDrawn(const RenderView& view) const;
+  // Sun shadows from a shadow map rendered once per scene (the sun does not move) over this
+  // ground rectangle [x_min, x_max, y_min, y_max] and height range [z_min, z_max]; casters are the
+  // batches with `casts_shadow`. Disabled when `shadows` is false or the rectangle is empty.
+  bool shadows = false;
+  float shadow_bounds[6] = {0, 0, 0, 0, 0, 0};
+  int shadow_map_size = 2048;
 };
 
 // A camera looking at the scene. Distortion in `camera` is applied to the output (the renderer
@@ -78,6 +108,7 @@ struct RenderOutput {
   Image8 color;  // RGB
   DepthImage depth;
   LabelImage labels;
+  std::size_t triangles_drawn = 0;  // after level-of-detail selection
 };
 
 class Renderer {

@@ -74,6 +74,7 @@ struct LightingSpec {
   double sun_intensity = 1.0, ambient = 0.45;
   double haze = 0.004;  // aerial perspective: fog density per metre
   bool mars = false;    // butterscotch sky instead of blue
+  bool shadows = true;  // sun shadows (shadow map over the terrain patch)
 };
 
 struct BackdropSpec {
@@ -90,6 +91,15 @@ struct CameraSpec {
   double tilt_deg = 10;                           // downward pitch of the optical axis
   double baseline = 0;                            // stereo baseline (m); 0 = mono
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV radial/tangential distortion
+  // Several rigs looking into different sectors (e.g. left/front/right stereo pairs covering
+  // 180°, as Howard et al. 2001); each has the intrinsics, baseline, height and tilt above, turned
+  // by its yaw about the body's vertical axis. Empty = one rig looking straight ahead. The first
+  // listed rig is the one the single-rig API (Simulator::rig(), Render()) uses.
+  struct Rig {
+    std::string name;
+    double yaw_deg = 0;  // counter-clockwise from the robot's forward axis (left positive)
+  };
+  std::vector<Rig> rigs;
 };
 
 struct RobotSpec {
@@ -147,7 +157,9 @@ bool LoadScenario(const std::string& path, Scenario* scenario, std::string* erro
 // Resolves a scenario argument: an existing path, or the name of a shipped scenario
 // (terrain/scenarios/NAME.yaml).
 std::string ResolveScenarioPath(const std::string& name_or_path);
-// The directory holding the shipped scenarios.
+// The directory holding the shipped scenarios: $TERRAFIS_SCENARIO_DIR if set, else the first
+// existing of <dir of the running binary>/../share/terrafis/scenarios, the configured install
+// directory (<prefix>/share/terrafis/scenarios) and the source tree's terrain/scenarios.
 std::string ShippedScenarioDir();
 
 }  // namespace terrafis::terrain

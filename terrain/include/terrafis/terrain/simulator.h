@@ -41,6 +41,7 @@ struct FrameTruth {
   std::vector<RockTruth> rocks;  // visible rocks
   bool collided = false;
   double obstacle_clearance = 0;  // distance from the footprint to the nearest obstacle (m)
+  int rig = 0;                    // which rig the views and the view truth belong to
 };
 
 struct Frame {
@@ -72,15 +73,32 @@ class Simulator {
   // View of camera `index` (0 left/mono, 1 right) at the robot's current pose.
   RenderView ViewFor(int index) const;
 
+  // Rigs looking into several sectors (scenario `camera.rigs`; rig 0 is the one above). Each
+  // frame of RenderRigs has the views and the view truth (slopes, rocks) of one rig; all share the
+  // frame number, pose and robot state.
+  int rig_count() const;
+  const CameraRig& rig(int index) const;
+  RenderView ViewForRig(int rig, int camera) const;
+  bool RenderRigs(std::vector<Frame>* frames, std::string* error);
+
   const World& world() const;
   Robot& robot();
   const CameraRig& rig() const;
   Renderer& renderer();
-  std::size_t triangle_count() const;
+  std::size_t triangle_count() const;  // stored in the scene (every level of detail)
+  // Triangles drawn for the left/mono view of rig 0 at the current pose (after level-of-detail
+  // selection): the per-frame cost.
+  std::size_t drawn_triangle_count() const;
+  // The same for any view of this world (e.g. ViewForRig(r, c)).
+  std::size_t TrianglesDrawnFor(const RenderView& view) const;
+  // Gives the renderer back (the simulator is unusable afterwards), so that one context can serve
+  // several worlds in turn: CreateWithRenderer(..., sim->ReleaseRenderer(), ...).
+  std::unique_ptr<Renderer> ReleaseRenderer();
   int frame_index() const;
 
  private:
   Simulator();
+  bool RenderRig(int rig, Frame* frame, std::string* error);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
