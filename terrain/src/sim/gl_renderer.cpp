@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -110,7 +111,10 @@ class OsMesaContext : public GlContext {
   int width_ = 0, height_ = 0;
 };
 
-const char* kVertexShader = R"(#version 130
+// Shader bodies; Variant() prepends the version and the per-batch constants (u_ntex, u_mode,
+// u_fog, u_shadows) so that the GLSL compiler drops the branches a batch does not take: llvmpipe
+// otherwise runs every branch under an execution mask and pays for all texture lookups.
+const char* kVertexShader = R"(
 in vec3 a_pos;
 in vec3 a_normal;
 in vec2 a_uv;
@@ -120,7 +124,6 @@ in vec4 a_label;
 uniform mat4 u_mvp;
 uniform vec4 u_depth_row;
 uniform mat4 u_shadow_mvp;
-uniform bool u_shadows;
 out vec3 v_pos;
 out vec3 v_normal;
 out vec2 v_uv;
@@ -150,7 +153,7 @@ void main() {
 // One pass writes colour, labels and metric depth (three render targets). Lit mode: Lambert sun
 // (with the shadow map's 2x2 filtered lookup) + hemispherical sky/ground ambient, textures blended
 // by the vertex weights, exponential haze. Mode 1: unlit colour; mode 2: labels and depth only.
-const char* kFragmentShader = R"(#version 130
+const char* kFragmentShader = R"(
 in vec3 v_pos;
 in vec3 v_normal;
 in vec2 v_uv;
@@ -164,10 +167,6 @@ uniform sampler2D u_tex1;
 uniform sampler2D u_tex2;
 uniform sampler2D u_macro;
 uniform sampler2DShadow u_shadow_map;
-uniform bool u_shadows;
-uniform int u_ntex;
-uniform int u_mode;
-uniform bool u_fog;
 uniform float u_uv_scale;
 uniform vec3 u_eye;
 uniform vec3 u_sun_dir;
@@ -241,8 +240,21 @@ struct GpuBatch {
 };
 
 struct Uniforms {
-  GLint mvp, tex[3], macro, ntex, mode, fog, uv_scale, eye, sun_dir, sun_color, sky_ambient,
-      ground_ambient, fog_color, haze, depth_row, shadow_mvp, shadows, shadow_map;
+  GLint mvp, tex[3], macro, uv_scale, eye, sun_dir, sun_color, sky_ambient, ground_ambient,
+      fog_color, haze, depth_row, shadow_mvp, shadow_map;
+};
+
+// Compile-time constants of a shader variant.
+struct VariantKey {
+  int ntex = 0;  // 0, 1, or 3 (blended ground)
+  int mode = 0;  // 0 lit, 1 unlit, 2 labels and depth only
+  bool fog = true, shadows = false;
+  int Code() const { return ntex | (mode << 2) | (fog ? 16 : 0) | (shadows ? 32 : 0); }
+};
+
+struct ShaderProgram {
+  GLuint id = 0;
+  Uniforms u{};
 };
 
 // Canvas and resampling maps for a distorted camera: the pinhole image is drawn larger and
@@ -307,20 +319,10 @@ class GlRenderer : public Renderer {
     const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     describe_ = context_->Name() + ": " + (renderer ? renderer : "?") + ", OpenGL " +
                 (version ? version : "?");
-    program_ = Link(kVertexShader, kFragmentShader, {"frag", "label_out", "depth_out"}, error);
-    if (!program_) return false;
+    // The common variants up front, so that a broken shader shows at creation.
+    if (!Variant({3, 0, true, false}, error) || !Variant({0, 1, false, false}, error)) return false;
     shadow_program_ = Link(kShadowVertexShader, kShadowFragmentShader, {}, error);
     if (!shadow_program_) return false;
-    auto loc = [&](const char* n) { return glGetUniformLocation(program_, n); };
-    u_ = {loc("u_mvp"),         {loc("u_tex0"), loc("u_tex1"), loc("u_tex2")},
-          loc("u_macro"),       loc("u_ntex"),
-          loc("u_mode"),        loc("u_fog"),
-          loc("u_uv_scale"),    loc("u_eye"),
-          loc("u_sun_dir"),     loc("u_sun_color"),
-          loc("u_sky_ambient"), loc("u_ground_ambient"),
-          loc("u_fog_color"),   loc("u_haze"),
-          loc("u_depth_row"),   loc("u_shadow_mvp"),
-          loc("u_shadows"),     loc("u_shadow_map")};
     shadow_u_mvp_ = glGetUniformLocation(shadow_program_, "u_mvp");
     glGetError();
     return true;
@@ -377,6 +379,10 @@ class GlRenderer : public Renderer {
       }
       batches_.push_back(std::move(g));
     }
+    for (const GpuBatch& g : batches_)
+      for (int mode : {0, 2})
+        if (!Variant(KeyFor(g, mode, true), error) || !Variant(KeyFor(g, mode, false), error))
+          return false;
     shadows_ = scene.shadows && scene.shadow_bounds[1] > scene.shadow_bounds[0] &&
                scene.shadow_bounds[3] > scene.shadow_bounds[2] && scene.shadow_map_size > 0;
     if (shadows_ && !BuildShadowMap(scene, error)) return false;
@@ -501,6 +507,45 @@ class GlRenderer : public Renderer {
   }
 
  private:
+  // The program for a variant, compiled on first use.
+  const ShaderProgram* Variant(const VariantKey& key, std::string* error) {
+    auto it = programs_.find(key.Code());
+    if (it != programs_.end()) return &it->second;
+    const std::string defines = "#version 130\n#define u_ntex " + std::to_string(key.ntex) +
+                                "\n#define u_mode " + std::to_string(key.mode) +
+                                "\n#define u_fog " + (key.fog ? "true" : "false") +
+                                "\n#define u_shadows " + (key.shadows ? "true" : "false") + "\n";
+    const std::string vs = defines + kVertexShader, fs = defines + kFragmentShader;
+    ShaderProgram p;
+    p.id = Link(vs.c_str(), fs.c_str(), {"frag", "label_out", "depth_out"}, error);
+    if (!p.id) return nullptr;
+    auto loc = [&](const char* n) { return glGetUniformLocation(p.id, n); };
+    p.u = {loc("u_mvp"),
+           {loc("u_tex0"), loc("u_tex1"), loc("u_tex2")},
+           loc("u_macro"),
+           loc("u_uv_scale"),
+           loc("u_eye"),
+           loc("u_sun_dir"),
+           loc("u_sun_color"),
+           loc("u_sky_ambient"),
+           loc("u_ground_ambient"),
+           loc("u_fog_color"),
+           loc("u_haze"),
+           loc("u_depth_row"),
+           loc("u_shadow_mvp"),
+           loc("u_shadow_map")};
+    return &programs_.emplace(key.Code(), p).first->second;
+  }
+
+  static VariantKey KeyFor(const GpuBatch& b, int mode, bool shadows) {
+    VariantKey k;
+    k.ntex = b.ntex >= 2 ? 3 : b.ntex;
+    k.mode = mode == 2 ? 2 : (b.unlit ? 1 : 0);
+    k.fog = b.fog && k.mode != 2;
+    k.shadows = shadows && k.mode == 0;
+    return k;
+  }
+
   GLuint Compile(GLenum type, const char* src, std::string* error) {
     GLuint s = glCreateShader(type);
     glShaderSource(s, 1, &src, nullptr);
@@ -718,22 +763,28 @@ class GlRenderer : public Renderer {
   // Draws every batch into the bound framebuffer; returns the number of triangles drawn.
   std::size_t Draw(const Eigen::Matrix4f& mvp, const Eigen::Vector3f& eye,
                    const Eigen::Vector4f& depth_row, double fy, int mode) {
-    glUseProgram(program_);
-    glUniformMatrix4fv(u_.mvp, 1, GL_FALSE, mvp.data());
-    glUniform4fv(u_.depth_row, 1, depth_row.data());
-    for (int k = 0; k < 3; ++k) glUniform1i(u_.tex[k], k);
-    glUniform1i(u_.macro, 3);
-    glUniform1i(u_.shadow_map, 4);
     glActiveTexture(GL_TEXTURE4);
     glBindTexture(GL_TEXTURE_2D, shadows_ ? shadow_tex_ : 0);
-    glUniformMatrix4fv(u_.shadow_mvp, 1, GL_FALSE, shadow_mvp_.data());
-    glUniform3fv(u_.eye, 1, eye.data());
-    glUniform3fv(u_.sun_dir, 1, lighting_.sun_direction.data());
-    glUniform3fv(u_.sun_color, 1, lighting_.sun_color.data());
-    glUniform3fv(u_.sky_ambient, 1, lighting_.sky_ambient.data());
-    glUniform3fv(u_.ground_ambient, 1, lighting_.ground_ambient.data());
-    glUniform3fv(u_.fog_color, 1, lighting_.fog_color.data());
-    glUniform1f(u_.haze, lighting_.haze);
+    const ShaderProgram* current = nullptr;
+    auto use = [&](const ShaderProgram* p) {
+      if (p == current) return;
+      current = p;
+      const Uniforms& u = p->u;
+      glUseProgram(p->id);
+      glUniformMatrix4fv(u.mvp, 1, GL_FALSE, mvp.data());
+      glUniform4fv(u.depth_row, 1, depth_row.data());
+      for (int k = 0; k < 3; ++k) glUniform1i(u.tex[k], k);
+      glUniform1i(u.macro, 3);
+      glUniform1i(u.shadow_map, 4);
+      glUniformMatrix4fv(u.shadow_mvp, 1, GL_FALSE, shadow_mvp_.data());
+      glUniform3fv(u.eye, 1, eye.data());
+      glUniform3fv(u.sun_dir, 1, lighting_.sun_direction.data());
+      glUniform3fv(u.sun_color, 1, lighting_.sun_color.data());
+      glUniform3fv(u.sky_ambient, 1, lighting_.sky_ambient.data());
+      glUniform3fv(u.ground_ambient, 1, lighting_.ground_ambient.data());
+      glUniform3fv(u.fog_color, 1, lighting_.fog_color.data());
+      glUniform1f(u.haze, lighting_.haze);
+    };
     const GLsizei stride = sizeof(Vertex);
     for (GLuint i = 0; i < 6; ++i) glEnableVertexAttribArray(i);
     std::size_t triangles = 0;
@@ -765,11 +816,10 @@ class GlRenderer : public Renderer {
           glBindTexture(GL_TEXTURE_2D, b.textures[k] >= 0 ? textures_[b.textures[k]] : 0);
         }
       }
-      glUniform1i(u_.ntex, b.ntex);
-      glUniform1i(u_.mode, mode == 2 ? 2 : (b.unlit ? 1 : 0));
-      glUniform1i(u_.fog, b.fog ? 1 : 0);
-      glUniform1i(u_.shadows, shadows_ && !b.unlit ? 1 : 0);
-      glUniform1f(u_.uv_scale, b.uv_scale);
+      const ShaderProgram* p = Variant(KeyFor(b, mode, shadows_), nullptr);
+      if (!p) continue;  // every variant of the scene was compiled in SetScene
+      use(p);
+      glUniform1f(p->u.uv_scale, b.uv_scale);
       if (count > 0) glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
     }
     for (GLuint i = 0; i < 6; ++i) glDisableVertexAttribArray(i);
@@ -820,9 +870,9 @@ class GlRenderer : public Renderer {
 
   std::unique_ptr<GlContext> context_;
   std::string describe_;
-  GLuint program_ = 0, shadow_program_ = 0;
+  std::map<int, ShaderProgram> programs_;
+  GLuint shadow_program_ = 0;
   GLint shadow_u_mvp_ = -1;
-  Uniforms u_{};
   std::vector<GLuint> textures_;
   std::vector<GpuBatch> batches_;
   SceneLighting lighting_;

@@ -1,7 +1,7 @@
 // Geometry of a world for the renderer: the heightfield patch and a coarse skirt out to the
 // horizon, rocks as noise-displaced partly buried ellipsoids, boxes, cylinders, walls, trees, a
-// ring of distant hills and a sky dome. Batches are ordered near to far so early depth rejection
-// culls most of the backdrop and sky.
+// ring of distant hills and a sky dome. Batches are ordered so that early depth rejection culls
+// most of what is hidden: objects, then the ground they stand on, then backdrop and sky.
 #include "scene_builder.h"
 
 #include <algorithm>
@@ -316,7 +316,6 @@ RenderScene BuildRenderScene(const World& world) {
     }
   }
   terrain.casts_shadow = true;
-  scene.batches.push_back(std::move(terrain));
 
   // 2. Rocks.
   MeshBatch rocks;
@@ -402,6 +401,10 @@ RenderScene BuildRenderScene(const World& world) {
     // without LOD in a LOD batch would not be drawn, so every canopy has one.
     if (!b->vertices.empty()) scene.batches.push_back(std::move(*b));
   }
+
+  // The terrain after rocks and obstacles: what stands on the ground hides the ground behind it,
+  // and early depth rejection then skips shading those ground pixels.
+  scene.batches.push_back(std::move(terrain));
 
   // 4. Skirt: coarse ground from the patch to the hills, 5 cm below the patch where they overlap.
   const float far = static_cast<float>(sc.backdrop.distance);

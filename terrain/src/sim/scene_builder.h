@@ -8,7 +8,4 @@ namespace terrafis::terrain::detail {
 
 RenderScene BuildRenderScene(const World& world);
 
-// Index of the terrain patch batch in the built scene, and of the rock batch (for tests).
-constexpr int kTerrainBatch = 0;
-
 }  // namespace terrafis::terrain::detail
