@@ -186,6 +186,8 @@ void main() {
   vec3 albedo;
   if (u_ntex == 0) albedo = vec3(1.0);
   else if (u_ntex == 1) albedo = texture(u_tex0, uv).rgb;
+  else if (u_ntex == 2)  // one ground cover with the coarse variation below
+    albedo = texture(u_tex0, uv).rgb * (0.7 + 0.6 * texture(u_macro, uv * 0.137 + vec2(0.31, 0.67)).r);
   else {
     albedo = v_weights.x * texture(u_tex0, uv).rgb + v_weights.y * texture(u_tex1, uv).rgb +
              v_weights.z * texture(u_tex2, uv).rgb;
@@ -246,7 +248,7 @@ struct Uniforms {
 
 // Compile-time constants of a shader variant.
 struct VariantKey {
-  int ntex = 0;  // 0, 1, or 3 (blended ground)
+  int ntex = 0;  // 0, 1, 2 (one texture + coarse variation) or 3 (three blended + variation)
   int mode = 0;  // 0 lit, 1 unlit, 2 labels and depth only
   bool fog = true, shadows = false;
   int Code() const { return ntex | (mode << 2) | (fog ? 16 : 0) | (shadows ? 32 : 0); }
@@ -539,7 +541,7 @@ class GlRenderer : public Renderer {
 
   static VariantKey KeyFor(const GpuBatch& b, int mode, bool shadows) {
     VariantKey k;
-    k.ntex = b.ntex >= 2 ? 3 : b.ntex;
+    k.ntex = b.ntex >= 2 ? 3 : (b.ntex == 1 && b.textures[3] >= 0 ? 2 : b.ntex);
     k.mode = mode == 2 ? 2 : (b.unlit ? 1 : 0);
     k.fog = b.fog && k.mode != 2;
     k.shadows = shadows && k.mode == 0;

@@ -403,8 +403,38 @@ RenderScene BuildRenderScene(const World& world) {
   }
 
   // The terrain after rocks and obstacles: what stands on the ground hides the ground behind it,
-  // and early depth rejection then skips shading those ground pixels.
-  scene.batches.push_back(std::move(terrain));
+  // and early depth rejection then skips shading those ground pixels. Triangles of one ground
+  // cover only (most of them: material boundaries are narrow) go into a batch per material that
+  // samples one texture instead of blending three.
+  {
+    MeshBatch pure[3];
+    for (int m = 0; m < 3; ++m) {
+      pure[m].vertices = terrain.vertices;
+      pure[m].textures[0] = terrain.textures[m];
+      pure[m].macro_texture = terrain.macro_texture;
+      pure[m].casts_shadow = true;
+    }
+    std::vector<std::uint32_t> mixed;
+    auto only = [&](std::uint32_t v) {
+      const float* w = terrain.vertices[v].weights;
+      for (int m = 0; m < 3; ++m)
+        if (w[m] > 0.999f) return m;
+      return -1;
+    };
+    for (std::size_t i = 0; i + 2 < terrain.indices.size(); i += 3) {
+      const std::uint32_t a = terrain.indices[i], b = terrain.indices[i + 1],
+                          c = terrain.indices[i + 2];
+      const int m = only(a);
+      if (m >= 0 && only(b) == m && only(c) == m)
+        pure[m].indices.insert(pure[m].indices.end(), {a, b, c});
+      else
+        mixed.insert(mixed.end(), {a, b, c});
+    }
+    for (MeshBatch& b : pure)
+      if (!b.indices.empty()) scene.batches.push_back(std::move(b));
+    terrain.indices = std::move(mixed);
+    if (!terrain.indices.empty()) scene.batches.push_back(std::move(terrain));
+  }
 
   // 4. Skirt: coarse ground from the patch to the hills, 5 cm below the patch where they overlap.
   const float far = static_cast<float>(sc.backdrop.distance);
