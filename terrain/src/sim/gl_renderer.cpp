@@ -311,8 +311,12 @@ class GlRenderer : public Renderer {
  public:
   explicit GlRenderer(std::unique_ptr<GlContext> context) : context_(std::move(context)) {}
   ~GlRenderer() override {
+    // Another renderer's context may be current: GL names are per context.
+    if (!context_->MakeCurrent(64, 64, nullptr)) return;
     Release();
     ReleaseTargets();
+    for (auto& [code, p] : programs_) glDeleteProgram(p.id);
+    if (shadow_program_) glDeleteProgram(shadow_program_);
   }
 
   bool Init(std::string* error) {
