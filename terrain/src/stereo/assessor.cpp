@@ -472,7 +472,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     for (int x = 0; x < W; ++x) {
       if (!std::isfinite(h[x])) continue;
       h[x] -= local_ground(p[x][0], p[x][1]);
-      if (h[x] > 0.5f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
+      if (h[x] > 0.75f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
       if (h[x] > seed_height) seeds.at<std::uint8_t>(y, x) = 1;
     }
   }
@@ -535,6 +535,13 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     rock.bbox[3] = rock.bbox[1] + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
     rock.distance = distance;
     rock.height = a.height[static_cast<std::size_t>(0.9 * (a.height.size() - 1))];
+    // Most of a real rock stands clear of the seed threshold; a blob whose top barely reaches it
+    // is disparity noise on the ground.
+    if (rock.height < 1.25 * options.min_rock_height) continue;
+    // Rocks are about as tall as they are wide in the image (height/diameter ~ 0.6 and their top is
+    // in view); a blob under a third as tall as wide is a band of ground where the disparity
+    // ripples (often along the foot of a rock), not a target.
+    if (3 * stats.at<int>(k, cv::CC_STAT_HEIGHT) < stats.at<int>(k, cv::CC_STAT_WIDTH)) continue;
     rock.width = stats.at<int>(k, cv::CC_STAT_WIDTH) * distance / camera.fx;
     rock.large = options.size_rule == RockSizeRule::kPixelCount
                      ? pixels >= options.large_rock_pixels
