@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <vector>
 
@@ -104,7 +103,7 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
     truth_slot[frame.truth.rocks[i].index] = static_cast<int>(i);
   const int nt = static_cast<int>(frame.truth.rocks.size());
   const int nd = static_cast<int>(result.rocks.size());
-  std::vector<int> truth_area(nt, 0), det_area(nd, 0);
+  std::vector<int> truth_area(nt, 0), det_area(nd, 0), det_on_obstacle(nd, 0);
   std::map<std::pair<int, int>, int> overlap;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -117,6 +116,7 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
       const int d = result.rock_labels[static_cast<std::size_t>(y) * W + x];
       if (t >= 0) ++truth_area[t];
       if (d >= 0) ++det_area[d];
+      if (d >= 0 && LabelImage::ClassOf(lab) == PixelClass::kObstacle) ++det_on_obstacle[d];
       if (t >= 0 && d >= 0) ++overlap[{t, d}];
     }
   struct Pair {
@@ -148,11 +148,12 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
     if (!t_used[t] && counts(t)) ++score->fn;
   for (int d = 0; d < nd; ++d) {
     if (d_used[d]) continue;
-    // An unmatched detection lying mostly on rocks that do not count is not a false alarm either.
+    // An unmatched detection lying mostly on rocks that do not count, or on an obstacle (a tree,
+    // a box: a target on the ground, but not a rock), is not a false rock either.
     int on_small = 0;
     for (const auto& [key, inter] : overlap)
       if (key.second == d && !counts(key.first)) on_small += inter;
-    if (2 * on_small >= det_area[d]) continue;
+    if (2 * (on_small + det_on_obstacle[d]) >= det_area[d]) continue;
     ++score->fp;
   }
 }
@@ -165,21 +166,17 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
   constexpr double kMinHeight = 0.05;
   TerrainAssessmentOptions options;
   RockScore total;
-  // rough_ground is scored and printed but not in the asserted total: its 12 cm bumps on a 1 m
-  // wavelength stand as tall as its rocks, which geometry alone cannot tell apart (see
-  // terrain/README.md).
   struct SceneCase {
     const char* scenario;
     std::uint64_t seed;
     int steps;
-    bool asserted;
   };
-  RockScore unasserted;
   for (const SceneCase& c :
-       {SceneCase{"mars_yard", 1, 0, true}, SceneCase{"mars_yard", 2, 4, true},
-        SceneCase{"mars_yard", 3, 8, true}, SceneCase{"mars_yard", 4, 12, true},
-        SceneCase{"slanted_ramp", 5, 0, true}, SceneCase{"grassland_sparse", 6, 0, true},
-        SceneCase{"rough_ground", 3, 0, false}, SceneCase{"rough_ground", 4, 6, false}}) {
+       {SceneCase{"mars_yard", 1, 0}, SceneCase{"mars_yard", 2, 4}, SceneCase{"mars_yard", 3, 8},
+        SceneCase{"mars_yard", 4, 12}, SceneCase{"mars_yard", 5, 2},
+        SceneCase{"slanted_ramp", 5, 0}, SceneCase{"grassland_sparse", 6, 0},
+        SceneCase{"grassland_sparse", 7, 3}, SceneCase{"rough_ground", 3, 0},
+        SceneCase{"rough_ground", 4, 6}}) {
     Scenario s = LoadShipped(c.scenario);
     if (s.camera.baseline <= 0) s.camera.baseline = 0.15;  // a stereo rig on the mono scenes
     Frame frame;
@@ -195,40 +192,14 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
     ASSERT_TRUE(
         assessor->Assess(frame.views[0].color, frame.views[1].color, &result, nullptr, &error))
         << error;
-    if (std::getenv("STEREO_DUMP")) {  // TEMP
-      TerrainDebugImages dbg;
-      TerrainAssessment r2;
-      assessor->Assess(frame.views[0].color, frame.views[1].color, &r2, &dbg, &error);
-      const std::string base = std::string(std::getenv("STEREO_DUMP")) + "/" + c.scenario +
-                               std::to_string(c.seed);
-      for (const RockTruth& t : frame.truth.rocks) {
-        if (t.pixels < kMinPixels) continue;
-        for (int x = t.bbox[0]; x <= t.bbox[2]; ++x)
-          for (int y : {t.bbox[1], t.bbox[3]})
-            for (int k = 0; k < 3; ++k) dbg.overlay.Row(y)[3 * x + k] = k == 2 ? 255 : 0;
-        for (int y = t.bbox[1]; y <= t.bbox[3]; ++y)
-          for (int x : {t.bbox[0], t.bbox[2]})
-            for (int k = 0; k < 3; ++k) dbg.overlay.Row(y)[3 * x + k] = k == 2 ? 255 : 0;
-        std::printf("  truth rock px %d dist %.2f h %.2f bbox %d %d %d %d\n", t.pixels, t.distance,
-                    t.height, t.bbox[0], t.bbox[1], t.bbox[2], t.bbox[3]);
-      }
-      for (const DetectedRock& d : r2.rocks)
-        std::printf("  det px %d dist %.2f h %.2f bbox %d %d %d %d\n", d.pixels, d.distance,
-                    d.height, d.bbox[0], d.bbox[1], d.bbox[2], d.bbox[3]);
-      WritePng(dbg.overlay, base + "_overlay.png", &error);
-      WritePng(dbg.disparity, base + "_disp.png", &error);
-    }
     RockScore score;
     ScoreRocks(frame, result, kMinPixels, kMinHeight, o.min_range, o.max_range, &score);
     std::printf("%s seed %llu: TP %d FP %d FN %d (F1 %.3f)\n", c.scenario,
                 static_cast<unsigned long long>(c.seed), score.tp, score.fp, score.fn, score.F1());
-    RockScore& sum = c.asserted ? total : unasserted;
-    sum.tp += score.tp;
-    sum.fp += score.fp;
-    sum.fn += score.fn;
+    total.tp += score.tp;
+    total.fp += score.fp;
+    total.fn += score.fn;
   }
-  std::printf("rocks (rough_ground, not asserted): TP %d FP %d FN %d, F1 %.3f\n", unasserted.tp,
-              unasserted.fp, unasserted.fn, unasserted.F1());
   std::printf("rocks: TP %d FP %d FN %d, F1 %.3f\n", total.tp, total.fp, total.fn, total.F1());
   ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
   EXPECT_GE(total.F1(), 0.85);

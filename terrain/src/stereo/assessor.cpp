@@ -558,6 +558,45 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     for (int x = 0; x < W; ++x)
       if (l[x] > 0) res.rock_labels[static_cast<std::size_t>(y) * W + x] = rock_of[l[x]];
   }
+  // The seeds find the part of a rock standing clear of the ground; its flanks near the foot
+  // rise less than the threshold. Each target grows into adjacent pixels raised at least 1 cm,
+  // a few pixels per pass, so that its mask covers the whole rock.
+  constexpr int kFlankPasses = 6;
+  constexpr float kFlankHeight = 0.01f;
+  for (int pass = 0; pass < kFlankPasses; ++pass) {
+    std::vector<std::int32_t> next = res.rock_labels;
+    for (int y = 1; y < H - 1; ++y) {
+      const float* h = height_above.ptr<float>(y);
+      for (int x = 1; x < W - 1; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * W + x;
+        if (res.rock_labels[i] >= 0 || !(h[x] > kFlankHeight)) continue;
+        for (const std::size_t j : {i - 1, i + 1, i - W, i + W})
+          if (res.rock_labels[j] >= 0) {
+            next[i] = res.rock_labels[j];
+            break;
+          }
+      }
+    }
+    res.rock_labels.swap(next);
+  }
+  std::vector<int> grown(res.rocks.size(), 0);
+  for (std::int32_t k : res.rock_labels)
+    if (k >= 0) ++grown[k];
+  for (std::size_t k = 0; k < res.rocks.size(); ++k) res.rocks[k].pixels = grown[k];
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::int32_t k = res.rock_labels[static_cast<std::size_t>(y) * W + x];
+      if (k < 0) continue;
+      int* b = res.rocks[k].bbox;
+      b[0] = std::min(b[0], x);
+      b[1] = std::min(b[1], y);
+      b[2] = std::max(b[2], x);
+      b[3] = std::max(b[3], y);
+    }
+  for (DetectedRock& rock : res.rocks)
+    rock.large = options.size_rule == RockSizeRule::kPixelCount
+                     ? rock.pixels >= options.large_rock_pixels
+                     : rock.height >= options.large_rock_height;
   const auto t3 = std::chrono::steady_clock::now();
   res.ms_rocks = Ms(t2, t3);
 
