@@ -73,7 +73,7 @@ struct TerrainAssessmentOptions {
   RockSizeRule size_rule = RockSizeRule::kPixelCount;
   int large_rock_pixels = 400;      // kPixelCount: at least this many pixels = large
   double large_rock_height = 0.15;  // kMetricSize: at least this tall above the ground (m) = large
-  int min_rock_pixels = 60;         // smaller blobs are not rocks (noise)
+  int min_rock_pixels = 100;        // smaller blobs are not rocks (noise)
   double min_rock_height = 0.04;    // a target stands at least this far above the local ground (m)
   // Ground considered (m ahead of the camera).
   double min_range = 1.0, max_range = 8.0;
