@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -203,6 +204,39 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
   std::printf("rocks: TP %d FP %d FN %d, F1 %.3f\n", total.tp, total.fp, total.fn, total.F1());
   ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
   EXPECT_GE(total.F1(), 0.85);
+}
+
+// One rig per sector: given the same pair on all three rigs, each sector's verdict is exactly the
+// whole-view verdict of a single assessment of that pair.
+TEST(StereoRigs, EachRigsWholeViewIsItsSector) {
+  Frame frame;
+  CameraRig rig;
+  ASSERT_TRUE(RenderFrame(LoadShipped("mars_yard"), 2, 8, &frame, &rig));
+  std::string error;
+  std::array<std::unique_ptr<TerrainAssessor>, kSectorCount> owned;
+  std::array<TerrainAssessor*, kSectorCount> assessors{};
+  for (int s = 0; s < kSectorCount; ++s) {
+    owned[s] = TerrainAssessor::Create(rig, TerrainAssessmentOptions(), "", &error);
+    ASSERT_TRUE(owned[s]) << error;
+    assessors[s] = owned[s].get();
+  }
+  const Image8* l = &frame.views[0].color;
+  const Image8* r = &frame.views[1].color;
+  TerrainAssessment single, three;
+  ASSERT_TRUE(owned[0]->Assess(*l, *r, &single, nullptr, &error)) << error;
+  ASSERT_TRUE(AssessRigs(assessors, {l, r, l, r, l, r}, &three, &error)) << error;
+  ASSERT_TRUE(single.view.known);
+  for (int s = 0; s < kSectorCount; ++s) {
+    EXPECT_EQ(three.sectors[s].known, single.view.known);
+    EXPECT_DOUBLE_EQ(three.sectors[s].slope_deg, single.view.slope_deg);
+    EXPECT_DOUBLE_EQ(three.sectors[s].traversability, single.view.traversability);
+    EXPECT_EQ(three.sectors[s].small_count, single.view.small_count);
+    EXPECT_EQ(three.sectors[s].large_count, single.view.large_count);
+  }
+  EXPECT_EQ(three.rocks.size(), 3 * single.rocks.size());
+  // A missing image names the rig.
+  EXPECT_FALSE(AssessRigs(assessors, {l, r, l, nullptr, l, r}, &three, &error));
+  EXPECT_EQ(error, "front rig: no assessor or image");
 }
 
 }  // namespace

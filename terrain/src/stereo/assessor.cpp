@@ -718,4 +718,41 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   return true;
 }
 
+bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,
+                const std::array<const Image8*, 2 * kSectorCount>& images,
+                TerrainAssessment* result, std::string* error) {
+  static const char* const kRig[] = {"left", "front", "right"};
+  std::array<TerrainAssessment, kSectorCount> per_rig;
+  for (int s = 0; s < kSectorCount; ++s) {
+    if (!assessors[s] || !images[2 * s] || !images[2 * s + 1]) {
+      if (error) *error = std::string(kRig[s]) + " rig: no assessor or image";
+      return false;
+    }
+    std::string why;
+    if (!assessors[s]->Assess(*images[2 * s], *images[2 * s + 1], &per_rig[s], nullptr, &why)) {
+      if (error) *error = std::string(kRig[s]) + " rig: " + why;
+      return false;
+    }
+  }
+  TerrainAssessment& out = *result;
+  out = per_rig[1];
+  for (DetectedRock& r : out.rocks) r.sector = Sector::kFront;
+  for (int s : {0, 2}) {
+    for (DetectedRock r : per_rig[s].rocks) {
+      r.sector = static_cast<Sector>(s);
+      out.rocks.push_back(r);
+    }
+  }
+  for (int s = 0; s < kSectorCount; ++s) {
+    out.sectors[s] = per_rig[s].view;
+    if (s != 1) {
+      out.ms_disparity += per_rig[s].ms_disparity;
+      out.ms_rocks += per_rig[s].ms_rocks;
+      out.ms_plane += per_rig[s].ms_plane;
+      out.ms_fuzzy += per_rig[s].ms_fuzzy;
+    }
+  }
+  return true;
+}
+
 }  // namespace terrafis::terrain

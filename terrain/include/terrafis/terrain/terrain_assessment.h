@@ -164,6 +164,15 @@ class TerrainAssessor {
   std::unique_ptr<Impl> impl_;
 };
 
+// One rig per sector, as on the paper's rover (three stereo pairs for 180°): rig s (left, front,
+// right) is assessed on its own and its whole-view verdict becomes sectors[s]. `view`, the
+// horizon, the rock mask and the rock list (boxes in each rig's own left image, `sector` set to
+// the rig's) come from the front rig, the rocks of the side rigs appended to the list. `images`
+// holds left and right of rig 0, then of rig 1, then of rig 2; false with the rig's reason.
+bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,
+                const std::array<const Image8*, 2 * kSectorCount>& images,
+                TerrainAssessment* result, std::string* error);
+
 // The rule file embedded in the library (rules/traversability.rules at build time).
 const char* EmbeddedTraversabilityRulesName();
 const char* EmbeddedTraversabilityRulesText();
