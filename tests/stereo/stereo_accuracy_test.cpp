@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -95,7 +96,7 @@ struct RockScore {
 // detection overlapping only a rock that does not count (too small or too far) is neither a hit
 // nor a false alarm.
 void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pixels,
-                double min_range, double max_range, RockScore* score) {
+                double min_height, double min_range, double max_range, RockScore* score) {
   const LabelImage& labels = frame.views[0].labels;
   const int W = labels.width, H = labels.height;
   std::map<int, int> truth_slot;  // world rock index → slot in frame.truth.rocks
@@ -103,7 +104,7 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
     truth_slot[frame.truth.rocks[i].index] = static_cast<int>(i);
   const int nt = static_cast<int>(frame.truth.rocks.size());
   const int nd = static_cast<int>(result.rocks.size());
-  std::vector<int> truth_area(nt, 0), det_area(nd, 0);
+  std::vector<int> truth_area(nt, 0), det_area(nd, 0), det_on_obstacle(nd, 0);
   std::map<std::pair<int, int>, int> overlap;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -116,6 +117,7 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
       const int d = result.rock_labels[static_cast<std::size_t>(y) * W + x];
       if (t >= 0) ++truth_area[t];
       if (d >= 0) ++det_area[d];
+      if (d >= 0 && LabelImage::ClassOf(lab) == PixelClass::kObstacle) ++det_on_obstacle[d];
       if (t >= 0 && d >= 0) ++overlap[{t, d}];
     }
   struct Pair {
@@ -131,7 +133,8 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
   auto counts = [&](int t) {
     const RockTruth& r = frame.truth.rocks[t];
-    return r.pixels >= min_pixels && r.distance >= min_range && r.distance <= max_range;
+    return r.pixels >= min_pixels && r.height >= min_height && r.distance >= min_range &&
+           r.distance <= max_range;
   };
   std::vector<bool> t_used(nt, false), d_used(nd, false), d_ignored(nd, false);
   for (const Pair& p : pairs) {
@@ -146,19 +149,22 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
     if (!t_used[t] && counts(t)) ++score->fn;
   for (int d = 0; d < nd; ++d) {
     if (d_used[d]) continue;
-    // An unmatched detection lying mostly on rocks that do not count is not a false alarm either.
+    // An unmatched detection lying mostly on rocks that do not count, or on an obstacle (a tree,
+    // a box: a target on the ground, but not a rock), is not a false rock either.
     int on_small = 0;
     for (const auto& [key, inter] : overlap)
       if (key.second == d && !counts(key.first)) on_small += inter;
-    if (2 * on_small >= det_area[d]) continue;
+    if (2 * (on_small + det_on_obstacle[d]) >= det_area[d]) continue;
     ++score->fp;
   }
 }
 
 TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
-  // Rocks of at least 150 visible pixels (about 12 x 12): the paper's targets are rocks the
-  // expert sees in the processed image, not gravel.
+  // Rocks of at least 150 visible pixels (about 12 x 12) standing at least 5 cm above the ground:
+  // the paper's targets are rocks the expert sees in the processed image, not gravel, and a
+  // stereo rig of 15-20 cm baseline does not resolve lower relief at these ranges.
   constexpr int kMinPixels = 150;
+  constexpr double kMinHeight = 0.05;
   TerrainAssessmentOptions options;
   RockScore total;
   struct SceneCase {
@@ -167,8 +173,11 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
     int steps;
   };
   for (const SceneCase& c :
-       {SceneCase{"mars_yard", 1, 0}, SceneCase{"mars_yard", 2, 4}, SceneCase{"rough_ground", 3, 0},
-        SceneCase{"rough_ground", 4, 6}, SceneCase{"slanted_ramp", 5, 0}}) {
+       {SceneCase{"mars_yard", 1, 0}, SceneCase{"mars_yard", 2, 4}, SceneCase{"mars_yard", 3, 8},
+        SceneCase{"mars_yard", 4, 12}, SceneCase{"mars_yard", 5, 2},
+        SceneCase{"slanted_ramp", 5, 0}, SceneCase{"grassland_sparse", 6, 0},
+        SceneCase{"grassland_sparse", 7, 3}, SceneCase{"rough_ground", 3, 0},
+        SceneCase{"rough_ground", 4, 6}}) {
     Scenario s = LoadShipped(c.scenario);
     if (s.camera.baseline <= 0) s.camera.baseline = 0.15;  // a stereo rig on the mono scenes
     Frame frame;
@@ -185,7 +194,7 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
         assessor->Assess(frame.views[0].color, frame.views[1].color, &result, nullptr, &error))
         << error;
     RockScore score;
-    ScoreRocks(frame, result, kMinPixels, o.min_range, o.max_range, &score);
+    ScoreRocks(frame, result, kMinPixels, kMinHeight, o.min_range, o.max_range, &score);
     std::printf("%s seed %llu: TP %d FP %d FN %d (F1 %.3f)\n", c.scenario,
                 static_cast<unsigned long long>(c.seed), score.tp, score.fp, score.fn, score.F1());
     total.tp += score.tp;
@@ -195,6 +204,39 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
   std::printf("rocks: TP %d FP %d FN %d, F1 %.3f\n", total.tp, total.fp, total.fn, total.F1());
   ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
   EXPECT_GE(total.F1(), 0.85);
+}
+
+// One rig per sector: given the same pair on all three rigs, each sector's verdict is exactly the
+// whole-view verdict of a single assessment of that pair.
+TEST(StereoRigs, EachRigsWholeViewIsItsSector) {
+  Frame frame;
+  CameraRig rig;
+  ASSERT_TRUE(RenderFrame(LoadShipped("mars_yard"), 2, 8, &frame, &rig));
+  std::string error;
+  std::array<std::unique_ptr<TerrainAssessor>, kSectorCount> owned;
+  std::array<TerrainAssessor*, kSectorCount> assessors{};
+  for (int s = 0; s < kSectorCount; ++s) {
+    owned[s] = TerrainAssessor::Create(rig, TerrainAssessmentOptions(), "", &error);
+    ASSERT_TRUE(owned[s]) << error;
+    assessors[s] = owned[s].get();
+  }
+  const Image8* l = &frame.views[0].color;
+  const Image8* r = &frame.views[1].color;
+  TerrainAssessment single, three;
+  ASSERT_TRUE(owned[0]->Assess(*l, *r, &single, nullptr, &error)) << error;
+  ASSERT_TRUE(AssessRigs(assessors, {l, r, l, r, l, r}, &three, &error)) << error;
+  ASSERT_TRUE(single.view.known);
+  for (int s = 0; s < kSectorCount; ++s) {
+    EXPECT_EQ(three.sectors[s].known, single.view.known);
+    EXPECT_DOUBLE_EQ(three.sectors[s].slope_deg, single.view.slope_deg);
+    EXPECT_DOUBLE_EQ(three.sectors[s].traversability, single.view.traversability);
+    EXPECT_EQ(three.sectors[s].small_count, single.view.small_count);
+    EXPECT_EQ(three.sectors[s].large_count, single.view.large_count);
+  }
+  EXPECT_EQ(three.rocks.size(), 3 * single.rocks.size());
+  // A missing image names the rig.
+  EXPECT_FALSE(AssessRigs(assessors, {l, r, l, nullptr, l, r}, &three, &error));
+  EXPECT_EQ(error, "front rig: no assessor or image");
 }
 
 }  // namespace

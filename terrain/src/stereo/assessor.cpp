@@ -472,7 +472,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     for (int x = 0; x < W; ++x) {
       if (!std::isfinite(h[x])) continue;
       h[x] -= local_ground(p[x][0], p[x][1]);
-      if (h[x] > 0.5f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
+      if (h[x] > 0.75f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
       if (h[x] > seed_height) seeds.at<std::uint8_t>(y, x) = 1;
     }
   }
@@ -535,6 +535,13 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     rock.bbox[3] = rock.bbox[1] + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
     rock.distance = distance;
     rock.height = a.height[static_cast<std::size_t>(0.9 * (a.height.size() - 1))];
+    // Most of a real rock stands clear of the seed threshold; a blob whose top barely reaches it
+    // is disparity noise on the ground.
+    if (rock.height < 1.25 * options.min_rock_height) continue;
+    // Rocks are about as tall as they are wide in the image (height/diameter ~ 0.6 and their top is
+    // in view); a blob under a third as tall as wide is a band of ground where the disparity
+    // ripples (often along the foot of a rock), not a target.
+    if (3 * stats.at<int>(k, cv::CC_STAT_HEIGHT) < stats.at<int>(k, cv::CC_STAT_WIDTH)) continue;
     rock.width = stats.at<int>(k, cv::CC_STAT_WIDTH) * distance / camera.fx;
     rock.large = options.size_rule == RockSizeRule::kPixelCount
                      ? pixels >= options.large_rock_pixels
@@ -551,6 +558,45 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     for (int x = 0; x < W; ++x)
       if (l[x] > 0) res.rock_labels[static_cast<std::size_t>(y) * W + x] = rock_of[l[x]];
   }
+  // The seeds find the part of a rock standing clear of the ground; its flanks near the foot
+  // rise less than the threshold. Each target grows into adjacent pixels raised at least 1 cm,
+  // a few pixels per pass, so that its mask covers the whole rock.
+  constexpr int kFlankPasses = 6;
+  constexpr float kFlankHeight = 0.01f;
+  for (int pass = 0; pass < kFlankPasses; ++pass) {
+    std::vector<std::int32_t> next = res.rock_labels;
+    for (int y = 1; y < H - 1; ++y) {
+      const float* h = height_above.ptr<float>(y);
+      for (int x = 1; x < W - 1; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * W + x;
+        if (res.rock_labels[i] >= 0 || !(h[x] > kFlankHeight)) continue;
+        for (const std::size_t j : {i - 1, i + 1, i - W, i + W})
+          if (res.rock_labels[j] >= 0) {
+            next[i] = res.rock_labels[j];
+            break;
+          }
+      }
+    }
+    res.rock_labels.swap(next);
+  }
+  std::vector<int> grown(res.rocks.size(), 0);
+  for (std::int32_t k : res.rock_labels)
+    if (k >= 0) ++grown[k];
+  for (std::size_t k = 0; k < res.rocks.size(); ++k) res.rocks[k].pixels = grown[k];
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::int32_t k = res.rock_labels[static_cast<std::size_t>(y) * W + x];
+      if (k < 0) continue;
+      int* b = res.rocks[k].bbox;
+      b[0] = std::min(b[0], x);
+      b[1] = std::min(b[1], y);
+      b[2] = std::max(b[2], x);
+      b[3] = std::max(b[3], y);
+    }
+  for (DetectedRock& rock : res.rocks)
+    rock.large = options.size_rule == RockSizeRule::kPixelCount
+                     ? rock.pixels >= options.large_rock_pixels
+                     : rock.height >= options.large_rock_height;
   const auto t3 = std::chrono::steady_clock::now();
   res.ms_rocks = Ms(t2, t3);
 
@@ -668,6 +714,43 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     cv::cvtColor(colour, colour, cv::COLOR_BGR2RGB);
     colour.setTo(cv::Scalar(0, 0, 0), invalid);
     debug->disparity = ImageFrom(colour);
+  }
+  return true;
+}
+
+bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,
+                const std::array<const Image8*, 2 * kSectorCount>& images,
+                TerrainAssessment* result, std::string* error) {
+  static const char* const kRig[] = {"left", "front", "right"};
+  std::array<TerrainAssessment, kSectorCount> per_rig;
+  for (int s = 0; s < kSectorCount; ++s) {
+    if (!assessors[s] || !images[2 * s] || !images[2 * s + 1]) {
+      if (error) *error = std::string(kRig[s]) + " rig: no assessor or image";
+      return false;
+    }
+    std::string why;
+    if (!assessors[s]->Assess(*images[2 * s], *images[2 * s + 1], &per_rig[s], nullptr, &why)) {
+      if (error) *error = std::string(kRig[s]) + " rig: " + why;
+      return false;
+    }
+  }
+  TerrainAssessment& out = *result;
+  out = per_rig[1];
+  for (DetectedRock& r : out.rocks) r.sector = Sector::kFront;
+  for (int s : {0, 2}) {
+    for (DetectedRock r : per_rig[s].rocks) {
+      r.sector = static_cast<Sector>(s);
+      out.rocks.push_back(r);
+    }
+  }
+  for (int s = 0; s < kSectorCount; ++s) {
+    out.sectors[s] = per_rig[s].view;
+    if (s != 1) {
+      out.ms_disparity += per_rig[s].ms_disparity;
+      out.ms_rocks += per_rig[s].ms_rocks;
+      out.ms_plane += per_rig[s].ms_plane;
+      out.ms_fuzzy += per_rig[s].ms_fuzzy;
+    }
   }
   return true;
 }
