@@ -1,6 +1,6 @@
 # terrafis::terrain — perception, simulator and navigation (OpenCV, Eigen, yaml-cpp, OSMesa).
 # Sources under src/ are globbed recursively: src/sim/ is the simulator; other issues add folders.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video features2d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video features2d videoio)
 # Tests and tools that check the simulator's images use OpenCV directly (e.g. stereo matching).
 set_target_properties(${OpenCV_LIBS} PROPERTIES IMPORTED_GLOBAL TRUE)
 find_package(yaml-cpp REQUIRED)
@@ -20,13 +20,14 @@ target_include_directories(terrafis_terrain PUBLIC
 target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
 # Eigen is the only third-party library visible in the public headers (header-only).
 target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
-  PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json ${OSMESA_LINK_LIBRARIES})
+  PRIVATE terrafis::fis ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json ${OSMESA_LINK_LIBRARIES})
 # OSMesa by full path (not an imported target), so the installed package needs no pkg-config.
 target_include_directories(terrafis_terrain PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_compile_definitions(terrafis_terrain PRIVATE
-  TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+  TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
+  TERRAFIS_TERRAIN_RULES_DIR="${TERRAFIS_SOURCE_DIR}/rules")
 terrafis_warnings(terrafis_terrain)
 terrafis_install_component(terrain TARGETS terrafis_terrain
-  DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d"
+  DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d videoio"
   "yaml-cpp" "nlohmann_json")
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -53,3 +53,8 @@ target_link_libraries(bench_export PRIVATE terrafis::fis benchmark::benchmark m)
 target_compile_definitions(bench_export PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}"
   "TERRAFIS_EXPORT_OBJECT=\"$<TARGET_OBJECTS:bench_export_generated>\"")
 terrafis_warnings(bench_export)
+# Monocular motion navigation (Ravari et al. 2009): tracking + scoring + decision per 640x480
+# frame with 250 features (target >= 60 frames/s on one core) and the fuzzy systems' share.
+add_executable(bench_motion bench_motion.cpp)
+target_link_libraries(bench_motion PRIVATE terrafis::terrain benchmark::benchmark)
+terrafis_warnings(bench_motion)

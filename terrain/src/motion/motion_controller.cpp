@@ -1,0 +1,99 @@
+// The `motion` controller of closed-loop drives: the navigator of Ravari et al. (2009) on the mono
+// camera, with the robot's odometry and IMU as its sensors (never the simulator's truth).
+#include <cmath>
+#include <numbers>
+
+#include "terrafis/terrain/motion_navigator.h"
+
+namespace terrafis::terrain {
+namespace {
+
+class MotionController : public Controller {
+ public:
+  explicit MotionController(std::unique_ptr<MotionNavigator> navigator)
+      : navigator_(std::move(navigator)) {}
+
+  std::string Name() const override { return "motion"; }
+
+  DriveCommand Decide(const ControllerInput& input) override {
+    DriveCommand command;
+    if (!input.left) return command;  // nothing to see: stand still
+    MotionSensors sensors;
+    sensors.time = input.time;
+    sensors.has_imu = true;
+    sensors.pitch = input.imu.pitch;
+    sensors.roll = input.imu.roll;
+    sensors.pitch_rate = input.imu.pitch_rate;
+    sensors.roll_rate = input.imu.roll_rate;
+    sensors.has_odometry = true;
+    sensors.x = input.odometry.x;
+    sensors.y = input.odometry.y;
+    sensors.yaw = input.odometry.yaw;
+    const MotionStep& step = navigator_->Update(*input.left, sensors);
+    const MotionNavigatorOptions& o = navigator_->options();
+    ++frames_;
+    tracks_ += step.tracks;
+    remembered_ += step.remembered;
+    if (step.discounted) ++discounted_;
+    if (step.redetected) ++redetections_;
+    if (step.decided) {
+      ++decisions_;
+      const double r = step.rotation_deg;
+      abs_rotation_ += std::abs(r);
+      const int sign = r > 1e-9 ? 1 : (r < -1e-9 ? -1 : 0);
+      if (sign < 0) ++left_;
+      if (sign > 0) ++right_;
+      if (sign != 0 && last_sign_ != 0 && sign != last_sign_) ++reversals_;
+      if (sign != 0) last_sign_ = sign;
+    }
+    // The rotation of a decision is spread over the decision interval at the frame rate the
+    // controller actually sees (the drive loop's, measured from the frame times).
+    double frame_dt = 1.0 / o.frame_rate;
+    if (last_time_ >= 0 && input.time > last_time_) frame_dt = input.time - last_time_;
+    last_time_ = input.time;
+    const double interval = o.decision_interval * frame_dt;
+    command.speed = o.forward_speed;
+    command.turn_rate = -step.rotation_deg * std::numbers::pi / 180.0 / interval;
+    return command;
+  }
+
+  std::map<std::string, double> Statistics() const override {
+    const double f = frames_ > 0 ? frames_ : 1;
+    const double d = decisions_ > 0 ? decisions_ : 1;
+    return {{"decisions", decisions_},
+            {"left_decisions", left_},
+            {"right_decisions", right_},
+            {"turn_reversals", reversals_},
+            {"mean_abs_rotation_deg", abs_rotation_ / d},
+            {"discounted_frames", discounted_},
+            {"redetections", redetections_},
+            {"mean_tracks", tracks_ / f},
+            {"mean_remembered", remembered_ / f}};
+  }
+
+ private:
+  std::unique_ptr<MotionNavigator> navigator_;
+  double last_time_ = -1;
+  int last_sign_ = 0;
+  double frames_ = 0, decisions_ = 0, left_ = 0, right_ = 0, reversals_ = 0, abs_rotation_ = 0;
+  double discounted_ = 0, redetections_ = 0, tracks_ = 0, remembered_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> MakeMotionController(const ControllerOptions& options,
+                                                 std::string* error) {
+  MotionNavigatorOptions o;
+  if (auto it = options.find("config"); it != options.end()) {
+    if (!LoadMotionOptions(it->second, &o, error)) return nullptr;
+  }
+  for (const auto& [key, value] : options) {
+    if (key == "config") continue;
+    if (!SetMotionOption(key, value, &o, error)) return nullptr;
+  }
+  std::unique_ptr<MotionNavigator> navigator = MotionNavigator::Create(o, error);
+  if (!navigator) return nullptr;
+  return std::make_unique<MotionController>(std::move(navigator));
+}
+
+}  // namespace terrafis::terrain
