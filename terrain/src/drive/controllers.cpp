@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "terrafis/terrain/drive.h"
+#include "terrafis/terrain/motion_navigator.h"
 
 namespace terrafis::terrain {
 
@@ -94,6 +95,7 @@ struct Entry {
 const Entry kControllers[] = {
     {"straight", MakeBaseline<StraightController>},
     {"route", MakeBaseline<RouteController>},
+    {"motion", MakeMotionController},
 };
 
 }  // namespace
