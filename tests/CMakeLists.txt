@@ -37,6 +37,11 @@ if(TARGET motion_tests)
   target_compile_definitions(motion_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(motion_tests terrafis)
 endif()
+# The full closed-loop sweep (20 seeds of each grassland scenario, three controllers): hours of
+# rendering on two cores, so only with `ctest -L report`.
+add_test(NAME motion_sweep COMMAND ${TERRAFIS_SOURCE_DIR}/tools/motion_sweep.sh
+  $<TARGET_FILE:terrafis> ${CMAKE_BINARY_DIR}/motion_sweep 20 60)
+set_tests_properties(motion_sweep PROPERTIES LABELS report TIMEOUT 36000)
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)

@@ -1,5 +1,8 @@
 # Grassland with sparse obstacles (trees, drums, boxes), after Ravari et al. (2009), Fig. 6: the robot
 # starts at the west edge facing east and should cross to the goal region in the east.
+# Drums (cylinders) are 1.5-2.5 m and boxes 1.2-2 m tall, taller than the 0.6 m camera: the
+# monocular motion navigator (Ravari et al. 2009) sees an obstacle by its points above the
+# camera's horizontal plane moving up the image, which lower ones never do.
 name: grassland_sparse
 description: Open grassland, gently rolling, a few trees and obstacles scattered between start and goal.
 seed: 1
@@ -21,9 +24,9 @@ rocks:
 obstacles:
   - {type: tree, count: 10, radius_min: 0.15, radius_max: 0.3, height_min: 3, height_max: 6,
      region: [-22, 26, -15, 15], min_spacing: 4, keep_clear: 4}
-  - {type: cylinder, count: 5, radius_min: 0.25, radius_max: 0.4, height_min: 0.8, height_max: 1.2,
+  - {type: cylinder, count: 5, radius_min: 0.25, radius_max: 0.4, height_min: 1.5, height_max: 2.5,
      region: [-22, 26, -15, 15], min_spacing: 4, keep_clear: 4}
-  - {type: box, count: 4, radius_min: 0.3, radius_max: 0.6, height_min: 0.6, height_max: 1.2,
+  - {type: box, count: 4, radius_min: 0.3, radius_max: 0.6, height_min: 1.2, height_max: 2,
      region: [-22, 26, -15, 15], min_spacing: 4, keep_clear: 4}
 lighting: {sun_elevation_deg: 48, sun_azimuth_deg: 150, ambient: 0.45, haze: 0.004}
 camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.6, tilt_deg: 8}

@@ -3,7 +3,8 @@
 // (rotation), with the IMU discount, pitch correction and side memory described in the header.
 #include "terrafis/terrain/motion_navigator.h"
 
-#include <chrono>
+#include <time.h>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -20,13 +21,19 @@
 namespace terrafis::terrain {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// The stage costs are this thread's CPU time, so that they mean the same on a shared machine.
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+  }
+};
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
+double Seconds(double a, double b) { return b - a; }
 
 // A compiled rule file with the input order the navigator feeds it.
 struct CompiledRules {

@@ -124,7 +124,8 @@ struct MotionStep {
   std::array<double, 3> column_score{0, 0, 0};  // S_L, S_M, S_R (after empty_column_score)
   std::array<int, 3> column_count{0, 0, 0};     // scored features per column
   double rotation_deg = 0;  // the last decision's rotation (held between decisions)
-  double tracking_seconds = 0, scoring_seconds = 0, steering_seconds = 0;  // this frame's cost
+  // This frame's cost (thread CPU time) per stage.
+  double tracking_seconds = 0, scoring_seconds = 0, steering_seconds = 0;
 };
 
 class MotionNavigator {
