@@ -118,14 +118,18 @@ TEST_F(MotionCliTest, WritesAnnotatedFrames) {
   ASSERT_EQ(annotated.height, original.height);
   // Arrows: pixels in the score colours (green safe, orange sloped, red unsafe) that the rendered
   // grassland does not contain in these exact values.
-  int coloured = 0;
-  for (std::size_t i = 0; i + 2 < annotated.pixels.size(); i += 3) {
-    const int r8 = annotated.pixels[i], g8 = annotated.pixels[i + 1], b8 = annotated.pixels[i + 2];
-    if ((r8 == 0 && g8 == 210 && b8 == 0) || (r8 == 255 && g8 == 150 && b8 == 0) ||
-        (r8 == 235 && g8 == 0 && b8 == 0))
-      ++coloured;
-  }
-  EXPECT_GT(coloured, 100);
+  auto coloured = [](const terrafis::terrain::Image8& image) {
+    int n = 0;
+    for (std::size_t i = 0; i + 2 < image.pixels.size(); i += 3) {
+      const int r8 = image.pixels[i], g8 = image.pixels[i + 1], b8 = image.pixels[i + 2];
+      if ((r8 == 0 && g8 == 210 && b8 == 0) || (r8 == 255 && g8 == 150 && b8 == 0) ||
+          (r8 == 235 && g8 == 0 && b8 == 0))
+        ++n;
+    }
+    return n;
+  };
+  EXPECT_EQ(coloured(original), 0);
+  EXPECT_GT(coloured(annotated), 50);  // the arrows' anti-aliased lines leave fewer exact pixels
 }
 
 TEST_F(MotionCliTest, OptionsFromSetAndConfig) {

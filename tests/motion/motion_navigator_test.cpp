@@ -122,15 +122,17 @@ DriveSummary DriveStraightAt(double side, int frames) {
   return s;
 }
 
+// Table II turns only toward a side column that scores better than the middle one, so the
+// obstacle stands in the middle column, a little off the axis.
 TEST(MotionNavigator, SteersAwayFromAnObstacleOnTheRight) {
-  const DriveSummary s = DriveStraightAt(-0.9, 60);
+  const DriveSummary s = DriveStraightAt(-0.3, 60);
   EXPECT_EQ(s.decisions, 25);  // every 2nd frame after the 10 of initialisation
   EXPECT_LT(s.rotation_sum, 0) << "should turn left";
   EXPECT_GT(s.last_left, s.last_right);
 }
 
 TEST(MotionNavigator, SteersAwayFromAnObstacleOnTheLeft) {
-  const DriveSummary s = DriveStraightAt(0.9, 60);
+  const DriveSummary s = DriveStraightAt(0.3, 60);
   EXPECT_GT(s.rotation_sum, 0) << "should turn right";
   EXPECT_GT(s.last_right, s.last_left);
 }
