@@ -1,6 +1,6 @@
 # terrafis::terrain — perception, simulator and navigation (OpenCV, Eigen, yaml-cpp, OSMesa).
 # Sources under src/ are globbed recursively: src/sim/ is the simulator; other issues add folders.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video features2d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video features2d videoio)
 # Tests and tools that check the simulator's images use OpenCV directly (e.g. stereo matching).
 set_target_properties(${OpenCV_LIBS} PROPERTIES IMPORTED_GLOBAL TRUE)
 find_package(yaml-cpp REQUIRED)
@@ -44,11 +44,12 @@ target_include_directories(terrafis_terrain PRIVATE ${OSMESA_INCLUDE_DIRS})
 include(GNUInstallDirs)
 target_compile_definitions(terrafis_terrain PRIVATE
   TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
-  TERRAFIS_TERRAIN_INSTALLED_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terrafis/scenarios")
+  TERRAFIS_TERRAIN_INSTALLED_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terrafis/scenarios"
+  TERRAFIS_TERRAIN_RULES_DIR="${TERRAFIS_SOURCE_DIR}/rules")
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/terrafis/scenarios
   FILES_MATCHING PATTERN "*.yaml" PATTERN "README.md" PATTERN "previews" EXCLUDE)
 terrafis_warnings(terrafis_terrain)
 terrafis_install_component(terrain TARGETS terrafis_terrain
-  DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d"
+  DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d videoio"
   "yaml-cpp" "nlohmann_json" "PCL COMPONENTS common filters sample_consensus segmentation")
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
