@@ -6,6 +6,8 @@ set_target_properties(${OpenCV_LIBS} PROPERTIES IMPORTED_GLOBAL TRUE)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
+# SHA-256 of image content for the stereo feature cache (src/tunedata).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED osmesa)
 
@@ -20,7 +22,8 @@ target_include_directories(terrafis_terrain PUBLIC
 target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
 # Eigen is the only third-party library visible in the public headers (header-only).
 target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
-  PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json ${OSMESA_LINK_LIBRARIES})
+  PRIVATE ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto
+  ${OSMESA_LINK_LIBRARIES})
 # OSMesa by full path (not an imported target), so the installed package needs no pkg-config.
 target_include_directories(terrafis_terrain PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_compile_definitions(terrafis_terrain PRIVATE
@@ -28,5 +31,5 @@ target_compile_definitions(terrafis_terrain PRIVATE
 terrafis_warnings(terrafis_terrain)
 terrafis_install_component(terrain TARGETS terrafis_terrain
   DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d"
-  "yaml-cpp" "nlohmann_json")
+  "yaml-cpp" "nlohmann_json" "OpenSSL COMPONENTS Crypto")
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,9 +1,13 @@
 // `terrafis demo`: evaluates the shipped traversability system (Howard et al. 2001, Table 2:
 // slope × roughness → traversability) on a grid of its two inputs and prints the table. The rule
 // file is compiled into the binary, so the demo needs no files; --rules evaluates another file.
-// Then it runs the paper's Design Optimization Procedure, both phases, on the default labelled
-// set (labeled_sets/default) and prints the PI before and after each phase.
+// Then it runs the paper's Design Optimization Procedure, both phases, on the shipped set of
+// simulator-rendered stereo pairs (labeled_sets/sim_stereo): the features are extracted from the
+// images by the stereo terrain assessment (cached by content hash in the set's folder), and it
+// prints the PI before and after each phase with its improvement (the paper's 15 % and 16 %) and
+// the rank correlation of the system's ratings with the labels.
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -17,7 +21,9 @@
 #include "embedded_rules.h"
 #include "model_file.h"
 #include "terrafis/tuner/labeled_set.h"
+#include "terrafis/tuner/statistics.h"
 #include "terrafis/tuner/tuner.h"
+#include "tune_set.h"
 
 namespace terrafis::cli {
 namespace {
@@ -35,9 +41,13 @@ class DemoCommand : public Command {
     app.add_option("--steps", steps_, "grid points per input, ends included")
         ->check(CLI::Range(2, 101));
     app.add_option("--set", set_,
-                   "labelled set tuned against (default: labeled_sets/default of the source tree; "
-                   "with --rules, tuning runs only when --set is given)");
+                   "labelled set tuned against: stereo pairs or a features CSV (default: "
+                   "labeled_sets/sim_stereo of the source tree; with --rules, tuning runs only "
+                   "when --set is given)");
     app.add_flag("--no-tune", no_tune_, "only print the table");
+    app.add_flag("--no-cache{false}", set_options_.use_cache,
+                 "extract the features of every pair; neither read nor write the set's cache");
+    app.add_flag("-q,--quiet", quiet_, "no progress line while extracting");
   }
 
   int Run() override {
@@ -118,7 +128,7 @@ class DemoCommand : public Command {
   // traversability result): both phases, each from the nominal system, as the paper compares them.
   int Tune(const LoadedModel& loaded) {
     const std::string set_path =
-        set_.empty() ? std::string(TERRAFIS_SOURCE_DIR) + "/labeled_sets/default" : set_;
+        set_.empty() ? std::string(TERRAFIS_SOURCE_DIR) + "/labeled_sets/sim_stereo" : set_;
     if (set_.empty() && !std::filesystem::exists(set_path)) {
       // An installed binary away from its source tree: the table is the demo then.
       std::printf("\nnote: no labelled set at %s: tuning skipped (give one with --set)\n",
@@ -126,11 +136,10 @@ class DemoCommand : public Command {
       return kExitOk;
     }
     tuner::LabeledSet set;
-    std::vector<fis::Diagnostic> diagnostics;
-    if (!tuner::ReadLabeledSet(set_path, tuner::ExternalInputs(loaded.model), &set, &diagnostics)) {
-      for (const fis::Diagnostic& d : diagnostics) std::fprintf(stderr, "%s\n", d.Header().c_str());
-      return kExitBadInput;
-    }
+    TuneSetInfo set_info;
+    set_options_.terminal = isatty(STDERR_FILENO);
+    set_options_.progress = !quiet_ && set_options_.terminal;
+    if (!LoadTuneSet(set_path, loaded.model, set_options_, &set, &set_info)) return kExitBadInput;
     tuner::TunerOptions options;
     options.phase = tuner::Phase::kBoth;
     options.restarts = 2;
@@ -143,12 +152,21 @@ class DemoCommand : public Command {
         "\nDesign Optimization Procedure (Howard et al. 2001) on {} ({} samples): NLopt {}, {} "
         "parameters of the terms marked `tune`\n",
         set_path, set.samples.size(), summary.algorithm, summary.tuned_parameter_names.size());
+    if (set_info.extracted) out += "  " + DescribeTuneSet(set_info);
     for (const tuner::PhaseSummary& p : summary.phases) {
+      std::vector<double> hc, before, after;
+      for (const tuner::SampleResult& r : p.per_sample) {
+        hc.push_back(r.hc);
+        before.push_back(r.fc_before);
+        after.push_back(r.fc_after);
+      }
       out += fmt::format(
           "  phase {:<9} ({}): PI before {:8.4f}  after {:8.4f}  improvement {:5.1f} %  ({} "
-          "iterations, {:.2f} s, {})\n",
+          "iterations, {:.2f} s, {})\n"
+          "  {:<15}  rank correlation with the labels (Spearman) before {:.3f}  after {:.3f}\n",
           tuner::ToString(p.phase), p.label_column, p.initial_pi, p.final_pi,
-          p.relative_improvement_percent, p.iterations, p.seconds, p.stop_message);
+          p.relative_improvement_percent, p.iterations, p.seconds, p.stop_message, "",
+          tuner::SpearmanCorrelation(before, hc), tuner::SpearmanCorrelation(after, hc));
     }
     const tuner::Observability& ob = summary.observability;
     out += fmt::format(
@@ -163,7 +181,9 @@ class DemoCommand : public Command {
   std::string rules_;
   std::string set_;
   bool no_tune_ = false;
+  bool quiet_ = false;
   int steps_ = 11;
+  TuneSetOptions set_options_;
 };
 
 }  // namespace

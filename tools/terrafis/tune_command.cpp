@@ -2,7 +2,9 @@
 // Procedure (terrafis::tuner) from the command line. Moves the membership functions the file marks
 // `tune` (or those --params names) so the system's output mimics the expert ratings of a labelled
 // set, writes the tuned file with the original's comments and layout (atomically), and optionally
-// the JSON report and the plots (PI history, before/after membership functions).
+// the JSON report and the plots (PI history, before/after membership functions). SET may be a
+// features CSV or a set of stereo pairs: their features are then extracted by the stereo terrain
+// assessment and cached by content hash in the set's folder (tune_set.h).
 #include <fmt/format.h>
 #include <signal.h>
 #include <unistd.h>
@@ -23,6 +25,7 @@
 #include "terrafis/tuner/labeled_set.h"
 #include "terrafis/tuner/output.h"
 #include "terrafis/tuner/tuner.h"
+#include "tune_set.h"
 
 namespace terrafis::cli {
 namespace {
@@ -64,10 +67,22 @@ class TuneCommand : public Command {
         "expert ratings of the labelled set SET (a folder with manifest.csv, or the CSV file): "
         "the Design Optimization Procedure of Howard et al. (2001), PI = sum (FC - HC)^2, with "
         "an NLopt derivative-free search (Nelder-Mead by default). Without --params, the terms "
-        "the file marks `tune` move. Ctrl-C stops and writes the best system so far.");
+        "the file marks `tune` move. Ctrl-C stops and writes the best system so far. A set whose "
+        "manifest has stereo pairs (left, right) and no feature columns is a set of images: the "
+        "features are extracted from the pairs (calibration.yaml of the set) and cached by "
+        "content hash in SET/features.cache.json.");
     app.add_option("SYSTEM", rules_, "the fuzzy system (.rules)")->required();
     app.add_option("SET", set_, "labelled set: a folder holding manifest.csv, or the CSV")
         ->required();
+    app.add_flag("--extract", set_options_.extract,
+                 "extract the features from the stereo pairs even when the manifest has feature "
+                 "columns (they are then ignored)");
+    app.add_option("--calib", set_options_.calibration,
+                   "calibration of the stereo pairs (default: SET/calibration.yaml)");
+    app.add_option("--cache", set_options_.cache_path,
+                   "feature cache file (default: SET/features.cache.json)");
+    app.add_flag("--no-cache{false}", set_options_.use_cache,
+                 "extract every pair; neither read nor write the feature cache");
     app.add_option("--phase", phase_,
                    "raw (phase 1: label_raw), processed (phase 2: label_processed) or both")
         ->check(CLI::IsMember({"raw", "processed", "both"}));
@@ -128,15 +143,14 @@ class TuneCommand : public Command {
       PrintDiagnostics(file.diagnostics(), /*errors_only=*/true, stderr);
       return kExitBadInput;
     }
-    tuner::LabeledSet set;
-    std::vector<fis::Diagnostic> diagnostics;
-    if (!tuner::ReadLabeledSet(set_, tuner::ExternalInputs(file.model()), &set, &diagnostics)) {
-      for (const fis::Diagnostic& d : diagnostics) std::fprintf(stderr, "%s\n", d.Header().c_str());
-      return kExitBadInput;
-    }
-
     const bool terminal = isatty(STDERR_FILENO);
     const bool progress = !quiet_ && (terminal || force_progress_);
+    tuner::LabeledSet set;
+    TuneSetInfo set_info;
+    set_options_.progress = progress;
+    set_options_.terminal = terminal;
+    if (!LoadTuneSet(set_, file.model(), set_options_, &set, &set_info)) return kExitBadInput;
+
     if (progress) {
       options_.progress = [terminal](const tuner::TunerOptions::Progress& p) {
         const std::string line = fmt::format(
@@ -176,7 +190,8 @@ class TuneCommand : public Command {
     }
     if (!plots_.empty() && !WritePlots(summary)) return kExitBadInput;
 
-    const std::string text = verbose_ ? summary.FullReport() : summary.BriefReport();
+    const std::string text =
+        DescribeTuneSet(set_info) + (verbose_ ? summary.FullReport() : summary.BriefReport());
     std::fwrite(text.data(), 1, text.size(), stdout);
     std::printf("wrote %s\n", out_.c_str());
     // 130 tells a script that the run was interrupted (the file holds the best so far).
@@ -271,6 +286,7 @@ class TuneCommand : public Command {
   bool quiet_ = false;
   bool force_progress_ = false;
   tuner::TunerOptions options_;
+  TuneSetOptions set_options_;
 };
 
 }  // namespace

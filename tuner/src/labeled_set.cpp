@@ -100,7 +100,7 @@ bool ParseFinite(const std::string& text, double* value) {
 
 bool IsReserved(const std::string& column) {
   return column == "id" || column == "left" || column == "right" || column == "label_raw" ||
-         column == "label_processed";
+         column == "label_processed" || column == "imu_pitch_deg" || column == "imu_roll_deg";
 }
 
 }  // namespace
@@ -146,6 +146,7 @@ bool ParseLabeledSet(const std::string& text, const std::string& name, const std
 
   // Column roles.
   int id_col = -1, left_col = -1, right_col = -1, raw_col = -1, processed_col = -1;
+  int pitch_col = -1, roll_col = -1;
   std::vector<int> feature_cols;  // header column of each feature
   std::map<std::string, int> seen;
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -169,6 +170,10 @@ bool ParseLabeledSet(const std::string& text, const std::string& name, const std
       raw_col = col;
     } else if (column == "label_processed") {
       processed_col = col;
+    } else if (column == "imu_pitch_deg") {
+      pitch_col = col;
+    } else if (column == "imu_roll_deg") {
+      roll_col = col;
     } else if (inputs.empty() || std::find(inputs.begin(), inputs.end(), column) != inputs.end()) {
       set->feature_names.push_back(column);
       feature_cols.push_back(col);
@@ -242,6 +247,17 @@ bool ParseLabeledSet(const std::string& text, const std::string& name, const std
         row_ok = false;
       }
       sample.features.push_back(v);
+    }
+    for (int col : {pitch_col, roll_col}) {
+      if (col < 0) continue;
+      const std::string& value = fields[col];
+      double v = 0.0;
+      if (!value.empty() && (!ParseFinite(value, &v) || v < -90 || v > 90)) {
+        report.Error(line, "'" + value + "' in column '" + header[col] +
+                               "' is not an angle in -90..90 degrees");
+        row_ok = false;
+      }
+      (col == pitch_col ? sample.pitch_deg : sample.roll_deg) = v;
     }
     for (int col : {raw_col, processed_col}) {
       if (col < 0) continue;

@@ -193,7 +193,8 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
   if (base.camera.baseline <= 0) base.camera.baseline = 0.12;
 
   std::string manifest =
-      "id,left,right,small_rocks,large_rocks,separation,slope,label_raw,label_processed\n";
+      "id,left,right,imu_pitch_deg,imu_roll_deg,small_rocks,large_rocks,separation,slope,label_raw,"
+      "label_processed\n";
   std::string facts =
       "id,seed,slope_param_deg,rock_density_param,slope_raw_deg,small_raw_per_m2,large_raw_per_m2,"
       "separation_raw_m,"
@@ -244,7 +245,10 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
     const double n_sep = std::min(1.0, proc.separation_m / lim.max_range);
     const double n_slope =
         std::isfinite(proc.slope_deg) ? std::min(1.0, proc.slope_deg / lim.max_slope_deg) : 1.0;
-    manifest += std::string(id) + "," + left + "," + right + "," + Fmt(n_small) + "," +
+    // The IMU's attitude, so that a stereo extraction can give the slope relative to gravity.
+    manifest += std::string(id) + "," + left + "," + right + "," +
+                Fmt(frame.truth.imu.pitch * 180.0 / std::numbers::pi, 3) + "," +
+                Fmt(frame.truth.imu.roll * 180.0 / std::numbers::pi, 3) + "," + Fmt(n_small) + "," +
                 Fmt(n_large) + "," + Fmt(n_sep) + "," + Fmt(n_slope) + "," + Fmt(lr, 1) + "," +
                 Fmt(lp, 1) + "\n";
     facts += std::string(id) + "," + std::to_string(seed) + "," + Fmt(sc.terrain.slope_deg, 2) +
@@ -256,56 +260,57 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
              "," + Fmt(lp, 1) + "\n";
   }
   std::ostringstream readme;
-  readme << "# Labelled set: " << dir.filename().string() << "\n\n"
-         << "Rendered by `terrafis sim labelset " << o.scenario << " --count " << o.count
-         << "` from the simulator scenario `" << base.name << "` with seeds " << seed0 << ".."
-         << seed0 + o.count - 1 << ". No human rated these images: the labels\n"
-         << "come from the scene's ground truth by the fixed formula below (no fuzzy system is "
-            "involved).\n\n"
-         << "Each sample is an independent world: the scenario with its incline 1.1 × "
-         << base.robot.max_slope_deg << "° × u^1.4 (u uniform in [0, 1]) rising ahead of\n"
-         << "the rover (±40°), and rock density log-uniform in [0.1, 4] × the scenario's. One "
-            "stereo pair per world from the start pose.\n\n"
-         << "## Files\n"
-         << "- `manifest.csv`: id, left, right, the features small_rocks, large_rocks, separation, "
-            "slope, and label_raw,\n"
-         << "  label_processed (0..10). The features are ground truth of the processed view "
-            "(below), normalised to 0..1:\n"
-         << "  small_rocks = min(1, n_s/" << lim.small_rock_reference
-         << "), large_rocks = min(1, n_l/" << lim.large_rock_reference
-         << "), separation = min(1, d/" << lim.max_range << " m), slope = min(1, slope/"
-         << lim.max_slope_deg << "°).\n"
-         << "  Stereo feature extraction from the images can replace them.\n"
-         << "- `facts.csv`: the ground-truth terrain facts behind both labels.\n"
-         << "- `calibration.yaml`: the stereo rig (OpenCV FileStorage; x_right = R x_left + T).\n"
-         << "- `images/`: PNG stereo pairs.\n\n"
-         << "## Label formula\n"
-         << "Rover limits: max slope S = " << lim.max_slope_deg
-         << "°, ground clearance c = " << lim.ground_clearance
-         << " m, width w = " << lim.robot_width << " m.\n"
-         << "Assessed ground: " << lim.min_range << " to " << lim.max_range
-         << " m ahead, inside the camera's field of view.\n\n"
-         << "- small rocks: lower than c; large rocks: at least c tall (a hazard for the belly).\n"
-         << "- n_s, n_l: small and large rocks per m² of assessed ground; d: mean "
-            "nearest-neighbour distance between counted rocks (m; "
-         << lim.max_range << " when fewer than two).\n"
-         << "- g(d) = 1 if d ≤ w, else max(0.5, 1 − (d − w)/(4w)): hazards with room to pass "
-            "between them matter less.\n"
-         << "- roughness r = min(1, 0.35·min(1, n_s/" << lim.small_rock_reference
-         << ") + 0.65·min(1, n_l/" << lim.large_rock_reference << ")·g(d)).\n"
-         << "- slope factor h = 1 if slope ≤ S/2, else max(0, 1 − (slope − S/2)/(S/2)).\n"
-         << "- label = round(10·(1 − r)·h, 1 decimal).\n\n"
-         << "`label_raw` (Howard et al. 2001, phase 1: the expert sees the raw image) uses the "
-            "whole scene: every rock of at least "
-         << lim.detection_diameter << " m\n"
-         << "in the assessed wedge (hidden or not), over the wedge's planar area, and the terrain "
-            "slope fitted to the true heightfield there.\n"
-         << "`label_processed` (phase 2: the expert sees what the processed image shows) counts "
-            "only rocks visible with at least "
-         << lim.detection_pixels << " pixels,\n"
-         << "over the visible ground area in range (pixel footprints from the true depth), and the "
-            "slope of a plane fitted to the visible\n"
-         << "ground points. The slope is relative to gravity in both.\n";
+  readme
+      << "# Labelled set: " << dir.filename().string() << "\n\n"
+      << "Rendered by `terrafis sim labelset " << o.scenario << " --count " << o.count
+      << "` from the simulator scenario `" << base.name << "` with seeds " << seed0 << ".."
+      << seed0 + o.count - 1 << ". No human rated these images: the labels\n"
+      << "come from the scene's ground truth by the fixed formula below (no fuzzy system is "
+         "involved).\n\n"
+      << "Each sample is an independent world: the scenario with its incline 1.1 × "
+      << base.robot.max_slope_deg << "° × u^1.4 (u uniform in [0, 1]) rising ahead of\n"
+      << "the rover (±40°), and rock density log-uniform in [0.1, 4] × the scenario's. One "
+         "stereo pair per world from the start pose.\n\n"
+      << "## Files\n"
+      << "- `manifest.csv`: id, left, right, imu_pitch_deg and imu_roll_deg (the body's attitude "
+         "from the IMU, degrees),\n"
+      << "  the features small_rocks, large_rocks, separation, slope, and label_raw,\n"
+      << "  label_processed (0..10). The features are ground truth of the processed view "
+         "(below), normalised to 0..1:\n"
+      << "  small_rocks = min(1, n_s/" << lim.small_rock_reference << "), large_rocks = min(1, n_l/"
+      << lim.large_rock_reference << "), separation = min(1, d/" << lim.max_range
+      << " m), slope = min(1, slope/" << lim.max_slope_deg << "°).\n"
+      << "  Stereo feature extraction from the images can replace them.\n"
+      << "- `facts.csv`: the ground-truth terrain facts behind both labels.\n"
+      << "- `calibration.yaml`: the stereo rig (OpenCV FileStorage; x_right = R x_left + T).\n"
+      << "- `images/`: PNG stereo pairs.\n\n"
+      << "## Label formula\n"
+      << "Rover limits: max slope S = " << lim.max_slope_deg
+      << "°, ground clearance c = " << lim.ground_clearance << " m, width w = " << lim.robot_width
+      << " m.\n"
+      << "Assessed ground: " << lim.min_range << " to " << lim.max_range
+      << " m ahead, inside the camera's field of view.\n\n"
+      << "- small rocks: lower than c; large rocks: at least c tall (a hazard for the belly).\n"
+      << "- n_s, n_l: small and large rocks per m² of assessed ground; d: mean "
+         "nearest-neighbour distance between counted rocks (m; "
+      << lim.max_range << " when fewer than two).\n"
+      << "- g(d) = 1 if d ≤ w, else max(0.5, 1 − (d − w)/(4w)): hazards with room to pass "
+         "between them matter less.\n"
+      << "- roughness r = min(1, 0.35·min(1, n_s/" << lim.small_rock_reference
+      << ") + 0.65·min(1, n_l/" << lim.large_rock_reference << ")·g(d)).\n"
+      << "- slope factor h = 1 if slope ≤ S/2, else max(0, 1 − (slope − S/2)/(S/2)).\n"
+      << "- label = round(10·(1 − r)·h, 1 decimal).\n\n"
+      << "`label_raw` (Howard et al. 2001, phase 1: the expert sees the raw image) uses the "
+         "whole scene: every rock of at least "
+      << lim.detection_diameter << " m\n"
+      << "in the assessed wedge (hidden or not), over the wedge's planar area, and the terrain "
+         "slope fitted to the true heightfield there.\n"
+      << "`label_processed` (phase 2: the expert sees what the processed image shows) counts "
+         "only rocks visible with at least "
+      << lim.detection_pixels << " pixels,\n"
+      << "over the visible ground area in range (pixel footprints from the true depth), and the "
+         "slope of a plane fitted to the visible\n"
+      << "ground points. The slope is relative to gravity in both.\n";
   if (!detail::WriteTextAtomically((dir / "facts.csv").string(), facts, error)) return false;
   if (!detail::WriteTextAtomically((dir / "README.md").string(), readme.str(), error)) return false;
   if (!detail::WriteTextAtomically((dir / "manifest.csv").string(), manifest, error)) return false;

@@ -5,6 +5,8 @@
 // (relative to the manifest's folder), one column per input of the system being tuned, named after
 // the input, and `label_raw` / `label_processed`: the expert's traversability ratings on 0..10 of
 // the raw and of the processed image (Howard et al. 2001's two DOP phases); either may be empty.
+// Optional `imu_pitch_deg` / `imu_roll_deg`: the body's attitude when a stereo pair was taken, for
+// the extraction of the slope relative to gravity from the images.
 #pragma once
 
 #include <string>
@@ -17,10 +19,11 @@ namespace terrafis::tuner {
 struct Sample {
   std::string id;
   std::string left, right;  // image paths as written (empty when the column is absent or empty)
-  std::vector<double> features;  // one per LabeledSet::feature_names entry
-  double label_raw = 0.0;        // NaN when the field is empty
-  double label_processed = 0.0;  // NaN when the field is empty
-  int line = 0;                  // line of the manifest the sample was read from
+  std::vector<double> features;            // one per LabeledSet::feature_names entry
+  double pitch_deg = 0.0, roll_deg = 0.0;  // body attitude (IMU) of the pair; 0 when not given
+  double label_raw = 0.0;                  // NaN when the field is empty
+  double label_processed = 0.0;            // NaN when the field is empty
+  int line = 0;                            // line of the manifest the sample was read from
 };
 
 struct LabeledSet {

@@ -1,0 +1,17 @@
+# The tunedata tests: the stereo feature cache, `terrafis tune` on image sets, and the accuracy of
+# the tuned traversability index on unseen simulator scenes. The full accuracy sweep is its own
+# executable with the ctest label `report` (run with `ctest -L report`).
+terrafis_test_area(tunedata_tests ${CMAKE_CURRENT_LIST_DIR} terrafis::terrain terrafis::tuner
+  terrafis::fis)
+add_executable(tunedata_report_tests ${CMAKE_CURRENT_LIST_DIR}/report/accuracy_report_test.cpp)
+target_link_libraries(tunedata_report_tests PRIVATE terrafis::terrain terrafis::tuner terrafis::fis
+  GTest::gtest GTest::gtest_main)
+terrafis_warnings(tunedata_report_tests)
+gtest_discover_tests(tunedata_report_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "report;tunedata_report_tests" TIMEOUT 1800)
+target_compile_definitions(tunedata_report_tests PRIVATE
+  TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
+foreach(target tunedata_tests tunedata_report_tests)
+  target_compile_definitions(${target} PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
+  add_dependencies(${target} terrafis)
+endforeach()

@@ -1,0 +1,158 @@
+// Shared helpers of the tunedata tests: rendering labelled stereo sets with the simulator at test
+// time, turning them into image-only sets, running the CLI, and judging a tuned system on scenes
+// it was not tuned on.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "terrafis/terrain/camera.h"
+#include "terrafis/terrain/labelset.h"
+#include "terrafis/terrain/terrain_assessment.h"
+#include "terrafis/tuner/labeled_set.h"
+#include "terrafis/tuner/statistics.h"
+
+namespace terrafis::tunedata_test {
+
+namespace fs = std::filesystem;
+
+// The scenario and label limits of the shipped set (labeled_sets/sim_stereo/README.md).
+inline constexpr char kScenario[] = "mars_yard";
+
+inline std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void WriteAll(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+// A fresh, empty folder under the test temp directory.
+inline fs::path FreshDir(const std::string& name) {
+  const char* tmp = std::getenv("TMPDIR");
+  fs::path dir = fs::path(tmp && *tmp ? tmp : "/tmp") /
+                 ("terrafis_tunedata_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Renders `count` labelled stereo pairs with seeds seed..seed+count-1 (terrafis sim labelset).
+inline void RenderSet(const fs::path& dir, int count, std::uint64_t seed) {
+  terrain::LabelSetOptions options;
+  options.scenario = kScenario;
+  options.out_dir = dir.string();
+  options.count = count;
+  options.seed = seed;
+  std::string summary, error;
+  ASSERT_TRUE(terrain::RunLabelSetJob(options, &summary, &error)) << error;
+}
+
+// Rewrites the manifest without its feature columns: what a set of images rated by an expert has.
+inline void StripFeatureColumns(const fs::path& dir) {
+  const std::string text = ReadAll(dir / "manifest.csv");
+  std::stringstream in(text);
+  std::string out;
+  std::vector<bool> keep;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream fs_line(line);
+    for (std::string f; std::getline(fs_line, f, ',');) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.push_back("");
+    if (keep.empty()) {
+      for (const std::string& f : fields) {
+        keep.push_back(f == "id" || f == "left" || f == "right" || f == "imu_pitch_deg" ||
+                       f == "imu_roll_deg" || f == "label_raw" || f == "label_processed");
+      }
+    }
+    std::string row;
+    for (std::size_t i = 0; i < fields.size() && i < keep.size(); ++i) {
+      if (!keep[i]) continue;
+      if (!row.empty()) row += ",";
+      row += fields[i];
+    }
+    out += row + "\n";
+  }
+  WriteAll(dir / "manifest.csv", out);
+}
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+inline std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Runs the terrafis binary with `args`, capturing both streams (standard error not a terminal).
+inline CliResult RunCli(const std::vector<std::string>& args, const fs::path& scratch) {
+  std::string command = Quote(TERRAFIS_CLI);
+  for (const std::string& a : args) command += " " + Quote(a);
+  const fs::path out = scratch / "cli_stdout.txt", err = scratch / "cli_stderr.txt";
+  command += " >" + Quote(out.string()) + " 2>" + Quote(err.string());
+  const int status = std::system(command.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadAll(out);
+  r.err = ReadAll(err);
+  return r;
+}
+
+// The whole-view traversability of `rules` on every pair of a rendered set, next to its labels.
+struct Judged {
+  std::vector<double> traversability, label_raw, label_processed;
+  int unknown = 0;
+};
+
+inline Judged JudgeSet(const fs::path& dir, const std::string& rules) {
+  Judged j;
+  tuner::LabeledSet set;
+  std::vector<fis::Diagnostic> diagnostics;
+  EXPECT_TRUE(tuner::ReadLabeledSet(dir.string(), {}, &set, &diagnostics));
+  terrain::CameraRig rig;
+  std::string error;
+  EXPECT_TRUE(terrain::ReadCalibration((dir / "calibration.yaml").string(), &rig, &error)) << error;
+  for (const tuner::Sample& s : set.samples) {
+    terrain::TerrainAssessmentOptions options;
+    options.body_pitch = s.pitch_deg * M_PI / 180.0;
+    options.body_roll = s.roll_deg * M_PI / 180.0;
+    auto assessor = terrain::TerrainAssessor::Create(rig, options, rules, &error);
+    EXPECT_NE(assessor, nullptr) << error;
+    if (!assessor) return j;
+    terrain::Image8 left, right;
+    EXPECT_TRUE(terrain::ReadImage((dir / s.left).string(), 3, &left, &error)) << error;
+    EXPECT_TRUE(terrain::ReadImage((dir / s.right).string(), 3, &right, &error)) << error;
+    terrain::TerrainAssessment a;
+    EXPECT_TRUE(assessor->Assess(left, right, &a, nullptr, &error)) << error;
+    const double t = a.view.known ? a.view.traversability : NAN;
+    j.unknown += std::isfinite(t) ? 0 : 1;
+    j.traversability.push_back(t);
+    j.label_raw.push_back(s.label_raw);
+    j.label_processed.push_back(s.label_processed);
+  }
+  return j;
+}
+
+inline int CountFinite(const std::vector<double>& a, const std::vector<double>& b) {
+  int n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) n += std::isfinite(a[i]) && std::isfinite(b[i]);
+  return n;
+}
+
+}  // namespace terrafis::tunedata_test
