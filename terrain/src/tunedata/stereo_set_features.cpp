@@ -120,17 +120,26 @@ bool DecodeRgb(const std::string& bytes, const std::string& path, Image8* image,
 }
 
 // Every option that changes the extracted numbers, in a fixed textual form ("%.17g" keeps every
-// double exactly).
+// double exactly). A field added to the options must be added here, or caches would not see it.
 std::string OptionsText(const TerrainAssessmentOptions& o, double pitch_deg, double roll_deg) {
-  char buffer[512];
-  std::snprintf(buffer, sizeof buffer,
-                "num_disparities=%d block_size=%d size_rule=%d large_rock_pixels=%d "
-                "large_rock_height=%.17g min_rock_pixels=%d min_range=%.17g max_range=%.17g "
-                "pitch_deg=%.17g roll_deg=%.17g",
-                o.num_disparities, o.block_size, static_cast<int>(o.size_rule), o.large_rock_pixels,
-                o.large_rock_height, o.min_rock_pixels, o.min_range, o.max_range, pitch_deg,
-                roll_deg);
-  return buffer;
+  const DisparitySettings& d = o.disparity;
+  char disparity[512], rest[1024];
+  std::snprintf(disparity, sizeof disparity,
+                "min_disparity=%d num_disparities=%d block_size=%d p1=%d p2=%d disp12=%d "
+                "prefilter=%d uniqueness=%d speckle_window=%d speckle_range=%d three_way=%d",
+                d.min_disparity, d.num_disparities, d.block_size, d.p1_per_pixel, d.p2_per_pixel,
+                d.disp12_max_diff, d.pre_filter_cap, d.uniqueness_ratio, d.speckle_window,
+                d.speckle_range, d.three_way ? 1 : 0);
+  std::snprintf(rest, sizeof rest,
+                " size_rule=%d large_rock_pixels=%d large_rock_height=%.17g min_rock_pixels=%d "
+                "min_rock_height=%.17g min_range=%.17g max_range=%.17g small_full=%.17g "
+                "large_full=%.17g separation_full=%.17g max_slope_deg=%.17g "
+                "min_ground_points=%d min_ground_area=%.17g pitch_deg=%.17g roll_deg=%.17g",
+                static_cast<int>(o.size_rule), o.large_rock_pixels, o.large_rock_height,
+                o.min_rock_pixels, o.min_rock_height, o.min_range, o.max_range, o.small_rocks_full,
+                o.large_rocks_full, o.separation_full, o.max_slope_deg, o.min_ground_points,
+                o.min_ground_area_m2, pitch_deg, roll_deg);
+  return std::string(disparity) + rest;
 }
 
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
