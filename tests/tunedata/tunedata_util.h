@@ -103,9 +103,15 @@ inline std::string Quote(const std::string& s) {
 // Runs the terrafis binary with `args`, capturing both streams (standard error not a terminal).
 inline CliResult RunCli(const std::vector<std::string>& args, const fs::path& scratch) {
   std::string command = Quote(TERRAFIS_CLI);
-  for (const std::string& a : args) command += " " + Quote(a);
+  for (const std::string& a : args) {
+    command += ' ';
+    command += Quote(a);
+  }
   const fs::path out = scratch / "cli_stdout.txt", err = scratch / "cli_stderr.txt";
-  command += " >" + Quote(out.string()) + " 2>" + Quote(err.string());
+  command += " >";
+  command += Quote(out.string());
+  command += " 2>";
+  command += Quote(err.string());
   const int status = std::system(command.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
