@@ -8,7 +8,7 @@ target_link_libraries(tunedata_report_tests PRIVATE terrafis::terrain terrafis::
   GTest::gtest GTest::gtest_main)
 terrafis_warnings(tunedata_report_tests)
 gtest_discover_tests(tunedata_report_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "report;tunedata_report_tests" TIMEOUT 1800)
+  PROPERTIES LABELS report TIMEOUT 1800)
 target_compile_definitions(tunedata_report_tests PRIVATE
   TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 foreach(target tunedata_tests tunedata_report_tests)
