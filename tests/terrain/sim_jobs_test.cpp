@@ -73,29 +73,35 @@ TEST(SimJobs, LabelSetWritesManifestFactsAndReadme) {
   const auto manifest = Lines(out / "manifest.csv");
   ASSERT_EQ(manifest.size(), 4u);
   EXPECT_EQ(manifest[0],
-            "id,left,right,small_rocks,large_rocks,separation,slope,label_raw,label_processed");
+            "id,left,right,imu_pitch_deg,imu_roll_deg,small_rocks,large_rocks,separation,slope,"
+            "label_raw,label_processed");
   const auto facts = Lines(out / "facts.csv");
   ASSERT_EQ(facts.size(), 4u);
   for (std::size_t i = 1; i < manifest.size(); ++i) {
     std::vector<std::string> f;
     std::stringstream ss(manifest[i]);
     for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
-    ASSERT_EQ(f.size(), 9u) << manifest[i];
+    ASSERT_EQ(f.size(), 11u) << manifest[i];
     EXPECT_TRUE(fs::exists(out / f[1])) << f[1];
     EXPECT_TRUE(fs::exists(out / f[2])) << f[2];
-    for (int k = 3; k <= 6; ++k) {
+    for (int k = 3; k <= 4; ++k) {  // the IMU's attitude (degrees)
+      const double v = std::stod(f[k]);
+      EXPECT_GE(v, -90.0);
+      EXPECT_LE(v, 90.0);
+    }
+    for (int k = 5; k <= 8; ++k) {
       const double v = std::stod(f[k]);
       EXPECT_GE(v, 0.0);
       EXPECT_LE(v, 1.0);
     }
-    for (int k = 7; k <= 8; ++k) {
+    for (int k = 9; k <= 10; ++k) {
       const double v = std::stod(f[k]);
       EXPECT_GE(v, 0.0);
       EXPECT_LE(v, 10.0);
     }
     // The labels in the manifest are the ones computed from the facts (last two columns).
-    EXPECT_EQ(facts[i].substr(facts[i].size() - (f[7].size() + f[8].size() + 1)),
-              f[7] + "," + f[8]);
+    EXPECT_EQ(facts[i].substr(facts[i].size() - (f[9].size() + f[10].size() + 1)),
+              f[9] + "," + f[10]);
   }
   EXPECT_TRUE(fs::exists(out / "README.md"));
   EXPECT_TRUE(fs::exists(out / "calibration.yaml"));
