@@ -6,6 +6,8 @@ set_target_properties(${OpenCV_LIBS} PROPERTIES IMPORTED_GLOBAL TRUE)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
+# SHA-256 of image content for the stereo feature cache (src/tunedata).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED osmesa)
 # PCL's plane fit (VoxelGrid + SACSegmentation) for the stereo slope; private to src/stereo/.
@@ -33,7 +35,7 @@ target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
 # Eigen is the only third-party library visible in the public headers (header-only).
 target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
   PRIVATE terrafis::fis ${OpenCV_LIBS} ${PCL_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json
-  ${OSMESA_LINK_LIBRARIES})
+  OpenSSL::Crypto ${OSMESA_LINK_LIBRARIES})
 target_include_directories(terrafis_terrain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo)
 target_include_directories(terrafis_terrain SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(terrafis_terrain PRIVATE ${PCL_DEFINITIONS})
@@ -51,5 +53,6 @@ install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/terrafis/scena
 terrafis_warnings(terrafis_terrain)
 terrafis_install_component(terrain TARGETS terrafis_terrain
   DEPENDENCIES "Eigen3 NO_MODULE" "OpenCV COMPONENTS core imgproc imgcodecs calib3d video features2d videoio"
-  "yaml-cpp" "nlohmann_json" "PCL COMPONENTS common filters sample_consensus segmentation")
+  "yaml-cpp" "nlohmann_json" "PCL COMPONENTS common filters sample_consensus segmentation"
+  "OpenSSL COMPONENTS Crypto")
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

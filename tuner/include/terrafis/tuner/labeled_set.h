@@ -7,6 +7,8 @@
 // the raw and of the processed image (Howard et al. 2001's two DOP phases); either may be empty.
 // Every other column whose name starts with `label_` is an annotation of the ratings (rater, time,
 // a second rater's ratings; written by `terrafis label`) and is ignored.
+// Optional `imu_pitch_deg` / `imu_roll_deg`: the body's attitude when a stereo pair was taken, for
+// the extraction of the slope relative to gravity from the images.
 #pragma once
 
 #include <string>
@@ -19,10 +21,11 @@ namespace terrafis::tuner {
 struct Sample {
   std::string id;
   std::string left, right;  // image paths as written (empty when the column is absent or empty)
-  std::vector<double> features;  // one per LabeledSet::feature_names entry
-  double label_raw = 0.0;        // NaN when the field is empty
-  double label_processed = 0.0;  // NaN when the field is empty
-  int line = 0;                  // line of the manifest the sample was read from
+  std::vector<double> features;            // one per LabeledSet::feature_names entry
+  double pitch_deg = 0.0, roll_deg = 0.0;  // body attitude (IMU) of the pair; 0 when not given
+  double label_raw = 0.0;                  // NaN when the field is empty
+  double label_processed = 0.0;            // NaN when the field is empty
+  int line = 0;                            // line of the manifest the sample was read from
 };
 
 struct LabeledSet {
