@@ -1,0 +1,87 @@
+// Teach and replay in the simulator (Chen & Birchfield 2009): a scripted teaching drive along a
+// route, closed-loop replays of the taught path with fresh odometry noise and lateral start
+// offsets, and the paper's evaluation protocol (accuracy, repeatability, lateral error,
+// convergence, roll compensation). Behind `terrafis sim teach` and `terrafis follow evaluate`.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "terrafis/terrain/drive.h"
+#include "terrafis/terrain/path_follower.h"
+#include "terrafis/terrain/scenario.h"
+
+namespace terrafis::terrain {
+
+struct TeachRunOptions {
+  std::uint64_t world_seed = 0;                  // 0 = the scenario's seed
+  std::uint64_t noise_seed = 0;                  // robot noise; 0 = the world seed
+  std::vector<std::pair<double, double>> route;  // empty = the scenario's drive.route
+  TeachOptions teach;
+  std::string frames_dir;  // "" = keep nothing; else left_NNNNNN.png + odometry.csv written here
+  bool IsValid(std::string* why) const;
+};
+
+struct TeachRun {
+  TaughtPath path;
+  std::vector<Pose> truth;  // true pose at every frame
+  std::vector<Pose> odometry;
+  std::vector<int> milestone_frames;  // frame index of each segment's milestone image
+  int frames = 0;
+};
+
+// Drives the route by pure pursuit at the scenario's drive.speed, one frame every drive.dt.
+bool TeachInSimulator(const Scenario& scenario, const TeachRunOptions& options, TeachRun* run,
+                      std::string* error);
+
+struct ReplayRunOptions {
+  std::uint64_t world_seed = 0;  // must be the teaching world; 0 = the scenario's seed
+  std::uint64_t noise_seed = 1;  // odometry / IMU noise of this replay
+  double lateral_offset = 0;     // m to the left (> 0) of the taught start
+  // Initial heading change (rad, CCW > 0); NaN = aim at the taught path `aim_distance` ahead, so
+  // that the views overlap as in the paper's offset experiment.
+  double heading_offset = 0;
+  double aim_distance = 50;
+  double time_limit_factor = 2.0;  // × the taught duration
+  FollowerOptions follower;
+  bool IsValid(std::string* why) const;
+};
+
+struct ReplayRun {
+  std::vector<Pose> truth;
+  std::vector<FollowStep> steps;
+  bool finished = false;  // passed the last milestone before the time limit
+  int collisions = 0;
+  Pose final_pose;
+  std::map<std::string, double> statistics;
+};
+
+bool ReplayInSimulator(const Scenario& scenario, const TaughtPath& path,
+                       const std::vector<Pose>& taught_truth, const ReplayRunOptions& options,
+                       ReplayRun* run, std::string* error);
+
+// Signed lateral distance (m, > 0 = left) of (x, y) from the taught polyline, and the distance
+// along it of the closest point.
+void LateralError(const std::vector<Pose>& taught, double x, double y, double* lateral,
+                  double* along);
+
+// The `follow` controller for `terrafis sim drive --controller follow --set taught=FILE`.
+std::unique_ptr<Controller> MakeFollowController(const ControllerOptions& options,
+                                                 std::string* error);
+
+struct EvaluationOptions {
+  std::vector<std::string> scenarios;  // default: follow_indoor, follow_paved, follow_rough
+  int replays = 10;
+  std::vector<double> offsets{0, 0.5, 1.0, 1.5, 2.0};
+  std::string offset_scenario = "follow_paved";
+  std::string rough_scenario = "follow_rough";  // with and without roll compensation
+  std::string out_dir;                          // report.json + report.md
+  bool IsValid(std::string* why) const;
+};
+
+// The full protocol; returns a Markdown report (also written to out_dir).
+bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report, std::string* error);
+
+}  // namespace terrafis::terrain

@@ -1,0 +1,264 @@
+// Teach and replay in the simulator (Chen & Birchfield 2009): the scripted teaching drive, the
+// closed-loop replay with its own noise seed and start offset, the lateral error against the
+// taught trajectory and the `follow` drive controller.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "../sim/files.h"
+#include "follow_internal.h"
+#include "terrafis/terrain/path_follow_sim.h"
+#include "terrafis/terrain/simulator.h"
+
+namespace terrafis::terrain {
+
+namespace fs = std::filesystem;
+
+bool TeachRunOptions::IsValid(std::string* why) const { return teach.IsValid(why); }
+
+bool ReplayRunOptions::IsValid(std::string* why) const {
+  if (!follower.IsValid(why)) return false;
+  if (!(time_limit_factor > 0) || !(aim_distance > 0) || !std::isfinite(lateral_offset)) {
+    if (why) *why = "time_limit_factor and aim_distance must be positive, lateral_offset finite";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+std::unique_ptr<Simulator> MakeSimulator(const Scenario& scenario, std::uint64_t world_seed,
+                                         std::uint64_t noise_seed, std::string* error) {
+  SimulatorOptions so;
+  so.depth = false;
+  so.labels = false;
+  so.right_view = false;
+  const std::uint64_t seed = world_seed ? world_seed : scenario.seed;
+  auto sim = Simulator::Create(scenario, seed, so, error);
+  if (!sim) return nullptr;
+  // Same world, independent robot noise: the replays of one taught path differ only in this.
+  const Pose start = sim->robot().pose();
+  sim->robot() = Robot(scenario.robot, &sim->world(), noise_seed ? noise_seed : seed);
+  sim->robot().Reset(start.x, start.y, start.yaw);
+  return sim;
+}
+
+}  // namespace
+
+bool TeachInSimulator(const Scenario& scenario, const TeachRunOptions& options, TeachRun* run,
+                      std::string* error) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    if (error) *error = why;
+    return false;
+  }
+  const auto& route = options.route.empty() ? scenario.drive.route : options.route;
+  if (route.empty()) {
+    if (error) *error = scenario.name + ": no route to teach (drive.route is empty)";
+    return false;
+  }
+  auto sim = MakeSimulator(scenario, options.world_seed, options.noise_seed, error);
+  if (!sim) return false;
+  if (!options.frames_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(options.frames_dir, ec);
+    if (ec) {
+      if (error) *error = options.frames_dir + ": cannot create directory: " + ec.message();
+      return false;
+    }
+  }
+  PathTeacher teacher(options.teach);
+  *run = TeachRun();
+  std::ostringstream odometry_csv;
+  odometry_csv << "frame,time,x,y,yaw_deg\n";
+  const double dt = scenario.drive.dt;
+  std::size_t next = 0;
+  constexpr int kMaxFrames = 100000;
+  for (int frame = 0; frame < kMaxFrames; ++frame) {
+    Frame f;
+    if (!sim->Render(&f, error)) return false;
+    const Pose odometry = sim->robot().odometry();
+    const int segments_before = teacher.segments_so_far();
+    if (!teacher.AddFrame(f.views[0].color, odometry, f.truth.time, error)) return false;
+    if (teacher.segments_so_far() > segments_before) run->milestone_frames.push_back(frame);
+    run->truth.push_back(sim->robot().pose());
+    run->odometry.push_back(odometry);
+    ++run->frames;
+    if (!options.frames_dir.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "left_%06d.png", frame);
+      if (!WritePng(f.views[0].color, (fs::path(options.frames_dir) / name).string(), error))
+        return false;
+      char row[160];
+      std::snprintf(row, sizeof row, "%d,%.6f,%.6f,%.6f,%.6f\n", frame, f.truth.time, odometry.x,
+                    odometry.y, odometry.yaw * 180 / std::numbers::pi);
+      odometry_csv << row;
+    }
+    const DriveCommand cmd =
+        FollowRoute(sim->robot().pose(), route, scenario.drive.speed,
+                    scenario.robot.max_turn_rate_deg * std::numbers::pi / 180, &next);
+    if (next >= route.size()) break;  // the last waypoint is reached
+    sim->Step(cmd, dt);
+  }
+  if (!options.frames_dir.empty() &&
+      !detail::WriteTextAtomically((fs::path(options.frames_dir) / "odometry.csv").string(),
+                                   odometry_csv.str(), error))
+    return false;
+  const int segments_before = teacher.segments_so_far();
+  run->path = teacher.Finish();
+  if (static_cast<int>(run->path.segments.size()) > segments_before)
+    run->milestone_frames.push_back(run->frames - 1);
+  if (run->path.segments.empty()) {
+    if (error) *error = scenario.name + ": the teaching drive produced no segment";
+    return false;
+  }
+  return true;
+}
+
+void LateralError(const std::vector<Pose>& taught, double x, double y, double* lateral,
+                  double* along) {
+  double best = std::numeric_limits<double>::infinity(), best_signed = 0, best_along = 0, s = 0;
+  for (std::size_t i = 0; i + 1 < taught.size(); ++i) {
+    const double ax = taught[i].x, ay = taught[i].y;
+    const double dx = taught[i + 1].x - ax, dy = taught[i + 1].y - ay;
+    const double len2 = dx * dx + dy * dy, len = std::sqrt(len2);
+    const double t = len2 > 0 ? std::clamp(((x - ax) * dx + (y - ay) * dy) / len2, 0.0, 1.0) : 0;
+    const double px = ax + t * dx, py = ay + t * dy;
+    const double d = std::hypot(x - px, y - py);
+    if (d < best) {
+      best = d;
+      const double cross = len > 0 ? (dx * (y - ay) - dy * (x - ax)) / len : 0;
+      best_signed = cross >= 0 ? d : -d;
+      best_along = s + t * len;
+    }
+    s += len;
+  }
+  if (lateral) *lateral = std::isfinite(best) ? best_signed : 0;
+  if (along) *along = best_along;
+}
+
+bool ReplayInSimulator(const Scenario& scenario, const TaughtPath& path,
+                       const std::vector<Pose>& taught_truth, const ReplayRunOptions& options,
+                       ReplayRun* run, std::string* error) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    if (error) *error = why;
+    return false;
+  }
+  if (taught_truth.empty()) {
+    if (error) *error = "no taught trajectory";
+    return false;
+  }
+  auto sim = MakeSimulator(scenario, options.world_seed, options.noise_seed, error);
+  if (!sim) return false;
+  const Pose& start = taught_truth.front();
+  const double x = start.x - options.lateral_offset * std::sin(start.yaw);
+  const double y = start.y + options.lateral_offset * std::cos(start.yaw);
+  double yaw = start.yaw + (std::isnan(options.heading_offset) ? 0 : options.heading_offset);
+  if (std::isnan(options.heading_offset)) {
+    // Aim at the taught trajectory `aim_distance` along it (or its end).
+    double s = 0;
+    std::size_t i = 0;
+    for (; i + 1 < taught_truth.size() && s < options.aim_distance; ++i)
+      s += std::hypot(taught_truth[i + 1].x - taught_truth[i].x,
+                      taught_truth[i + 1].y - taught_truth[i].y);
+    yaw = std::atan2(taught_truth[i].y - y, taught_truth[i].x - x);
+  }
+  sim->robot().Reset(x, y, yaw);
+  PathFollower follower(path, options.follower);
+  *run = ReplayRun();
+  const double dt = scenario.drive.dt;
+  const int limit = static_cast<int>(options.time_limit_factor * taught_truth.size()) + 10;
+  for (int frame = 0; frame < limit; ++frame) {
+    Frame f;
+    if (!sim->Render(&f, error)) return false;
+    run->truth.push_back(sim->robot().pose());
+    const FollowStep step = follower.Update(f.views[0].color, sim->robot().odometry());
+    run->steps.push_back(step);
+    if (step.finished) {
+      run->finished = true;
+      break;
+    }
+    if (sim->Step(step.command, dt).collided) ++run->collisions;
+  }
+  run->final_pose = sim->robot().pose();
+  run->statistics = follower.Statistics();
+  return true;
+}
+
+namespace {
+
+class FollowController : public Controller {
+ public:
+  FollowController(const TaughtPath& path, const FollowerOptions& options)
+      : follower_(path, options) {}
+  std::string Name() const override { return "follow"; }
+  DriveCommand Decide(const ControllerInput& input) override {
+    if (!input.left) return {};
+    return follower_.Update(*input.left, input.odometry).command;
+  }
+  std::map<std::string, double> Statistics() const override { return follower_.Statistics(); }
+
+ private:
+  PathFollower follower_;
+};
+
+bool ParseNumber(const std::string& key, const std::string& text, double* value,
+                 std::string* error) {
+  char* end = nullptr;
+  *value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(*value)) {
+    if (error) *error = "follow: --set " + key + "=" + text + ": not a number";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::unique_ptr<Controller> MakeFollowController(const ControllerOptions& options,
+                                                 std::string* error) {
+  FollowerOptions fo;
+  std::string taught;
+  for (const auto& [key, value] : options) {
+    double v = 0;
+    if (key == "taught") {
+      taught = value;
+      continue;
+    }
+    if (!ParseNumber(key, value, &v, error)) return nullptr;
+    if (key == "gamma") {
+      fo.gamma = v;
+    } else if (key == "eta") {
+      fo.eta = v;
+    } else if (key == "turn_gain") {
+      fo.turn_gain = v;
+    } else if (key == "speed") {
+      fo.speed = v;
+    } else if (key == "roll") {
+      fo.roll_compensation = v != 0;
+    } else {
+      if (error)
+        *error = "follow: unknown setting '" + key +
+                 "' (known: taught, gamma, eta, turn_gain, speed, roll)";
+      return nullptr;
+    }
+  }
+  if (taught.empty()) {
+    if (error) *error = "follow: needs --set taught=PATH.tfpath";
+    return nullptr;
+  }
+  std::string why;
+  if (!fo.IsValid(&why)) {
+    if (error) *error = "follow: " + why;
+    return nullptr;
+  }
+  TaughtPath path;
+  if (!LoadTaughtPath(taught, &path, error)) return nullptr;
+  return std::make_unique<FollowController>(path, fo);
+}
+
+}  // namespace terrafis::terrain

@@ -1,0 +1,242 @@
+// Teach-and-replay path following (Chen & Birchfield 2009): the funnel-lane law against hand
+// computation, RANSAC roll recovery on synthetic points, the .tfpath format and its errors, and a
+// closed-loop teach → replay on the short indoor-like simulated path (with odometry noise, a
+// lateral start offset and a lighting change between teaching and replay).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "terrafis/terrain/path_follow_sim.h"
+#include "terrafis/terrain/path_follower.h"
+#include "terrafis/terrain/scenario.h"
+#include "terrafis/terrain/simulator.h"
+
+namespace terrafis::terrain {
+namespace {
+
+TEST(FunnelLane, FollowsThePaperCases) {
+  const double g = 0.01, r2 = std::sqrt(2.0);
+  // Right of centre, outside the milestone coordinate (Constraint 1 violated): γ·min{u_C, f}.
+  EXPECT_DOUBLE_EQ(detail::FunnelHeading(50, 30, g), g * (20 / r2));
+  EXPECT_DOUBLE_EQ(detail::FunnelHeading(12, 2, g), g * (10 / r2));
+  // f larger than u_C: the vote is capped by u_C itself.
+  EXPECT_DOUBLE_EQ(detail::FunnelHeading(10, -30, g), g * 10);
+  // Left of centre, mirrored: γ·max{u_C, f}.
+  EXPECT_DOUBLE_EQ(detail::FunnelHeading(-50, -30, g), -g * (20 / r2));
+  EXPECT_DOUBLE_EQ(detail::FunnelHeading(-10, 30, g), -g * 10);
+  // Inside the funnel: no turn.
+  EXPECT_EQ(detail::FunnelHeading(20, 30, g), 0);
+  EXPECT_EQ(detail::FunnelHeading(-20, -30, g), 0);
+  EXPECT_EQ(detail::FunnelHeading(0, 30, g), 0);
+}
+
+TEST(RollRansac, RecoversARotationDespiteOutliers) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> ux(-150, 150), uy(-110, 110), noise(-0.3, 0.3);
+  const double roll = 3 * std::numbers::pi / 180;
+  std::vector<std::array<double, 2>> cur, ref;
+  for (int i = 0; i < 60; ++i) {
+    const double x = ux(rng), y = uy(rng);
+    ref.push_back({x + 160, y + 120});
+    if (i % 4 == 0) {  // a quarter are mismatches anywhere in the image
+      cur.push_back({ux(rng) + 160, uy(rng) + 120});
+    } else {
+      cur.push_back({std::cos(roll) * x - std::sin(roll) * y + 160 + noise(rng),
+                     std::sin(roll) * x + std::cos(roll) * y + 120 + noise(rng)});
+    }
+  }
+  const double estimate = detail::EstimateRoll(cur, ref, 200, 0.01, 7);
+  EXPECT_NEAR(estimate, roll, 0.2 * std::numbers::pi / 180);
+}
+
+TaughtPath SmallPath() {
+  TaughtPath p;
+  p.image_width = 320;
+  p.image_height = 240;
+  p.patch_size = 3;
+  for (int k = 0; k < 2; ++k) {
+    TaughtSegment s;
+    s.length = 1.5 + k;
+    s.heading_change = -0.1 * k;
+    s.max_heading_variation = 0.12;
+    s.speed = 0.4;
+    s.heading_poly = {0.001, -0.2, 0.05, 0.03 * k};
+    for (int i = 0; i < 3; ++i) {
+      TaughtFeature f;
+      f.first_x = 10.25 * i;
+      f.first_y = 20 + i;
+      f.milestone_x = -3.5 + i;
+      f.milestone_y = 200.125;
+      f.first_patch.assign(9, static_cast<std::uint8_t>(i * 40));
+      f.milestone_patch.assign(9, static_cast<std::uint8_t>(255 - i));
+      s.features.push_back(f);
+    }
+    p.segments.push_back(s);
+  }
+  return p;
+}
+
+TEST(TaughtPathFormat, RoundTrips) {
+  const TaughtPath p = SmallPath();
+  TaughtPath q;
+  std::string error;
+  ASSERT_TRUE(ParseTaughtPath(FormatTaughtPath(p), "mem", &q, &error)) << error;
+  ASSERT_EQ(q.segments.size(), 2u);
+  EXPECT_EQ(q.image_width, 320);
+  EXPECT_EQ(q.patch_size, 3);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(q.segments[k].length, p.segments[k].length);
+    EXPECT_EQ(q.segments[k].heading_change, p.segments[k].heading_change);
+    EXPECT_EQ(q.segments[k].heading_poly, p.segments[k].heading_poly);
+    ASSERT_EQ(q.segments[k].features.size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(q.segments[k].features[i].first_x, p.segments[k].features[i].first_x);
+      EXPECT_EQ(q.segments[k].features[i].milestone_y, p.segments[k].features[i].milestone_y);
+      EXPECT_EQ(q.segments[k].features[i].first_patch, p.segments[k].features[i].first_patch);
+      EXPECT_EQ(q.segments[k].features[i].milestone_patch,
+                p.segments[k].features[i].milestone_patch);
+    }
+  }
+  EXPECT_EQ(FormatTaughtPath(q), FormatTaughtPath(p));
+}
+
+TEST(TaughtPathFormat, ReportsTheLineOfAnError) {
+  std::string text = FormatTaughtPath(SmallPath()), error;
+  TaughtPath q;
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  EXPECT_FALSE(ParseTaughtPath(replaced("tfpath 1", "tfpath 2"), "p.tfpath", &q, &error));
+  EXPECT_EQ(error, "p.tfpath:1: error: unsupported tfpath version 2 (this build reads version 1)");
+  EXPECT_FALSE(ParseTaughtPath(replaced("patch 3", "ptch 3"), "p.tfpath", &q, &error));
+  EXPECT_EQ(error, "p.tfpath:4: error: expected 'patch', got 'ptch'");
+  EXPECT_FALSE(ParseTaughtPath(replaced("length 1.5", "length 1.5x"), "p.tfpath", &q, &error));
+  EXPECT_EQ(error, "p.tfpath:7: error: expected a number, got '1.5x'");
+  EXPECT_FALSE(ParseTaughtPath(replaced("000000000000000000", "00000000000000000g"), "p.tfpath", &q,
+                               &error));
+  EXPECT_EQ(error, "p.tfpath:13: error: patch has a character that is not a hex digit");
+  EXPECT_FALSE(ParseTaughtPath(text.substr(0, text.size() - 4), "p.tfpath", &q, &error));
+  EXPECT_EQ(error, "p.tfpath:26: error: unexpected end of file: expected 'end'");
+  EXPECT_FALSE(ParseTaughtPath("", "e.tfpath", &q, &error));
+  EXPECT_EQ(error, "e.tfpath:1: error: empty file: expected 'tfpath 1'");
+}
+
+// One taught path shared by the closed-loop tests (teaching costs a few seconds).
+class IndoorPath : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scenario_ = new Scenario;
+    std::string error;
+    ASSERT_TRUE(LoadScenario(ResolveScenarioPath("follow_indoor"), scenario_, &error)) << error;
+    run_ = new TeachRun;
+    ASSERT_TRUE(TeachInSimulator(*scenario_, TeachRunOptions(), run_, &error)) << error;
+  }
+  static void TearDownTestSuite() {
+    delete scenario_;
+    delete run_;
+  }
+  // Distance of the replay's final position to the taught end, and its largest lateral error.
+  static void Measure(const ReplayRun& replay, double* final_error, double* max_lateral) {
+    const Pose& end = run_->truth.back();
+    *final_error = std::hypot(replay.final_pose.x - end.x, replay.final_pose.y - end.y);
+    *max_lateral = 0;
+    for (const auto& p : replay.truth) {
+      double lateral = 0;
+      LateralError(run_->truth, p.x, p.y, &lateral, nullptr);
+      *max_lateral = std::max(*max_lateral, std::abs(lateral));
+    }
+  }
+  static Scenario* scenario_;
+  static TeachRun* run_;
+};
+Scenario* IndoorPath::scenario_ = nullptr;
+TeachRun* IndoorPath::run_ = nullptr;
+
+TEST_F(IndoorPath, TeachingSplitsThePathIntoSegments) {
+  const TaughtPath& p = run_->path;
+  EXPECT_EQ(p.image_width, 320);
+  ASSERT_GE(p.segments.size(), 3u);
+  EXPECT_EQ(run_->milestone_frames.size(), p.segments.size());
+  double length = 0;
+  for (std::size_t i = 0; i < run_->truth.size() + 0 && i + 1 < run_->truth.size(); ++i)
+    length += std::hypot(run_->truth[i + 1].x - run_->truth[i].x,
+                         run_->truth[i + 1].y - run_->truth[i].y);
+  EXPECT_NEAR(length, 15, 1.0);                    // the route is about 15 m
+  EXPECT_NEAR(p.Length(), length, 0.05 * length);  // odometry noise is 2 %
+  for (const auto& s : p.segments) {
+    EXPECT_GE(s.features.size(), 6u);
+    EXPECT_LE(s.features.size(), 60u);
+    EXPECT_GT(s.length, 0);
+  }
+}
+
+TEST_F(IndoorPath, ReplayWithOdometryNoiseReachesTheTaughtEnd) {
+  ReplayRunOptions o;
+  o.noise_seed = 101;
+  ReplayRun replay;
+  std::string error;
+  ASSERT_TRUE(ReplayInSimulator(*scenario_, run_->path, run_->truth, o, &replay, &error)) << error;
+  EXPECT_TRUE(replay.finished);
+  EXPECT_EQ(replay.collisions, 0);
+  double final_error = 0, max_lateral = 0;
+  Measure(replay, &final_error, &max_lateral);
+  EXPECT_LT(final_error, 0.4);
+  EXPECT_LT(max_lateral, 0.3);
+}
+
+TEST_F(IndoorPath, ReplayFromALateralOffsetConverges) {
+  ReplayRunOptions o;
+  o.noise_seed = 102;
+  o.lateral_offset = 0.5;
+  o.heading_offset = std::nan("");
+  ReplayRun replay;
+  std::string error;
+  ASSERT_TRUE(ReplayInSimulator(*scenario_, run_->path, run_->truth, o, &replay, &error)) << error;
+  EXPECT_TRUE(replay.finished);
+  // The lateral error halves before the end of the path.
+  double lateral = 0, along = 0;
+  LateralError(run_->truth, replay.final_pose.x, replay.final_pose.y, &lateral, &along);
+  EXPECT_LT(std::abs(lateral), 0.25);
+}
+
+TEST_F(IndoorPath, ReplayUnderDifferentLightingStillFollows) {
+  Scenario dim = *scenario_;
+  dim.lighting.sun_intensity = 0.55;
+  dim.lighting.ambient = 0.3;
+  dim.lighting.sun_azimuth_deg += 70;
+  ReplayRunOptions o;
+  o.noise_seed = 103;
+  ReplayRun replay;
+  std::string error;
+  ASSERT_TRUE(ReplayInSimulator(dim, run_->path, run_->truth, o, &replay, &error)) << error;
+  EXPECT_TRUE(replay.finished);
+  EXPECT_GT(replay.statistics["mean_features"], 10);
+  double final_error = 0, max_lateral = 0;
+  Measure(replay, &final_error, &max_lateral);
+  EXPECT_LT(final_error, 0.5);
+  EXPECT_LT(max_lateral, 0.4);
+}
+
+TEST_F(IndoorPath, RelocalizesAtAMilestone) {
+  // Render the view at a milestone of the middle of the path and ask which segment it belongs to.
+  const int k = static_cast<int>(run_->path.segments.size()) / 2;
+  const Pose at = run_->truth[run_->milestone_frames[k]];
+  SimulatorOptions so;
+  so.depth = so.labels = so.right_view = false;
+  std::string error;
+  auto sim = Simulator::Create(*scenario_, scenario_->seed, so, &error);
+  ASSERT_TRUE(sim) << error;
+  sim->robot().Reset(at.x, at.y, at.yaw);
+  Frame f;
+  ASSERT_TRUE(sim->Render(&f, &error)) << error;
+  PathFollower follower(run_->path, FollowerOptions());
+  EXPECT_EQ(follower.Relocalize(f.views[0].color), k);
+  EXPECT_EQ(follower.segment(), k);
+}
+
+}  // namespace
+}  // namespace terrafis::terrain
