@@ -53,3 +53,7 @@ target_link_libraries(bench_export PRIVATE terrafis::fis benchmark::benchmark m)
 target_compile_definitions(bench_export PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}"
   "TERRAFIS_EXPORT_OBJECT=\"$<TARGET_OBJECTS:bench_export_generated>\"")
 terrafis_warnings(bench_export)
+# Teach-and-replay: replay cost per 320x240 frame with 60 features (target >= 100 frames/s, 1 core).
+add_executable(bench_follow bench_follow.cpp)
+target_link_libraries(bench_follow PRIVATE terrafis::terrain opencv_core benchmark::benchmark)
+terrafis_warnings(bench_follow)

@@ -4,9 +4,11 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "command.h"
 #include "terrafis/terrain/labelset.h"
+#include "terrafis/terrain/path_follow_sim.h"
 #include "terrafis/terrain/simulator.h"
 
 namespace terrafis::cli {
@@ -53,12 +55,44 @@ class SimCommand : public Command {
                           "farthest assessed ground (m)");
     labelset_->add_option("--detection-pixels", label_options_.limits.detection_pixels,
                           "smallest rock a processed image shows (pixels)");
+
+    teach_ = app.add_subcommand(
+        "teach", "scripted teaching drive along a route; writes a taught path (.tfpath)");
+    teach_->add_option("SCENARIO", teach_scenario_, "scenario file or shipped name")->required();
+    teach_->add_option("--out", teach_out_, "taught path to write (.tfpath)")->required();
+    teach_->add_option("--route", teach_route_,
+                       "waypoints x1,y1,x2,y2,... (default: the scenario's drive.route)");
+    teach_->add_option("--frames", teach_options_.frames_dir,
+                       "also write the frames and odometry.csv here (for `follow teach|replay`)");
+    teach_->add_option("--seed", teach_options_.world_seed, "world seed (default: the scenario's)");
+  }
+
+  // `sim teach`: the teaching phase of Chen & Birchfield (2009) driven by pure pursuit.
+  bool Teach(std::string* summary, std::string* error) {
+    if (teach_route_.size() % 2 != 0 || teach_route_.size() == 2) {
+      *error = "--route needs at least two x,y waypoints";
+      return false;
+    }
+    for (std::size_t i = 0; i + 1 < teach_route_.size(); i += 2)
+      teach_options_.route.emplace_back(teach_route_[i], teach_route_[i + 1]);
+    terrain::Scenario scenario;
+    if (!terrain::LoadScenario(terrain::ResolveScenarioPath(teach_scenario_), &scenario, error))
+      return false;
+    terrain::TeachRun run;
+    if (!terrain::TeachInSimulator(scenario, teach_options_, &run, error)) return false;
+    if (!terrain::SaveTaughtPath(run.path, teach_out_, error)) return false;
+    *summary = "taught " + std::to_string(run.path.segments.size()) + " segments (" +
+               std::to_string(run.path.Length()) + " m odometry, " + std::to_string(run.frames) +
+               " frames) of '" + scenario.name + "' into " + teach_out_;
+    return true;
   }
 
   int Run() override {
     std::string summary, error;
     bool ok = false;
-    if (render_->parsed()) {
+    if (teach_->parsed()) {
+      ok = Teach(&summary, &error);
+    } else if (render_->parsed()) {
       ok = RunRenderJob(render_options_, &summary, &error);
     } else {
       ok = RunLabelSetJob(label_options_, &summary, &error);
@@ -76,6 +110,10 @@ class SimCommand : public Command {
  private:
   CLI::App* render_ = nullptr;
   CLI::App* labelset_ = nullptr;
+  CLI::App* teach_ = nullptr;
+  std::string teach_scenario_, teach_out_;
+  std::vector<double> teach_route_;
+  terrain::TeachRunOptions teach_options_;
   terrain::RenderJobOptions render_options_;
   terrain::LabelSetOptions label_options_;
 };

@@ -159,19 +159,18 @@ bool ReplayInSimulator(const Scenario& scenario, const TaughtPath& path,
   const double y = start.y + options.lateral_offset * std::cos(start.yaw);
   double yaw = start.yaw + (std::isnan(options.heading_offset) ? 0 : options.heading_offset);
   if (std::isnan(options.heading_offset)) {
-    // Aim at the taught trajectory `aim_distance` along it (or its end).
-    double s = 0;
-    std::size_t i = 0;
-    for (; i + 1 < taught_truth.size() && s < options.aim_distance; ++i)
-      s += std::hypot(taught_truth[i + 1].x - taught_truth[i].x,
-                      taught_truth[i + 1].y - taught_truth[i].y);
-    yaw = std::atan2(taught_truth[i].y - y, taught_truth[i].x - x);
+    // Face the point `aim_distance` straight ahead of the taught start (the background), so that
+    // the start view overlaps the taught one.
+    yaw = std::atan2(start.y + options.aim_distance * std::sin(start.yaw) - y,
+                     start.x + options.aim_distance * std::cos(start.yaw) - x);
   }
   sim->robot().Reset(x, y, yaw);
   PathFollower follower(path, options.follower);
   *run = ReplayRun();
   const double dt = scenario.drive.dt;
   const int limit = static_cast<int>(options.time_limit_factor * taught_truth.size()) + 10;
+  constexpr int kGiveUpBlocked = 25;
+  int blocked = 0;
   for (int frame = 0; frame < limit; ++frame) {
     Frame f;
     if (!sim->Render(&f, error)) return false;
@@ -182,7 +181,12 @@ bool ReplayInSimulator(const Scenario& scenario, const TaughtPath& path,
       run->finished = true;
       break;
     }
-    if (sim->Step(step.command, dt).collided) ++run->collisions;
+    if (sim->Step(step.command, dt).collided) {
+      ++run->collisions;
+      if (++blocked > kGiveUpBlocked) break;  // stuck against an obstacle: the replay failed
+    } else {
+      blocked = 0;
+    }
   }
   run->final_pose = sim->robot().pose();
   run->statistics = follower.Statistics();

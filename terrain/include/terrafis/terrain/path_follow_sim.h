@@ -40,8 +40,9 @@ struct ReplayRunOptions {
   std::uint64_t world_seed = 0;  // must be the teaching world; 0 = the scenario's seed
   std::uint64_t noise_seed = 1;  // odometry / IMU noise of this replay
   double lateral_offset = 0;     // m to the left (> 0) of the taught start
-  // Initial heading change (rad, CCW > 0); NaN = aim at the taught path `aim_distance` ahead, so
-  // that the views overlap as in the paper's offset experiment.
+  // Initial heading change (rad, CCW > 0); NaN = face the point `aim_distance` straight ahead of
+  // the taught start (the background), so that the views overlap as in the paper's offset
+  // experiment.
   double heading_offset = 0;
   double aim_distance = 50;
   double time_limit_factor = 2.0;  // × the taught duration

@@ -1,0 +1,111 @@
+// Replay cost of the funnel-lane path follower (Chen & Birchfield 2009) per frame at 320×240 with
+// up to 60 features per segment: tracking, RANSAC roll removal, the funnel-lane votes, eq. 4 and
+// the correspondence search at segment starts. Target (issue 9): ≥ 100 frames/s on one core.
+// The frames are a recorded teaching drive of follow_indoor, rendered once before timing; the
+// replay runs over the same frames with their odometry (OpenCV is held to one thread).
+#include <benchmark/benchmark.h>
+
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "terrafis/terrain/path_follower.h"
+#include "terrafis/terrain/scenario.h"
+#include "terrafis/terrain/simulator.h"
+
+namespace {
+
+using namespace terrafis::terrain;
+
+struct Recording {
+  std::vector<Image8> frames;
+  std::vector<Pose> odometry;
+  TaughtPath path;
+  std::string error;
+};
+
+const Recording& Recorded() {
+  static Recording* r = [] {
+    auto* rec = new Recording;
+    Scenario s;
+    if (!LoadScenario(ResolveScenarioPath("follow_indoor"), &s, &rec->error)) return rec;
+    SimulatorOptions so;
+    so.depth = so.labels = so.right_view = false;
+    auto sim = Simulator::Create(s, s.seed, so, &rec->error);
+    if (!sim) return rec;
+    PathTeacher teacher{TeachOptions()};
+    std::size_t next = 0;
+    for (int i = 0; i < 400 && next < s.drive.route.size(); ++i) {
+      Frame f;
+      if (!sim->Render(&f, &rec->error)) return rec;
+      rec->frames.push_back(f.views[0].color);
+      rec->odometry.push_back(sim->robot().odometry());
+      if (!teacher.AddFrame(f.views[0].color, rec->odometry.back(), f.truth.time, &rec->error))
+        return rec;
+      sim->Step(FollowRoute(sim->robot().pose(), s.drive.route, s.drive.speed,
+                            s.robot.max_turn_rate_deg * std::numbers::pi / 180, &next),
+                s.drive.dt);
+    }
+    rec->path = teacher.Finish();
+    return rec;
+  }();
+  return *r;
+}
+
+void BM_ReplayFrame(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Recording& rec = Recorded();
+  if (!rec.error.empty() || rec.frames.empty()) {
+    state.SkipWithError(rec.error.c_str());
+    return;
+  }
+  auto follower = std::make_unique<PathFollower>(rec.path, FollowerOptions());
+  std::size_t i = 0;
+  double features = 0;
+  for (auto _ : state) {
+    if (i == rec.frames.size() || follower->finished()) {
+      state.PauseTiming();
+      follower = std::make_unique<PathFollower>(rec.path, FollowerOptions());
+      i = 0;
+      state.ResumeTiming();
+    }
+    const FollowStep step = follower->Update(rec.frames[i], rec.odometry[i]);
+    features += step.features;
+    ++i;
+    benchmark::DoNotOptimize(step.command.turn_rate);
+  }
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["features"] = features / static_cast<double>(state.iterations());
+  state.counters["width"] = rec.frames[0].width;
+  state.counters["height"] = rec.frames[0].height;
+}
+BENCHMARK(BM_ReplayFrame)->Unit(benchmark::kMillisecond);
+
+void BM_TeachFrame(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Recording& rec = Recorded();
+  if (!rec.error.empty() || rec.frames.empty()) {
+    state.SkipWithError(rec.error.c_str());
+    return;
+  }
+  auto teacher = std::make_unique<PathTeacher>(TeachOptions());
+  std::size_t i = 0;
+  std::string error;
+  for (auto _ : state) {
+    if (i == rec.frames.size()) {
+      state.PauseTiming();
+      teacher = std::make_unique<PathTeacher>(TeachOptions());
+      i = 0;
+      state.ResumeTiming();
+    }
+    teacher->AddFrame(rec.frames[i], rec.odometry[i], 0.2 * i, &error);
+    ++i;
+  }
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TeachFrame)->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -1,0 +1,174 @@
+// `terrafis follow teach|replay|evaluate`: teach-and-replay path following (Chen & Birchfield
+// 2009) on recorded frames with odometry, and the simulator evaluation protocol (accuracy,
+// repeatability, lateral offsets, roll compensation) behind the README's results.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "files.h"
+#include "terrafis/terrain/path_follow_sim.h"
+#include "terrafis/terrain/path_follower.h"
+
+namespace terrafis::cli {
+namespace {
+
+class FollowCommand : public Command {
+ public:
+  void Setup(CLI::App& app) override {
+    app.description(
+        "Teach-and-replay path following with the funnel lane (Chen & Birchfield 2009), no "
+        "camera calibration.");
+    app.require_subcommand(1);
+    teach_ = app.add_subcommand("teach", "build a taught path (.tfpath) from frames + odometry");
+    teach_->add_option("FRAMES", frames_, "directory of frames (left_*.png, or all .png/.jpg)")
+        ->required();
+    teach_->add_option("--odometry", odometry_, "truth.jsonl of `sim render`, or CSV x,y,yaw_deg")
+        ->required();
+    teach_->add_option("--out", out_, "taught path to write (.tfpath)")->required();
+    teach_->add_option("--features", features_, "features per segment (paper: 60)")
+        ->check(CLI::Range(8, 1000));
+
+    replay_ = app.add_subcommand(
+        "replay", "run the replay controller on recorded frames + odometry (open loop)");
+    replay_->add_option("FRAMES", frames_, "directory of frames")->required();
+    replay_->add_option("--odometry", odometry_, "odometry file (as for teach)")->required();
+    replay_->add_option("--taught", taught_, "taught path (.tfpath)")->required();
+    replay_->add_option("--out", out_, "CSV of the per-frame decisions (default: stdout)");
+    replay_->add_flag("--no-roll", no_roll_, "do not compensate image roll");
+    replay_->add_option("--gamma", follower_.gamma, "pixel-to-radian gain γ");
+
+    evaluate_ = app.add_subcommand("evaluate",
+                                   "the evaluation protocol in the simulator (several minutes)");
+    evaluate_->add_option("--replays", eval_.replays, "replays per path (paper: 10)")
+        ->check(CLI::Range(1, 100));
+    evaluate_->add_option("--scenario", eval_.scenarios, "paths to evaluate (default: all three)");
+    evaluate_->add_option("--out", eval_.out_dir, "directory for report.md and report.json");
+  }
+
+  int Run() override {
+    std::string error;
+    bool ok = false;
+    if (teach_->parsed()) {
+      ok = Teach(&error);
+    } else if (replay_->parsed()) {
+      ok = Replay(&error);
+    } else {
+      std::string report;
+      ok = terrain::RunFollowEvaluation(eval_, &report, &error);
+      if (ok) std::printf("%s", report.c_str());
+    }
+    if (!ok) {
+      std::fprintf(stderr, "%s\n",
+                   error.find("error:") == std::string::npos ? ("terrafis: error: " + error).c_str()
+                                                             : error.c_str());
+      return kExitBadInput;
+    }
+    return kExitOk;
+  }
+
+ private:
+  bool LoadRecording(std::vector<std::string>* files,
+                     std::vector<terrain::OdometryRecord>* odometry, std::string* error) {
+    if (!terrain::ListFrameFiles(frames_, files, error)) return false;
+    if (!terrain::LoadOdometry(odometry_, odometry, error)) return false;
+    if (files->size() != odometry->size()) {
+      *error = fmt::format("{} frames in {} but {} odometry records in {}", files->size(), frames_,
+                           odometry->size(), odometry_);
+      return false;
+    }
+    return true;
+  }
+
+  bool Teach(std::string* error) {
+    std::vector<std::string> files;
+    std::vector<terrain::OdometryRecord> odometry;
+    if (!LoadRecording(&files, &odometry, error)) return false;
+    terrain::TeachOptions options;
+    if (features_ > 0) options.tracker.max_features = features_;
+    terrain::PathTeacher teacher(options);
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      terrain::Image8 frame;
+      if (!terrain::ReadImage(files[i], 1, &frame, error)) return false;
+      if (!teacher.AddFrame(frame, odometry[i].odometry, odometry[i].time, error)) {
+        *error = files[i] + ": " + *error;
+        return false;
+      }
+    }
+    const terrain::TaughtPath path = teacher.Finish();
+    if (path.segments.empty()) {
+      *error = "the recording is too short to teach a path (" + std::to_string(files.size()) +
+               " frames)";
+      return false;
+    }
+    if (!terrain::SaveTaughtPath(path, out_, error)) return false;
+    std::size_t features = 0;
+    for (const auto& s : path.segments) features += s.features.size();
+    std::printf("taught %zu segments, %.2f m, %zu milestone features from %zu frames into %s\n",
+                path.segments.size(), path.Length(), features, files.size(), out_.c_str());
+    return true;
+  }
+
+  bool Replay(std::string* error) {
+    std::vector<std::string> files;
+    std::vector<terrain::OdometryRecord> odometry;
+    if (!LoadRecording(&files, &odometry, error)) return false;
+    terrain::TaughtPath path;
+    if (!terrain::LoadTaughtPath(taught_, &path, error)) return false;
+    follower_.roll_compensation = !no_roll_;
+    std::string why;
+    if (!follower_.IsValid(&why)) {
+      *error = why;
+      return false;
+    }
+    terrain::PathFollower follower(path, follower_);
+    std::string csv =
+        "frame,segment,features,speed,turn_rate_deg,theta_visual_deg,theta_odometry_deg,roll_deg,"
+        "delta,delta_previous,distance,switched,finished\n";
+    constexpr double kDeg = 180 / 3.14159265358979323846;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      terrain::Image8 frame;
+      if (!terrain::ReadImage(files[i], 1, &frame, error)) return false;
+      if (frame.width != path.image_width || frame.height != path.image_height) {
+        *error = fmt::format("{}: {}x{} frame, the path was taught at {}x{}", files[i], frame.width,
+                             frame.height, path.image_width, path.image_height);
+        return false;
+      }
+      const auto s = follower.Update(frame, odometry[i].odometry);
+      csv += fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.3f},{},{}\n",
+                         i, s.segment, s.features, s.command.speed, s.command.turn_rate * kDeg,
+                         s.theta_visual * kDeg, s.theta_odometry * kDeg, s.roll * kDeg, s.delta,
+                         s.delta_previous, s.distance, s.switched ? 1 : 0, s.finished ? 1 : 0);
+    }
+    if (out_.empty()) {
+      std::printf("%s", csv.c_str());
+    } else if (!WriteFileAtomically(out_, csv, error)) {
+      return false;
+    }
+    const auto stats = follower.Statistics();
+    std::fprintf(out_.empty() ? stderr : stdout,
+                 "replayed %zu frames: reached segment %d of %zu%s, %g milestone transitions\n",
+                 files.size(), follower.segment(), path.segments.size(),
+                 follower.finished() ? " (finished)" : "", stats.at("milestone_transitions"));
+    return true;
+  }
+
+  CLI::App* teach_ = nullptr;
+  CLI::App* replay_ = nullptr;
+  CLI::App* evaluate_ = nullptr;
+  std::string frames_, odometry_, out_, taught_;
+  int features_ = 0;
+  bool no_roll_ = false;
+  terrain::FollowerOptions follower_;
+  terrain::EvaluationOptions eval_;
+};
+
+}  // namespace
+
+TERRAFIS_REGISTER_COMMAND(FollowCommand, "follow",
+                          "teach-and-replay path following (funnel lane) on frames or in the sim")
+
+}  // namespace terrafis::cli
