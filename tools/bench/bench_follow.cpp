@@ -25,37 +25,52 @@ struct Recording {
   std::string error;
 };
 
-const Recording& Recorded() {
-  static Recording* r = [] {
-    auto* rec = new Recording;
-    Scenario s;
-    if (!LoadScenario(ResolveScenarioPath("follow_indoor"), &s, &rec->error)) return rec;
-    SimulatorOptions so;
-    so.depth = so.labels = so.right_view = false;
-    auto sim = Simulator::Create(s, s.seed, so, &rec->error);
-    if (!sim) return rec;
-    PathTeacher teacher{TeachOptions()};
-    std::size_t next = 0;
-    for (int i = 0; i < 400 && next < s.drive.route.size(); ++i) {
-      Frame f;
-      if (!sim->Render(&f, &rec->error)) return rec;
-      rec->frames.push_back(f.views[0].color);
-      rec->odometry.push_back(sim->robot().odometry());
-      if (!teacher.AddFrame(f.views[0].color, rec->odometry.back(), f.truth.time, &rec->error))
-        return rec;
-      sim->Step(FollowRoute(sim->robot().pose(), s.drive.route, s.drive.speed,
-                            s.robot.max_turn_rate_deg * std::numbers::pi / 180, &next),
-                s.drive.dt);
-    }
-    rec->path = teacher.Finish();
-    return rec;
-  }();
-  return *r;
+// Teaching options of the recording: `dense` detects 120 corners 10 px apart so that about 60
+// survive each segment and are tracked in replay (the 60-feature case); the default
+// options keep 60 at detection, of which 10-30 survive.
+TeachOptions Teaching(bool dense) {
+  TeachOptions t;
+  if (dense) {
+    t.tracker.max_features = 120;
+    t.tracker.min_distance = 10;
+  }
+  return t;
+}
+
+Recording* Record(bool dense) {
+  auto* rec = new Recording;
+  Scenario s;
+  if (!LoadScenario(ResolveScenarioPath("follow_indoor"), &s, &rec->error)) return rec;
+  SimulatorOptions so;
+  so.depth = so.labels = so.right_view = false;
+  auto sim = Simulator::Create(s, s.seed, so, &rec->error);
+  if (!sim) return rec;
+  PathTeacher teacher{Teaching(dense)};
+  std::size_t next = 0;
+  for (int i = 0; i < 400 && next < s.drive.route.size(); ++i) {
+    Frame f;
+    if (!sim->Render(&f, &rec->error)) return rec;
+    rec->frames.push_back(f.views[0].color);
+    rec->odometry.push_back(sim->robot().odometry());
+    if (!teacher.AddFrame(f.views[0].color, rec->odometry.back(), f.truth.time, &rec->error))
+      return rec;
+    sim->Step(FollowRoute(sim->robot().pose(), s.drive.route, s.drive.speed,
+                          s.robot.max_turn_rate_deg * std::numbers::pi / 180, &next),
+              s.drive.dt);
+  }
+  rec->path = teacher.Finish();
+  return rec;
+}
+
+const Recording& Recorded(bool dense) {
+  static Recording* sparse = Record(false);
+  static Recording* many = Record(true);
+  return dense ? *many : *sparse;
 }
 
 void BM_ReplayFrame(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Recording& rec = Recorded();
+  const Recording& rec = Recorded(state.range(0) != 0);
   if (!rec.error.empty() || rec.frames.empty()) {
     state.SkipWithError(rec.error.c_str());
     return;
@@ -81,11 +96,11 @@ void BM_ReplayFrame(benchmark::State& state) {
   state.counters["width"] = rec.frames[0].width;
   state.counters["height"] = rec.frames[0].height;
 }
-BENCHMARK(BM_ReplayFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReplayFrame)->ArgName("dense")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_TeachFrame(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Recording& rec = Recorded();
+  const Recording& rec = Recorded(false);
   if (!rec.error.empty() || rec.frames.empty()) {
     state.SkipWithError(rec.error.c_str());
     return;
@@ -109,3 +124,4 @@ void BM_TeachFrame(benchmark::State& state) {
 BENCHMARK(BM_TeachFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+BENCHMARK_MAIN();
