@@ -36,3 +36,10 @@ if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)
 endif()
+# The teach-and-replay evaluation protocol (Chen & Birchfield 2009): minutes of simulation, so
+# only under `ctest -L report`; writes report.md / report.json into the build tree.
+if(TARGET terrafis)
+  add_test(NAME follow_evaluation
+    COMMAND terrafis follow evaluate --out ${CMAKE_BINARY_DIR}/follow_evaluation)
+  set_tests_properties(follow_evaluation PROPERTIES LABELS report TIMEOUT 7200)
+endif()

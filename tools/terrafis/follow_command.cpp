@@ -47,6 +47,12 @@ class FollowCommand : public Command {
         ->check(CLI::Range(1, 100));
     evaluate_->add_option("--scenario", eval_.scenarios, "paths to evaluate (default: all three)");
     evaluate_->add_option("--out", eval_.out_dir, "directory for report.md and report.json");
+    evaluate_->add_option("--offsets", eval_.offsets, "lateral start offsets (m)");
+    evaluate_->add_flag("--no-offsets", no_offsets_, "skip the lateral-offset replays");
+    evaluate_->add_option("--offset-scenario", eval_.offset_scenario, "path for the offsets");
+    evaluate_->add_option("--roll-scenario", eval_.rough_scenario,
+                          "path for the roll study (with and without compensation)");
+    evaluate_->add_flag("--no-roll-study", no_roll_study_, "skip the roll study");
   }
 
   int Run() override {
@@ -58,6 +64,8 @@ class FollowCommand : public Command {
       ok = Replay(&error);
     } else {
       std::string report;
+      if (no_offsets_) eval_.offsets.clear();
+      if (no_roll_study_) eval_.rough_scenario.clear();
       ok = terrain::RunFollowEvaluation(eval_, &report, &error);
       if (ok) std::printf("%s", report.c_str());
     }
@@ -161,7 +169,7 @@ class FollowCommand : public Command {
   CLI::App* evaluate_ = nullptr;
   std::string frames_, odometry_, out_, taught_;
   int features_ = 0;
-  bool no_roll_ = false;
+  bool no_roll_ = false, no_offsets_ = false, no_roll_study_ = false;
   terrain::FollowerOptions follower_;
   terrain::EvaluationOptions eval_;
 };

@@ -127,6 +127,7 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
   }
   std::vector<std::string> names = options.scenarios;
   if (names.empty()) names = {"follow_indoor", "follow_paved", "follow_rough"};
+  if (names.size() == 1 && names[0] == "none") names.clear();  // only the offset / roll studies
   std::map<std::string, Taught> taught;
   auto teach = [&](const std::string& name) -> const Taught* {
     auto it = taught.find(name);
