@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "terrafis/terrain/feature_tracker.h"
 #include "terrafis/terrain/path_follow_sim.h"
 #include "terrafis/terrain/path_follower.h"
 #include "terrafis/terrain/scenario.h"
@@ -241,6 +242,57 @@ TEST_F(IndoorPath, RelocalizesAtAMilestone) {
   PathFollower follower(run_->path, FollowerOptions());
   EXPECT_EQ(follower.Relocalize(f.views[0].color), k);
   EXPECT_EQ(follower.segment(), k);
+}
+
+}  // namespace
+}  // namespace terrafis::terrain
+
+namespace terrafis::terrain {
+namespace {
+
+// The teaching tracker's brightness normalisation (standing in for the affine α·J + β model of
+// the paper's KLT) under a lighting change between two consecutive frames: the view at one pose
+// under the scenario's light, the next pose 5 cm ahead with sun and ambient light both at 60 %
+// (a global gain, which is what α models; a moved sun changes shading and shadows locally, which
+// no global model can undo).
+// Disabled: it fails today — 8 of 39 tracks survive with normalize_brightness (the change that
+// the replay's NCC correspondence shrugs off, see ReplayUnderDifferentLightingStillFollows). A
+// likely cause is that the normalisation is global over the image, sky included, and the sky does
+// not dim with the sun; the tracker belongs to terrain/src/features.
+TEST(TeachingTracker, DISABLED_KeepsItsFeaturesThroughALightingChange) {
+  Scenario bright;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(ResolveScenarioPath("follow_indoor"), &bright, &error)) << error;
+  Scenario dim = bright;
+  dim.lighting.sun_intensity *= 0.6;
+  dim.lighting.ambient *= 0.6;
+  SimulatorOptions so;
+  so.depth = so.labels = so.right_view = false;
+  auto a = Simulator::Create(bright, bright.seed, so, &error);
+  ASSERT_TRUE(a) << error;
+  auto b = Simulator::Create(dim, dim.seed, so, &error);
+  ASSERT_TRUE(b) << error;
+  const double x = bright.robot.start_x + 2, y = bright.robot.start_y;
+  a->robot().Reset(x, y, 0);
+  b->robot().Reset(x + 0.05, y, 0);
+  Frame fa, fb;
+  ASSERT_TRUE(a->Render(&fa, &error)) << error;
+  ASSERT_TRUE(b->Render(&fb, &error)) << error;
+  auto survivors = [&](bool normalise, std::size_t* detected) {
+    FeatureTrackerOptions o = TeachOptions::DefaultTracker();
+    o.normalize_brightness = normalise;
+    FeatureTracker tracker(o);
+    *detected = tracker.Update(fa.views[0].color).size();
+    return tracker.Update(fb.views[0].color).size();
+  };
+  std::size_t detected = 0, detected_raw = 0;
+  const std::size_t kept = survivors(true, &detected);
+  const std::size_t kept_raw = survivors(false, &detected_raw);
+  ASSERT_GE(detected, 10u);
+  // Fewer than half surviving would end the taught segment at the lighting change.
+  EXPECT_GE(kept, detected * 8 / 10) << "detected " << detected;
+  // Without normalisation the same change loses more tracks.
+  EXPECT_LT(kept_raw, kept) << "without: " << kept_raw << " of " << detected_raw;
 }
 
 }  // namespace
