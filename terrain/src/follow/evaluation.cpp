@@ -173,7 +173,7 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     const Taught* t = teach(options.offset_scenario);
     if (!t) return false;
     md << "\n### Lateral start offsets (" << options.offset_scenario
-       << ", aimed at the taught path 50 m ahead)\n\n";
+       << ", facing the point 50 m straight ahead of the taught start)\n\n";
     md << "| offset (m) | lateral error after 10 / 20 / 30 m (m) | halved after (m) | final error "
           "(m) | finished |\n| --- | --- | --- | --- | --- |\n";
     int index = 0;
