@@ -63,7 +63,15 @@ endif()
 add_test(NAME motion_sweep COMMAND ${TERRAFIS_SOURCE_DIR}/tools/motion_sweep.sh
   $<TARGET_FILE:terrafis> ${CMAKE_BINARY_DIR}/motion_sweep 20 60)
 set_tests_properties(motion_sweep PROPERTIES LABELS report TIMEOUT 36000)
+terrafis_test_area(follow_tests ${CMAKE_CURRENT_SOURCE_DIR}/follow terrafis::terrain)
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)
+endif()
+# The teach-and-replay evaluation protocol (Chen & Birchfield 2009): minutes of simulation, so
+# only under `ctest -L report`; writes report.md / report.json into the build tree.
+if(TARGET terrafis)
+  add_test(NAME follow_evaluation
+    COMMAND terrafis follow evaluate --out ${CMAKE_BINARY_DIR}/follow_evaluation)
+  set_tests_properties(follow_evaluation PROPERTIES LABELS report TIMEOUT 7200)
 endif()

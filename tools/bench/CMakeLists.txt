@@ -64,3 +64,7 @@ terrafis_warnings(bench_export)
 add_executable(bench_motion bench_motion.cpp)
 target_link_libraries(bench_motion PRIVATE terrafis::terrain benchmark::benchmark)
 terrafis_warnings(bench_motion)
+# Teach-and-replay: replay cost per 320x240 frame with 60 features (target >= 100 frames/s, 1 core).
+add_executable(bench_follow bench_follow.cpp)
+target_link_libraries(bench_follow PRIVATE terrafis::terrain opencv_core benchmark::benchmark)
+terrafis_warnings(bench_follow)

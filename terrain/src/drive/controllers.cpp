@@ -8,6 +8,7 @@
 
 #include "terrafis/terrain/drive.h"
 #include "terrafis/terrain/motion_navigator.h"
+#include "terrafis/terrain/path_follow_sim.h"
 
 namespace terrafis::terrain {
 
@@ -96,6 +97,7 @@ const Entry kControllers[] = {
     {"straight", MakeBaseline<StraightController>},
     {"route", MakeBaseline<RouteController>},
     {"motion", MakeMotionController},
+    {"follow", MakeFollowController},
 };
 
 }  // namespace
