@@ -45,6 +45,27 @@ Image8 Scene(double dx, double dy, double gain = 1, double offset = 0, int width
   return img;
 }
 
+// Largest error of the tracks' displacement since first sight against the true (dx, dy): over the
+// tracks whose windows stay inside the picture, and over all. Windows that reach past the edge see
+// content enter and leave, so LK is less exact there: sub-pixel accuracy is asserted inside, a
+// bounded error everywhere.
+struct WorstError {
+  double inside = 0, all = 0;
+};
+WorstError Worst(const std::vector<Track>& tracks, double dx, double dy, int window, int width,
+                 int height) {
+  WorstError w;
+  for (const Track& t : tracks) {
+    const double error = std::hypot(t.x - t.first_x - dx, t.y - t.first_y - dy);
+    w.all = std::max(w.all, error);
+    if (std::min({t.first_x, t.first_y, t.x, t.y}) >= window &&
+        std::max(t.first_x, t.x) <= width - 1 - window &&
+        std::max(t.first_y, t.y) <= height - 1 - window)
+      w.inside = std::max(w.inside, error);
+  }
+  return w;
+}
+
 TEST(FeatureTrackerOptions, RejectsInconsistentSettings) {
   FeatureTrackerOptions o;
   std::string why;
@@ -76,22 +97,22 @@ TEST(FeatureTracker, DetectsSpreadCornersThenFollowsAKnownShift) {
   const auto& tracks = tracker.tracks();
   EXPECT_FALSE(tracker.redetected_last_frame());
   EXPECT_GE(tracks.size(), detected * 8 / 10);
-  // Windows that reach past the picture's edge see content enter and leave, so LK is less exact
-  // there: sub-pixel accuracy is asserted inside, a bounded error everywhere.
-  double worst_inside = 0, worst = 0;
   for (const Track& t : tracks) {
     EXPECT_EQ(t.age, 3);
     EXPECT_EQ(t.first_frame, 0);
-    const double error = std::max(std::hypot(t.x - t.first_x - 7.5, t.y - t.first_y - 4.5),
-                                  std::hypot(t.x - t.prev_x - 2.5, t.y - t.prev_y - 1.5));
-    worst = std::max(worst, error);
-    const double margin = o.window;
-    if (std::min({t.first_x, t.first_y, t.x, t.y}) >= margin &&
-        std::max(t.first_x, t.x) <= 319 - margin && std::max(t.first_y, t.y) <= 239 - margin)
-      worst_inside = std::max(worst_inside, error);
   }
-  EXPECT_LT(worst_inside, 0.3);
-  EXPECT_LT(worst, 1.5);
+  const WorstError since_first = Worst(tracks, 7.5, 4.5, o.window, 320, 240);
+  EXPECT_LT(since_first.inside, 0.3);
+  EXPECT_LT(since_first.all, 1.5);
+  // The last step alone: previous → current.
+  std::vector<Track> last_step = tracks;
+  for (Track& t : last_step) {
+    t.first_x = t.prev_x;
+    t.first_y = t.prev_y;
+  }
+  const WorstError step = Worst(last_step, 2.5, 1.5, o.window, 320, 240);
+  EXPECT_LT(step.inside, 0.3);
+  EXPECT_LT(step.all, 1.5);
   EXPECT_EQ(tracker.frame_index(), 4);
 }
 
@@ -130,14 +151,48 @@ TEST(FeatureTracker, BrightnessNormalisationKeepsTracksThroughALightingChange) {
     const std::size_t n = tracker.tracks().size();
     // The sun goes behind a cloud: gain 0.55, offset +20.
     tracker.Update(Scene(2, 1, 0.55, 20));
-    double worst = 0;
-    for (const Track& t : tracker.tracks())
-      worst = std::max(worst, std::hypot(t.x - t.first_x - 2, t.y - t.first_y - 1));
-    return std::pair<double, double>(double(tracker.tracks().size()) / n, worst);
+    return std::pair<double, WorstError>(double(tracker.tracks().size()) / n,
+                                         Worst(tracker.tracks(), 2, 1, o.window, 320, 240));
   };
   const auto [kept, worst] = survivors(true);
   EXPECT_GE(kept, 0.9);
-  EXPECT_LT(worst, 0.3);
+  EXPECT_LT(worst.inside, 0.3);
+  EXPECT_LT(worst.all, 1.5);
+}
+
+// The sun dims on one side of the picture only (gain falling from 1 at the left edge to 0.45 at
+// the right, plus an offset): a global normalisation cannot undo that, the local one must.
+TEST(FeatureTracker, BrightnessNormalisationCopesWithALightingChangeThatVariesOverThePicture) {
+  FeatureTrackerOptions o;
+  o.max_features = 80;
+  o.min_distance = 15;
+  o.redetect_below = 0;
+  o.max_forward_backward_error = 0.5;
+  auto run = [&](bool normalize) {
+    o.normalize_brightness = normalize;
+    FeatureTracker tracker(o);
+    tracker.Update(Scene(0, 0));
+    const std::size_t n = tracker.tracks().size();
+    Image8 next = Scene(2, 1);
+    for (int y = 0; y < next.height; ++y)
+      for (int x = 0; x < next.width; ++x) {
+        std::uint8_t& p = next.Row(y)[x];
+        p = static_cast<std::uint8_t>(
+            std::clamp(p * (1.0 - 0.55 * x / (next.width - 1)) + 15.0, 0.0, 255.0));
+      }
+    tracker.Update(next);
+    return std::pair<double, WorstError>(double(tracker.tracks().size()) / n,
+                                         Worst(tracker.tracks(), 2, 1, o.window, 320, 240));
+  };
+  const auto [kept, worst] = run(true);
+  EXPECT_GE(kept, 0.9);
+  // The gain also varies inside each window, which shifts the intensity pattern a little: sub-pixel
+  // accuracy is what is asserted.
+  EXPECT_LT(worst.inside, 1.0);
+  EXPECT_LT(worst.all, 1.5);
+  const auto [kept_raw, worst_raw] = run(false);
+  EXPECT_LT(kept_raw, kept);
+  (void)worst_raw;
 }
 
 TEST(FeatureTracker, RedetectReplacesTracksAndResetForgetsThePreviousFrame) {

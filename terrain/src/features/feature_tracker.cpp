@@ -47,12 +47,20 @@ struct FeatureTracker::Impl {
       gray = wrapped.clone();
     }
     if (options.normalize_brightness) {
-      // Zero mean, unit variance, mapped back to 8 bits around 128: a global gain and offset
-      // change of the scene (α·J + β) leaves the normalised image unchanged.
-      cv::Scalar mean, stddev;
-      cv::meanStdDev(gray, mean, stddev);
-      const double scale = stddev[0] > 1e-6 ? 48.0 / stddev[0] : 1.0;
-      gray.convertTo(gray, CV_8U, scale, 128.0 - scale * mean[0]);
+      // Local zero mean and unit variance over a window larger than LK's: a brightness change
+      // that is affine within the window (α·J + β, with α and β varying slowly over the picture:
+      // the sun dimming on lit ground while the sky stays, haze) leaves the result unchanged.
+      // The floor on the deviation keeps flat regions (sky) from amplifying noise.
+      const int side = 2 * options.window + 1;
+      cv::Mat f, mean, mean_sq;
+      gray.convertTo(f, CV_32F);
+      cv::boxFilter(f, mean, CV_32F, cv::Size(side, side));
+      cv::boxFilter(f.mul(f), mean_sq, CV_32F, cv::Size(side, side));
+      cv::Mat deviation = mean_sq - mean.mul(mean);
+      deviation = cv::max(deviation, 0.0f) + 1.0f;
+      cv::sqrt(deviation, deviation);
+      cv::Mat normalized = (f - mean) / deviation;
+      normalized.convertTo(gray, CV_8U, 32.0, 128.0);
     }
     return gray;
   }

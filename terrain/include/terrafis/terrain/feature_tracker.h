@@ -23,8 +23,9 @@ struct FeatureTrackerOptions {
   int pyramid_levels = 3;
   double max_forward_backward_error = 1.0;  // px; tracks failing the round trip are dropped
   int redetect_below = 125;  // top up with new corners when fewer tracks remain; 0 = never
-  // Normalise each frame's brightness (zero mean, unit variance over the image) before tracking,
-  // standing in for the affine brightness model α·J + β that OpenCV's LK lacks.
+  // Normalise each frame's brightness locally (zero mean, unit variance over a window of twice
+  // the LK window) before tracking, standing in for the affine brightness model α·J + β that
+  // OpenCV's LK lacks.
   bool normalize_brightness = false;
   bool IsValid(std::string* why) const;
 };
