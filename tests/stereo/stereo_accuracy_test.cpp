@@ -145,8 +145,20 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
     else
       d_ignored[p.d] = true;
   }
-  for (int t = 0; t < nt; ++t)
-    if (!t_used[t] && counts(t)) ++score->fn;
+  for (int t = 0; t < nt; ++t) {
+    if (t_used[t] || !counts(t)) continue;
+    ++score->fn;
+    // What the miss looks like (printed only): its best overlap with any detection.
+    const RockTruth& r = frame.truth.rocks[t];
+    double best = 0;
+    for (const auto& [key, inter] : overlap)
+      if (key.first == t)
+        best = std::max(
+            best, static_cast<double>(inter) / (truth_area[t] + det_area[key.second] - inter));
+    std::printf(
+        "  miss: rock %d, %d px, %.3f m tall, %.2f m away, box %d,%d-%d,%d, best IoU %.2f\n",
+        r.index, r.pixels, r.height, r.distance, r.bbox[0], r.bbox[1], r.bbox[2], r.bbox[3], best);
+  }
   for (int d = 0; d < nd; ++d) {
     if (d_used[d]) continue;
     // An unmatched detection lying mostly on rocks that do not count, or on an obstacle (a tree,
@@ -156,6 +168,9 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
       if (key.second == d && !counts(key.first)) on_small += inter;
     if (2 * (on_small + det_on_obstacle[d]) >= det_area[d]) continue;
     ++score->fp;
+    const DetectedRock& r = result.rocks[d];
+    std::printf("  false alarm: %d px, %.3f m tall, %.2f m away, box %d,%d-%d,%d\n", r.pixels,
+                r.height, r.distance, r.bbox[0], r.bbox[1], r.bbox[2], r.bbox[3]);
   }
 }
 

@@ -30,6 +30,7 @@ constexpr double kVoxel = 0.05;           // m, the plane fit's voxel grid
 constexpr double kInlierDistance = 0.05;  // m, RANSAC inlier band around the ground plane
 constexpr double kGroundCell = 1.0;       // m, the local-ground grid that follows gentle undulation
 constexpr double kAreaCell = 0.25;        // m, cells counted for the visible ground area
+constexpr float kBlindFactor = 2.0f;      // the left blind band, in ground disparities (see Run)
 
 double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -465,6 +466,26 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     return weight > 1e-3f ? sum / weight : 0.0f;
   };
   const float seed_height = static_cast<float>(options.min_rock_height);
+  // The blind band on the left: where the ground's match would lie left of the right image
+  // (x < d), the matcher only saw the replicated padding and its depth is a guess that SGBM's
+  // smoothness term also drags some way to the right. Pixels there may join a rock but never
+  // start one. The band's width per row is the ground plane's disparity at the row's left end
+  // (rocks stand on the ground, so they are at least that near), times kBlindFactor.
+  std::vector<int> blind(H, 0);
+  if (view_plane.ok) {
+    const Eigen::Vector3f n = view_plane.normal.cast<float>();
+    const float offset = static_cast<float>(view_plane.offset);
+    for (int y = 0; y < H; ++y) {
+      const Eigen::Vector3f ray =
+          level_from_camera * Eigen::Vector3f((0 - cx) / fx, (y - cy) / fy, 1);
+      const float along = n.dot(ray);
+      if (along >= 0) continue;  // the row's left end looks above the ground's horizon
+      const float z = offset / along;
+      if (z > 0)
+        blind[y] =
+            static_cast<int>(std::ceil(kBlindFactor * fb / z)) + options.disparity.block_size;
+    }
+  }
   cv::Mat seeds(H, W, CV_8U, cv::Scalar(0)), grow(H, W, CV_8U, cv::Scalar(0));
   for (int y = 0; y < H; ++y) {
     const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
@@ -473,7 +494,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       if (!std::isfinite(h[x])) continue;
       h[x] -= local_ground(p[x][0], p[x][1]);
       if (h[x] > 0.75f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
-      if (h[x] > seed_height) seeds.at<std::uint8_t>(y, x) = 1;
+      if (h[x] > seed_height && x >= blind[y]) seeds.at<std::uint8_t>(y, x) = 1;
     }
   }
   // Edges of the left image (Canny) bound the growth: a rock's silhouette against the ground is
