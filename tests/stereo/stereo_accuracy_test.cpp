@@ -174,25 +174,21 @@ void ScoreRocks(const Frame& frame, const TerrainAssessment& result, int min_pix
   }
 }
 
-TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
+struct SceneCase {
+  const char* scenario;
+  std::uint64_t seed;
+  int steps;  // of the scenario's drive command before the frame
+};
+
+// Scores the rocks of one frame per scene, summed over the scenes.
+void ScoreScenes(const std::vector<SceneCase>& scenes, RockScore* total) {
   // Rocks of at least 150 visible pixels (about 12 x 12) standing at least 5 cm above the ground:
   // the paper's targets are rocks the expert sees in the processed image, not gravel, and a
   // stereo rig of 15-20 cm baseline does not resolve lower relief at these ranges.
   constexpr int kMinPixels = 150;
   constexpr double kMinHeight = 0.05;
   TerrainAssessmentOptions options;
-  RockScore total;
-  struct SceneCase {
-    const char* scenario;
-    std::uint64_t seed;
-    int steps;
-  };
-  for (const SceneCase& c :
-       {SceneCase{"mars_yard", 1, 0}, SceneCase{"mars_yard", 2, 4}, SceneCase{"mars_yard", 3, 8},
-        SceneCase{"mars_yard", 4, 12}, SceneCase{"mars_yard", 5, 2},
-        SceneCase{"slanted_ramp", 5, 0}, SceneCase{"grassland_sparse", 6, 0},
-        SceneCase{"grassland_sparse", 7, 3}, SceneCase{"rough_ground", 3, 0},
-        SceneCase{"rough_ground", 4, 6}}) {
+  for (const SceneCase& c : scenes) {
     Scenario s = LoadShipped(c.scenario);
     if (s.camera.baseline <= 0) s.camera.baseline = 0.15;  // a stereo rig on the mono scenes
     Frame frame;
@@ -212,11 +208,46 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
     ScoreRocks(frame, result, kMinPixels, kMinHeight, o.min_range, o.max_range, &score);
     std::printf("%s seed %llu: TP %d FP %d FN %d (F1 %.3f)\n", c.scenario,
                 static_cast<unsigned long long>(c.seed), score.tp, score.fp, score.fn, score.F1());
-    total.tp += score.tp;
-    total.fp += score.fp;
-    total.fn += score.fn;
+    total->tp += score.tp;
+    total->fp += score.fp;
+    total->fn += score.fn;
   }
-  std::printf("rocks: TP %d FP %d FN %d, F1 %.3f\n", total.tp, total.fp, total.fn, total.F1());
+  std::printf("rocks: TP %d FP %d FN %d, F1 %.3f\n", total->tp, total->fp, total->fn, total->F1());
+}
+
+// The scenes the detector was developed on.
+TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
+  RockScore total;
+  ScoreScenes({{"mars_yard", 1, 0},
+               {"mars_yard", 2, 4},
+               {"mars_yard", 3, 8},
+               {"mars_yard", 4, 12},
+               {"mars_yard", 5, 2},
+               {"slanted_ramp", 5, 0},
+               {"grassland_sparse", 6, 0},
+               {"grassland_sparse", 7, 3},
+               {"rough_ground", 3, 0},
+               {"rough_ground", 4, 6}},
+              &total);
+  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
+  EXPECT_GE(total.F1(), 0.85);
+}
+
+// Held-out scenes (other seeds and positions, never looked at while choosing the detector's
+// settings): a guard against settings that only fit the scenes above.
+TEST(StereoAccuracy, RocksOnHeldOutScenesFoundWithF1AtLeast085) {
+  RockScore total;
+  ScoreScenes({{"mars_yard", 11, 0},
+               {"mars_yard", 12, 5},
+               {"mars_yard", 13, 10},
+               {"mars_yard", 14, 3},
+               {"mars_yard", 15, 7},
+               {"slanted_ramp", 11, 0},
+               {"grassland_sparse", 12, 0},
+               {"grassland_sparse", 13, 4},
+               {"rough_ground", 11, 0},
+               {"rough_ground", 12, 5}},
+              &total);
   ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
   EXPECT_GE(total.F1(), 0.85);
 }

@@ -30,7 +30,7 @@ constexpr double kVoxel = 0.05;           // m, the plane fit's voxel grid
 constexpr double kInlierDistance = 0.05;  // m, RANSAC inlier band around the ground plane
 constexpr double kGroundCell = 1.0;       // m, the local-ground grid that follows gentle undulation
 constexpr double kAreaCell = 0.25;        // m, cells counted for the visible ground area
-constexpr float kBlindFactor = 2.0f;      // the left blind band, in ground disparities (see Run)
+constexpr float kDepthStep = 2.0f;  // px of disparity between neighbours that separates targets
 
 double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -467,10 +467,10 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   };
   const float seed_height = static_cast<float>(options.min_rock_height);
   // The blind band on the left: where the ground's match would lie left of the right image
-  // (x < d), the matcher only saw the replicated padding and its depth is a guess that SGBM's
-  // smoothness term also drags some way to the right. Pixels there may join a rock but never
-  // start one. The band's width per row is the ground plane's disparity at the row's left end
-  // (rocks stand on the ground, so they are at least that near), times kBlindFactor.
+  // (x < d), the matcher only saw the replicated padding and its depth is a guess. Pixels there
+  // may join a rock but never start one. The band's width per row is the ground plane's disparity
+  // at the row's left end (rocks stand on the ground, so they are at least that near) plus the
+  // matching block.
   std::vector<int> blind(H, 0);
   if (view_plane.ok) {
     const Eigen::Vector3f n = view_plane.normal.cast<float>();
@@ -481,9 +481,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       const float along = n.dot(ray);
       if (along >= 0) continue;  // the row's left end looks above the ground's horizon
       const float z = offset / along;
-      if (z > 0)
-        blind[y] =
-            static_cast<int>(std::ceil(kBlindFactor * fb / z)) + options.disparity.block_size;
+      if (z > 0) blind[y] = static_cast<int>(std::ceil(fb / z)) + options.disparity.block_size;
     }
   }
   cv::Mat seeds(H, W, CV_8U, cv::Scalar(0)), grow(H, W, CV_8U, cv::Scalar(0));
@@ -504,6 +502,22 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   cv::dilate(edges, edges, cv::Mat());
   cv::Mat grow_cut = grow.clone();
   grow_cut.setTo(0, edges & (seeds == 0));
+  // Depth steps cut too, seeds included: a rock standing in front of another is connected to it
+  // in the image but not in 3-D, and its silhouette is a jump in disparity.
+  for (int y = 1; y < H - 1; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    const float* up = disparity.ptr<float>(y - 1);
+    const float* down = disparity.ptr<float>(y + 1);
+    std::uint8_t* g = grow_cut.ptr<std::uint8_t>(y);
+    for (int x = 1; x < W - 1; ++x) {
+      if (!g[x]) continue;
+      for (const float n : {d[x - 1], d[x + 1], up[x], down[x]})
+        if (std::abs(n - d[x]) > kDepthStep) {  // NaN neighbours (no match) do not cut
+          g[x] = 0;
+          break;
+        }
+    }
+  }
   cv::morphologyEx(grow_cut, grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
