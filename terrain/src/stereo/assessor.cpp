@@ -570,9 +570,10 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     rock.bbox[3] = rock.bbox[1] + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
     rock.distance = distance;
     rock.height = a.height[static_cast<std::size_t>(0.9 * (a.height.size() - 1))];
-    // Most of a real rock stands clear of the seed threshold; a blob whose top barely reaches it
-    // is disparity noise on the ground.
-    if (rock.height < 1.25 * options.min_rock_height) continue;
+    // The top tenth of a real rock stands clear of the seed threshold; a blob whose top barely
+    // reaches it is disparity noise on the ground. The margin is small (10 %) so that rocks only
+    // 5-7 cm tall, whose top is a few centimetres above the seeds, still count.
+    if (rock.height < 1.1 * options.min_rock_height) continue;
     // Rocks are about as tall as they are wide in the image (height/diameter ~ 0.6 and their top is
     // in view); a blob under a third as tall as wide is a band of ground where the disparity
     // ripples (often along the foot of a rock), not a target.
