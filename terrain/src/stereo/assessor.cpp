@@ -522,12 +522,14 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
-  std::vector<int> seed_count(n, 0);
+  std::vector<int> seed_count(n, 0), blind_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
     const std::uint8_t* s = seeds.ptr<std::uint8_t>(y);
-    for (int x = 0; x < W; ++x)
+    for (int x = 0; x < W; ++x) {
       if (l[x] > 0 && s[x]) ++seed_count[l[x]];
+      if (l[x] > 0 && x < blind[y]) ++blind_count[l[x]];
+    }
   }
   std::vector<int> rock_of(n, -1);
   std::vector<Eigen::Vector2d> rock_xy;
@@ -556,6 +558,8 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     // A target needs a seed well above the ground, enough pixels, and a minimum share of seed
     // pixels (a long thin strip of barely raised ground is undulation, not a rock).
     if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
+    // Mostly in the blind band: most of its depth is a guess.
+    if (2 * blind_count[k] > pixels) continue;
     Acc& a = acc[k];
     if (a.points < 3) continue;
     std::nth_element(a.range.begin(), a.range.begin() + a.range.size() / 2, a.range.end());
