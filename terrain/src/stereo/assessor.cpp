@@ -30,6 +30,7 @@ constexpr double kVoxel = 0.05;           // m, the plane fit's voxel grid
 constexpr double kInlierDistance = 0.05;  // m, RANSAC inlier band around the ground plane
 constexpr double kGroundCell = 1.0;       // m, the local-ground grid that follows gentle undulation
 constexpr double kAreaCell = 0.25;        // m, cells counted for the visible ground area
+constexpr float kDepthStep = 2.0f;  // px of disparity between neighbours that separates targets
 
 double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -465,6 +466,24 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     return weight > 1e-3f ? sum / weight : 0.0f;
   };
   const float seed_height = static_cast<float>(options.min_rock_height);
+  // The blind band on the left: where the ground's match would lie left of the right image
+  // (x < d), the matcher only saw the replicated padding and its depth is a guess. Pixels there
+  // may join a rock but never start one. The band's width per row is the ground plane's disparity
+  // at the row's left end (rocks stand on the ground, so they are at least that near) plus the
+  // matching block.
+  std::vector<int> blind(H, 0);
+  if (view_plane.ok) {
+    const Eigen::Vector3f n = view_plane.normal.cast<float>();
+    const float offset = static_cast<float>(view_plane.offset);
+    for (int y = 0; y < H; ++y) {
+      const Eigen::Vector3f ray =
+          level_from_camera * Eigen::Vector3f((0 - cx) / fx, (y - cy) / fy, 1);
+      const float along = n.dot(ray);
+      if (along >= 0) continue;  // the row's left end looks above the ground's horizon
+      const float z = offset / along;
+      if (z > 0) blind[y] = static_cast<int>(std::ceil(fb / z)) + options.disparity.block_size;
+    }
+  }
   cv::Mat seeds(H, W, CV_8U, cv::Scalar(0)), grow(H, W, CV_8U, cv::Scalar(0));
   for (int y = 0; y < H; ++y) {
     const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
@@ -473,7 +492,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       if (!std::isfinite(h[x])) continue;
       h[x] -= local_ground(p[x][0], p[x][1]);
       if (h[x] > 0.75f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
-      if (h[x] > seed_height) seeds.at<std::uint8_t>(y, x) = 1;
+      if (h[x] > seed_height && x >= blind[y]) seeds.at<std::uint8_t>(y, x) = 1;
     }
   }
   // Edges of the left image (Canny) bound the growth: a rock's silhouette against the ground is
@@ -483,16 +502,34 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   cv::dilate(edges, edges, cv::Mat());
   cv::Mat grow_cut = grow.clone();
   grow_cut.setTo(0, edges & (seeds == 0));
+  // Depth steps cut too, seeds included: a rock standing in front of another is connected to it
+  // in the image but not in 3-D, and its silhouette is a jump in disparity.
+  for (int y = 1; y < H - 1; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    const float* up = disparity.ptr<float>(y - 1);
+    const float* down = disparity.ptr<float>(y + 1);
+    std::uint8_t* g = grow_cut.ptr<std::uint8_t>(y);
+    for (int x = 1; x < W - 1; ++x) {
+      if (!g[x]) continue;
+      for (const float n : {d[x - 1], d[x + 1], up[x], down[x]})
+        if (std::abs(n - d[x]) > kDepthStep) {  // NaN neighbours (no match) do not cut
+          g[x] = 0;
+          break;
+        }
+    }
+  }
   cv::morphologyEx(grow_cut, grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
-  std::vector<int> seed_count(n, 0);
+  std::vector<int> seed_count(n, 0), blind_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
     const std::uint8_t* s = seeds.ptr<std::uint8_t>(y);
-    for (int x = 0; x < W; ++x)
+    for (int x = 0; x < W; ++x) {
       if (l[x] > 0 && s[x]) ++seed_count[l[x]];
+      if (l[x] > 0 && x < blind[y]) ++blind_count[l[x]];
+    }
   }
   std::vector<int> rock_of(n, -1);
   std::vector<Eigen::Vector2d> rock_xy;
@@ -521,6 +558,8 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     // A target needs a seed well above the ground, enough pixels, and a minimum share of seed
     // pixels (a long thin strip of barely raised ground is undulation, not a rock).
     if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
+    // Mostly in the blind band: most of its depth is a guess.
+    if (2 * blind_count[k] > pixels) continue;
     Acc& a = acc[k];
     if (a.points < 3) continue;
     std::nth_element(a.range.begin(), a.range.begin() + a.range.size() / 2, a.range.end());
@@ -535,9 +574,10 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     rock.bbox[3] = rock.bbox[1] + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
     rock.distance = distance;
     rock.height = a.height[static_cast<std::size_t>(0.9 * (a.height.size() - 1))];
-    // Most of a real rock stands clear of the seed threshold; a blob whose top barely reaches it
-    // is disparity noise on the ground.
-    if (rock.height < 1.25 * options.min_rock_height) continue;
+    // The top tenth of a real rock stands clear of the seed threshold; a blob whose top barely
+    // reaches it is disparity noise on the ground. The margin is small (10 %) so that rocks only
+    // 5-7 cm tall, whose top is a few centimetres above the seeds, still count.
+    if (rock.height < 1.1 * options.min_rock_height) continue;
     // Rocks are about as tall as they are wide in the image (height/diameter ~ 0.6 and their top is
     // in view); a blob under a third as tall as wide is a band of ground where the disparity
     // ripples (often along the foot of a rock), not a target.
