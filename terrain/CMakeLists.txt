@@ -12,17 +12,30 @@ pkg_check_modules(OSMESA REQUIRED osmesa)
 find_package(PCL 1.10 REQUIRED COMPONENTS common filters sample_consensus segmentation)
 
 file(GLOB_RECURSE TERRAFIS_TERRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-# The stereo assessment embeds the shipped rule file, so that it needs no files at run time.
-set(TERRAFIS_TERRAIN_RULES ${TERRAFIS_SOURCE_DIR}/rules/traversability.rules)
-set(TERRAFIS_TERRAIN_RULES_CPP ${CMAKE_CURRENT_BINARY_DIR}/embedded_traversability_rules.cpp)
-add_custom_command(OUTPUT ${TERRAFIS_TERRAIN_RULES_CPP}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${TERRAFIS_TERRAIN_RULES} -DOUTPUT=${TERRAFIS_TERRAIN_RULES_CPP}
-    "-DNAME=rules/traversability.rules" "-DNAMESPACE=terrafis::terrain::detail"
-    "-DHEADER=embedded_traversability_rules.h" "-DPREFIX=kTraversabilityRules"
-    -P ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
-  DEPENDS ${TERRAFIS_TERRAIN_RULES} ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
-  COMMENT "Embedding ${TERRAFIS_TERRAIN_RULES} for the stereo assessment")
-add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES} ${TERRAFIS_TERRAIN_RULES_CPP})
+# The stereo assessment and the motion navigator embed the shipped rule files, so that they need
+# no files at run time (an installed or relocated binary keeps working); other rule files can still
+# be given at run time.
+set(TERRAFIS_TERRAIN_EMBEDDED_SOURCES)
+function(terrafis_terrain_embed_rules rules_file header prefix)
+  set(input ${TERRAFIS_SOURCE_DIR}/rules/${rules_file})
+  get_filename_component(stem ${rules_file} NAME_WE)
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/embedded_${stem}_rules.cpp)
+  add_custom_command(OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output}
+      "-DNAME=rules/${rules_file}" "-DNAMESPACE=terrafis::terrain::detail"
+      "-DHEADER=${header}" "-DPREFIX=${prefix}"
+      -P ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
+    DEPENDS ${input} ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
+    COMMENT "Embedding rules/${rules_file} in terrafis::terrain")
+  set(TERRAFIS_TERRAIN_EMBEDDED_SOURCES ${TERRAFIS_TERRAIN_EMBEDDED_SOURCES} ${output} PARENT_SCOPE)
+endfunction()
+terrafis_terrain_embed_rules(traversability.rules embedded_traversability_rules.h
+  kTraversabilityRules)
+terrafis_terrain_embed_rules(motion_scoring.rules embedded_motion_rules.h
+  kMotionScoringRules)
+terrafis_terrain_embed_rules(motion_steering.rules embedded_motion_rules.h
+  kMotionSteeringRules)
+add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES} ${TERRAFIS_TERRAIN_EMBEDDED_SOURCES})
 add_library(terrafis::terrain ALIAS terrafis_terrain)
 set_target_properties(terrafis_terrain PROPERTIES EXPORT_NAME terrain OUTPUT_NAME terrafis_terrain
   POSITION_INDEPENDENT_CODE ON)
@@ -34,7 +47,8 @@ target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
 target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
   PRIVATE terrafis::fis ${OpenCV_LIBS} ${PCL_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json
   ${OSMESA_LINK_LIBRARIES})
-target_include_directories(terrafis_terrain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo)
+target_include_directories(terrafis_terrain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/motion)
 target_include_directories(terrafis_terrain SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(terrafis_terrain PRIVATE ${PCL_DEFINITIONS})
 # OSMesa by full path (not an imported target), so the installed package needs no pkg-config.
@@ -44,8 +58,7 @@ target_include_directories(terrafis_terrain PRIVATE ${OSMESA_INCLUDE_DIRS})
 include(GNUInstallDirs)
 target_compile_definitions(terrafis_terrain PRIVATE
   TERRAFIS_TERRAIN_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
-  TERRAFIS_TERRAIN_INSTALLED_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terrafis/scenarios"
-  TERRAFIS_TERRAIN_RULES_DIR="${TERRAFIS_SOURCE_DIR}/rules")
+  TERRAFIS_TERRAIN_INSTALLED_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terrafis/scenarios")
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/terrafis/scenarios
   FILES_MATCHING PATTERN "*.yaml" PATTERN "README.md" PATTERN "previews" EXCLUDE)
 terrafis_warnings(terrafis_terrain)

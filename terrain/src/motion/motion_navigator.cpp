@@ -10,13 +10,10 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "embedded_motion_rules.h"
 #include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
 #include "terrafis/terrain/feature_tracker.h"
-
-#ifndef TERRAFIS_TERRAIN_RULES_DIR
-#error "TERRAFIS_TERRAIN_RULES_DIR must name the shipped rules/ directory"
-#endif
 
 namespace terrafis::terrain {
 namespace {
@@ -44,9 +41,14 @@ struct CompiledRules {
   double output_min = 0, output_max = 1;
 };
 
-bool CompileRules(const std::string& path, const char* input_a, const char* input_b,
-                  const char* output, CompiledRules* out, std::string* error) {
-  fis::RulesFile file = fis::ReadRulesFile(path);
+// path "" = the embedded text (shipped with the library, so that no rule file is needed at run
+// time); otherwise the rule file at path.
+bool CompileRules(const std::string& path, const char* embedded_name, const char* embedded_text,
+                  const char* input_a, const char* input_b, const char* output, CompiledRules* out,
+                  std::string* error) {
+  const std::string name = path.empty() ? std::string(embedded_name) : path;
+  fis::RulesFile file =
+      path.empty() ? fis::ParseRules(embedded_text, name) : fis::ReadRulesFile(path);
   if (!file.ok()) {
     *error = fis::FormatAll(file.diagnostics());
     return false;
@@ -61,7 +63,7 @@ bool CompileRules(const std::string& path, const char* input_a, const char* inpu
   out->input_b = p.FindInput(input_b);
   out->output = p.FindOutput(output);
   if (p.num_inputs() != 2 || out->input_a < 0 || out->input_b < 0 || out->output < 0) {
-    *error = path + ": error: the motion navigator needs exactly the inputs '" + input_a +
+    *error = name + ": error: the motion navigator needs exactly the inputs '" + input_a +
              "' and '" + input_b + "' and an output '" + output + "'";
     return false;
   }
@@ -179,15 +181,12 @@ std::unique_ptr<MotionNavigator> MotionNavigator::Create(const MotionNavigatorOp
   std::unique_ptr<MotionNavigator> nav(new MotionNavigator());
   Impl& m = *nav->impl_;
   m.options = options;
-  const std::string dir = TERRAFIS_TERRAIN_RULES_DIR;
-  const std::string scoring =
-      options.scoring_rules.empty() ? dir + "/motion_scoring.rules" : options.scoring_rules;
-  const std::string steering =
-      options.steering_rules.empty() ? dir + "/motion_steering.rules" : options.steering_rules;
   std::string e;
-  if (!CompileRules(scoring, "dv", "v_y", "score", &m.scoring, &e) ||
-      !CompileRules(steering, "left_minus_middle", "right_minus_middle", "rotation", &m.steering,
-                    &e)) {
+  if (!CompileRules(options.scoring_rules, detail::kMotionScoringRulesName,
+                    detail::kMotionScoringRulesText, "dv", "v_y", "score", &m.scoring, &e) ||
+      !CompileRules(options.steering_rules, detail::kMotionSteeringRulesName,
+                    detail::kMotionSteeringRulesText, "left_minus_middle", "right_minus_middle",
+                    "rotation", &m.steering, &e)) {
     if (error) *error = e;
     return nullptr;
   }

@@ -51,8 +51,8 @@ struct MotionNavigatorOptions {
   double frame_rate = 10;       // frames per second (turns rotation per decision into a rate)
   int min_column_features = 3;  // a column with fewer scored features gets empty_column_score
   double empty_column_score = 0.5;
-  std::string scoring_rules;   // "" = the shipped rules/motion_scoring.rules
-  std::string steering_rules;  // "" = the shipped rules/motion_steering.rules
+  std::string scoring_rules;   // "" = the shipped rules/motion_scoring.rules (embedded)
+  std::string steering_rules;  // "" = the shipped rules/motion_steering.rules (embedded)
   // IMU (beyond the paper). Discount: a frame whose |pitch rate| or |roll rate| exceeds the limit
   // neither updates the feature speeds nor decides (the decision waits for a steady frame).
   bool imu_discount = false;
