@@ -67,11 +67,17 @@ TEST(MotionRules, SteeringTurnsTowardTheBetterSide) {
 }
 
 // A flat grass world with one tall obstacle ahead, to the right (side < 0) or left (side > 0).
+// The ground is one material (no seeded sand patches), so that the left and right cases are
+// mirror images up to the grass texture: with the obstacle in the middle column both side columns
+// score better than the middle by about the same amount, Table II's PS/PS -> Z goes straight, and
+// the turn comes only once one side is clearly better. With random patches that balance was
+// tipped by the ground (patches left and right differ) rather than by the obstacle: with the tree
+// 0.3 m left the navigator did not turn within 60 frames, and 0.2 m right it still does not.
 std::unique_ptr<Simulator> ObstacleWorld(double side) {
   const std::string yaml =
       "name: motion_obstacle\nseed: 3\n"
       "terrain: {size: [30, 20], hill_amplitude: 0, bump_amplitude: 0, material: grass,\n"
-      "          patch_material: sand, patch_fraction: 0.15}\n"
+      "          patch_fraction: 0}\n"
       "rocks: {density: 0}\n"
       "obstacles:\n"
       "  - {type: tree, x: 5, y: " +
@@ -131,10 +137,10 @@ TEST(MotionNavigator, SteersAwayFromAnObstacleOnTheRight) {
   EXPECT_GT(s.last_left, s.last_right);
 }
 
-// Open: with the tree 0.3 m left of the axis the navigator does not turn (rotation sum 0; the
-// mirrored case turns left as it should). Disabled until the asymmetry is understood.
-TEST(MotionNavigator, DISABLED_SteersAwayFromAnObstacleOnTheLeft) {
+// The mirror image of the case above (see ObstacleWorld for why the ground has no patches).
+TEST(MotionNavigator, SteersAwayFromAnObstacleOnTheLeft) {
   const DriveSummary s = DriveStraightAt(0.3, 60);
+  EXPECT_EQ(s.decisions, 25);
   EXPECT_GT(s.rotation_sum, 0) << "should turn right";
   EXPECT_GT(s.last_right, s.last_left);
 }
