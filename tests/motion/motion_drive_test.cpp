@@ -44,7 +44,9 @@ class MotionDriveSeeds : public ::testing::TestWithParam<Case> {};
 
 TEST_P(MotionDriveSeeds, AvoidsWhatTheStraightBaselineHits) {
   const Case c = GetParam();
-  const double seconds = 60;
+  // Long enough for the baseline to reach its first obstacle (28 s on dense seed 1) and for the
+  // navigator to drive past it; short enough for the normal suite (two drives of 350 frames).
+  const double seconds = 35;
   const DriveReport straight = Drive(c.scenario, c.seed, "straight", {{"speed", "0.3"}}, seconds);
   const DriveReport motion = Drive(c.scenario, c.seed, "motion", {}, seconds);
   EXPECT_GT(straight.collisions, 0) << straight.BriefReport();

@@ -41,7 +41,10 @@ struct MotionNavigatorOptions {
   int redetect_below = 125;
   int init_frames = 10;  // a feature votes once tracked this many frames; no decision before
   double max_forward_backward_error = 1.0;  // px
-  double quality_level = 0.01;
+  // Corners weaker than this fraction of the frame's strongest are not detected. Grass texture
+  // gives the strongest corners; at 0.01 the smooth faces of drums and boxes got none, and an
+  // obstacle without features casts no vote (its column looked as good as open ground).
+  double quality_level = 0.001;
   // Feature measures.
   double speed_smoothing = 0.3;  // weight of the newest frame in the v_y average (0, 1]
   // Decision.
