@@ -2,7 +2,8 @@
 # run_consumer_test.cmake against a temporary install prefix: proves the installed headers,
 # library and terrafisConfig.cmake are enough on their own.
 cmake_minimum_required(VERSION 3.25)
-project(terrafis_consumer LANGUAGES CXX)
+# C as well: the terrain component finds PCL, whose VTK config needs MPI_C (a C-language package).
+project(terrafis_consumer LANGUAGES C CXX)
 
 find_package(terrafis 0.1 REQUIRED COMPONENTS fis OPTIONAL_COMPONENTS tuner terrain)
 

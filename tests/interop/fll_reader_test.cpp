@@ -188,7 +188,7 @@ TEST(FllReader, UnknownKeyWithSuggestion) {
 
 TEST(FllReader, UnknownKey) {
   EXPECT_EQ(Errors("InputVariable: x\n  rnage: 0 1\n"),
-            "bad.fll:2:3: error: unknown key 'rnage' in InputVariable 'x'\n"
+            "bad.fll:2:3: error: unknown key 'rnage' in InputVariable 'x'; did you mean 'range'?\n"
             " 2 |   rnage: 0 1\n"
             "   |   ^\n");
 }

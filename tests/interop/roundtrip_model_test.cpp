@@ -222,7 +222,7 @@ TEST(FisReader, ReportsBadInputWithPositions) {
             "b.fis:11:7: error: the range's minimum 1 is above its maximum 0\n"
             " 11 | Range=[1 0]\n"
             "    |       ^\n"
-            "b.fis:3:11: error: unknown AndMethod 'mni'\n"
+            "b.fis:3:11: error: unknown AndMethod 'mni'; did you mean 'min'?\n"
             " 3 | AndMethod='mni'\n"
             "   |           ^\n");
 }

@@ -41,7 +41,10 @@ struct MotionNavigatorOptions {
   int redetect_below = 125;
   int init_frames = 10;  // a feature votes once tracked this many frames; no decision before
   double max_forward_backward_error = 1.0;  // px
-  double quality_level = 0.01;
+  // Corners weaker than this fraction of the frame's strongest are not detected. Grass texture
+  // gives the strongest corners; at 0.01 the smooth faces of drums and boxes got none, and an
+  // obstacle without features casts no vote (its column looked as good as open ground).
+  double quality_level = 0.001;
   // Feature measures.
   double speed_smoothing = 0.3;  // weight of the newest frame in the v_y average (0, 1]
   // Decision.
@@ -51,8 +54,8 @@ struct MotionNavigatorOptions {
   double frame_rate = 10;       // frames per second (turns rotation per decision into a rate)
   int min_column_features = 3;  // a column with fewer scored features gets empty_column_score
   double empty_column_score = 0.5;
-  std::string scoring_rules;   // "" = the shipped rules/motion_scoring.rules
-  std::string steering_rules;  // "" = the shipped rules/motion_steering.rules
+  std::string scoring_rules;   // "" = the shipped rules/motion_scoring.rules (embedded)
+  std::string steering_rules;  // "" = the shipped rules/motion_steering.rules (embedded)
   // IMU (beyond the paper). Discount: a frame whose |pitch rate| or |roll rate| exceeds the limit
   // neither updates the feature speeds nor decides (the decision waits for a steady frame).
   bool imu_discount = false;
