@@ -571,17 +571,20 @@ TEST_F(CliTest, DemoRunsWithNoFiles) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   // 11 x 11 grid: three header lines, the column header and 11 rows; then the tuner's two
-  // phases on labeled_sets/default (a blank line, a header, a line per phase, two notes).
+  // phases on the shipped stereo set labeled_sets/sim_stereo (a blank line, a header, the
+  // feature extraction, two lines per phase, the observability check and a hint).
   const std::vector<std::string> lines = Lines(r.out);
-  ASSERT_EQ(lines.size(), 21u) << r.out;
+  ASSERT_EQ(lines.size(), 24u) << r.out;
   EXPECT_EQ(lines[15], "");
   EXPECT_EQ(lines[16].rfind("Design Optimization Procedure (Howard et al. 2001) on ", 0), 0u);
-  EXPECT_EQ(lines[17].rfind("  phase raw       (label_raw): PI before ", 0), 0u) << lines[17];
-  EXPECT_EQ(lines[18].rfind("  phase processed (label_processed): PI before ", 0), 0u);
+  EXPECT_NE(lines[16].find("labeled_sets/sim_stereo (24 samples)"), std::string::npos);
+  EXPECT_EQ(lines[17].rfind("  features of 24 stereo pairs: ", 0), 0u) << lines[17];
+  EXPECT_EQ(lines[18].rfind("  phase raw       (label_raw): PI before ", 0), 0u) << lines[18];
+  EXPECT_EQ(lines[20].rfind("  phase processed (label_processed): PI before ", 0), 0u);
+  EXPECT_EQ(lines[22].rfind("  expert's raw vs processed ratings: PI ", 0), 0u);
 }
 
-// --- sim drive
-// ------------------------------------------------------------------------------------
+// --- sim drive -----------------------------------------------------------------------------------
 
 TEST_F(CliTest, SimDriveReportsTheRunAndWritesItsFiles) {
   WriteFile(Path("wall.yaml"), R"(name: wall_ahead

@@ -255,11 +255,9 @@ namespace {
 // under the scenario's light, the next pose 5 cm ahead with sun and ambient light both at 60 %
 // (a global gain, which is what α models; a moved sun changes shading and shadows locally, which
 // no global model can undo).
-// Disabled: it fails today — 8 of 39 tracks survive with normalize_brightness (the change that
-// the replay's NCC correspondence shrugs off, see ReplayUnderDifferentLightingStillFollows). A
-// likely cause is that the normalisation is global over the image, sky included, and the sky does
-// not dim with the sun; the tracker belongs to terrain/src/features.
-TEST(TeachingTracker, DISABLED_KeepsItsFeaturesThroughALightingChange) {
+// (With a global normalisation only 8 of 39 tracks survived: the sky does not dim with the sun.
+// The tracker's normalisation is local for that reason.)
+TEST(TeachingTracker, KeepsItsFeaturesThroughALightingChange) {
   Scenario bright;
   std::string error;
   ASSERT_TRUE(LoadScenario(ResolveScenarioPath("follow_indoor"), &bright, &error)) << error;
