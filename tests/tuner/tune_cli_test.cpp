@@ -104,8 +104,9 @@ const std::string kSet = TERRAFIS_SOURCE_DIR "/labeled_sets/default";
 TEST(TuneCli, KeepsTheTextAndReportsThePiOfTheWrittenFile) {
   const fs::path dir = TestDir("keeps_text");
   const Result r = RunCli(
-      {"tune", kRules, kSet, "--phase", "both", "--out", (dir / "tuned.rules").string(), "--report",
-       (dir / "report.json").string(), "--maxeval", "3000", "--plots", (dir / "plots").string()});
+      {"tune", kRules, kSet, "--phase", "both", "--out", (dir / "tuned.rules").string(),
+       "--raw-out", (dir / "tuned_raw.rules").string(), "--report", (dir / "report.json").string(),
+       "--maxeval", "3000", "--plots", (dir / "plots").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> before = Lines(ReadAll(kRules));
   const std::vector<std::string> after = Lines(ReadAll(dir / "tuned.rules"));
@@ -137,6 +138,12 @@ TEST(TuneCli, KeepsTheTextAndReportsThePiOfTheWrittenFile) {
   // --out holds the last phase's system: its PI on the processed ratings is the reported one.
   EXPECT_EQ(PerformanceIndex(tuned.model(), set, Phase::kProcessed, TunerOptions{}),
             j["phases"][1]["final_pi"].get<double>());
+  // --raw-out holds phase 1's system, tuned against the raw ratings.
+  const fis::RulesFile tuned_raw = fis::ReadRulesFile((dir / "tuned_raw.rules").string());
+  ASSERT_TRUE(tuned_raw.ok()) << fis::FormatAll(tuned_raw.diagnostics());
+  EXPECT_EQ(PerformanceIndex(tuned_raw.model(), set, Phase::kRaw, TunerOptions{}),
+            j["phases"][0]["final_pi"].get<double>());
+  EXPECT_NE(ReadAll(dir / "tuned_raw.rules"), ReadAll(dir / "tuned.rules"));
   EXPECT_TRUE(fs::is_regular_file(dir / "plots" / "pi_history_raw.png"));
   EXPECT_TRUE(fs::is_regular_file(dir / "plots" / "mf_processed_traversability_roughness.png"));
 }
@@ -162,6 +169,13 @@ TEST(TuneCli, UsageErrors) {
   EXPECT_EQ(r.err,
             "terrafis tune: error: --continue needs --phase both\nRun with --help for more "
             "information.\n");
+  r = RunCli({"tune", kRules, kSet, "--out", (dir / "t.rules").string(), "--raw-out",
+              (dir / "r.rules").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "terrafis tune: error: --raw-out needs --phase both\nRun with --help for more "
+            "information.\n");
+  EXPECT_FALSE(fs::exists(dir / "r.rules"));
   r = RunCli({"tune", kRules, kSet, "--out", (dir / "t.rules").string(), "--params", "nothing.*"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.err, kRules +

@@ -118,6 +118,9 @@ class TuneCommand : public Command {
                    "squared error counted for a sample whose output is NaN (no rule fired)")
         ->check(CLI::NonNegativeNumber);
     app.add_option("-o,--out", out_, "the tuned .rules file (written atomically)")->required();
+    app.add_option("--raw-out", raw_out_,
+                   "with --phase both: also write phase 1's tuned .rules file here (--out holds "
+                   "phase 2's)");
     app.add_option("--report", report_, "write the JSON report here");
     app.add_option("--plots", plots_, "write PI-history and membership plots into this folder");
     app.add_option("--plot-format", plot_format_, "png or svg")
@@ -136,6 +139,9 @@ class TuneCommand : public Command {
     if (!options_.IsValid(&why)) throw UsageError(why);
     if (options_.continue_phases && options_.phase != tuner::Phase::kBoth) {
       throw UsageError("--continue needs --phase both");
+    }
+    if (!raw_out_.empty() && options_.phase != tuner::Phase::kBoth) {
+      throw UsageError("--raw-out needs --phase both");
     }
 
     const fis::RulesFile file = fis::ReadRulesFile(rules_);
@@ -184,6 +190,12 @@ class TuneCommand : public Command {
       std::fprintf(stderr, "terrafis tune: error: %s\n", error.c_str());
       return kExitBadInput;
     }
+    if (!raw_out_.empty() && !summary.phases.empty() &&
+        !tuner::WriteFileAtomically(
+            raw_out_, tuner::TunedRulesText(file, summary.phases.front().tuned_model), &error)) {
+      std::fprintf(stderr, "terrafis tune: error: %s\n", error.c_str());
+      return kExitBadInput;
+    }
     if (!report_.empty() && !tuner::WriteFileAtomically(report_, summary.JsonReport(), &error)) {
       std::fprintf(stderr, "terrafis tune: error: %s\n", error.c_str());
       return kExitBadInput;
@@ -193,6 +205,7 @@ class TuneCommand : public Command {
     const std::string text =
         DescribeTuneSet(set_info) + (verbose_ ? summary.FullReport() : summary.BriefReport());
     std::fwrite(text.data(), 1, text.size(), stdout);
+    if (!raw_out_.empty()) std::printf("wrote %s (phase raw)\n", raw_out_.c_str());
     std::printf("wrote %s\n", out_.c_str());
     // 130 tells a script that the run was interrupted (the file holds the best so far).
     return summary.interrupted ? 130 : kExitOk;
@@ -280,6 +293,7 @@ class TuneCommand : public Command {
 
   std::string rules_, set_, out_, report_, plots_;
   std::string phase_ = "raw";
+  std::string raw_out_;
   std::string plot_format_ = "png";
   bool move_open_sides_ = false;
   bool verbose_ = false;
