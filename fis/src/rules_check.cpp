@@ -162,6 +162,82 @@ struct OutputSettings {
   std::optional<DefuzzSpec> defuzzifier;
 };
 
+// Normal forms of rule conditions and conclusions, interned as integers: two conditions get the
+// same id exactly when they are equal once and/or chains are flattened and their operands sorted
+// (both are commutative and associative, so "a and b" and "b and a" are the same condition), and
+// two conclusions the same id when they conclude the same set of propositions. Each node is keyed
+// by its tag and its operands' ids, so a 100 000-rule base is checked with a few hash look-ups per
+// rule and no strings.
+class NormalForms {
+ public:
+  int OfCondition(const Expression& e) {
+    switch (e.kind) {
+      case Expression::Kind::kProposition:
+        key_.assign({kProposition, e.variable.output ? 1 : 0, e.variable.index, e.term});
+        for (Hedge h : e.hedges) key_.push_back(static_cast<int>(h));
+        return Intern();
+      case Expression::Kind::kNot: {
+        const int child = OfCondition(e.children[0]);
+        key_.assign({kNot, child});
+        return Intern();
+      }
+      case Expression::Kind::kAnd:
+      case Expression::Kind::kOr: {
+        // The operands' ids go on a shared stack (nested chains push above and pop back).
+        const std::size_t from = operands_.size();
+        Flatten(e, e.kind);
+        std::sort(operands_.begin() + static_cast<std::ptrdiff_t>(from), operands_.end());
+        key_.assign({e.kind == Expression::Kind::kAnd ? kAnd : kOr});
+        key_.insert(key_.end(), operands_.begin() + static_cast<std::ptrdiff_t>(from),
+                    operands_.end());
+        operands_.resize(from);
+        return Intern();
+      }
+    }
+    return -1;
+  }
+
+  int OfConclusion(const Rule& rule) {
+    const std::size_t from = operands_.size();
+    for (const Consequent& c : rule.consequents) {
+      key_.assign({kConsequent, c.output, c.term});
+      for (Hedge h : c.hedges) key_.push_back(static_cast<int>(h));
+      operands_.push_back(Intern());
+    }
+    std::sort(operands_.begin() + static_cast<std::ptrdiff_t>(from), operands_.end());
+    key_.assign({kConclusion});
+    key_.insert(key_.end(), operands_.begin() + static_cast<std::ptrdiff_t>(from), operands_.end());
+    operands_.resize(from);
+    return Intern();
+  }
+
+ private:
+  enum Tag : int { kProposition, kNot, kAnd, kOr, kConsequent, kConclusion };
+
+  struct KeyHash {
+    std::size_t operator()(const std::vector<int>& key) const {
+      std::size_t h = key.size();
+      for (int v : key) h = h * 1000003u ^ static_cast<std::size_t>(static_cast<unsigned>(v));
+      return h;
+    }
+  };
+
+  void Flatten(const Expression& e, Expression::Kind kind) {
+    if (e.kind == kind) {
+      for (const Expression& c : e.children) Flatten(c, kind);
+    } else {
+      const int id = OfCondition(e);
+      operands_.push_back(id);
+    }
+  }
+
+  int Intern() { return ids_.try_emplace(key_, static_cast<int>(ids_.size())).first->second; }
+
+  std::unordered_map<std::vector<int>, int, KeyHash> ids_;
+  std::vector<int> key_;       // the key being built
+  std::vector<int> operands_;  // operand ids of the chains being flattened
+};
+
 class Checker {
  public:
   Checker(const RulesDocument& document, Reporter& reporter, Model& model)
@@ -863,6 +939,7 @@ class Checker {
     }
     static const std::vector<std::string> kBlockWords = {"description", "disabled", "and",  "or",
                                                          "implication", "if",       "table"};
+    block.rules.reserve(item.children.size());  // usually one rule an item
     for (const Item& child : item.children) {
       if (reporter_.stopped()) return;
       if (child.syntax_error) continue;
@@ -977,13 +1054,12 @@ class Checker {
         Expression acc;
         bool ok = Resolve(node.children[0], system, &acc);
         for (std::size_t i = 1; i < node.children.size(); ++i) {
-          Expression next;
-          ok = Resolve(node.children[i], system, &next) && ok;
           Expression joined;
           joined.kind = kind;
           joined.pos = acc.pos;
-          joined.children.push_back(std::move(acc));
-          joined.children.push_back(std::move(next));
+          joined.children.resize(2);
+          joined.children[0] = std::move(acc);
+          ok = Resolve(node.children[i], system, &joined.children[1]) && ok;
           acc = std::move(joined);
         }
         *out = std::move(acc);
@@ -1373,57 +1449,19 @@ class Checker {
     }
   }
 
-  // A normal form of a condition: and/or chains flattened and sorted (both are commutative and
-  // associative), so that "a and b" and "b and a" are the same condition.
-  static std::string Key(const Expression& e) {
-    switch (e.kind) {
-      case Expression::Kind::kProposition: {
-        std::string key = (e.variable.output ? "o" : "i") + std::to_string(e.variable.index) + ":";
-        for (Hedge h : e.hedges) key += std::to_string(static_cast<int>(h)) + ",";
-        return key + ":" + std::to_string(e.term);
-      }
-      case Expression::Kind::kNot:
-        return "!(" + Key(e.children[0]) + ")";
-      case Expression::Kind::kAnd:
-      case Expression::Kind::kOr: {
-        std::vector<std::string> parts;
-        Flatten(e, e.kind, parts);
-        std::sort(parts.begin(), parts.end());
-        std::string key = e.kind == Expression::Kind::kAnd ? "&(" : "|(";
-        for (const std::string& p : parts) key += p + ";";
-        return key + ")";
-      }
-    }
-    return {};
-  }
-  static void Flatten(const Expression& e, Expression::Kind kind, std::vector<std::string>& out) {
-    if (e.kind == kind) {
-      for (const Expression& c : e.children) Flatten(c, kind, out);
-    } else {
-      out.push_back(Key(e));
-    }
-  }
-
   void CheckDuplicates(const System& system, bool allow_contradiction) {
     struct Seen {
-      std::unordered_map<std::string, int> conclusions;        // full conclusion key -> line
+      std::unordered_map<int, int> conclusions;                // conclusion id -> line
       std::unordered_map<int, std::pair<int, int>> by_output;  // output -> (term, line)
     };
-    std::unordered_map<std::string, Seen> seen;
+    NormalForms forms;
+    std::unordered_map<int, Seen> seen;  // by condition id
     int duplicates = 0, contradictions = 0;
     for (const RuleBlock& block : system.blocks) {
       for (const Rule& rule : block.rules) {
-        Seen& s = seen[Key(rule.antecedent)];
-        std::vector<std::string> parts;
-        for (const Consequent& c : rule.consequents) {
-          std::string part = std::to_string(c.output) + ":" + std::to_string(c.term) + ":";
-          for (Hedge h : c.hedges) part += std::to_string(static_cast<int>(h)) + ",";
-          parts.push_back(std::move(part));
-        }
-        std::sort(parts.begin(), parts.end());
-        std::string conclusion;
-        for (const std::string& p : parts) conclusion += p + ";";
-        if (auto [it, fresh] = s.conclusions.emplace(conclusion, rule.pos.line); !fresh) {
+        Seen& s = seen[forms.OfCondition(rule.antecedent)];
+        if (auto [it, fresh] = s.conclusions.try_emplace(forms.OfConclusion(rule), rule.pos.line);
+            !fresh) {
           if (++duplicates <= kMaxWarningsPerKind) {
             Warn(rule.pos, "duplicate rule: the rule at line " + std::to_string(it->second) +
                                " says the same");
@@ -1432,7 +1470,7 @@ class Checker {
         }
         bool contradicts = false;
         for (const Consequent& c : rule.consequents) {
-          auto [it, fresh] = s.by_output.emplace(c.output, std::make_pair(c.term, rule.pos.line));
+          auto [it, fresh] = s.by_output.try_emplace(c.output, c.term, rule.pos.line);
           if (!fresh && it->second.first != c.term && !contradicts && !allow_contradiction) {
             contradicts = true;
             if (++contradictions <= kMaxWarningsPerKind) {

@@ -35,22 +35,28 @@ enum class TokenKind : std::uint8_t {
   kDash,   // a lone '-' (table: "no rule" / "don't care")
   kAt,     // @ (table cell weight)
   kComment,
-  kError,  // a lexical error; the message is in Lexed::errors[error_index]
+  kError,  // a lexical error; its message is the next one in Lexed::errors
   kEnd,
 };
 
+// 16 bytes: a 100 000-rule file has over a million tokens. The column is derived from the line's
+// start (Lexed::Column), and a kError token's message is the next one in Lexed::errors (errors
+// are kept in token order).
 struct Token {
-  TokenKind kind = TokenKind::kEnd;
   std::uint32_t offset = 0;
   std::uint32_t length = 0;
   std::int32_t line = 0;
-  std::int32_t column = 0;
-  std::uint32_t error_index = 0;  // kError only
+  TokenKind kind = TokenKind::kEnd;
 };
 
 struct Lexed {
-  std::vector<Token> tokens;  // always ends with kEnd
-  std::vector<std::string> errors;
+  std::vector<Token> tokens;                  // always ends with kEnd
+  std::vector<std::string> errors;            // one per kError token, in token order
+  std::vector<std::uint32_t> line_starts{0};  // byte offset of each line (line n at [n - 1])
+  std::int32_t Column(const Token& t) const {
+    return static_cast<std::int32_t>(t.offset - line_starts[static_cast<std::size_t>(t.line - 1)] +
+                                     1);
+  }
 };
 
 // Splits `text` into tokens; never fails (errors become kError tokens).

@@ -57,29 +57,41 @@ std::string PrintWords(const std::vector<Word>& words, std::size_t from = 0) {
   return out;
 }
 
-std::string PrintExpr(const ExprNode& node) {
-  std::string s;
+// Appends rather than returns: a rule base of 100 000 rules prints every rule once while it is
+// checked (Rule::text), and temporaries per node would dominate that.
+void AppendExpr(std::string& s, const ExprNode& node) {
+  if (node.parenthesized) s += '(';
   switch (node.kind) {
     case ExprNode::Kind::kProposition:
-      s = node.activation ? "activation(" + node.variable.text + ")" : node.variable.text;
+      if (node.activation) {
+        s += "activation(";
+        s += node.variable.text;
+        s += ')';
+      } else {
+        s += node.variable.text;
+      }
       s += " is ";
-      for (const Word& h : node.hedges) s += h.text + " ";
+      for (const Word& h : node.hedges) {
+        s += h.text;
+        s += ' ';
+      }
       s += node.term.text;
       break;
     case ExprNode::Kind::kNot:
-      s = "not " + PrintExpr(node.children[0]);
+      s += "not ";
+      AppendExpr(s, node.children[0]);
       break;
     case ExprNode::Kind::kAnd:
     case ExprNode::Kind::kOr: {
       const char* joiner = node.kind == ExprNode::Kind::kAnd ? " and " : " or ";
       for (std::size_t i = 0; i < node.children.size(); ++i) {
         if (i > 0) s += joiner;
-        s += PrintExpr(node.children[i]);
+        AppendExpr(s, node.children[i]);
       }
       break;
     }
   }
-  return node.parenthesized ? "(" + s + ")" : s;
+  if (node.parenthesized) s += ')';
 }
 
 void Line(std::string& out, int indent, const std::string& text, const std::string& trailing) {
@@ -349,15 +361,26 @@ std::string QuoteString(std::string_view value) {
 }
 
 std::string PrintRule(const RuleNode& rule) {
-  std::string s = "if " + PrintExpr(rule.antecedent) + " then ";
+  std::string s;
+  s.reserve(64);
+  s += "if ";
+  AppendExpr(s, rule.antecedent);
+  s += " then ";
   for (std::size_t i = 0; i < rule.consequents.size(); ++i) {
     const ConsequentNode& c = rule.consequents[i];
     if (i > 0) s += " and ";
-    s += c.variable.text + " is ";
-    for (const Word& h : c.hedges) s += h.text + " ";
+    s += c.variable.text;
+    s += " is ";
+    for (const Word& h : c.hedges) {
+      s += h.text;
+      s += ' ';
+    }
     s += c.term.text;
   }
-  if (rule.has_weight) s += " with " + WordText(rule.weight);
+  if (rule.has_weight) {
+    s += " with ";
+    s += WordText(rule.weight);
+  }
   return s;
 }
 

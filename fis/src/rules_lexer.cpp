@@ -58,6 +58,9 @@ class Lexer {
   explicit Lexer(std::string_view text) : text_(text) {}
 
   Lexed Run() {
+    // Rule text averages more than three bytes a token; reserving spares a huge file the copies
+    // of a growing vector.
+    out_.tokens.reserve(text_.size() / 3 + 16);
     while (i_ < text_.size()) Step();
     Push(TokenKind::kEnd, text_.size(), 0);
     return std::move(out_);
@@ -74,7 +77,7 @@ class Lexer {
       Push(TokenKind::kNewline, i_, 1);
       ++i_;
       ++line_;
-      line_start_ = i_;
+      out_.line_starts.push_back(static_cast<std::uint32_t>(i_));
       return;
     }
     if (c == '#') return LexComment();
@@ -266,19 +269,16 @@ class Lexer {
     t.offset = static_cast<std::uint32_t>(offset);
     t.length = static_cast<std::uint32_t>(length);
     t.line = line_;
-    t.column = static_cast<std::int32_t>(offset - line_start_ + 1);
     out_.tokens.push_back(t);
   }
   void PushError(std::size_t offset, std::size_t length, std::string message) {
     Push(TokenKind::kError, offset, length);
-    out_.tokens.back().error_index = static_cast<std::uint32_t>(out_.errors.size());
     out_.errors.push_back(std::move(message));
   }
 
   std::string_view text_;
   std::size_t i_ = 0;
   std::int32_t line_ = 1;
-  std::size_t line_start_ = 0;
   Lexed out_;
 };
 

@@ -52,7 +52,15 @@ class Parser {
   const Token& End() const { return lexed_.tokens.back(); }
 
   // The current significant token; comments are collected into pending_, lexical errors reported.
+  // The common case (an ordinary token, no stop) is inline: the parser peeks several times a word.
   const Token& Peek() {
+    const Token& t = lexed_.tokens[index_];
+    if (t.kind != TokenKind::kComment && t.kind != TokenKind::kError && !reporter_.stopped()) {
+      return t;
+    }
+    return PeekSlow();
+  }
+  [[gnu::noinline]] const Token& PeekSlow() {
     while (true) {
       if (reporter_.stopped()) return End();
       const Token& t = lexed_.tokens[index_];
@@ -67,7 +75,7 @@ class Parser {
         continue;
       }
       if (t.kind == TokenKind::kError) {
-        reporter_.Error(PosOf(t), lexed_.errors[t.error_index]);
+        reporter_.Error(PosOf(t), lexed_.errors[next_error_++]);
         ++index_;
         continue;
       }
@@ -100,12 +108,27 @@ class Parser {
     return lexed_.tokens[j];
   }
 
+  // An upper bound on the items of the block whose body starts here: its line ends and
+  // semicolons outside nested blocks, plus one. Reserving that many keeps a rule block of 100 000
+  // rules from moving its large items around as the vector grows.
+  std::size_t CountLinesOfBlock() const {
+    std::size_t count = 1;
+    int depth = 0;
+    for (std::size_t j = index_; lexed_.tokens[j].kind != TokenKind::kEnd; ++j) {
+      const TokenKind kind = lexed_.tokens[j].kind;
+      if (kind == TokenKind::kLBrace) ++depth;
+      if (kind == TokenKind::kRBrace && depth-- == 0) break;
+      if (depth == 0 && (kind == TokenKind::kNewline || kind == TokenKind::kSemicolon)) ++count;
+    }
+    return count;
+  }
+
   void SkipNewlines() {
     while (Peek().kind == TokenKind::kNewline) Consume();
   }
 
   std::string_view TextOf(const Token& t) const { return text_.substr(t.offset, t.length); }
-  static SourcePos PosOf(const Token& t) { return SourcePos{t.line, t.column}; }
+  SourcePos PosOf(const Token& t) const { return SourcePos{t.line, lexed_.Column(t)}; }
   bool IsWord(const Token& t, std::string_view word) const {
     return t.kind == TokenKind::kIdentifier && TextOf(t) == word;
   }
@@ -228,7 +251,8 @@ class Parser {
         continue;
       }
       if (t.kind == TokenKind::kEnd || t.kind == TokenKind::kRBrace) return;
-      Item item;
+      // Built in place: an Item is large, and a rule block holds one per rule.
+      Item& item = out.emplace_back();
       StartItem(item, t);
       const int errors = reporter_.error_count();
       if (IsWord(t, "if")) {
@@ -243,7 +267,6 @@ class Parser {
       if (item.kind != Item::Kind::kBlock) {
         item.syntax_error = item.syntax_error || reporter_.error_count() > errors;
       }
-      out.push_back(std::move(item));
     }
   }
 
@@ -286,6 +309,7 @@ class Parser {
     }
     Peek();
     TakeComments(item.comments.leading, item.open_trailing, open_line);
+    item.children.reserve(CountLinesOfBlock());
     ParseItems(item.children, depth + 1);
     FinishBraces(item, open_pos);
   }
@@ -444,13 +468,15 @@ class Parser {
     }
     out.kind = ExprNode::Kind::kOr;
     out.pos = first.pos;
+    out.children.reserve(2);
     out.children.push_back(std::move(first));
     while (IsWord(Peek(), "or")) {
       Consume();
       SkipNewlines();
-      ExprNode next;
-      if (!ParseAnd(next, depth)) return false;
-      out.children.push_back(std::move(next));
+      if (!ParseAnd(out.children.emplace_back(), depth)) {
+        out.children.pop_back();
+        return false;
+      }
       ContinueAntecedent();
     }
     return true;
@@ -466,13 +492,16 @@ class Parser {
     }
     out.kind = ExprNode::Kind::kAnd;
     out.pos = first.pos;
+    out.children.reserve(2);
     out.children.push_back(std::move(first));
     while (IsWord(Peek(), "and")) {
       Consume();
       SkipNewlines();
-      ExprNode next;
-      if (!ParseUnary(next, depth)) return false;
-      out.children.push_back(std::move(next));
+      // Parsed in place (no moves of a large node); a failed operand is not kept.
+      if (!ParseUnary(out.children.emplace_back(), depth)) {
+        out.children.pop_back();
+        return false;
+      }
       ContinueAntecedent();
     }
     return true;
@@ -592,6 +621,7 @@ class Parser {
   const Lexed& lexed_;
   Reporter& reporter_;
   std::size_t index_ = 0;
+  std::size_t next_error_ = 0;  // the message of the next kError token
   int last_line_ = 0;
   int paren_depth_ = 0;
   int conditions_ = 0;

@@ -1,9 +1,11 @@
-// Speed of the .rules front end: parsing and checking a 100 000-rule file (the language's target
-// for huge generated rule bases), formatting it, and checking the shipped traversability file.
+// Speed of the .rules front end: parsing, checking and compiling a 100 000-rule file (the
+// language's target for huge generated rule bases: < 1 s for all three), the parse + check and
+// compile parts on their own, formatting it, and checking the shipped traversability file.
 #include <benchmark/benchmark.h>
 
 #include <string>
 
+#include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
 
 namespace {
@@ -33,6 +35,26 @@ std::string HundredThousandRules() {
   return text + "  }\n}\n";
 }
 
+// The figure the < 1 s target is about: text in, evaluable program out.
+void BM_ParseCheckAndCompile100kRules(benchmark::State& state) {
+  const std::string text = HundredThousandRules();
+  for (auto _ : state) {
+    terrafis::fis::RulesFile file = terrafis::fis::ParseRules(text, "big.rules");
+    if (!file.ok()) {
+      state.SkipWithError("the generated file has errors");
+      break;
+    }
+    terrafis::fis::CompileResult compiled = terrafis::fis::Compile(file.model());
+    if (!compiled.ok) {
+      state.SkipWithError("the generated file does not compile");
+      break;
+    }
+    benchmark::DoNotOptimize(compiled.program.num_inputs());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
+}
+BENCHMARK(BM_ParseCheckAndCompile100kRules)->Unit(benchmark::kMillisecond);
+
 void BM_ParseAndCheck100kRules(benchmark::State& state) {
   const std::string text = HundredThousandRules();
   for (auto _ : state) {
@@ -42,6 +64,15 @@ void BM_ParseAndCheck100kRules(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
 }
 BENCHMARK(BM_ParseAndCheck100kRules)->Unit(benchmark::kMillisecond);
+
+void BM_Compile100kRules(benchmark::State& state) {
+  const terrafis::fis::RulesFile file = terrafis::fis::ParseRules(HundredThousandRules(), "big");
+  for (auto _ : state) {
+    terrafis::fis::CompileResult compiled = terrafis::fis::Compile(file.model());
+    benchmark::DoNotOptimize(compiled.program.num_inputs());
+  }
+}
+BENCHMARK(BM_Compile100kRules)->Unit(benchmark::kMillisecond);
 
 void BM_Format100kRules(benchmark::State& state) {
   const terrafis::fis::RulesFile file = terrafis::fis::ParseRules(HundredThousandRules(), "big");
