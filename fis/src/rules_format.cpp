@@ -57,6 +57,16 @@ std::string PrintWords(const std::vector<Word>& words, std::size_t from = 0) {
   return out;
 }
 
+// " is very TERM": the part of a condition or a conclusion after the variable.
+void AppendIsHedgesTerm(std::string& s, const std::vector<Word>& hedges, const Word& term) {
+  s += " is ";
+  for (const Word& h : hedges) {
+    s += h.text;
+    s += ' ';
+  }
+  s += term.text;
+}
+
 // Appends rather than returns: a rule base of 100 000 rules prints every rule once while it is
 // checked (Rule::text), and temporaries per node would dominate that.
 void AppendExpr(std::string& s, const ExprNode& node) {
@@ -70,12 +80,7 @@ void AppendExpr(std::string& s, const ExprNode& node) {
       } else {
         s += node.variable.text;
       }
-      s += " is ";
-      for (const Word& h : node.hedges) {
-        s += h.text;
-        s += ' ';
-      }
-      s += node.term.text;
+      AppendIsHedgesTerm(s, node.hedges, node.term);
       break;
     case ExprNode::Kind::kNot:
       s += "not ";
@@ -370,12 +375,7 @@ std::string PrintRule(const RuleNode& rule) {
     const ConsequentNode& c = rule.consequents[i];
     if (i > 0) s += " and ";
     s += c.variable.text;
-    s += " is ";
-    for (const Word& h : c.hedges) {
-      s += h.text;
-      s += ' ';
-    }
-    s += c.term.text;
+    AppendIsHedgesTerm(s, c.hedges, c.term);
   }
   if (rule.has_weight) {
     s += " with ";
