@@ -32,6 +32,28 @@ target_link_libraries(interop_tests PRIVATE fuzzylite)
 terrafis_test_area(fuzz_regression_tests ${CMAKE_CURRENT_SOURCE_DIR}/fuzz terrafis::tuner)
 include(${CMAKE_CURRENT_SOURCE_DIR}/tunedata/tunedata_tests.cmake)
 terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
+# The sanitizer build (./tools/run test, build-asan/) runs terrain's readers' tests (calibration
+# YAML, PNG/JPEG images, the fuzz regressions of both) built against the readers' own sources, not
+# the whole terrain library (renderer, PCL, OSMesa), which keeps that build small. The normal build
+# runs the same tests in terrain_tests.
+if(TERRAFIS_SANITIZE)
+  find_package(yaml-cpp REQUIRED)
+  find_package(Eigen3 REQUIRED NO_MODULE)
+  set(terrain_sim ${TERRAFIS_SOURCE_DIR}/terrain/src/sim)
+  set(terrain_tests_dir ${CMAKE_CURRENT_SOURCE_DIR}/terrain)
+  add_executable(terrain_reader_tests ${terrain_tests_dir}/calibration_reader_test.cpp
+    ${terrain_tests_dir}/image_read_test.cpp ${terrain_tests_dir}/fuzz_regression_terrain_test.cpp
+    ${terrain_sim}/calibration.cpp ${terrain_sim}/camera.cpp ${terrain_sim}/files.cpp
+    ${terrain_sim}/image.cpp)
+  target_include_directories(terrain_reader_tests PRIVATE ${TERRAFIS_SOURCE_DIR}/terrain/include)
+  target_link_libraries(terrain_reader_tests PRIVATE yaml-cpp opencv_imgcodecs opencv_imgproc
+    opencv_core Eigen3::Eigen GTest::gtest GTest::gtest_main)
+  target_compile_definitions(terrain_reader_tests PRIVATE
+    TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}" TERRAFIS_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  terrafis_warnings(terrain_reader_tests)
+  gtest_discover_tests(terrain_reader_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS terrain_reader_tests)
+endif()
 terrafis_test_area(label_tests ${CMAKE_CURRENT_SOURCE_DIR}/label terrafis_label terrafis::terrain)
 if(TARGET label_tests)  # the end-to-end test runs the binary in headless Chromium
   target_compile_definitions(label_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
