@@ -55,6 +55,40 @@ TEST(LabeledSet, ColumnsInAnyOrderAndWithoutASystem) {
   EXPECT_EQ(set.samples[0].label_processed, 3.0);
 }
 
+TEST(LabeledSet, ByteOrderMarkIsSkipped) {
+  LabeledSet set;
+  std::vector<fis::Diagnostic> diagnostics;
+  ASSERT_TRUE(ParseLabeledSet("\xEF\xBB\xBF" + kHeader + "a,0.1,0.2,0.3,0.4,5,6.5\n", "m.csv", "",
+                              kInputs, &set, &diagnostics));
+  ASSERT_EQ(set.samples.size(), 1u);
+  EXPECT_EQ(set.samples[0].id, "a");
+}
+
+// The CSV layer the labelling tool shares: fields, line numbers, and broken rows kept in order.
+TEST(ManifestCsv, FieldsLinesAndBrokenRows) {
+  const CsvTable csv = ParseCsv("\n id , \"a, b\"\nx,\"say \"\"hi\"\"\"\n\n\"open,1\ny\nz,2\r\n");
+  EXPECT_EQ(csv.header.line, 2);
+  EXPECT_EQ(csv.header.error, "");
+  EXPECT_EQ(csv.header.fields, (std::vector<std::string>{"id", "a, b"}));
+  ASSERT_EQ(csv.rows.size(), 4u);
+  EXPECT_EQ(csv.rows[0].line, 3);
+  EXPECT_EQ(csv.rows[0].fields, (std::vector<std::string>{"x", "say \"hi\""}));
+  EXPECT_EQ(csv.rows[1].line, 5);
+  EXPECT_EQ(csv.rows[1].error, "unterminated quoted field");
+  EXPECT_EQ(csv.rows[2].line, 6);
+  EXPECT_EQ(csv.rows[2].error, "expected 2 fields, found 1");
+  EXPECT_EQ(csv.rows[3].line, 7);
+  EXPECT_EQ(csv.rows[3].error, "");
+  EXPECT_EQ(csv.rows[3].fields, (std::vector<std::string>{"z", "2"}));
+}
+
+TEST(ManifestCsv, NoHeader) {
+  const CsvTable csv = ParseCsv(" \n\t\n");
+  EXPECT_EQ(csv.header.line, 0);
+  EXPECT_EQ(csv.header.error, "empty manifest: expected a header line naming the columns");
+  EXPECT_TRUE(csv.rows.empty());
+}
+
 TEST(LabeledSet, ShippedDefaultSetIsValidForTheTraversabilitySystem) {
   LabeledSet set;
   std::vector<fis::Diagnostic> diagnostics;

@@ -112,6 +112,41 @@ bool IsReserved(const std::string& column) {
 
 }  // namespace
 
+CsvTable ParseCsv(std::string_view text) {
+  CsvTable table;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  bool have_header = false;
+  int line = 0;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t nl = text.find('\n', start);
+    if (nl == std::string_view::npos) nl = text.size();
+    const std::string_view content = text.substr(start, nl - start);
+    start = nl + 1;
+    ++line;
+    if (Trim(content).empty()) continue;
+    CsvRow row;
+    row.line = line;
+    if (!SplitCsvLine(content, &row.fields)) {
+      row.fields.clear();
+      row.error = "unterminated quoted field";
+    } else if (have_header && row.fields.size() != table.header.fields.size()) {
+      row.error = "expected " + std::to_string(table.header.fields.size()) + " fields, found " +
+                  std::to_string(row.fields.size());
+    }
+    if (have_header) {
+      table.rows.push_back(std::move(row));
+    } else {
+      table.header = std::move(row);
+      have_header = true;
+      // Rows of a header that cannot be read cannot be checked against it.
+      if (!table.header.error.empty()) return table;
+    }
+  }
+  if (!have_header) table.header.error = kEmptyManifestError;
+  return table;
+}
+
 int LabeledSet::FindFeature(const std::string& name) const {
   for (std::size_t i = 0; i < feature_names.size(); ++i) {
     if (feature_names[i] == name) return static_cast<int>(i);
@@ -126,30 +161,13 @@ bool ParseLabeledSet(const std::string& text, const std::string& name, const std
   *set = LabeledSet{};
   set->manifest_path = name;
 
-  std::vector<std::string> lines;
-  {
-    std::size_t start = 0;
-    while (start <= text.size()) {
-      std::size_t nl = text.find('\n', start);
-      if (nl == std::string::npos) nl = text.size();
-      lines.emplace_back(text.substr(start, nl - start));
-      if (nl == text.size()) break;
-      start = nl + 1;
-    }
-  }
-  // The header is the first non-blank line.
-  std::size_t header_index = 0;
-  while (header_index < lines.size() && Trim(lines[header_index]).empty()) ++header_index;
-  if (header_index == lines.size()) {
-    report.Error(1, "empty manifest: expected a header line naming the columns");
+  const CsvTable csv = ParseCsv(text);
+  const int header_line = std::max(csv.header.line, 1);
+  if (!csv.header.error.empty()) {
+    report.Error(header_line, csv.header.error);
     return false;
   }
-  const int header_line = static_cast<int>(header_index) + 1;
-  std::vector<std::string> header;
-  if (!SplitCsvLine(lines[header_index], &header)) {
-    report.Error(header_line, "unterminated quoted field");
-    return false;
-  }
+  const std::vector<std::string>& header = csv.header.fields;
 
   // Column roles.
   int id_col = -1, left_col = -1, right_col = -1, raw_col = -1, processed_col = -1;
@@ -204,19 +222,13 @@ bool ParseLabeledSet(const std::string& text, const std::string& name, const std
   }
 
   std::map<std::string, int> id_lines;
-  std::vector<std::string> fields;
-  for (std::size_t index = header_index + 1; index < lines.size(); ++index) {
-    const int line = static_cast<int>(index) + 1;
-    if (Trim(lines[index]).empty()) continue;
-    if (!SplitCsvLine(lines[index], &fields)) {
-      report.Error(line, "unterminated quoted field");
+  for (const CsvRow& row : csv.rows) {
+    const int line = row.line;
+    if (!row.error.empty()) {
+      report.Error(line, row.error);
       continue;
     }
-    if (fields.size() != header.size()) {
-      report.Error(line, "expected " + std::to_string(header.size()) + " fields, found " +
-                             std::to_string(fields.size()));
-      continue;
-    }
+    const std::vector<std::string>& fields = row.fields;
     Sample sample;
     sample.line = line;
     bool row_ok = true;

@@ -14,6 +14,7 @@
 #include <map>
 #include <sstream>
 
+#include "terrafis/tuner/labeled_set.h"
 #include "terrafis/tuner/output.h"
 
 namespace terrafis::label {
@@ -24,50 +25,6 @@ std::string TrimBlanks(std::string_view s) {
   while (begin < end && (s[begin] == ' ' || s[begin] == '\t')) ++begin;
   while (end > begin && (s[end - 1] == ' ' || s[end - 1] == '\t' || s[end - 1] == '\r')) --end;
   return std::string(s.substr(begin, end - begin));
-}
-
-// One line into fields, with the quoting rules of the tuner's reader (tuner/src/labeled_set.cpp)
-// so that both read a manifest alike.
-bool SplitLine(std::string_view line, std::vector<std::string>* fields) {
-  fields->clear();
-  std::size_t i = 0;
-  while (true) {
-    std::size_t j = i;
-    while (j < line.size() && (line[j] == ' ' || line[j] == '\t')) ++j;
-    if (j < line.size() && line[j] == '"') {
-      std::string field;
-      i = j + 1;
-      bool closed = false;
-      while (i < line.size()) {
-        if (line[i] == '"') {
-          if (i + 1 < line.size() && line[i + 1] == '"') {
-            field += '"';
-            i += 2;
-            continue;
-          }
-          closed = true;
-          ++i;
-          break;
-        }
-        field += line[i++];
-      }
-      if (!closed) return false;
-      while (i < line.size() && line[i] != ',') ++i;
-      fields->push_back(field);
-    } else {
-      std::size_t comma = line.find(',', i);
-      if (comma == std::string_view::npos) comma = line.size();
-      fields->push_back(TrimBlanks(line.substr(i, comma - i)));
-      i = comma;
-    }
-    if (i >= line.size()) break;
-    ++i;
-    if (i == line.size()) {
-      fields->push_back("");
-      break;
-    }
-  }
-  return true;
 }
 
 std::string QuoteField(const std::string& field) {
@@ -135,38 +92,18 @@ int Table::FindRow(const std::string& id) const {
 }
 
 bool ParseTable(const std::string& text, Table* table, std::string* error) {
+  // The tuner's CSV reader, so that `terrafis label` and `terrafis tune` read a manifest alike.
   *table = Table{};
-  std::string_view rest(text);
-  if (rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);
-  int line_number = 0;
-  bool have_header = false;
-  std::vector<std::string> fields;
-  while (!rest.empty()) {
-    std::size_t nl = rest.find('\n');
-    std::string_view line = rest.substr(0, nl);
-    rest = nl == std::string_view::npos ? std::string_view() : rest.substr(nl + 1);
-    ++line_number;
-    if (TrimBlanks(line).empty()) continue;
-    if (!SplitLine(line, &fields)) {
-      *error = "line " + std::to_string(line_number) + ": unterminated quoted field";
-      return false;
-    }
-    if (!have_header) {
-      table->columns = fields;
-      have_header = true;
-      continue;
-    }
-    if (fields.size() != table->columns.size()) {
-      *error = "line " + std::to_string(line_number) + ": expected " +
-               std::to_string(table->columns.size()) + " fields, found " +
-               std::to_string(fields.size());
-      return false;
-    }
-    table->rows.push_back(fields);
-  }
-  if (!have_header) {
-    *error = "empty manifest: expected a header line naming the columns";
+  const tuner::CsvTable csv = tuner::ParseCsv(text);
+  const auto fail = [error](const tuner::CsvRow& row) {
+    *error = row.line > 0 ? "line " + std::to_string(row.line) + ": " + row.error : row.error;
     return false;
+  };
+  if (!csv.header.error.empty()) return fail(csv.header);
+  table->columns = csv.header.fields;
+  for (const tuner::CsvRow& row : csv.rows) {
+    if (!row.error.empty()) return fail(row);
+    table->rows.push_back(row.fields);
   }
   return true;
 }

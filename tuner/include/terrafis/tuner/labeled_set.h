@@ -12,6 +12,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "terrafis/fis/diagnostic.h"
@@ -39,6 +40,24 @@ struct LabeledSet {
 // The lowest and highest rating on the expert's scale.
 inline constexpr double kLabelMin = 0.0;
 inline constexpr double kLabelMax = 10.0;
+
+// A manifest's CSV as text fields, before any column has a meaning: the reader below and the
+// labelling tool (which rewrites manifests keeping every column) both read manifests through it.
+// RFC 4180 quoting within a line; blank lines are skipped; a UTF-8 byte-order mark is skipped.
+struct CsvRow {
+  int line = 0;                     // 1-based
+  std::vector<std::string> fields;  // as many as the header's unless `error` is set
+  std::string error;                // "unterminated quoted field", "expected 3 fields, found 2"
+};
+struct CsvTable {
+  // The first non-blank line; line 0 with `error` set when there is none.
+  CsvRow header;
+  std::vector<CsvRow> rows;  // every later non-blank line, in order, broken ones included
+};
+CsvTable ParseCsv(std::string_view text);
+// The header error of a text without a non-blank line.
+inline constexpr const char* kEmptyManifestError =
+    "empty manifest: expected a header line naming the columns";
 
 // Reads the manifest at `path`: either the CSV file itself or a set's folder holding
 // manifest.csv. When `inputs` is non-empty the feature columns must be exactly those names
