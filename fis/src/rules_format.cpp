@@ -57,29 +57,46 @@ std::string PrintWords(const std::vector<Word>& words, std::size_t from = 0) {
   return out;
 }
 
-std::string PrintExpr(const ExprNode& node) {
-  std::string s;
+// " is very TERM": the part of a condition or a conclusion after the variable.
+void AppendIsHedgesTerm(std::string& s, const std::vector<Word>& hedges, const Word& term) {
+  s += " is ";
+  for (const Word& h : hedges) {
+    s += h.text;
+    s += ' ';
+  }
+  s += term.text;
+}
+
+// Appends rather than returns: a rule base of 100 000 rules prints every rule once while it is
+// checked (Rule::text), and temporaries per node would dominate that.
+void AppendExpr(std::string& s, const ExprNode& node) {
+  if (node.parenthesized) s += '(';
   switch (node.kind) {
     case ExprNode::Kind::kProposition:
-      s = node.activation ? "activation(" + node.variable.text + ")" : node.variable.text;
-      s += " is ";
-      for (const Word& h : node.hedges) s += h.text + " ";
-      s += node.term.text;
+      if (node.activation) {
+        s += "activation(";
+        s += node.variable.text;
+        s += ')';
+      } else {
+        s += node.variable.text;
+      }
+      AppendIsHedgesTerm(s, node.hedges, node.term);
       break;
     case ExprNode::Kind::kNot:
-      s = "not " + PrintExpr(node.children[0]);
+      s += "not ";
+      AppendExpr(s, node.children[0]);
       break;
     case ExprNode::Kind::kAnd:
     case ExprNode::Kind::kOr: {
       const char* joiner = node.kind == ExprNode::Kind::kAnd ? " and " : " or ";
       for (std::size_t i = 0; i < node.children.size(); ++i) {
         if (i > 0) s += joiner;
-        s += PrintExpr(node.children[i]);
+        AppendExpr(s, node.children[i]);
       }
       break;
     }
   }
-  return node.parenthesized ? "(" + s + ")" : s;
+  if (node.parenthesized) s += ')';
 }
 
 void Line(std::string& out, int indent, const std::string& text, const std::string& trailing) {
@@ -349,15 +366,21 @@ std::string QuoteString(std::string_view value) {
 }
 
 std::string PrintRule(const RuleNode& rule) {
-  std::string s = "if " + PrintExpr(rule.antecedent) + " then ";
+  std::string s;
+  s.reserve(64);
+  s += "if ";
+  AppendExpr(s, rule.antecedent);
+  s += " then ";
   for (std::size_t i = 0; i < rule.consequents.size(); ++i) {
     const ConsequentNode& c = rule.consequents[i];
     if (i > 0) s += " and ";
-    s += c.variable.text + " is ";
-    for (const Word& h : c.hedges) s += h.text + " ";
-    s += c.term.text;
+    s += c.variable.text;
+    AppendIsHedgesTerm(s, c.hedges, c.term);
   }
-  if (rule.has_weight) s += " with " + WordText(rule.weight);
+  if (rule.has_weight) {
+    s += " with ";
+    s += WordText(rule.weight);
+  }
   return s;
 }
 
