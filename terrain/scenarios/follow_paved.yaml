@@ -23,7 +23,7 @@ obstacles:
   - {type: box, x: 2, y: -5, size_x: 1.5, size_y: 1.0, height: 1.0, yaw_deg: -20}
   - {type: cylinder, x: -18, y: -4, radius: 0.35, height: 1.1}
   - {type: cylinder, x: -4, y: 4, radius: 0.35, height: 1.1}
-  - {type: cylinder, x: 8, y: 0.5, radius: 0.35, height: 1.1}
+  - {type: cylinder, x: 8, y: -1.2, radius: 0.35, height: 1.1}
   # Trees stand at least 4 m off the path, so that a replay off by a metre or two does not hit one.
   - {type: tree, count: 15, radius_min: 0.15, radius_max: 0.3, height_min: 4, height_max: 8,
      region: [-38, 38, -28, -5], min_spacing: 5, keep_clear: 4}

@@ -53,6 +53,10 @@ class FollowCommand : public Command {
     evaluate_->add_option("--roll-scenario", eval_.rough_scenario,
                           "path for the roll study (with and without compensation)");
     evaluate_->add_flag("--no-roll-study", no_roll_study_, "skip the roll study");
+    evaluate_->add_option("--distance-sigma", eval_.follower.distance_sigma_fraction,
+                          "σ_d of eq. 4 as a fraction of the taught segment length");
+    evaluate_->add_option("--max-overrun", eval_.follower.max_overrun_fraction,
+                          "forced transition this far past the taught length (fraction)");
   }
 
   int Run() override {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "../sim/files.h"
@@ -22,7 +23,7 @@ bool EvaluationOptions::IsValid(std::string* why) const {
     if (why) *why = "replays must be at least 1";
     return false;
   }
-  return true;
+  return follower.IsValid(why);
 }
 
 namespace {
@@ -103,14 +104,47 @@ nlohmann::json SummaryJson(const Summary& s) {
           {"mean_abs_roll_deg", s.mean_roll_deg}};
 }
 
-bool Replays(const Taught& t, int count, std::uint64_t first_seed, bool roll,
-             std::vector<ReplayRun>* runs, std::string* error) {
+// Per-frame record of one replay (the decisions next to the true pose), for reading a replay
+// back: where it left the path and what the funnel lane and eq. 4 did there.
+bool WriteSteps(const Taught& t, const ReplayRun& r, const std::string& file, std::string* error) {
+  std::ostringstream csv;
+  csv << "frame,x,y,yaw_deg,along,lateral,segment,features,turn_rate_deg,theta_visual_deg,"
+         "theta_odometry_deg,roll_deg,delta,delta_previous,distance,switched,forced\n";
+  constexpr double kDeg = 180 / std::numbers::pi;
+  for (std::size_t i = 0; i < r.steps.size() && i < r.truth.size(); ++i) {
+    const auto& p = r.truth[i];
+    const auto& s = r.steps[i];
+    double lateral = 0, along = 0;
+    LateralError(t.run.truth, p.x, p.y, &lateral, &along);
+    char row[400];
+    std::snprintf(row, sizeof row,
+                  "%zu,%.3f,%.3f,%.2f,%.3f,%.3f,%d,%d,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%d,%d\n",
+                  i, p.x, p.y, p.yaw * kDeg, along, lateral, s.segment, s.features,
+                  s.command.turn_rate * kDeg, s.theta_visual * kDeg, s.theta_odometry * kDeg,
+                  s.roll * kDeg, s.delta, s.delta_previous, s.distance, s.switched ? 1 : 0,
+                  s.forced ? 1 : 0);
+    csv << row;
+  }
+  return detail::WriteTextAtomically(file, csv.str(), error);
+}
+
+bool Replays(const Taught& t, const FollowerOptions& follower, int count, std::uint64_t first_seed,
+             bool roll, const std::string& steps_dir, std::vector<ReplayRun>* runs,
+             std::string* error) {
   for (int i = 0; i < count; ++i) {
     ReplayRunOptions o;
+    o.follower = follower;
     o.noise_seed = first_seed + i;
     o.follower.roll_compensation = roll;
     ReplayRun r;
     if (!ReplayInSimulator(t.scenario, t.run.path, t.run.truth, o, &r, error)) return false;
+    if (!steps_dir.empty() &&
+        !WriteSteps(t, r,
+                    (fs::path(steps_dir) / (t.scenario.name + (roll ? "" : "_noroll") + "_" +
+                                            std::to_string(o.noise_seed) + ".csv"))
+                        .string(),
+                    error))
+      return false;
     runs->push_back(std::move(r));
   }
   return true;
@@ -128,6 +162,17 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
   std::vector<std::string> names = options.scenarios;
   if (names.empty()) names = {"follow_indoor", "follow_paved", "follow_rough"};
   if (names.size() == 1 && names[0] == "none") names.clear();  // only the offset / roll studies
+  // With an output directory, every replay's per-frame record and every taught path go there too.
+  std::string steps_dir;
+  if (!options.out_dir.empty()) {
+    steps_dir = (fs::path(options.out_dir) / "steps").string();
+    std::error_code ec;
+    fs::create_directories(steps_dir, ec);
+    if (ec) {
+      if (error) *error = steps_dir + ": cannot create directory: " + ec.message();
+      return false;
+    }
+  }
   std::map<std::string, Taught> taught;
   auto teach = [&](const std::string& name) -> const Taught* {
     auto it = taught.find(name);
@@ -135,6 +180,9 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     Taught t;
     if (!LoadScenario(ResolveScenarioPath(name), &t.scenario, error)) return nullptr;
     if (!TeachInSimulator(t.scenario, TeachRunOptions(), &t.run, error)) return nullptr;
+    if (!steps_dir.empty() &&
+        !SaveTaughtPath(t.run.path, (fs::path(steps_dir) / (name + ".tfpath")).string(), error))
+      return nullptr;
     return &taught.emplace(name, std::move(t)).first->second;
   };
   // Paper, Table 1 ("Combination (this work)"): accuracy / repeatability in metres.
@@ -154,7 +202,8 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     const Taught* t = teach(name);
     if (!t) return false;
     auto& runs = with_roll[name];
-    if (!Replays(*t, options.replays, 1001, true, &runs, error)) return false;
+    if (!Replays(*t, options.follower, options.replays, 1001, true, steps_dir, &runs, error))
+      return false;
     const Summary s = Summarise(*t, runs);
     const auto p = paper.count(name) ? paper.at(name) : std::pair<double, double>{NAN, NAN};
     md << "| " << name << " | " << F2(t->run.path.Length()) << " | " << t->run.path.segments.size()
@@ -179,11 +228,18 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     int index = 0;
     for (double offset : options.offsets) {
       ReplayRunOptions o;
+      o.follower = options.follower;
       o.noise_seed = 2001 + index++;
       o.lateral_offset = offset;
       o.heading_offset = std::nan("");
       ReplayRun r;
       if (!ReplayInSimulator(t->scenario, t->run.path, t->run.truth, o, &r, error)) return false;
+      if (!steps_dir.empty() &&
+          !WriteSteps(*t, r,
+                      (fs::path(steps_dir) / (t->scenario.name + "_offset_" + F2(offset) + ".csv"))
+                          .string(),
+                      error))
+        return false;
       double at[3] = {NAN, NAN, NAN}, halved = NAN;
       const double marks[3] = {10, 20, 30};
       nlohmann::json series = nlohmann::json::array();
@@ -214,9 +270,12 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     const Taught* t = teach(options.rough_scenario);
     if (!t) return false;
     auto& on = with_roll[options.rough_scenario];
-    if (on.empty() && !Replays(*t, options.replays, 1001, true, &on, error)) return false;
+    if (on.empty() &&
+        !Replays(*t, options.follower, options.replays, 1001, true, steps_dir, &on, error))
+      return false;
     std::vector<ReplayRun> off;
-    if (!Replays(*t, options.replays, 1001, false, &off, error)) return false;
+    if (!Replays(*t, options.follower, options.replays, 1001, false, steps_dir, &off, error))
+      return false;
     const Summary a = Summarise(*t, on), b = Summarise(*t, off);
     md << "\n### Roll compensation (" << options.rough_scenario << ", same noise seeds)\n\n";
     md << "| roll removal | accuracy (m) | repeatability (m) | lateral RMS / max (m) | mean |roll| "

@@ -17,7 +17,13 @@ namespace terrafis::terrain {
 
 namespace fs = std::filesystem;
 
-bool TeachRunOptions::IsValid(std::string* why) const { return teach.IsValid(why); }
+bool TeachRunOptions::IsValid(std::string* why) const {
+  if (!(max_turn_rate_deg >= 0)) {
+    if (why) *why = "max_turn_rate_deg must not be negative";
+    return false;
+  }
+  return teach.IsValid(why);
+}
 
 bool ReplayRunOptions::IsValid(std::string* why) const {
   if (!follower.IsValid(why)) return false;
@@ -97,9 +103,12 @@ bool TeachInSimulator(const Scenario& scenario, const TeachRunOptions& options, 
                     odometry.y, odometry.yaw * 180 / std::numbers::pi);
       odometry_csv << row;
     }
-    const DriveCommand cmd =
-        FollowRoute(sim->robot().pose(), route, scenario.drive.speed,
-                    scenario.robot.max_turn_rate_deg * std::numbers::pi / 180, &next);
+    const double turn_deg =
+        options.max_turn_rate_deg > 0
+            ? std::min(options.max_turn_rate_deg, scenario.robot.max_turn_rate_deg)
+            : scenario.robot.max_turn_rate_deg;
+    const DriveCommand cmd = FollowRoute(sim->robot().pose(), route, scenario.drive.speed,
+                                         turn_deg * std::numbers::pi / 180, &next);
     if (next >= route.size()) break;  // the last waypoint is reached
     sim->Step(cmd, dt);
   }

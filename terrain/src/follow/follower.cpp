@@ -25,8 +25,9 @@ bool FollowerOptions::IsValid(std::string* why) const {
   if (!(eta >= 0 && eta <= 1)) return fail("eta must be in [0, 1]");
   if (!(turn_gain > 0) || !(max_turn_rate > 0))
     return fail("turn_gain and max_turn_rate must be positive");
-  if (!(heading_lookahead >= 0) || !(speed >= 0))
-    return fail("heading_lookahead and speed must not be negative");
+  if (!(heading_lookahead >= 0) || !(heading_lookahead_time >= 0) || !(speed >= 0))
+    return fail("heading_lookahead, heading_lookahead_time and speed must not be negative");
+  if (!(distance_sigma_fraction > 0)) return fail("distance_sigma_fraction must be positive");
   if (!(tau > 0)) return fail("tau must be positive");
   if (filter_window < 1 || filter_window > 99) return fail("filter_window must be in [1, 99]");
   if (!(heading_sigma_floor > 0)) return fail("heading_sigma_floor must be positive");
@@ -197,6 +198,22 @@ struct PathFollower::Impl {
     active = std::move(kept);
   }
 
+  // The taught heading (relative to the current segment's start) at a distance into the current
+  // segment; past its end, the following segments' heading changes and fits are chained on.
+  double TaughtHeadingAhead(double position) const {
+    const int n = static_cast<int>(path.segments.size());
+    double target = 0;
+    int j = segment;
+    while (j < n && position > path.segments[j].length) {
+      target += path.segments[j].heading_change;
+      position -= path.segments[j].length;
+      ++j;
+    }
+    if (j >= n) return target;
+    const auto& s = path.segments[j];
+    return target + s.HeadingAt(position) - (j == segment ? 0 : s.HeadingAt(0));
+  }
+
   double Delta(double eps_f, double eps_d, double eps_h, double sigma_d, double sigma_h) const {
     const double sf = std::max(sigma_f, 1.0);
     return std::exp(-eps_f * eps_f / (2 * sf * sf)) *
@@ -254,18 +271,20 @@ struct PathFollower::Impl {
     const int n = static_cast<int>(active.size());
     const double theta_visual = n > 0 ? vote / n : 0;
     // θ_o: turn towards the taught relative heading a little ahead (> 0 = right, as θ_d).
-    const double theta_odometry = heading - seg.HeadingAt(distance + o.heading_lookahead);
+    const double speed = o.speed > 0 ? o.speed : (seg.speed > 0.02 ? seg.speed : mean_speed);
+    const double ahead = std::max(o.heading_lookahead, speed * o.heading_lookahead_time);
+    const double theta_odometry = heading - TaughtHeadingAhead(distance + ahead);
     const double theta =
         n > 0 ? o.eta * theta_visual + (1 - o.eta) * theta_odometry : theta_odometry;
     out.command.turn_rate = std::clamp(-o.turn_gain * theta, -o.max_turn_rate, o.max_turn_rate);
-    out.command.speed = o.speed > 0 ? o.speed : (seg.speed > 0.02 ? seg.speed : mean_speed);
+    out.command.speed = speed;
 
     // Eq. 4 against the current milestone (δ) and the previous one, i.e. this segment's first
     // image (δ⁻); σ_f is the milestone MSE at the start of the segment.
     const double mse_milestone = n > 0 ? err_milestone / n : 0;
     const double mse_first = n > 0 ? err_first / n : 0;
     if (sigma_f < 0) sigma_f = n > 0 ? mse_milestone : 1;
-    const double sigma_d = std::max(seg.length, 0.1);
+    const double sigma_d = std::max(o.distance_sigma_fraction * seg.length, 0.05);
     const double sigma_h = std::max(o.heading_sigma_floor, seg.max_heading_variation);
     const double delta = filter.Push(Delta(n > 0 ? mse_milestone : 0, distance - seg.length,
                                            heading - seg.heading_change, sigma_d, sigma_h));

@@ -19,6 +19,10 @@ struct TeachRunOptions {
   std::uint64_t world_seed = 0;                  // 0 = the scenario's seed
   std::uint64_t noise_seed = 0;                  // robot noise; 0 = the world seed
   std::vector<std::pair<double, double>> route;  // empty = the scenario's drive.route
+  // Turn-rate limit of the teaching drive (deg/s; 0 = the robot's): the paper taught at 4°/s
+  // indoors and 6°/s outdoors; faster turns sweep the features out of a 320×240 view in a few
+  // frames and cut the bend into segments of two or three frames.
+  double max_turn_rate_deg = 6;
   TeachOptions teach;
   std::string frames_dir;  // "" = keep nothing; else left_NNNNNN.png + odometry.csv written here
   bool IsValid(std::string* why) const;
@@ -78,7 +82,8 @@ struct EvaluationOptions {
   std::vector<double> offsets{0, 0.5, 1.0, 1.5, 2.0};
   std::string offset_scenario = "follow_paved";
   std::string rough_scenario = "follow_rough";  // with and without roll compensation
-  std::string out_dir;                          // report.json + report.md
+  std::string out_dir;       // report.json + report.md, steps/ (per-replay CSV, taught paths)
+  FollowerOptions follower;  // for every replay (roll_compensation is set by the study)
   bool IsValid(std::string* why) const;
 };
 

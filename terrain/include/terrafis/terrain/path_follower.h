@@ -94,13 +94,20 @@ struct FollowerOptions {
   double eta = 0.5;       // weight of the visual term against the odometry term (eq. 1)
   // Turn-rate command (rad/s, CCW > 0 as DriveCommand): ω = −turn_gain · θ_d, clamped to
   // ±max_turn_rate. The sign flips because θ_d > 0 (turn right) is clockwise.
-  double turn_gain = 1.0;                   // 1/s
-  double max_turn_rate = 0.35;              // rad/s (20°/s)
-  double heading_lookahead = 0.5;           // m ahead at which θ_o samples the polynomial
-  double speed = 0;                         // m/s; 0 = each segment's teaching speed
-  double tau = 0.05;                        // milestone transition threshold
-  int filter_window = 3;                    // running median (the non-linear low-pass filter)
-  double heading_sigma_floor = 0.05;        // rad: σ_h for straight segments
+  double turn_gain = 1.0;       // 1/s
+  double max_turn_rate = 0.35;  // rad/s (20°/s)
+  // θ_o samples the taught heading this far ahead (m): the larger of heading_lookahead and the
+  // distance driven in heading_lookahead_time. Past the segment's end it continues into the next
+  // segments' fits. With η = 0.5 and turn_gain = 1/s, 2 s ahead makes the odometry term alone
+  // turn at the taught rate in a steady bend (a shorter look-ahead lags behind the bend).
+  double heading_lookahead = 0.5;       // m
+  double heading_lookahead_time = 2.0;  // s
+  double speed = 0;                     // m/s; 0 = each segment's teaching speed
+  double tau = 0.05;                    // milestone transition threshold
+  int filter_window = 3;                // running median (the non-linear low-pass filter)
+  double heading_sigma_floor = 0.05;    // rad: σ_h for straight segments
+  // σ_d = distance_sigma_fraction × the taught segment length (the paper: 1).
+  double distance_sigma_fraction = 1.0;
   double min_switch_fraction = 0.5;         // no transition before this share of the length
   double max_overrun_fraction = 0.15;       // forced transition this far past the length
   bool roll_compensation = true;            // RANSAC roll removal over feature pairs
