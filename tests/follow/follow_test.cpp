@@ -64,12 +64,15 @@ TaughtPath SmallPath() {
     s.max_heading_variation = 0.12;
     s.speed = 0.4;
     s.heading_poly = {0.001, -0.2, 0.05, 0.03 * k};
+    s.before_distance = 1.25 + k;
+    s.before_heading = -0.075 * k;
     for (int i = 0; i < 3; ++i) {
       TaughtFeature f;
       f.first_x = 10.25 * i;
       f.first_y = 20 + i;
       f.milestone_x = -3.5 + i;
       f.milestone_y = 200.125;
+      f.before_x = -3.75 + i;
       f.first_patch.assign(9, static_cast<std::uint8_t>(i * 40));
       f.milestone_patch.assign(9, static_cast<std::uint8_t>(255 - i));
       s.features.push_back(f);
@@ -91,10 +94,13 @@ TEST(TaughtPathFormat, RoundTrips) {
     EXPECT_EQ(q.segments[k].length, p.segments[k].length);
     EXPECT_EQ(q.segments[k].heading_change, p.segments[k].heading_change);
     EXPECT_EQ(q.segments[k].heading_poly, p.segments[k].heading_poly);
+    EXPECT_EQ(q.segments[k].before_distance, p.segments[k].before_distance);
+    EXPECT_EQ(q.segments[k].before_heading, p.segments[k].before_heading);
     ASSERT_EQ(q.segments[k].features.size(), 3u);
     for (int i = 0; i < 3; ++i) {
       EXPECT_EQ(q.segments[k].features[i].first_x, p.segments[k].features[i].first_x);
       EXPECT_EQ(q.segments[k].features[i].milestone_y, p.segments[k].features[i].milestone_y);
+      EXPECT_EQ(q.segments[k].features[i].before_x, p.segments[k].features[i].before_x);
       EXPECT_EQ(q.segments[k].features[i].first_patch, p.segments[k].features[i].first_patch);
       EXPECT_EQ(q.segments[k].features[i].milestone_patch,
                 p.segments[k].features[i].milestone_patch);
@@ -111,19 +117,22 @@ TEST(TaughtPathFormat, ReportsTheLineOfAnError) {
     t.replace(t.find(from), from.size(), to);
     return t;
   };
-  EXPECT_FALSE(ParseTaughtPath(replaced("tfpath 1", "tfpath 2"), "p.tfpath", &q, &error));
-  EXPECT_EQ(error, "p.tfpath:1: error: unsupported tfpath version 2 (this build reads version 1)");
+  EXPECT_FALSE(ParseTaughtPath(replaced("tfpath 2", "tfpath 1"), "p.tfpath", &q, &error));
+  EXPECT_EQ(error, "p.tfpath:1: error: unsupported tfpath version 1 (this build reads version 2)");
   EXPECT_FALSE(ParseTaughtPath(replaced("patch 3", "ptch 3"), "p.tfpath", &q, &error));
   EXPECT_EQ(error, "p.tfpath:4: error: expected 'patch', got 'ptch'");
   EXPECT_FALSE(ParseTaughtPath(replaced("length 1.5", "length 1.5x"), "p.tfpath", &q, &error));
   EXPECT_EQ(error, "p.tfpath:7: error: expected a number, got '1.5x'");
   EXPECT_FALSE(ParseTaughtPath(replaced("000000000000000000", "00000000000000000g"), "p.tfpath", &q,
                                &error));
-  EXPECT_EQ(error, "p.tfpath:13: error: patch has a character that is not a hex digit");
+  EXPECT_EQ(error, "p.tfpath:14: error: patch has a character that is not a hex digit");
+  EXPECT_FALSE(ParseTaughtPath(replaced("before_milestone 1.25", "before_milestone"), "p.tfpath",
+                               &q, &error));
+  EXPECT_EQ(error, "p.tfpath:11: error: 'before_milestone' takes 2 value(s), got 1");
   EXPECT_FALSE(ParseTaughtPath(text.substr(0, text.size() - 4), "p.tfpath", &q, &error));
-  EXPECT_EQ(error, "p.tfpath:26: error: unexpected end of file: expected 'end'");
+  EXPECT_EQ(error, "p.tfpath:28: error: unexpected end of file: expected 'end'");
   EXPECT_FALSE(ParseTaughtPath("", "e.tfpath", &q, &error));
-  EXPECT_EQ(error, "e.tfpath:1: error: empty file: expected 'tfpath 1'");
+  EXPECT_EQ(error, "e.tfpath:1: error: empty file: expected 'tfpath 2'");
 }
 
 // One taught path shared by the closed-loop tests (teaching costs a few seconds).
@@ -172,6 +181,9 @@ TEST_F(IndoorPath, TeachingSplitsThePathIntoSegments) {
     EXPECT_GE(s.features.size(), 6u);
     EXPECT_LE(s.features.size(), 60u);
     EXPECT_GT(s.length, 0);
+    // The reference of δ⁻ is the teaching frame before the milestone: inside the segment.
+    EXPECT_GE(s.before_distance, 0);
+    EXPECT_LT(s.before_distance, s.length);
   }
 }
 
@@ -187,6 +199,9 @@ TEST_F(IndoorPath, ReplayWithOdometryNoiseReachesTheTaughtEnd) {
   Measure(replay, &final_error, &max_lateral);
   EXPECT_LT(final_error, 0.4);
   EXPECT_LT(max_lateral, 0.3);
+  // Eq. 4, not the overrun fallback, moves the replay from milestone to milestone.
+  EXPECT_GT(replay.statistics["milestone_transitions"],
+            3 * replay.statistics["forced_transitions"]);
 }
 
 TEST_F(IndoorPath, ReplayFromALateralOffsetConverges) {

@@ -33,7 +33,8 @@ bool FollowerOptions::IsValid(std::string* why) const {
   if (!(heading_sigma_floor > 0)) return fail("heading_sigma_floor must be positive");
   if (!(min_switch_fraction >= 0 && min_switch_fraction <= 1))
     return fail("min_switch_fraction must be in [0, 1]");
-  if (!(max_overrun_fraction > 0)) return fail("max_overrun_fraction must be positive");
+  if (!(max_overrun_fraction > 0) || max_overrun_frames < 0)
+    return fail("max_overrun_fraction must be positive, max_overrun_frames not negative");
   if (ransac_pairs < 1 || !(ransac_inlier_angle > 0))
     return fail("ransac_pairs and ransac_inlier_angle must be positive");
   if (search_x < 1 || search_y < 1) return fail("search_x and search_y must be at least 1");
@@ -140,6 +141,7 @@ struct PathFollower::Impl {
   cv::Mat previous;
   Pose last_odometry;
   double distance = 0, heading = 0;
+  double last_step = 0;  // distance driven between the last two frames (m)
   double sigma_f = -1;
   MedianFilter filter, filter_previous;
   double last_delta = -1, last_delta_previous = -1;
@@ -232,7 +234,8 @@ struct PathFollower::Impl {
     if (need_start) {
       StartSegment(gray, odometry);
     } else {
-      distance += std::hypot(odometry.x - last_odometry.x, odometry.y - last_odometry.y);
+      last_step = std::hypot(odometry.x - last_odometry.x, odometry.y - last_odometry.y);
+      distance += last_step;
       heading += detail::WrapAngle(odometry.yaw - last_odometry.yaw);
       last_odometry = odometry;
       Track(gray);
@@ -258,15 +261,15 @@ struct PathFollower::Impl {
       if (std::abs(roll) > kMaxRoll) roll = 0;
     }
     const double c = std::cos(-roll), sn = std::sin(-roll);
-    double vote = 0, err_milestone = 0, err_first = 0;
+    double vote = 0, err_milestone = 0, err_before = 0;
     for (const auto& a : active) {
       const auto& f = seg.features[a.index];
       // Undo the roll about the image centre; only x is used from here on.
       const double u = c * (a.x - cx) - sn * (a.y - cy);
-      const double u_d = f.milestone_x - cx, u_f = f.first_x - cx;
+      const double u_d = f.milestone_x - cx, u_b = f.before_x - cx;
       vote += detail::FunnelHeading(u, u_d, o.gamma);
       err_milestone += (u - u_d) * (u - u_d);
-      err_first += (u - u_f) * (u - u_f);
+      err_before += (u - u_b) * (u - u_b);
     }
     const int n = static_cast<int>(active.size());
     const double theta_visual = n > 0 ? vote / n : 0;
@@ -279,17 +282,20 @@ struct PathFollower::Impl {
     out.command.turn_rate = std::clamp(-o.turn_gain * theta, -o.max_turn_rate, o.max_turn_rate);
     out.command.speed = speed;
 
-    // Eq. 4 against the current milestone (δ) and the previous one, i.e. this segment's first
-    // image (δ⁻); σ_f is the milestone MSE at the start of the segment.
+    // Eq. 4 against the milestone (δ) and against the teaching image just before it (δ⁻). The
+    // paper's rationale is that both rise towards the end of the segment and fall after it; δ⁻
+    // against this segment's first image would only fall. σ_f is the milestone MSE at the start
+    // of the segment, σ_d a fraction of the taught length (see FollowerOptions).
     const double mse_milestone = n > 0 ? err_milestone / n : 0;
-    const double mse_first = n > 0 ? err_first / n : 0;
+    const double mse_before = n > 0 ? err_before / n : 0;
     if (sigma_f < 0) sigma_f = n > 0 ? mse_milestone : 1;
     const double sigma_d = std::max(o.distance_sigma_fraction * seg.length, 0.05);
     const double sigma_h = std::max(o.heading_sigma_floor, seg.max_heading_variation);
     const double delta = filter.Push(Delta(n > 0 ? mse_milestone : 0, distance - seg.length,
                                            heading - seg.heading_change, sigma_d, sigma_h));
     const double delta_previous =
-        filter_previous.Push(Delta(n > 0 ? mse_first : 0, distance, heading, sigma_d, sigma_h));
+        filter_previous.Push(Delta(mse_before, distance - seg.before_distance,
+                                   heading - seg.before_heading, sigma_d, sigma_h));
     const bool dropped = last_delta >= 0 && last_delta - delta > o.tau &&
                          last_delta_previous - delta_previous > o.tau;
     last_delta = delta;
@@ -308,7 +314,8 @@ struct PathFollower::Impl {
     feature_sum += n;
     roll_sum += std::abs(roll);
 
-    const bool overrun = distance > (1 + o.max_overrun_fraction) * seg.length;
+    const bool overrun = distance > seg.length + std::max(o.max_overrun_fraction * seg.length,
+                                                          o.max_overrun_frames * last_step);
     if ((dropped && distance >= o.min_switch_fraction * seg.length) || overrun) {
       out.switched = true;
       out.forced = !dropped;

@@ -138,14 +138,16 @@ std::string FormatTaughtPath(const TaughtPath& path) {
     out << "heading_change " << Number(s.heading_change) << "\n";
     out << "max_heading_variation " << Number(s.max_heading_variation) << "\n";
     out << "speed " << Number(s.speed) << "\n";
+    out << "before_milestone " << Number(s.before_distance) << " " << Number(s.before_heading)
+        << "\n";
     out << "heading_poly";
     for (double c : s.heading_poly) out << " " << Number(c);
     out << "\n";
     out << "features " << s.features.size() << "\n";
     for (const auto& f : s.features) {
       out << "f " << Number(f.first_x) << " " << Number(f.first_y) << " " << Number(f.milestone_x)
-          << " " << Number(f.milestone_y) << " " << Hex(f.first_patch) << " "
-          << Hex(f.milestone_patch) << "\n";
+          << " " << Number(f.milestone_y) << " " << Number(f.before_x) << " " << Hex(f.first_patch)
+          << " " << Hex(f.milestone_patch) << "\n";
     }
   }
   out << "end\n";
@@ -157,8 +159,8 @@ bool ParseTaughtPath(const std::string& text, const std::string& source, TaughtP
   Reader r(text, source);
   std::vector<std::string> w;
   TaughtPath p;
-  if (!r.Next(&w)) return r.Fail("empty file: expected 'tfpath 1'", error);
-  if (w[0] != "tfpath") return r.Fail("not a taught path: expected 'tfpath 1'", error);
+  if (!r.Next(&w)) return r.Fail("empty file: expected 'tfpath 2'", error);
+  if (w[0] != "tfpath") return r.Fail("not a taught path: expected 'tfpath 2'", error);
   int version = 0;
   if (!r.Expect(w, "tfpath", 2, error) || !r.ParseInt(w[1], 0, 1 << 30, &version, error))
     return false;
@@ -196,8 +198,16 @@ bool ParseTaughtPath(const std::string& text, const std::string& source, TaughtP
         return r.Fail(std::string("unexpected end of file: expected '") + key + "'", error);
       if (!r.Expect(w, key, 2, error) || !r.ParseDouble(w[1], value, error)) return false;
     }
-    if (s.length < 0 || s.speed < 0 || s.max_heading_variation < 0)
-      return r.Fail("length, speed and max_heading_variation must not be negative", error);
+    if (!r.Next(&w)) return r.Fail("unexpected end of file: expected 'before_milestone'", error);
+    if (!r.Expect(w, "before_milestone", 3, error) ||
+        !r.ParseDouble(w[1], &s.before_distance, error) ||
+        !r.ParseDouble(w[2], &s.before_heading, error))
+      return false;
+    if (s.length < 0 || s.speed < 0 || s.max_heading_variation < 0 || s.before_distance < 0)
+      return r.Fail(
+          "length, speed, max_heading_variation and the before_milestone distance must not be "
+          "negative",
+          error);
     if (!r.Next(&w)) return r.Fail("unexpected end of file: expected 'heading_poly'", error);
     if (!r.Expect(w, "heading_poly", 5, error)) return false;
     for (int k = 0; k < 4; ++k)
@@ -209,11 +219,11 @@ bool ParseTaughtPath(const std::string& text, const std::string& source, TaughtP
     for (int k = 0; k < features; ++k) {
       TaughtFeature f;
       if (!r.Next(&w)) return r.Fail("unexpected end of file: expected 'f'", error);
-      if (!r.Expect(w, "f", 7, error) || !r.ParseDouble(w[1], &f.first_x, error) ||
+      if (!r.Expect(w, "f", 8, error) || !r.ParseDouble(w[1], &f.first_x, error) ||
           !r.ParseDouble(w[2], &f.first_y, error) || !r.ParseDouble(w[3], &f.milestone_x, error) ||
-          !r.ParseDouble(w[4], &f.milestone_y, error) ||
-          !r.ParsePatch(w[5], p.patch_size, &f.first_patch, error) ||
-          !r.ParsePatch(w[6], p.patch_size, &f.milestone_patch, error))
+          !r.ParseDouble(w[4], &f.milestone_y, error) || !r.ParseDouble(w[5], &f.before_x, error) ||
+          !r.ParsePatch(w[6], p.patch_size, &f.first_patch, error) ||
+          !r.ParsePatch(w[7], p.patch_size, &f.milestone_patch, error))
         return false;
       s.features.push_back(std::move(f));
     }

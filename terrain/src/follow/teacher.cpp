@@ -78,7 +78,14 @@ struct PathTeacher::Impl {
   Pose start_odometry, last_odometry;
   double start_time = 0, last_time = 0, distance = 0, heading = 0;
   std::vector<std::pair<double, double>> samples;  // (distance, relative yaw)
-  cv::Mat gray;                                    // current frame
+  // The previous frame: x of every track, distance and relative yaw (the image before the
+  // milestone when this frame closes the segment).
+  struct Snapshot {
+    std::unordered_map<std::uint64_t, double> x;
+    double distance = 0, heading = 0;
+  };
+  Snapshot previous, latest;  // the frame before the last one added, and the last one
+  cv::Mat gray;               // current frame
   int frames = 0;
 
   explicit Impl(const TeachOptions& o) : options(o), tracker(o.tracker) {
@@ -98,7 +105,7 @@ struct PathTeacher::Impl {
     open = true;
   }
 
-  void Close() {
+  void Close(const Snapshot& before) {
     TaughtSegment s;
     s.length = distance;
     s.heading_change = heading;
@@ -112,6 +119,8 @@ struct PathTeacher::Impl {
     s.max_heading_variation = hi - lo;
     s.speed = last_time > start_time ? distance / (last_time - start_time) : 0;
     s.heading_poly = FitHeading(normalised);
+    s.before_distance = before.distance;
+    s.before_heading = before.heading;
     for (const auto& t : tracker.tracks()) {
       const auto it = features.find(t.id);
       if (it == features.end()) continue;
@@ -120,12 +129,22 @@ struct PathTeacher::Impl {
       f.first_y = it->second.y;
       f.milestone_x = t.x;
       f.milestone_y = t.y;
+      const auto b = before.x.find(t.id);
+      f.before_x = b != before.x.end() ? b->second : t.x;
       f.first_patch = it->second.patch;
       f.milestone_patch = detail::ExtractPatch(gray, t.x, t.y, options.patch_size);
       s.features.push_back(std::move(f));
     }
     path.segments.push_back(std::move(s));
     open = false;
+  }
+
+  void Remember() {
+    previous = std::move(latest);
+    latest = Snapshot();
+    for (const auto& t : tracker.tracks()) latest.x[t.id] = t.x;
+    latest.distance = distance;
+    latest.heading = heading;
   }
 
   std::size_t Survivors() const {
@@ -161,6 +180,7 @@ bool PathTeacher::AddFrame(const Image8& frame, const Pose& odometry, double tim
   ++m.frames;
   if (!m.open) {
     m.Open(time, odometry);
+    m.Remember();
     return true;
   }
   m.distance += std::hypot(odometry.x - m.last_odometry.x, odometry.y - m.last_odometry.y);
@@ -171,15 +191,16 @@ bool PathTeacher::AddFrame(const Image8& frame, const Pose& odometry, double tim
   const std::size_t alive = m.Survivors();
   if (static_cast<double>(alive) < m.options.survive_fraction * m.initial_count ||
       static_cast<int>(alive) < m.options.min_segment_features) {
-    m.Close();
+    m.Close(m.latest);       // not yet updated: the frame before this one
     m.Open(time, odometry);  // the milestone image is also the next segment's first image
   }
+  m.Remember();
   return true;
 }
 
 TaughtPath PathTeacher::Finish() {
   auto& m = *impl_;
-  if (m.open && m.samples.size() > 1) m.Close();
+  if (m.open && m.samples.size() > 1) m.Close(m.previous);  // the last frame is the milestone
   m.open = false;
   return m.path;
 }

@@ -24,6 +24,7 @@ namespace terrafis::terrain {
 struct TaughtFeature {
   double first_x = 0, first_y = 0;          // in the segment's first image
   double milestone_x = 0, milestone_y = 0;  // in the segment's last (milestone) image
+  double before_x = 0;  // in the teaching image just before the milestone (δ⁻ of eq. 4)
   // Gray-level patches (patch_size², row-major) around the feature in the first and milestone
   // image: the first one establishes correspondence at the start of a replayed segment, the
   // milestone one finds the segment again after a detour.
@@ -35,6 +36,9 @@ struct TaughtSegment {
   double heading_change = 0;  // odometry yaw at the milestone minus at the start (rad, CCW > 0)
   double max_heading_variation = 0;  // max − min of the relative yaw within the segment (rad)
   double speed = 0;                  // mean teaching speed (m/s), replayed as is
+  // Distance (m) and relative yaw (rad) of the teaching image just before the milestone: the
+  // reference of δ⁻ in eq. 4.
+  double before_distance = 0, before_heading = 0;
   // Relative yaw h(s) = c0 + c1·s + c2·s² + c3·s³ with s = distance / length ∈ [0, 1]: the
   // third-order fit to the segment's odometry behind θ_o.
   std::array<double, 4> heading_poly{0, 0, 0, 0};
@@ -43,7 +47,7 @@ struct TaughtSegment {
 };
 
 struct TaughtPath {
-  static constexpr int kFormatVersion = 1;
+  static constexpr int kFormatVersion = 2;
   int image_width = 0, image_height = 0;
   int patch_size = 11;
   std::vector<TaughtSegment> segments;
@@ -107,9 +111,13 @@ struct FollowerOptions {
   int filter_window = 3;                // running median (the non-linear low-pass filter)
   double heading_sigma_floor = 0.05;    // rad: σ_h for straight segments
   // σ_d = distance_sigma_fraction × the taught segment length (the paper: 1).
-  double distance_sigma_fraction = 1.0;
-  double min_switch_fraction = 0.5;         // no transition before this share of the length
-  double max_overrun_fraction = 0.15;       // forced transition this far past the length
+  double distance_sigma_fraction = 0.3;
+  double min_switch_fraction = 0.5;  // no transition before this share of the length
+  // Fallback when eq. 4 does not fire: a forced transition this far past the taught length, at
+  // least max_overrun_frames frames' worth of driving (eq. 4 needs the peak plus two frames of
+  // the median-filtered signals, which is most of a short segment at 5 frames/s).
+  double max_overrun_fraction = 0.3;
+  int max_overrun_frames = 3;
   bool roll_compensation = true;            // RANSAC roll removal over feature pairs
   int ransac_pairs = 80;                    // random pairs drawn
   double ransac_inlier_angle = 0.01;        // rad: pairs agreeing with a hypothesis
