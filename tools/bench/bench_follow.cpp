@@ -25,19 +25,27 @@ struct Recording {
   std::string error;
 };
 
-// Teaching options of the recording: `dense` detects 120 corners 10 px apart so that about 60
-// survive each segment and are tracked in replay (the 60-feature case); the default
-// options keep 60 at detection, of which 10-30 survive.
-TeachOptions Teaching(bool dense) {
+// Teaching options of the recording. dense 0: the default options (60 corners at detection, of
+// which 10-30 are tracked in replay); 1: 120 corners 10 px apart (about 48 tracked); 2: 300
+// corners 8 px apart, every segment then trimmed to its first 75 survivors, so that about 60 are
+// tracked in every replayed frame (the 60-feature case; the `features` counter says how
+// many were).
+TeachOptions Teaching(int dense) {
   TeachOptions t;
-  if (dense) {
+  if (dense == 1) {
     t.tracker.max_features = 120;
     t.tracker.min_distance = 10;
+  } else if (dense == 2) {
+    t.tracker.max_features = 300;
+    t.tracker.min_distance = 8;
+    t.tracker.quality_level = 0.001;
   }
   return t;
 }
 
-Recording* Record(bool dense) {
+constexpr std::size_t kTrimmedFeatures = 75;
+
+Recording* Record(int dense) {
   auto* rec = new Recording;
   Scenario s;
   if (!LoadScenario(ResolveScenarioPath("follow_indoor"), &s, &rec->error)) return rec;
@@ -59,18 +67,21 @@ Recording* Record(bool dense) {
               s.drive.dt);
   }
   rec->path = teacher.Finish();
+  if (dense == 2)
+    for (auto& segment : rec->path.segments)
+      if (segment.features.size() > kTrimmedFeatures) segment.features.resize(kTrimmedFeatures);
   return rec;
 }
 
-const Recording& Recorded(bool dense) {
-  static Recording* sparse = Record(false);
-  static Recording* many = Record(true);
-  return dense ? *many : *sparse;
+const Recording& Recorded(int dense) {
+  static Recording* recordings[3] = {nullptr, nullptr, nullptr};
+  if (!recordings[dense]) recordings[dense] = Record(dense);
+  return *recordings[dense];
 }
 
 void BM_ReplayFrame(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Recording& rec = Recorded(state.range(0) != 0);
+  const Recording& rec = Recorded(static_cast<int>(state.range(0)));
   if (!rec.error.empty() || rec.frames.empty()) {
     state.SkipWithError(rec.error.c_str());
     return;
@@ -96,11 +107,11 @@ void BM_ReplayFrame(benchmark::State& state) {
   state.counters["width"] = rec.frames[0].width;
   state.counters["height"] = rec.frames[0].height;
 }
-BENCHMARK(BM_ReplayFrame)->ArgName("dense")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReplayFrame)->ArgName("dense")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_TeachFrame(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Recording& rec = Recorded(false);
+  const Recording& rec = Recorded(0);
   if (!rec.error.empty() || rec.frames.empty()) {
     state.SkipWithError(rec.error.c_str());
     return;
