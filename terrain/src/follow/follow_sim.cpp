@@ -82,8 +82,22 @@ bool TeachInSimulator(const Scenario& scenario, const TeachRunOptions& options, 
   odometry_csv << "frame,time,x,y,yaw_deg\n";
   const double dt = scenario.drive.dt;
   std::size_t next = 0;
-  constexpr int kMaxFrames = 100000;
-  for (int frame = 0; frame < kMaxFrames; ++frame) {
+  // A route the drive cannot finish (a waypoint it keeps circling) is an error, not a hang: three
+  // times the frames the route needs at the teaching speed.
+  double route_length = 0;
+  {
+    const Pose start = sim->robot().pose();
+    double px = start.x, py = start.y;
+    for (const auto& [wx, wy] : route) {
+      route_length += std::hypot(wx - px, wy - py);
+      px = wx;
+      py = wy;
+    }
+  }
+  const int max_frames =
+      100 + static_cast<int>(3 * route_length / std::max(0.01, scenario.drive.speed * dt));
+  bool reached = false;
+  for (int frame = 0; frame < max_frames; ++frame) {
     Frame f;
     if (!sim->Render(&f, error)) return false;
     const Pose odometry = sim->robot().odometry();
@@ -109,8 +123,20 @@ bool TeachInSimulator(const Scenario& scenario, const TeachRunOptions& options, 
             : scenario.robot.max_turn_rate_deg;
     const DriveCommand cmd = FollowRoute(sim->robot().pose(), route, scenario.drive.speed,
                                          turn_deg * std::numbers::pi / 180, &next);
-    if (next >= route.size()) break;  // the last waypoint is reached
+    if (next >= route.size()) {  // the last waypoint is reached
+      reached = true;
+      break;
+    }
     sim->Step(cmd, dt);
+  }
+  if (!reached) {
+    if (error)
+      *error = scenario.name + ": the teaching drive did not reach the last waypoint within " +
+               std::to_string(max_frames) + " frames (it is at " +
+               std::to_string(sim->robot().pose().x) + ", " +
+               std::to_string(sim->robot().pose().y) + ", heading for waypoint " +
+               std::to_string(next + 1) + " of " + std::to_string(route.size()) + ")";
+    return false;
   }
   if (!options.frames_dir.empty() &&
       !detail::WriteTextAtomically((fs::path(options.frames_dir) / "odometry.csv").string(),

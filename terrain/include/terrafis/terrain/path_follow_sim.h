@@ -22,7 +22,7 @@ struct TeachRunOptions {
   // Turn-rate limit of the teaching drive (deg/s; 0 = the robot's): the paper taught at 4°/s
   // indoors and 6°/s outdoors; faster turns sweep the features out of a 320×240 view in a few
   // frames and cut the bend into segments of two or three frames.
-  double max_turn_rate_deg = 6;
+  double max_turn_rate_deg = 12;
   TeachOptions teach;
   std::string frames_dir;  // "" = keep nothing; else left_NNNNNN.png + odometry.csv written here
   bool IsValid(std::string* why) const;
