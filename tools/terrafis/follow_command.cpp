@@ -57,6 +57,10 @@ class FollowCommand : public Command {
                           "σ_d of eq. 4 as a fraction of the taught segment length");
     evaluate_->add_option("--max-overrun", eval_.follower.max_overrun_fraction,
                           "forced transition this far past the taught length (fraction)");
+    evaluate_->add_option("--lookahead-time", eval_.follower.heading_lookahead_time,
+                          "θ_o samples the taught heading this many seconds ahead");
+    evaluate_->add_option("--teach-turn-rate", eval_.teach_turn_rate_deg,
+                          "turn-rate limit of the teaching drives (deg/s, 0 = the robot's)");
   }
 
   int Run() override {

@@ -179,7 +179,9 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     if (it != taught.end()) return &it->second;
     Taught t;
     if (!LoadScenario(ResolveScenarioPath(name), &t.scenario, error)) return nullptr;
-    if (!TeachInSimulator(t.scenario, TeachRunOptions(), &t.run, error)) return nullptr;
+    TeachRunOptions teach_options;
+    teach_options.max_turn_rate_deg = options.teach_turn_rate_deg;
+    if (!TeachInSimulator(t.scenario, teach_options, &t.run, error)) return nullptr;
     if (!steps_dir.empty() &&
         !SaveTaughtPath(t.run.path, (fs::path(steps_dir) / (name + ".tfpath")).string(), error))
       return nullptr;

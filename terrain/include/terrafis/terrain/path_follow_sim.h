@@ -19,9 +19,10 @@ struct TeachRunOptions {
   std::uint64_t world_seed = 0;                  // 0 = the scenario's seed
   std::uint64_t noise_seed = 0;                  // robot noise; 0 = the world seed
   std::vector<std::pair<double, double>> route;  // empty = the scenario's drive.route
-  // Turn-rate limit of the teaching drive (deg/s; 0 = the robot's): the paper taught at 4°/s
-  // indoors and 6°/s outdoors; faster turns sweep the features out of a 320×240 view in a few
-  // frames and cut the bend into segments of two or three frames.
+  // Turn-rate limit of the teaching drive (deg/s; 0 = the robot's). The paper taught at 4–6°/s;
+  // fast turns sweep the features out of a 320×240 view in a few frames. The pure pursuit of the
+  // shipped follow_* routes stays below 12°/s, so there the limit changes nothing (6°/s made the
+  // rough drive leave its route).
   double max_turn_rate_deg = 12;
   TeachOptions teach;
   std::string frames_dir;  // "" = keep nothing; else left_NNNNNN.png + odometry.csv written here
@@ -84,6 +85,7 @@ struct EvaluationOptions {
   std::string rough_scenario = "follow_rough";  // with and without roll compensation
   std::string out_dir;       // report.json + report.md, steps/ (per-replay CSV, taught paths)
   FollowerOptions follower;  // for every replay (roll_compensation is set by the study)
+  double teach_turn_rate_deg = TeachRunOptions().max_turn_rate_deg;  // of the teaching drives
   bool IsValid(std::string* why) const;
 };
 
