@@ -19,6 +19,11 @@ struct TeachRunOptions {
   std::uint64_t world_seed = 0;                  // 0 = the scenario's seed
   std::uint64_t noise_seed = 0;                  // robot noise; 0 = the world seed
   std::vector<std::pair<double, double>> route;  // empty = the scenario's drive.route
+  // Turn-rate limit of the teaching drive (deg/s; 0 = the robot's). The paper taught at 4–6°/s;
+  // fast turns sweep the features out of a 320×240 view in a few frames. The pure pursuit of the
+  // shipped follow_* routes stays below 12°/s, so there the limit changes nothing (6°/s made the
+  // rough drive leave its route).
+  double max_turn_rate_deg = 12;
   TeachOptions teach;
   std::string frames_dir;  // "" = keep nothing; else left_NNNNNN.png + odometry.csv written here
   bool IsValid(std::string* why) const;
@@ -78,7 +83,9 @@ struct EvaluationOptions {
   std::vector<double> offsets{0, 0.5, 1.0, 1.5, 2.0};
   std::string offset_scenario = "follow_paved";
   std::string rough_scenario = "follow_rough";  // with and without roll compensation
-  std::string out_dir;                          // report.json + report.md
+  std::string out_dir;       // report.json + report.md, steps/ (per-replay CSV, taught paths)
+  FollowerOptions follower;  // for every replay (roll_compensation is set by the study)
+  double teach_turn_rate_deg = TeachRunOptions().max_turn_rate_deg;  // of the teaching drives
   bool IsValid(std::string* why) const;
 };
 
