@@ -47,7 +47,8 @@ if(TARGET stereo_tests)
   add_dependencies(stereo_tests terrafis)
   # The held-out rock scenes miss the issue's F1 target today: a report, not part of the suite.
   add_test(NAME stereo_rocks_heldout
-    COMMAND stereo_tests --gtest_filter=StereoAccuracy.RocksOnHeldOutScenesFoundWithF1AtLeast085)
+    COMMAND stereo_tests
+    --gtest_filter=StereoAccuracy.RocksOnHeldOutScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnFreshScenesFoundWithF1AtLeast085)
   set_tests_properties(stereo_rocks_heldout PROPERTIES LABELS report ENVIRONMENT TERRAFIS_REPORT=1
     TIMEOUT 1800)
 endif()

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "stereo_testing.h"
@@ -202,9 +203,18 @@ void ScoreScenes(const std::vector<SceneCase>& scenes, RockScore* total) {
     auto assessor = TerrainAssessor::Create(rig, o, "", &error);
     ASSERT_TRUE(assessor) << error;
     TerrainAssessment result;
-    ASSERT_TRUE(
-        assessor->Assess(frame.views[0].color, frame.views[1].color, &result, nullptr, &error))
+    TerrainDebugImages debug;
+    const char* debug_dir = std::getenv("TERRAFIS_ROCK_DEBUG");
+    ASSERT_TRUE(assessor->Assess(frame.views[0].color, frame.views[1].color, &result,
+                                 debug_dir ? &debug : nullptr, &error))
         << error;
+    if (debug_dir) {  // for looking at misses: the left image, the overlay and the truth masks
+      const std::string stem =
+          std::string(debug_dir) + "/" + c.scenario + "_" + std::to_string(c.seed);
+      WritePng(frame.views[0].color, stem + "_left.png", &error);
+      WritePng(debug.overlay, stem + "_overlay.png", &error);
+      WriteInstanceMaskPng(frame.views[0].labels, PixelClass::kRock, stem + "_rocks.png", &error);
+    }
     RockScore score;
     ScoreRocks(frame, result, kMinPixels, kMinHeight, o.min_range, o.max_range, &score);
     std::printf("%s seed %llu: TP %d FP %d FN %d (F1 %.3f)\n", c.scenario,
@@ -236,7 +246,7 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
 
 // Held-out scenes (other seeds and positions; scored, but not tuned on, while choosing between
 // detector variants): a guard against settings that only fit the scenes above. The detector does
-// not reach the target here yet (F1 0.78), so the test runs as a report (`ctest -L report -R
+// not reach the target here (F1 0.80), so the test runs as a report (`ctest -L report -R
 // stereo_rocks_heldout`) and is skipped in the normal suite, rather than being weakened.
 TEST(StereoAccuracy, RocksOnHeldOutScenesFoundWithF1AtLeast085) {
   if (std::getenv("TERRAFIS_REPORT") == nullptr)
@@ -252,6 +262,29 @@ TEST(StereoAccuracy, RocksOnHeldOutScenesFoundWithF1AtLeast085) {
                {"grassland_sparse", 13, 4},
                {"rough_ground", 11, 0},
                {"rough_ground", 12, 5}},
+              &total);
+  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
+  EXPECT_GE(total.F1(), 0.85);
+}
+
+// Fresh scenes: seeds and positions first rendered after the detector's settings were fixed (the
+// held-out scenes above had been looked at while choosing them), so this is the honest score of
+// the detector on frames it was not developed on. A report like the held-out set.
+TEST(StereoAccuracy, RocksOnFreshScenesFoundWithF1AtLeast085) {
+  if (std::getenv("TERRAFIS_REPORT") == nullptr)
+    GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
+  RockScore total;
+  ScoreScenes({{"mars_yard", 21, 1},
+               {"mars_yard", 22, 6},
+               {"mars_yard", 23, 9},
+               {"mars_yard", 24, 2},
+               {"mars_yard", 25, 11},
+               {"mars_yard", 26, 4},
+               {"slanted_ramp", 21, 0},
+               {"grassland_sparse", 22, 1},
+               {"grassland_sparse", 23, 5},
+               {"rough_ground", 21, 2},
+               {"rough_ground", 22, 7}},
               &total);
   ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
   EXPECT_GE(total.F1(), 0.85);

@@ -319,6 +319,13 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     cv::remap(left_gray, left_gray, map_left[0], map_left[1], cv::INTER_LINEAR);
     cv::remap(right_gray, right_gray, map_right[0], map_right[1], cv::INTER_LINEAR);
   }
+  // The left image's colour, for the ground's appearance signature (grey images: intensity only).
+  if (left.channels == 3) {
+    if (remap)
+      cv::remap(ViewOf(left), left_rgb, map_left[0], map_left[1], cv::INTER_LINEAR);
+    else
+      left_rgb = ViewOf(left);
+  }
   const cv::Mat disparity = detail::ComputeDisparityMat(left_gray, right_gray, options.disparity);
   const auto t1 = std::chrono::steady_clock::now();
   res.ms_disparity = Ms(t0, t1);
@@ -484,6 +491,101 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       if (z > 0) blind[y] = static_cast<int>(std::ceil(fb / z)) + options.disparity.block_size;
     }
   }
+  // The ground's appearance signature (Howard et al. 2001, Section 2.1): the robust spread of
+  // chromaticity and intensity over pixels that the depth puts on the local ground, away from the
+  // blind band. A pixel more than kUnlikeGround robust deviations from it does not look like
+  // ground. Where the depth cannot be trusted (in and next to the blind band, where wrong
+  // disparities smear out of it) appearance decides: ground-looking pixels are not rock, and a
+  // rock cut by the image border grows into the band over pixels that do not look like ground.
+  cv::Mat unlike_ground(H, W, CV_8U, cv::Scalar(0));
+  if (view_plane.ok) {
+    // Lighting differs over the view (shadowed and lit ground), so the signature is local: tiles
+    // of kTile × kTile pixels; a tile without enough trusted ground (the band, rocks) borrows the
+    // nearest one of its row of tiles (the ground right of the band, at the same range). A light
+    // blur first, so that gravel texture is not taken for rock.
+    constexpr int kTile = 32;
+    cv::Mat smooth;
+    if (left_rgb.empty())
+      cv::blur(left_gray, smooth, cv::Size(5, 5));
+    else
+      cv::blur(left_rgb, smooth, cv::Size(5, 5));
+    auto features = [&](int x, int y, float f[3]) {
+      if (smooth.channels() == 1) {
+        f[0] = f[1] = 0;
+        f[2] = smooth.at<std::uint8_t>(y, x);
+        return;
+      }
+      const cv::Vec3b c = smooth.at<cv::Vec3b>(y, x);
+      const float sum = static_cast<float>(c[0]) + c[1] + c[2] + 1.0f;
+      f[0] = c[0] / sum;
+      f[1] = c[1] / sum;
+      f[2] = sum / 3.0f;
+    };
+    const int tx_n = (W + kTile - 1) / kTile, ty_n = (H + kTile - 1) / kTile;
+    std::vector<std::array<std::vector<float>, 3>> samples(static_cast<std::size_t>(tx_n) * ty_n);
+    for (int y = 0; y < H; y += kPointStep) {
+      const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+      const float* h = height_above.ptr<float>(y);
+      for (int x = std::max(0, 2 * blind[y]); x < W; x += kPointStep) {
+        if (!std::isfinite(h[x])) continue;
+        if (std::abs(h[x] - local_ground(p[x][0], p[x][1])) > 0.02f) continue;
+        float f[3];
+        features(x, y, f);
+        auto& t = samples[static_cast<std::size_t>(y / kTile) * tx_n + x / kTile];
+        for (int k = 0; k < 3; ++k) t[k].push_back(f[k]);
+      }
+    }
+    // Floors on the spread: a perfectly uniform ground must not make every pixel "unlike".
+    constexpr float kMinSpread[3] = {0.004f, 0.004f, 3.0f};
+    constexpr std::size_t kMinSamples = 40;
+    struct Signature {
+      bool ok = false;
+      float centre[3], spread[3];
+    };
+    std::vector<Signature> tiles(samples.size());
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (samples[i][2].size() < kMinSamples) continue;
+      Signature& sig = tiles[i];
+      sig.ok = true;
+      for (int k = 0; k < 3; ++k) {
+        std::vector<float>& v = samples[i][k];
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        sig.centre[k] = v[v.size() / 2];
+        for (float& e : v) e = std::abs(e - sig.centre[k]);
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        sig.spread[k] = std::max(kMinSpread[k], 1.4826f * v[v.size() / 2]);
+      }
+    }
+    std::vector<int> use(tiles.size(), -1);
+    for (int ty = 0; ty < ty_n; ++ty)
+      for (int tx = 0; tx < tx_n; ++tx)
+        for (int step = 0; step < tx_n && use[ty * tx_n + tx] < 0; ++step)
+          for (const int cand : {tx + step, tx - step})
+            if (cand >= 0 && cand < tx_n && tiles[ty * tx_n + cand].ok) {
+              use[ty * tx_n + tx] = ty * tx_n + cand;
+              break;
+            }
+    constexpr float kUnlikeGround = 3.0f;
+    for (int y = 0; y < H; ++y) {
+      std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
+      for (int x = 0; x < W; ++x) {
+        const int t = use[(y / kTile) * tx_n + x / kTile];
+        if (t < 0) continue;
+        const Signature& sig = tiles[t];
+        float f[3], d2 = 0;
+        features(x, y, f);
+        for (int k = 0; k < 3; ++k) {
+          const float z = (f[k] - sig.centre[k]) / sig.spread[k];
+          d2 += z * z;
+        }
+        u[x] = d2 > kUnlikeGround * kUnlikeGround;
+      }
+    }
+  }
+  // A rock's shading often matches the ground in its middle and differs along its outline and
+  // shadow: closing fills such rings.
+  cv::morphologyEx(unlike_ground, unlike_ground, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
   cv::Mat seeds(H, W, CV_8U, cv::Scalar(0)), grow(H, W, CV_8U, cv::Scalar(0));
   for (int y = 0; y < H; ++y) {
     const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
@@ -494,12 +596,28 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       if (h[x] > 0.75f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
       if (h[x] > seed_height && x >= blind[y]) seeds.at<std::uint8_t>(y, x) = 1;
     }
+    // Near the band the depth is suspect: appearance overrides it.
+    const int horizon_row = res.horizon[std::min(W - 1, blind[y])];
+    std::uint8_t* g = grow.ptr<std::uint8_t>(y);
+    std::uint8_t* sd = seeds.ptr<std::uint8_t>(y);
+    const std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
+    for (int x = 0; x < std::min(W, 2 * blind[y]); ++x) {
+      if (!u[x]) {
+        g[x] = sd[x] = 0;
+      } else if (horizon_row >= 0 && y >= horizon_row) {
+        g[x] = 1;
+      }
+    }
   }
   // Edges of the left image (Canny) bound the growth: a rock's silhouette against the ground is
   // an intensity edge, and cutting along it keeps neighbouring rocks apart.
   cv::Mat edges;
   cv::Canny(left_gray, edges, 60, 150);
   cv::dilate(edges, edges, cv::Mat());
+  // Next to the band appearance bounds the growth instead (a rock's outline is both an edge and
+  // unlike the ground there).
+  for (int y = 0; y < H; ++y)
+    std::fill_n(edges.ptr<std::uint8_t>(y), std::min(W, 2 * blind[y]), std::uint8_t{0});
   cv::Mat grow_cut = grow.clone();
   grow_cut.setTo(0, edges & (seeds == 0));
   // Depth steps cut too, seeds included: a rock standing in front of another is connected to it
@@ -509,7 +627,8 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     const float* up = disparity.ptr<float>(y - 1);
     const float* down = disparity.ptr<float>(y + 1);
     std::uint8_t* g = grow_cut.ptr<std::uint8_t>(y);
-    for (int x = 1; x < W - 1; ++x) {
+    // In the blind band the disparity is a guess: its steps say nothing.
+    for (int x = std::max(1, 2 * blind[y]); x < W - 1; ++x) {
       if (!g[x]) continue;
       for (const float n : {d[x - 1], d[x + 1], up[x], down[x]})
         if (std::abs(n - d[x]) > kDepthStep) {  // NaN neighbours (no match) do not cut
@@ -522,13 +641,12 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
-  std::vector<int> seed_count(n, 0), blind_count(n, 0);
+  std::vector<int> seed_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
     const std::uint8_t* s = seeds.ptr<std::uint8_t>(y);
     for (int x = 0; x < W; ++x) {
       if (l[x] > 0 && s[x]) ++seed_count[l[x]];
-      if (l[x] > 0 && x < blind[y]) ++blind_count[l[x]];
     }
   }
   std::vector<int> rock_of(n, -1);
@@ -558,8 +676,6 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     // A target needs a seed well above the ground, enough pixels, and a minimum share of seed
     // pixels (a long thin strip of barely raised ground is undulation, not a rock).
     if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
-    // Mostly in the blind band: most of its depth is a guess.
-    if (2 * blind_count[k] > pixels) continue;
     Acc& a = acc[k];
     if (a.points < 3) continue;
     std::nth_element(a.range.begin(), a.range.begin() + a.range.size() / 2, a.range.end());
@@ -610,8 +726,12 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       for (int x = 1; x < W - 1; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * W + x;
         if (res.rock_labels[i] >= 0 || !(h[x] > kFlankHeight)) continue;
+        // Only over continuous depth: a flank does not climb onto a rock behind (a depth step).
+        const float di = disparity.at<float>(y, x);
         for (const std::size_t j : {i - 1, i + 1, i - W, i + W})
-          if (res.rock_labels[j] >= 0) {
+          if (res.rock_labels[j] >= 0 &&
+              !(std::abs(disparity.at<float>(static_cast<int>(j / W), static_cast<int>(j % W)) -
+                         di) > kDepthStep)) {
             next[i] = res.rock_labels[j];
             break;
           }
