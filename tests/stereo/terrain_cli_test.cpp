@@ -1,6 +1,7 @@
 // Tests of `terrafis terrain`: the real binary on files written here, asserting exit codes and the
 // whole text of every error message (bad images, mismatched sizes, bad calibrations), the defined
-// "unknown" result for a view without visible ground, and the debug pictures of a rendered pair.
+// "unknown" result for a view without visible ground, the debug pictures of a rendered pair, and
+// the three-rig form (`--rig`) against single-pair runs of the same pairs.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
@@ -239,8 +241,9 @@ TEST_F(TerrainCliTest, ViewWithoutGroundIsUnknown) {
       "\"separation\": null, \"slope_deg\": null, \"slope\": null, \"roughness\": null, "
       "\"traversability\": null}";
   EXPECT_EQ(j.out.substr(0, j.out.find(", \"ms\"")),
-            "{\"view\": " + unknown + ", \"sectors\": {\"left\": " + unknown + ", \"front\": " +
-                unknown + ", \"right\": " + unknown + "}, \"horizon_row\": null, \"rocks\": []");
+            "{\"sectors_from\": \"thirds\", \"view\": " + unknown +
+                ", \"sectors\": {\"left\": " + unknown + ", \"front\": " + unknown +
+                ", \"right\": " + unknown + "}, \"horizon_row\": null, \"rocks\": []");
 }
 
 TEST_F(TerrainCliTest, RenderedPairGivesVerdictsAndDebugPictures) {
@@ -270,6 +273,104 @@ TEST_F(TerrainCliTest, RenderedPairGivesVerdictsAndDebugPictures) {
     ++files;
   }
   EXPECT_EQ(files, 2);
+}
+
+// Three rendered pairs, one per rig: each sector of the `--rig` run is exactly the whole-view
+// verdict of a single-pair run of that rig's pair, and the view is the front rig's.
+TEST_F(TerrainCliTest, ThreeRigsGiveEachRigsViewAsItsSector) {
+  const char* const names[] = {"left", "front", "right"};
+  std::string error;
+  for (int s = 0; s < 3; ++s) {
+    Frame frame;
+    CameraRig rig;
+    ASSERT_TRUE(testing::RenderFrame(testing::LoadShipped("mars_yard"), 1 + s, 8, &frame, &rig));
+    const std::string n = names[s];
+    ASSERT_TRUE(rig.WriteCalibration((dir_ / (n + ".yaml")).string(), &error)) << error;
+    ASSERT_TRUE(WritePng(frame.views[0].color, (dir_ / (n + "_l.png")).string(), &error));
+    ASSERT_TRUE(WritePng(frame.views[1].color, (dir_ / (n + "_r.png")).string(), &error));
+  }
+  // The left rig names its own calibration; the others take --calib (all rigs are alike here).
+  const std::vector<std::string> rigs = {"--rig", "right=right_l.png,right_r.png",
+                                         "--rig", "left=left_l.png,left_r.png,left.yaml",
+                                         "--rig", "front=front_l.png,front_r.png"};
+  std::vector<std::string> args = {"terrain", "--calib",     "front.yaml",
+                                   "--json",  "--debug-out", "debug"};
+  args.insert(args.end(), rigs.begin(), rigs.end());
+  const Result three = Run(args);
+  ASSERT_EQ(three.exit_code, 0) << three.err;
+  EXPECT_EQ(three.err, "");
+  const nlohmann::json j = nlohmann::json::parse(three.out);
+  EXPECT_EQ(j["sectors_from"], "rigs");
+  std::size_t rocks = 0;
+  for (int s = 0; s < 3; ++s) {
+    const std::string n = names[s];
+    const Result one =
+        Run({"terrain", n + "_l.png", n + "_r.png", "--calib", n + ".yaml", "--json"});
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    const nlohmann::json single = nlohmann::json::parse(one.out);
+    ASSERT_TRUE(single["view"]["known"].get<bool>()) << n;
+    EXPECT_EQ(j["sectors"][n], single["view"]) << n;
+    if (s == 1) {
+      EXPECT_EQ(j["view"], single["view"]);
+      EXPECT_EQ(j["horizon_row"], single["horizon_row"]);
+    }
+    std::size_t in_sector = 0;
+    for (const auto& r : j["rocks"]) in_sector += r["sector"] == n;
+    EXPECT_EQ(in_sector, single["rocks"].size()) << n;
+    rocks += single["rocks"].size();
+  }
+  EXPECT_EQ(j["rocks"].size(), rocks);
+  // One overlay and one disparity picture per rig.
+  for (const std::string n : {"left", "front", "right"})
+    for (const std::string what : {"overlay_", "disparity_"}) {
+      Image8 im;
+      EXPECT_TRUE(ReadImage((dir_ / "debug" / (what + n + ".png")).string(), 3, &im, &error))
+          << error;
+      EXPECT_EQ(im.width, 640);
+    }
+  // The table says where the sectors come from.
+  args = {"terrain", "--calib", "front.yaml"};
+  args.insert(args.end(), rigs.begin(), rigs.end());
+  const Result table = Run(args);
+  EXPECT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("\nsectors: one rig each (left, front, right); view and horizon: the "
+                           "front rig\n"),
+            std::string::npos)
+      << table.out;
+}
+
+TEST_F(TerrainCliTest, ThreeRigsErrorsAreNamed) {
+  const std::string pair = "left.png,right.png";
+  auto usage = [&](const Result& r, const std::string& message) {
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err,
+              "terrafis terrain: error: " + message + "\nRun with --help for more information.\n");
+  };
+  usage(
+      Run({"terrain", "--calib", "calib.yaml", "--rig", "left=" + pair, "--rig", "right=" + pair}),
+      "--rig: the front rig is missing (left, front and right are all needed)");
+  usage(Run({"terrain", "--calib", "calib.yaml", "--rig", "middle=" + pair}),
+        "--rig middle=left.png,right.png: expected SECTOR=LEFT,RIGHT[,CALIB] with SECTOR left, "
+        "front or right");
+  usage(Run({"terrain", "--calib", "calib.yaml", "--rig", "left=left.png"}),
+        "--rig left=left.png: expected SECTOR=LEFT,RIGHT[,CALIB] with SECTOR left, front or right");
+  usage(Run({"terrain", "--calib", "calib.yaml", "--rig", "left=" + pair, "--rig", "left=" + pair}),
+        "--rig left=left.png,right.png: the left rig is given twice");
+  usage(
+      Run({"terrain", "--rig", "left=" + pair, "--rig", "front=" + pair, "--rig", "right=" + pair}),
+      "--rig left=left.png,right.png: no calibration (give --calib or a third field)");
+  usage(Run({"terrain", "left.png", "right.png", "--calib", "calib.yaml", "--rig", "left=" + pair}),
+        "give either LEFT RIGHT or three --rig options, not both");
+  usage(Run({"terrain", "--calib", "calib.yaml"}),
+        "LEFT and RIGHT are required (or three --rig options)");
+  // A bad file of one rig is named.
+  ExpectError(Run({"terrain", "--calib", "calib.yaml", "--rig", "left=" + pair, "--rig",
+                   "front=" + pair, "--rig", "right=left.png,nope.png"}),
+              "nope.png: no such file");
+  ExpectError(Run({"terrain", "--rig", "left=" + pair + ",none.yaml", "--rig",
+                   "front=" + pair + ",calib.yaml", "--rig", "right=" + pair + ",calib.yaml"}),
+              "none.yaml: cannot read calibration");
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // terrain assessment of Howard et al. (2001) on one pair: rock statistics, roughness, slope and
 // traversability for the whole view and its left/front/right thirds; with --debug-out, the
 // processed image of the paper's Fig. 1 (horizon line and rocks over the left image) and the
-// disparity as pictures.
+// disparity as pictures. `--rig left=L,R[,CALIB] --rig front=... --rig right=...` instead assesses
+// three pairs, one rig per sector, as on the paper's rover (three stereo pairs for 180°).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@
 #include <iterator>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "command.h"
 #include "terrafis/terrain/image.h"
@@ -96,11 +98,14 @@ class TerrainCommand : public Command {
         "rocks, ground-plane slope (PCL RANSAC) and the traversability rule base, for the whole "
         "view and its left, front and right thirds. 'unknown' where too little ground is "
         "visible.");
-    app.add_option("LEFT", left_, "left image (PNG or JPEG)")->required();
-    app.add_option("RIGHT", right_, "right image (PNG or JPEG)")->required();
+    app.add_option("LEFT", left_, "left image (PNG or JPEG)");
+    app.add_option("RIGHT", right_, "right image (PNG or JPEG)");
     app.add_option("--calib", calib_,
-                   "stereo calibration (OpenCV YAML, as `terrafis sim render` writes it)")
-        ->required();
+                   "stereo calibration (OpenCV YAML, as `terrafis sim render` writes it); with "
+                   "--rig, of every rig that names none");
+    app.add_option("--rig", rigs_,
+                   "one rig per sector instead of LEFT RIGHT: SECTOR=LEFT,RIGHT[,CALIB] with "
+                   "SECTOR left, front or right; all three are needed");
     app.add_option("--rules", rules_,
                    "traversability rules (default: the shipped rules/traversability.rules)");
     app.add_flag("--json", json_, "print JSON instead of a table");
@@ -115,43 +120,141 @@ class TerrainCommand : public Command {
         ->check(CLI::IsMember({"pixels", "metric"}));
   }
 
-  int Run() override {
-    std::string error;
+  // One stereo pair with its calibration, read and checked; errors name the file.
+  struct Pair {
+    std::string left_path, right_path, calib_path;
     terrain::StereoCalibration calibration;
-    if (!terrain::ReadStereoCalibration(calib_, &calibration, &error)) throw InputError(error);
     terrain::Image8 left, right;
-    for (const auto& [path, image] : {std::pair{&left_, &left}, {&right_, &right}}) {
+  };
+
+  static void ReadPair(Pair* p) {
+    std::string error;
+    if (!terrain::ReadStereoCalibration(p->calib_path, &p->calibration, &error))
+      throw InputError(error);
+    for (const auto& [path, image] :
+         {std::pair{&p->left_path, &p->left}, {&p->right_path, &p->right}}) {
       if (!CheckImageFile(*path, &error)) throw InputError(error);
       if (!terrain::ReadImage(*path, 3, image, &error)) throw InputError(error);
     }
-    if (left.width != right.width || left.height != right.height)
-      throw InputError(fmt::format("{}: image is {}x{} but {} is {}x{}", right_, right.width,
-                                   right.height, left_, left.width, left.height));
-    if (left.width != calibration.rig.camera.width || left.height != calibration.rig.camera.height)
-      throw InputError(fmt::format("{}: image is {}x{} but calibration {} is for {}x{}", left_,
-                                   left.width, left.height, calib_, calibration.rig.camera.width,
-                                   calibration.rig.camera.height));
+    if (p->left.width != p->right.width || p->left.height != p->right.height)
+      throw InputError(fmt::format("{}: image is {}x{} but {} is {}x{}", p->right_path,
+                                   p->right.width, p->right.height, p->left_path, p->left.width,
+                                   p->left.height));
+    const terrain::PinholeCamera& camera = p->calibration.rig.camera;
+    if (p->left.width != camera.width || p->left.height != camera.height)
+      throw InputError(fmt::format("{}: image is {}x{} but calibration {} is for {}x{}",
+                                   p->left_path, p->left.width, p->left.height, p->calib_path,
+                                   camera.width, camera.height));
+  }
+
+  // The three pairs of --rig, in sector order (left, front, right).
+  std::array<Pair, terrain::kSectorCount> ParseRigs() const {
+    static const char* const kNames[] = {"left", "front", "right"};
+    std::array<Pair, terrain::kSectorCount> pairs;
+    std::array<bool, terrain::kSectorCount> seen{};
+    for (const std::string& spec : rigs_) {
+      const std::size_t eq = spec.find('=');
+      int sector = -1;
+      for (int s = 0; s < terrain::kSectorCount && eq != std::string::npos; ++s)
+        if (spec.compare(0, eq, kNames[s]) == 0 && eq == std::string(kNames[s]).size()) sector = s;
+      if (sector < 0)
+        throw UsageError(fmt::format(
+            "--rig {}: expected SECTOR=LEFT,RIGHT[,CALIB] with SECTOR left, front or right", spec));
+      if (seen[sector])
+        throw UsageError(fmt::format("--rig {}: the {} rig is given twice", spec, kNames[sector]));
+      seen[sector] = true;
+      std::vector<std::string> parts;
+      std::size_t start = eq + 1;
+      for (;;) {
+        const std::size_t comma = spec.find(',', start);
+        parts.push_back(spec.substr(start, comma - start));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+      if (parts.size() < 2 || parts.size() > 3 || parts[0].empty() || parts[1].empty() ||
+          (parts.size() == 3 && parts[2].empty()))
+        throw UsageError(fmt::format(
+            "--rig {}: expected SECTOR=LEFT,RIGHT[,CALIB] with SECTOR left, front or right", spec));
+      Pair& p = pairs[sector];
+      p.left_path = parts[0];
+      p.right_path = parts[1];
+      p.calib_path = parts.size() == 3 ? parts[2] : calib_;
+      if (p.calib_path.empty())
+        throw UsageError(
+            fmt::format("--rig {}: no calibration (give --calib or a third field)", spec));
+    }
+    for (int s = 0; s < terrain::kSectorCount; ++s)
+      if (!seen[s])
+        throw UsageError(
+            fmt::format("--rig: the {} rig is missing (left, front and right are all "
+                        "needed)",
+                        kNames[s]));
+    return pairs;
+  }
+
+  void WriteDebug(const terrain::TerrainDebugImages& debug, const std::string& suffix) const {
+    std::string error;
+    if (!terrain::WritePng(debug.overlay,
+                           (fs::path(debug_out_) / ("overlay" + suffix + ".png")).string(),
+                           &error) ||
+        !terrain::WritePng(debug.disparity,
+                           (fs::path(debug_out_) / ("disparity" + suffix + ".png")).string(),
+                           &error))
+      throw InputError(error);
+  }
+
+  int Run() override {
+    std::string error;
+    const bool three_rigs = !rigs_.empty();
+    if (three_rigs && (!left_.empty() || !right_.empty()))
+      throw UsageError("give either LEFT RIGHT or three --rig options, not both");
+    if (!three_rigs && (left_.empty() || right_.empty()))
+      throw UsageError("LEFT and RIGHT are required (or three --rig options)");
+    if (!three_rigs && calib_.empty()) throw UsageError("--calib is required");
     terrain::TerrainAssessmentOptions options;
     options.body_pitch = body_pitch_deg_ * std::numbers::pi / 180.0;
     options.body_roll = body_roll_deg_ * std::numbers::pi / 180.0;
     options.size_rule = size_rule_ == "metric" ? terrain::RockSizeRule::kMetricSize
                                                : terrain::RockSizeRule::kPixelCount;
-    std::unique_ptr<terrain::TerrainAssessor> assessor =
-        terrain::TerrainAssessor::Create(calibration, options, rules_, &error);
-    if (!assessor) throw InputError(error);
-    terrain::TerrainAssessment result;
-    terrain::TerrainDebugImages debug;
-    if (!assessor->Assess(left, right, &result, debug_out_.empty() ? nullptr : &debug, &error))
-      throw InputError(left_ + ": " + error);
     if (!debug_out_.empty()) {
       std::error_code ec;
       fs::create_directories(debug_out_, ec);
       if (ec) throw InputError(debug_out_ + ": cannot create directory: " + ec.message());
-      if (!terrain::WritePng(debug.overlay, (fs::path(debug_out_) / "overlay.png").string(),
-                             &error) ||
-          !terrain::WritePng(debug.disparity, (fs::path(debug_out_) / "disparity.png").string(),
-                             &error))
+    }
+    terrain::TerrainAssessment result;
+    if (three_rigs) {
+      std::array<Pair, terrain::kSectorCount> pairs = ParseRigs();
+      std::array<std::unique_ptr<terrain::TerrainAssessor>, terrain::kSectorCount> owned;
+      std::array<terrain::TerrainAssessor*, terrain::kSectorCount> assessors{};
+      std::array<const terrain::Image8*, 2 * terrain::kSectorCount> images{};
+      std::array<terrain::TerrainDebugImages, terrain::kSectorCount> debug;
+      std::array<terrain::TerrainDebugImages*, terrain::kSectorCount> debug_out{};
+      for (int s = 0; s < terrain::kSectorCount; ++s) {
+        ReadPair(&pairs[s]);
+        owned[s] = terrain::TerrainAssessor::Create(pairs[s].calibration, options, rules_, &error);
+        if (!owned[s]) throw InputError(pairs[s].calib_path + ": " + error);
+        assessors[s] = owned[s].get();
+        images[2 * s] = &pairs[s].left;
+        images[2 * s + 1] = &pairs[s].right;
+        if (!debug_out_.empty()) debug_out[s] = &debug[s];
+      }
+      // Sizes were checked per file above; what is left fails naming the rig.
+      if (!terrain::AssessRigs(assessors, images, &result, &error, debug_out))
         throw InputError(error);
+      static const char* const kSuffix[] = {"_left", "_front", "_right"};
+      if (!debug_out_.empty())
+        for (int s = 0; s < terrain::kSectorCount; ++s) WriteDebug(debug[s], kSuffix[s]);
+    } else {
+      Pair pair{left_, right_, calib_, {}, {}, {}};
+      ReadPair(&pair);
+      std::unique_ptr<terrain::TerrainAssessor> assessor =
+          terrain::TerrainAssessor::Create(pair.calibration, options, rules_, &error);
+      if (!assessor) throw InputError(error);
+      terrain::TerrainDebugImages debug;
+      if (!assessor->Assess(pair.left, pair.right, &result, debug_out_.empty() ? nullptr : &debug,
+                            &error))
+        throw InputError(left_ + ": " + error);
+      if (!debug_out_.empty()) WriteDebug(debug, "");
     }
     const char* names[] = {"left", "front", "right"};
     if (json_) {
@@ -165,14 +268,15 @@ class TerrainCommand : public Command {
             JsonNumber(r.height), JsonNumber(r.width), r.large ? "true" : "false",
             names[static_cast<int>(r.sector)]);
       }
-      std::fputs(fmt::format("{{\"view\": {}, \"sectors\": {{\"left\": {}, \"front\": {}, "
+      std::fputs(fmt::format("{{\"sectors_from\": \"{}\", \"view\": {}, \"sectors\": {{\"left\": "
+                             "{}, \"front\": {}, "
                              "\"right\": {}}}, \"horizon_row\": {}, \"rocks\": [{}], "
                              "\"ms\": {{\"disparity\": {:.2f}, \"rocks\": {:.2f}, \"plane\": "
                              "{:.2f}, \"fuzzy\": {:.2f}}}}}\n",
-                             VerdictJson(result.view), VerdictJson(result.sectors[0]),
-                             VerdictJson(result.sectors[1]), VerdictJson(result.sectors[2]),
-                             JsonNumber(result.horizon_row), rocks, result.ms_disparity,
-                             result.ms_rocks, result.ms_plane, result.ms_fuzzy)
+                             three_rigs ? "rigs" : "thirds", VerdictJson(result.view),
+                             VerdictJson(result.sectors[0]), VerdictJson(result.sectors[1]),
+                             VerdictJson(result.sectors[2]), JsonNumber(result.horizon_row), rocks,
+                             result.ms_disparity, result.ms_rocks, result.ms_plane, result.ms_fuzzy)
                      .c_str(),
                  stdout);
       return kExitOk;
@@ -195,12 +299,15 @@ class TerrainCommand : public Command {
     row("view", result.view);
     for (int s = 0; s < terrain::kSectorCount; ++s) row(names[s], result.sectors[s]);
     out += fmt::format("horizon row at the centre: {}\n", Number(result.horizon_row, 0));
+    if (three_rigs)
+      out += "sectors: one rig each (left, front, right); view and horizon: the front rig\n";
     std::fputs(out.c_str(), stdout);
     return kExitOk;
   }
 
  private:
   std::string left_, right_, calib_, rules_, debug_out_, size_rule_ = "pixels";
+  std::vector<std::string> rigs_;
   bool json_ = false;
   double body_pitch_deg_ = 0, body_roll_deg_ = 0;
 };

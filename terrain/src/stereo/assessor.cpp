@@ -880,7 +880,8 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
 
 bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,
                 const std::array<const Image8*, 2 * kSectorCount>& images,
-                TerrainAssessment* result, std::string* error) {
+                TerrainAssessment* result, std::string* error,
+                const std::array<TerrainDebugImages*, kSectorCount>& debug) {
   static const char* const kRig[] = {"left", "front", "right"};
   std::array<TerrainAssessment, kSectorCount> per_rig;
   for (int s = 0; s < kSectorCount; ++s) {
@@ -889,7 +890,7 @@ bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,
       return false;
     }
     std::string why;
-    if (!assessors[s]->Assess(*images[2 * s], *images[2 * s + 1], &per_rig[s], nullptr, &why)) {
+    if (!assessors[s]->Assess(*images[2 * s], *images[2 * s + 1], &per_rig[s], debug[s], &why)) {
       if (error) *error = std::string(kRig[s]) + " rig: " + why;
       return false;
     }

@@ -169,9 +169,11 @@ class TerrainAssessor {
 // horizon, the rock mask and the rock list (boxes in each rig's own left image, `sector` set to
 // the rig's) come from the front rig, the rocks of the side rigs appended to the list. `images`
 // holds left and right of rig 0, then of rig 1, then of rig 2; false with the rig's reason.
+// `debug[s]`, when not null, receives rig s's debug pictures.
 bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,
                 const std::array<const Image8*, 2 * kSectorCount>& images,
-                TerrainAssessment* result, std::string* error);
+                TerrainAssessment* result, std::string* error,
+                const std::array<TerrainDebugImages*, kSectorCount>& debug = {});
 
 // The rule file embedded in the library (rules/traversability.rules at build time).
 const char* EmbeddedTraversabilityRulesName();
