@@ -115,8 +115,8 @@ class TerrainCommand : public Command {
     app.add_option("--body-pitch", body_pitch_deg_, "body pitch from the IMU (deg, nose up > 0)");
     app.add_option("--body-roll", body_roll_deg_, "body roll from the IMU (deg)");
     app.add_option("--size-rule", size_rule_,
-                   "small vs large rocks: 'pixels' (the paper's pixel count) or 'metric' (height "
-                   "from depth)")
+                   "small vs large rocks: 'metric' (height from depth, the default) or 'pixels' "
+                   "(the paper's pixel count)")
         ->check(CLI::IsMember({"pixels", "metric"}));
   }
 
@@ -306,7 +306,7 @@ class TerrainCommand : public Command {
   }
 
  private:
-  std::string left_, right_, calib_, rules_, debug_out_, size_rule_ = "pixels";
+  std::string left_, right_, calib_, rules_, debug_out_, size_rule_ = "metric";
   std::vector<std::string> rigs_;
   bool json_ = false;
   double body_pitch_deg_ = 0, body_roll_deg_ = 0;

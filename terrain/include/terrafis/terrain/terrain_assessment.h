@@ -70,7 +70,9 @@ bool ComputeDisparity(const Image8& left, const Image8& right, const DisparitySe
 struct TerrainAssessmentOptions {
   DisparitySettings disparity;
   // Rocks.
-  RockSizeRule size_rule = RockSizeRule::kPixelCount;
+  // Metric by default: the traversability labels call a rock large when it is taller than the
+  // rover's clearance, and a pixel count confounds size with range (terrain/README.md).
+  RockSizeRule size_rule = RockSizeRule::kMetricSize;
   int large_rock_pixels = 400;      // kPixelCount: at least this many pixels = large
   double large_rock_height = 0.15;  // kMetricSize: at least this tall above the ground (m) = large
   int min_rock_pixels = 100;        // smaller blobs are not rocks (noise)
@@ -80,10 +82,10 @@ struct TerrainAssessmentOptions {
   // Body attitude from the IMU (rad), removed from the plane fit's incline; 0 = level body.
   double body_pitch = 0, body_roll = 0;
   // Normalisations (terrain/README.md): what maps to 1.0 on each input of the rule base.
-  double small_rocks_full = 0.5;  // small rocks per m² of visible ground
-  double large_rocks_full = 0.2;  // large rocks per m² of visible ground
-  double separation_full = 3.0;   // mean nearest-neighbour gap between rocks (m)
-  double max_slope_deg = 30;      // the steepest incline the rover is rated for
+  double small_rocks_full = 0.15;  // detected small rocks per m² of visible ground
+  double large_rocks_full = 0.2;   // large rocks per m² of visible ground
+  double separation_full = 3.0;    // mean nearest-neighbour gap between rocks (m)
+  double max_slope_deg = 30;       // the steepest incline the rover is rated for
   // Too little ground → unknown: fewer 3-D ground points than this (in a view or sector), or less
   // ground area than min_ground_area_m2.
   int min_ground_points = 300;
