@@ -568,7 +568,9 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     constexpr float kUnlikeGround = 3.0f;
     for (int y = 0; y < H; ++y) {
       std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
-      for (int x = 0; x < W; ++x) {
+      // Only where it is used (next to the band), plus the reach of the 7 x 7 closing (6 px).
+      const int x_end = std::min(W, 2 * blind[y] + 7);
+      for (int x = 0; x < x_end; ++x) {
         const int t = use[(y / kTile) * tx_n + x / kTile];
         if (t < 0) continue;
         const Signature& sig = tiles[t];
