@@ -314,7 +314,8 @@ class TerrainCommand : public Command {
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(TerrainCommand, "terrain",
-                          "stereo terrain assessment of one pair (Howard et al. 2001)")
+TERRAFIS_REGISTER_COMMAND(
+    TerrainCommand, "terrain",
+    "stereo terrain assessment of one pair or three rigs (Howard et al. 2001)")
 
 }  // namespace terrafis::cli
