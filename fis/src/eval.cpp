@@ -144,6 +144,28 @@ inline double TrapezoidDegree(double a, double b, double c, double d, double hei
   m = outside ? 0.0 : m;
   return x != x ? kNaN : height * m;
 }
+// Degrees [begin, end) of a TrapezoidTable, side by side: one row's degrees are independent, so
+// the select form vectorises across them (the values of the lanes, which use it across rows).
+__attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
+    const double* __restrict a, const double* __restrict b, const double* __restrict c,
+    const double* __restrict d, const double* __restrict height, const double* __restrict triangle,
+    const double* __restrict x, double* __restrict mu, int n) {
+  for (int i = 0; i < n; ++i) {
+    mu[i] = TrapezoidDegree(a[i], b[i], c[i], d[i], height[i], triangle[i], x[i]);
+  }
+}
+void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const double* values,
+                      double* mu) {
+  constexpr int kChunk = 64;
+  double x[kChunk];
+  for (int m = begin; m < end; m += kChunk) {
+    const int n = std::min(kChunk, end - m);
+    for (int i = 0; i < n; ++i) x[i] = values[tt.slot[m + i]];
+    TrapezoidDegreesOf(tt.a.data() + m, tt.b.data() + m, tt.c.data() + m, tt.d.data() + m,
+                       tt.height.data() + m, tt.triangle.data() + m, x, mu + m, n);
+  }
+}
+
 // The vectorisable inner loops of sampled Mamdani aggregation (max of clipped/scaled terms).
 __attribute__((target_clones("avx2", "default"))) void AggregateMaxMin(double* y,
                                                                        const double* table,
@@ -555,20 +577,49 @@ void Segments(const ProgramData& pd, const COutput& co, const View& v, Segment&&
 // mispredictions and rows can be evaluated side by side with the very same operations. It adds
 // the segments IntervalSegments() would (plus zero-width ones, which add exactly zero).
 
-// Adds segment (xa, ya)-(xb, yb); a zero width adds exactly zero.
-inline void AddSegment(double origin, double xa, double ya, double xb, double yb, double& area2,
-                       double& moment6) {
+// What segment (xa, ya)-(xb, yb) adds to twice the area and six times the moment; a zero width
+// adds exactly zero.
+inline void SegmentSums(double origin, double xa, double ya, double xb, double yb, double& area2,
+                        double& moment6) {
   const double w = xb - xa;
   xa -= origin;
   xb -= origin;
-  area2 += w * (ya + yb);
-  moment6 += w * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
+  area2 = w * (ya + yb);
+  moment6 = w * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
 }
+// Adds segment (xa, ya)-(xb, yb).
+inline void AddSegment(double origin, double xa, double ya, double xb, double yb, double& area2,
+                       double& moment6) {
+  double a, m;
+  SegmentSums(origin, xa, ya, xb, yb, a, m);
+  area2 += a;
+  moment6 += m;
+}
+// Where SingleSums() and PairSums() put their segments: added into running sums (Accumulate), or
+// each segment's sums stored apart (Store: segment k at area2[k * stride], moment6[k * stride]),
+// for one row to compute the intervals side by side and add them up in order afterwards.
+struct Accumulate {
+  double& area2;
+  double& moment6;
+  void operator()(double origin, double xa, double ya, double xb, double yb) {
+    AddSegment(origin, xa, ya, xb, yb, area2, moment6);
+  }
+};
+struct Store {
+  double* area2;
+  double* moment6;
+  int stride;
+  int k = 0;
+  void operator()(double origin, double xa, double ya, double xb, double yb) {
+    SegmentSums(origin, xa, ya, xb, yb, area2[k * stride], moment6[k * stride]);
+    ++k;
+  }
+};
 
 // One piece y = y0 + slope (x - x0) on [x0, x1] at clip level (scale) h; nothing when h <= 0.
-template <int kImpl>
-inline void SingleSums(double origin, double x0, double x1, double y0, double slope, double h,
-                       double& area2, double& moment6) {
+template <int kImpl, typename Sink>
+inline void SingleSegments(double origin, double x0, double x1, double y0, double slope, double h,
+                           Sink&& add) {
   const bool on = h > 0.0;
   const double y1 = y0 + slope * (x1 - x0);
   if constexpr (kImpl == kClip) {
@@ -576,18 +627,28 @@ inline void SingleSums(double origin, double x0, double x1, double y0, double sl
     const double xc = x0 + (h - y0) / slope;
     const bool split = ((y0 - h) * (y1 - h) < 0.0) & (xc > x0) & (xc < x1);
     const double xm = on ? (split ? xc : x1) : x0, gm = split ? h : g1;
-    AddSegment(origin, x0, g0, xm, gm, area2, moment6);
-    AddSegment(origin, xm, gm, on ? x1 : x0, g1, area2, moment6);
+    add(origin, x0, g0, xm, gm);
+    add(origin, xm, gm, on ? x1 : x0, g1);
   } else {
-    AddSegment(origin, x0, y0 * h, on ? x1 : x0, y1 * h, area2, moment6);
+    add(origin, x0, y0 * h, on ? x1 : x0, y1 * h);
   }
+}
+// Segments SingleSegments() and PairSegments() give (zero-width ones included).
+template <int kImpl>
+inline constexpr int kSingleSegments = kImpl == kClip ? 2 : 1;
+template <int kImpl>
+inline constexpr int kPairSegments = kImpl == kClip ? 6 : 2;
+template <int kImpl>
+inline void SingleSums(double origin, double x0, double x1, double y0, double slope, double h,
+                       double& area2, double& moment6) {
+  SingleSegments<kImpl>(origin, x0, x1, y0, slope, h, Accumulate{area2, moment6});
 }
 
 // Two pieces (alpha, beta) at levels ha, hb on [x0, x1]. A piece at level <= 0 is replaced by
 // the other one (the max of a piece with itself is the piece); none: nothing (zero widths).
-template <int kImpl>
-inline void PairSums(double origin, double x0, double x1, double alpha_a, double beta_a, double ha,
-                     double alpha_b, double beta_b, double hb, double& area2, double& moment6) {
+template <int kImpl, typename Sink>
+inline void PairSegments(double origin, double x0, double x1, double alpha_a, double beta_a,
+                         double ha, double alpha_b, double beta_b, double hb, Sink&& add) {
   const bool a_on = ha > 0.0, b_on = hb > 0.0;
   const ActivePiece a{a_on ? alpha_a : alpha_b, a_on ? beta_a : beta_b, a_on ? ha : hb,
                       TNorm::kMinimum};
@@ -618,12 +679,18 @@ inline void PairSums(double origin, double x0, double x1, double alpha_a, double
     const double t = dl / (dl - dr);
     const double xm = cross ? xl + t * (xr - xl) : xr;
     const double ym = cross ? al + t * (ar - al) : gr;
-    AddSegment(origin, xl, gl, xm, ym, area2, moment6);
-    AddSegment(origin, xm, ym, xr, gr, area2, moment6);
+    add(origin, xl, gl, xm, ym);
+    add(origin, xm, ym, xr, gr);
     xl = xr;
     al = ar;
     bl = br;
   }
+}
+template <int kImpl>
+inline void PairSums(double origin, double x0, double x1, double alpha_a, double beta_a, double ha,
+                     double alpha_b, double beta_b, double hb, double& area2, double& moment6) {
+  PairSegments<kImpl>(origin, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb,
+                      Accumulate{area2, moment6});
 }
 
 template <int kImpl>
@@ -637,16 +704,22 @@ void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v,
     const CInterval& in = intervals[k];
     const int count = in.piece_end - in.piece_begin;
     if (count == 0) continue;
+    // An interval whose pieces are all off adds only zero-width segments (exact zeros): one row
+    // skips it, the lanes cannot.
     if (count == 1) {
       const CPiece& p = pieces[in.piece_begin];
-      SingleSums<kImpl>(origin, in.x0, in.x1, p.alpha, p.beta, act[p.local_term], area2, moment6);
+      const double h = act[p.local_term];
+      if (h > 0.0) SingleSums<kImpl>(origin, in.x0, in.x1, p.alpha, p.beta, h, area2, moment6);
       continue;
     }
     if (count == 2) {
       const CPiece& pa = pieces[in.piece_begin];
       const CPiece& pb = pieces[in.piece_begin + 1];
-      PairSums<kImpl>(origin, in.x0, in.x1, pa.alpha, pa.beta, act[pa.local_term], pb.alpha,
-                      pb.beta, act[pb.local_term], area2, moment6);
+      const double ha = act[pa.local_term], hb = act[pb.local_term];
+      if (ha > 0.0 || hb > 0.0) {
+        PairSums<kImpl>(origin, in.x0, in.x1, pa.alpha, pa.beta, ha, pb.alpha, pb.beta, hb, area2,
+                        moment6);
+      }
       continue;
     }
     // Three or more pieces: the general interval walk.
@@ -669,6 +742,95 @@ void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v,
   *moment6_out = moment6;
 }
 
+// RowCentroid: the intervals of one row side by side. Each interval's segments are stored apart,
+// then added up in the order MergedCentroidSums() adds them (intervals with every piece off add
+// zero-width segments, exact zeros), so the sums have the same bits.
+template <int kImpl>
+__attribute__((always_inline)) inline void RowSingles(
+    double origin, int n, const double* __restrict x0, const double* __restrict x1,
+    const double* __restrict alpha, const double* __restrict beta, const double* __restrict h,
+    double* __restrict area2, double* __restrict moment6) {
+  n = n / kRowCentroidPad * kRowCentroidPad;  // whole vectors (the arrays are padded)
+#pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
+  for (int j = 0; j < n; ++j) {
+    SingleSegments<kImpl>(origin, x0[j], x1[j], alpha[j], beta[j], h[j],
+                          Store{area2 + j, moment6 + j, n});
+  }
+}
+template <int kImpl>
+__attribute__((always_inline)) inline void RowPairs(
+    double origin, int n, const double* __restrict x0, const double* __restrict x1,
+    const double* __restrict alpha_a, const double* __restrict beta_a, const double* __restrict ha,
+    const double* __restrict alpha_b, const double* __restrict beta_b, const double* __restrict hb,
+    double* __restrict area2, double* __restrict moment6) {
+  n = n / kRowCentroidPad * kRowCentroidPad;
+#pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
+  for (int j = 0; j < n; ++j) {
+    PairSegments<kImpl>(origin, x0[j], x1[j], alpha_a[j], beta_a[j], ha[j], alpha_b[j], beta_b[j],
+                        hb[j], Store{area2 + j, moment6 + j, n});
+  }
+}
+#define TERRAFIS_ROW_KERNELS(kImpl, Name)                                                         \
+  __attribute__((target_clones("avx2", "default"))) void RowSingles##Name(                        \
+      double origin, int n, const double* x0, const double* x1, const double* alpha,              \
+      const double* beta, const double* h, double* area2, double* moment6) {                      \
+    RowSingles<kImpl>(origin, n, x0, x1, alpha, beta, h, area2, moment6);                         \
+  }                                                                                               \
+  __attribute__((target_clones("avx2", "default"))) void RowPairs##Name(                          \
+      double origin, int n, const double* x0, const double* x1, const double* alpha_a,            \
+      const double* beta_a, const double* ha, const double* alpha_b, const double* beta_b,        \
+      const double* hb, double* area2, double* moment6) {                                         \
+    RowPairs<kImpl>(origin, n, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb, area2, moment6); \
+  }
+TERRAFIS_ROW_KERNELS(kClip, Clip)
+TERRAFIS_ROW_KERNELS(kScale, Scale)
+#undef TERRAFIS_ROW_KERNELS
+
+template <int kImpl>
+void RowCentroidSums(const RowCentroid& rc, const double* act, double origin, double* area2_out,
+                     double* moment6_out) {
+  constexpr int kS = kSingleSegments<kImpl>, kP = kPairSegments<kImpl>;
+  const int ns = static_cast<int>(rc.single_x0.size()), np = static_cast<int>(rc.pair_x0.size());
+  double hs[kRowCentroidMax], ha[kRowCentroidMax], hb[kRowCentroidMax];
+  double area[kS * kRowCentroidMax + kP * kRowCentroidMax];
+  double moment[kS * kRowCentroidMax + kP * kRowCentroidMax];
+  for (int j = 0; j < ns; ++j) hs[j] = act[rc.single_term[j]];
+  for (int j = 0; j < np; ++j) {
+    ha[j] = act[rc.pair_term_a[j]];
+    hb[j] = act[rc.pair_term_b[j]];
+  }
+  double* pair_area = area + kS * ns;
+  double* pair_moment = moment + kS * ns;
+  if constexpr (kImpl == kClip) {
+    if (ns) {
+      RowSinglesClip(origin, ns, rc.single_x0.data(), rc.single_x1.data(), rc.single_alpha.data(),
+                     rc.single_beta.data(), hs, area, moment);
+    }
+    if (np) {
+      RowPairsClip(origin, np, rc.pair_x0.data(), rc.pair_x1.data(), rc.pair_alpha_a.data(),
+                   rc.pair_beta_a.data(), ha, rc.pair_alpha_b.data(), rc.pair_beta_b.data(), hb,
+                   pair_area, pair_moment);
+    }
+  } else {
+    if (ns) {
+      RowSinglesScale(origin, ns, rc.single_x0.data(), rc.single_x1.data(), rc.single_alpha.data(),
+                      rc.single_beta.data(), hs, area, moment);
+    }
+    if (np) {
+      RowPairsScale(origin, np, rc.pair_x0.data(), rc.pair_x1.data(), rc.pair_alpha_a.data(),
+                    rc.pair_beta_a.data(), ha, rc.pair_alpha_b.data(), rc.pair_beta_b.data(), hb,
+                    pair_area, pair_moment);
+    }
+  }
+  double area2 = 0.0, moment6 = 0.0;
+  for (const std::int32_t i : rc.sum_index) {
+    area2 += area[i];
+    moment6 += moment[i];
+  }
+  *area2_out = area2;
+  *moment6_out = moment6;
+}
+
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   const double origin = co.min;  // moments about the range start, for accuracy
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
@@ -676,7 +838,12 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     // rather than per segment (a division per segment is what the integration would wait on).
     double area2 = 0.0, moment6 = 0.0;
     if (co.merged) {
-      if (co.merged_implication == TNorm::kMinimum)
+      const RowCentroid& rc = pd.row_centroids[&co - pd.out.data()];
+      if (rc.ok && co.merged_implication == TNorm::kMinimum)
+        RowCentroidSums<kClip>(rc, v.act + co.term_begin, origin, &area2, &moment6);
+      else if (rc.ok)
+        RowCentroidSums<kScale>(rc, v.act + co.term_begin, origin, &area2, &moment6);
+      else if (co.merged_implication == TNorm::kMinimum)
         MergedCentroidSums<kClip>(pd, co, v, origin, &area2, &moment6);
       else
         MergedCentroidSums<kScale>(pd, co, v, origin, &area2, &moment6);
@@ -920,17 +1087,7 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
     }
     if (sys.trapezoid_mus) {
-      // One row: branches on x cost less than the select form here (same values as the lanes).
-      const TrapezoidTable& tt = pd.trapezoids;
-      for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
-        const double x = v.values[tt.slot[m]];
-        if (tt.triangle[m] != 0.0) {
-          v.mu[m] = TermValue(pd, terms[pd.mus[m].term], x, v);
-        } else {
-          v.mu[m] = IsNaN(x) ? kNaN
-                             : tt.height[m] * TrapezoidShape(tt.a[m], tt.b[m], tt.c[m], tt.d[m], x);
-        }
-      }
+      TrapezoidDegrees(pd.trapezoids, sys.mu_begin, sys.mu_end, v.values, v.mu);
     } else {
       for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
         const CMu& mu = pd.mus[m];
@@ -946,15 +1103,18 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
     if (sys.plain_rules) {
       // min of two degrees, max into the term's clip level: selects, no branches.
       const CPlainRule* plain = pd.plain_rules.data();
+      const double* __restrict mu = v.mu;
+      double* __restrict act = v.act;
+      std::int32_t* __restrict fired = v.fired;
       for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
         const CPlainRule& rule = plain[r];
-        const double degree = rule.weight * FlMin(v.mu[rule.mu_a], v.mu[rule.mu_b]);
+        const double degree = rule.weight * FlMin(mu[rule.mu_a], mu[rule.mu_b]);
         recorder.Rule(r, degree);
         const bool fires = Fires(degree);
         const double d = fires ? degree : 0.0;  // clip levels are >= 0: 0 changes nothing
-        double& a = v.act[rule.act];
+        double& a = act[rule.act];
         a = d > a ? d : a;
-        v.fired[rule.output] |= static_cast<std::int32_t>(fires);
+        fired[rule.output] |= static_cast<std::int32_t>(fires);
       }
     }
     for (int r = sys.plain_rules ? sys.rule_end : sys.rule_begin; r < sys.rule_end; ++r) {

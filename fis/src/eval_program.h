@@ -118,6 +118,26 @@ struct Firing {
   double degree;
 };
 
+// One row's exact centroid of a merged max output whose intervals hold at most two pieces each:
+// the one-piece and the two-piece intervals as flat arrays, so that one row computes them side by
+// side (as the lanes compute rows side by side), then adds their segments up in interval order.
+// Derived from the intervals (rebuilt with them).
+struct RowCentroid {
+  bool ok = false;  // the output has this form
+  std::vector<double> single_x0, single_x1, single_alpha, single_beta;
+  std::vector<std::int32_t> single_term;  // local term of the piece
+  std::vector<double> pair_x0, pair_x1, pair_alpha_a, pair_beta_a, pair_alpha_b, pair_beta_b;
+  std::vector<std::int32_t> pair_term_a, pair_term_b;
+  std::vector<std::int32_t> order;  // the intervals in order: single j as j, pair j as ~j
+  // The sums of the singles' segments (segment k of single j at k * singles + j) then the pairs'
+  // (segment k of pair j at kSingle * singles + k * pairs + j): the order to add them in.
+  std::vector<std::int32_t> sum_index;
+};
+// At most this many one-piece (and two-piece) intervals per RowCentroid (stack buffers); the
+// arrays are padded to a multiple of kRowCentroidPad.
+inline constexpr int kRowCentroidMax = 64;
+inline constexpr int kRowCentroidPad = 4;
+
 struct COutput {
   std::int32_t system = 0;
   std::int32_t slot = 0;
@@ -182,6 +202,7 @@ struct ProgramData {
   std::vector<CInterval> intervals;
   std::vector<CPiece> pieces;
   std::vector<CSystem> systems;
+  std::vector<RowCentroid> row_centroids;  // per output
   // For Explain(): rule index -> (system, block) and the system/variable of each mu.
   std::vector<std::int32_t> rule_block;
   std::vector<std::int32_t> block_system;

@@ -172,6 +172,74 @@ bool LanesApply(const ProgramData& pd) {
   return !pd.systems.empty();
 }
 
+// The flat form of the exact centroid outputs one row evaluates side by side (RowCentroid), from
+// the intervals: built by the compiler and refreshed with the intervals.
+void BuildRowCentroids(ProgramData& pd) {
+  pd.row_centroids.assign(pd.out.size(), RowCentroid{});
+  for (std::size_t o = 0; o < pd.out.size(); ++o) {
+    const COutput& co = pd.out[o];
+    if (!co.enabled || co.weighted || !co.merged || co.resolution != 0 || co.dynamic_terms ||
+        co.defuzzifier != DefuzzifierType::kCentroid || co.aggregation != SNorm::kMaximum)
+      continue;
+    RowCentroid rc;
+    rc.ok = true;
+    for (int k = co.interval_begin; k < co.interval_end && rc.ok; ++k) {
+      const CInterval& in = pd.intervals[k];
+      const CPiece* p = pd.pieces.data() + in.piece_begin;
+      switch (in.piece_end - in.piece_begin) {
+        case 0:
+          break;  // adds nothing
+        case 1:
+          rc.order.push_back(static_cast<std::int32_t>(rc.single_x0.size()));
+          rc.single_x0.push_back(in.x0);
+          rc.single_x1.push_back(in.x1);
+          rc.single_alpha.push_back(p[0].alpha);
+          rc.single_beta.push_back(p[0].beta);
+          rc.single_term.push_back(p[0].local_term);
+          break;
+        case 2:
+          rc.order.push_back(~static_cast<std::int32_t>(rc.pair_x0.size()));
+          rc.pair_x0.push_back(in.x0);
+          rc.pair_x1.push_back(in.x1);
+          rc.pair_alpha_a.push_back(p[0].alpha);
+          rc.pair_beta_a.push_back(p[0].beta);
+          rc.pair_term_a.push_back(p[0].local_term);
+          rc.pair_alpha_b.push_back(p[1].alpha);
+          rc.pair_beta_b.push_back(p[1].beta);
+          rc.pair_term_b.push_back(p[1].local_term);
+          break;
+        default:
+          rc.ok = false;
+      }
+    }
+    // Padded to whole vectors (the padding's sums are computed and never read).
+    const auto pad = [](auto& vec) {
+      vec.resize((vec.size() + kRowCentroidPad - 1) / kRowCentroidPad * kRowCentroidPad);
+    };
+    for (auto* vec :
+         {&rc.single_x0, &rc.single_x1, &rc.single_alpha, &rc.single_beta, &rc.pair_x0, &rc.pair_x1,
+          &rc.pair_alpha_a, &rc.pair_beta_a, &rc.pair_alpha_b, &rc.pair_beta_b}) {
+      pad(*vec);
+    }
+    for (auto* vec : {&rc.single_term, &rc.pair_term_a, &rc.pair_term_b}) pad(*vec);
+    const int ns = static_cast<int>(rc.single_x0.size()), np = static_cast<int>(rc.pair_x0.size());
+    if (ns > kRowCentroidMax || np > kRowCentroidMax) rc.ok = false;
+    // Where each segment's sums are, in the order they are added.
+    const bool clip = co.merged_implication == TNorm::kMinimum;
+    const int single_segments = clip ? 2 : 1, pair_segments = clip ? 6 : 2;
+    for (const std::int32_t e : rc.order) {
+      if (e >= 0) {
+        for (int k = 0; k < single_segments; ++k) rc.sum_index.push_back(k * ns + e);
+      } else {
+        for (int k = 0; k < pair_segments; ++k) {
+          rc.sum_index.push_back(single_segments * ns + k * np + ~e);
+        }
+      }
+    }
+    if (rc.ok) pd.row_centroids[o] = std::move(rc);
+  }
+}
+
 // The flat trapezoid table of the membership degrees (eval_program.h), from pd.params: built by
 // the compiler and refreshed by UpdateTermParameters().
 void FillTrapezoidTable(ProgramData& pd) {
@@ -250,6 +318,7 @@ class Compiler {
       FillTrapezoidTable(*pd_);
       BuildPlainRules(*pd_);
       pd_->lanes = LanesApply(*pd_);
+      BuildRowCentroids(*pd_);
       Layout();
       ProgramData::Install(result.program, std::move(pd));
       result.ok = true;
@@ -947,6 +1016,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     pd.pieces = std::move(pieces);
     pd.out = std::move(out);
     pd.lanes = detail::LanesApply(pd);
+    detail::BuildRowCentroids(pd);
   }
   // The program's model records the parameters it now evaluates.
   for (std::size_t s = 0; s < tuned.systems.size(); ++s) {
