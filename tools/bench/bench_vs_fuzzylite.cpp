@@ -11,12 +11,15 @@
 //           piecewise linear so that exact applies.
 // After the runs a table prints evaluations per second and the ratio per system, with the
 // targets: >= 5x on Mamdani, >= 3x on Takagi-Sugeno (and hybrid/Tsukamoto, reported), >= 30x exact.
+// Ratios are of one row per Evaluate() call; the batch columns give the same rows through
+// EvaluateBatch() (8 rows side by side where the program has the lanes' form) for comparison.
 //
 //   ./build/tools/bench/bench_vs_fuzzylite [--benchmark_min_time=0.2]
 #include <benchmark/benchmark.h>
 #include <fl/Headers.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -188,6 +191,25 @@ void RunTerrafis(benchmark::State& state, const Model& model, const Rows& inputs
   state.SetItemsProcessed(state.iterations());
 }
 
+// The same rows through EvaluateBatch() (programs whose every system has the lanes' form are
+// evaluated 8 rows side by side there; others row by row), for the table's batch columns.
+void RunTerrafisBatch(benchmark::State& state, const Model& model, const Rows& inputs) {
+  const auto compiled = terrafis::fis::Compile(model);
+  const terrafis::fis::Program& program = compiled.program;
+  terrafis::fis::Scratch scratch(program);
+  terrafis::fis::State previous(program);
+  std::vector<double> flat;
+  for (const auto& row : inputs) flat.insert(flat.end(), row.begin(), row.end());
+  std::vector<double> out(inputs.size() * program.num_outputs());
+  for (auto _ : state) {
+    terrafis::fis::EvaluateBatch(program, flat.data(), inputs.size(), out.data(), scratch,
+                                 &previous);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(inputs.size()));
+}
+
 void RunFuzzylite(benchmark::State& state, const std::string& fll, const Rows& inputs) {
   std::unique_ptr<fl::Engine> engine(fl::FllImporter().fromString(fll));
   const std::size_t n_in = engine->numberOfInputVariables();
@@ -227,6 +249,9 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("fuzzylite/res100/" + c.name).c_str(), [&c](benchmark::State& s) {
       RunFuzzylite(s, c.fll100, c.inputs);
     });
+    benchmark::RegisterBenchmark(
+        ("terrafis-batch/res100/" + c.name).c_str(),
+        [&c](benchmark::State& s) { RunTerrafisBatch(s, c.res100, c.inputs); });
     if (c.exact) {
       benchmark::RegisterBenchmark(("terrafis/exact/" + c.name).c_str(), [&c](benchmark::State& s) {
         RunTerrafis(s, *c.exact, c.inputs);
@@ -234,6 +259,9 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(("fuzzylite/file/" + c.name).c_str(), [&c](benchmark::State& s) {
         RunFuzzylite(s, c.fll_file, c.inputs);
       });
+      benchmark::RegisterBenchmark(
+          ("terrafis-batch/exact/" + c.name).c_str(),
+          [&c](benchmark::State& s) { RunTerrafisBatch(s, *c.exact, c.inputs); });
     }
   }
   benchmark::Initialize(&argc, argv);
@@ -241,8 +269,11 @@ int main(int argc, char** argv) {
   Recorder recorder;
   benchmark::RunSpecifiedBenchmarks(&recorder);
 
-  std::printf("\n%-52s %-8s %14s %14s %8s %7s  %14s %8s %7s\n", "system", "kind", "terrafis/s",
-              "fuzzylite/s", "ratio", "target", "exact/s", "ratio", "target");
+  // The ratios and verdicts are those of one row per Evaluate() call; the batch columns (rows
+  // through EvaluateBatch(), 8 side by side where the program allows) are for information.
+  std::printf("\n%-52s %-7s %12s %12s %7s %5s %12s  %12s %12s %7s %5s %12s\n", "system", "kind",
+              "res100 1row", "fuzzylite", "ratio", "5x/3x", "batch", "exact 1row", "fl@file",
+              "ratio", "30x", "exact batch");
   int missed = 0;
   for (const Case& c : cases) {
     auto rate = [&](const std::string& key) {
@@ -255,17 +286,20 @@ int main(int argc, char** argv) {
     const double target = c.kind == "mamdani" ? 5 : 3;
     const bool ok = ratio >= target;
     missed += !ok;
-    std::printf("%-52s %-8s %14.0f %14.0f %7.1fx %6s", c.name.c_str(), c.kind.c_str(), ours, theirs,
-                ratio, ok ? "ok" : "MISS");
+    std::printf("%-52s %-7s %12.0f %12.0f %6.1fx %5s %12.0f", c.name.c_str(), c.kind.c_str(), ours,
+                theirs, ratio, ok ? "ok" : "MISS", rate("terrafis-batch/res100/"));
     const double exact = rate("terrafis/exact/"), file = rate("fuzzylite/file/");
     if (c.exact && exact > 0 && file > 0) {
       const bool exact_ok = exact / file >= 30;
       missed += !exact_ok;
-      std::printf("  %14.0f %7.1fx %7s", exact, exact / file, exact_ok ? "ok" : "MISS");
+      std::printf("  %12.0f %12.0f %6.1fx %5s %12.0f", exact, file, exact / file,
+                  exact_ok ? "ok" : "MISS", rate("terrafis-batch/exact/"));
     }
     std::printf("\n");
   }
   std::printf(
+      "evaluations/s; \"1row\": one row per Evaluate() call (the ratios and verdicts), \"batch\": "
+      "the same rows through EvaluateBatch() (8 rows side by side where the program allows).\n"
       "targets: >= 5x fuzzylite on Mamdani, >= 3x on Takagi-Sugeno and hybrid, >= 30x "
       "exact vs fuzzylite at the file's resolution; %d missed\n",
       missed);
