@@ -209,6 +209,65 @@ __attribute__((target_clones("avx2", "default"))) void CentroidSums(const double
 
 // ----- sampled (resolution N) defuzzification, as fuzzylite 6 samples -----
 
+// Calls f with a function object returning `norm` as a constant, so that a loop in f over
+// ApplyTNorm()/ApplySNorm() has its dispatch folded away.
+template <TNorm kNorm>
+struct TNormConstant {
+  constexpr TNorm operator()() const { return kNorm; }
+};
+template <SNorm kNorm>
+struct SNormConstant {
+  constexpr SNorm operator()() const { return kNorm; }
+};
+template <typename F>
+void WithTNorm(TNorm norm, F&& f) {
+  switch (norm) {
+    case TNorm::kMinimum:
+      return f(TNormConstant<TNorm::kMinimum>{});
+    case TNorm::kAlgebraicProduct:
+      return f(TNormConstant<TNorm::kAlgebraicProduct>{});
+    case TNorm::kBoundedDifference:
+      return f(TNormConstant<TNorm::kBoundedDifference>{});
+    case TNorm::kDrasticProduct:
+      return f(TNormConstant<TNorm::kDrasticProduct>{});
+    case TNorm::kEinsteinProduct:
+      return f(TNormConstant<TNorm::kEinsteinProduct>{});
+    case TNorm::kHamacherProduct:
+      return f(TNormConstant<TNorm::kHamacherProduct>{});
+    case TNorm::kNilpotentMinimum:
+      return f(TNormConstant<TNorm::kNilpotentMinimum>{});
+    case TNorm::kNone:
+      break;
+  }
+  return f(TNormConstant<TNorm::kNone>{});
+}
+template <typename F>
+void WithSNorm(SNorm norm, F&& f) {
+  switch (norm) {
+    case SNorm::kMaximum:
+      return f(SNormConstant<SNorm::kMaximum>{});
+    case SNorm::kAlgebraicSum:
+      return f(SNormConstant<SNorm::kAlgebraicSum>{});
+    case SNorm::kBoundedSum:
+      return f(SNormConstant<SNorm::kBoundedSum>{});
+    case SNorm::kDrasticSum:
+      return f(SNormConstant<SNorm::kDrasticSum>{});
+    case SNorm::kEinsteinSum:
+      return f(SNormConstant<SNorm::kEinsteinSum>{});
+    case SNorm::kHamacherSum:
+      return f(SNormConstant<SNorm::kHamacherSum>{});
+    case SNorm::kNilpotentMaximum:
+      return f(SNormConstant<SNorm::kNilpotentMaximum>{});
+    case SNorm::kNormalizedSum:
+      return f(SNormConstant<SNorm::kNormalizedSum>{});
+    case SNorm::kUnboundedSum:
+      return f(SNormConstant<SNorm::kUnboundedSum>{});
+    case SNorm::kNone:
+      break;
+  }
+  return f(SNormConstant<SNorm::kNone>{});
+}
+
 void AggregateSampled(const ProgramData& pd, const COutput& co, const View& v) {
   const int n = co.resolution;
   double* y = v.buffer;
@@ -229,15 +288,24 @@ void AggregateSampled(const ProgramData& pd, const COutput& co, const View& v) {
   }
   const int count = v.count[&co - pd.out.data()];
   const Firing* firings = v.firings + co.firing_offset;
+  double* activated = v.buffer + n;  // the activated term's samples
   for (int f = 0; f < count; ++f) {
     const Firing& firing = firings[f];
     const CTerm& term = pd.terms[pd.out_terms[co.term_begin + firing.local_term]];
     const bool dynamic = term.type == TermType::kLinear || term.type == TermType::kFunction;
-    const double* table = tables + firing.local_term * n;
-    for (int i = 0; i < n; ++i) {
-      const double mu = dynamic ? TermValue(pd, term, xs[i], v) : table[i];
-      y[i] = ApplySNorm(co.aggregation, y[i], Implication(firing.implication, mu, firing.degree));
+    const double* mu = tables + firing.local_term * n;
+    if (dynamic) {
+      for (int i = 0; i < n; ++i) activated[i] = TermValue(pd, term, xs[i], v);
+      mu = activated;
     }
+    // Implication(t, mu, degree) is ApplyTNorm(t, mu, degree) for every t: one loop per norm
+    // rather than a dispatch per sample.
+    WithTNorm(firing.implication, [&](auto t) {
+      for (int i = 0; i < n; ++i) activated[i] = ApplyTNorm(t(), mu[i], firing.degree);
+    });
+    WithSNorm(co.aggregation, [&](auto s) {
+      for (int i = 0; i < n; ++i) y[i] = ApplySNorm(s(), y[i], activated[i]);
+    });
   }
 }
 

@@ -865,7 +865,8 @@ class Compiler {
     pd_->off_fired = take(sizeof(std::int32_t) * pd_->out.size());
     pd_->off_count = take(sizeof(std::int32_t) * pd_->out.size());
     pd_->off_firings = take(sizeof(Firing) * static_cast<std::size_t>(firing_total_));
-    pd_->off_buffer = take(sizeof(double) * static_cast<std::size_t>(pd_->max_resolution));
+    // Sampled outputs: the aggregated set and one activated term.
+    pd_->off_buffer = take(sizeof(double) * 2 * static_cast<std::size_t>(pd_->max_resolution));
     pd_->off_points = take(sizeof(double) * 2 * static_cast<std::size_t>(max_polyline_));
     // Lanes: values, degrees, clip levels, fired flags and defuzzified values of kLanes rows.
     pd_->off_lanes =
