@@ -224,6 +224,8 @@ void BuildRowCentroids(ProgramData& pd) {
     for (auto* vec : {&rc.single_term, &rc.pair_term_a, &rc.pair_term_b}) pad(*vec);
     const int ns = static_cast<int>(rc.single_x0.size()), np = static_cast<int>(rc.pair_x0.size());
     if (ns > kRowCentroidMax || np > kRowCentroidMax) rc.ok = false;
+    // With one or two intervals, walking them in order costs less than the side-by-side setup.
+    if (rc.order.size() < 3) rc.ok = false;
     // Where each segment's sums are, in the order they are added.
     const bool clip = co.merged_implication == TNorm::kMinimum;
     const int single_segments = clip ? 2 : 1, pair_segments = clip ? 6 : 2;
