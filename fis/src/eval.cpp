@@ -1176,10 +1176,16 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       std::int32_t* __restrict fired = v.fired;
       for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
         const CPlainRule& rule = plain[r];
-        const double degree = rule.weight * FlMin(mu[rule.mu_a], mu[rule.mu_b]);
+        // FlMin(a, b), in the form that compiles to a min instruction rather than a branch.
+        const double ma = mu[rule.mu_a], mb = mu[rule.mu_b];
+        const double b_or_a = IsNaN(mb) ? ma : mb;
+        const double degree = rule.weight * (ma < b_or_a ? ma : b_or_a);
         recorder.Rule(r, degree);
         const bool fires = Fires(degree);
-        const double d = fires ? degree : 0.0;  // clip levels are >= 0: 0 changes nothing
+        // degree or 0 (clip levels are >= 0: 0 changes nothing; a NaN degree does not fire and
+        // gives NaN here, which the max below ignores as it ignores 0), as a product rather than a
+        // select, which the compiler would make a branch on random inputs.
+        const double d = degree * static_cast<double>(fires);
         double& a = act[rule.act];
         a = d > a ? d : a;
         fired[rule.output] |= static_cast<std::int32_t>(fires);
@@ -1192,9 +1198,18 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         case CRule::kSingle:
           antecedent = v.mu[rule.mu_a];
           break;
-        case CRule::kMinOfTwo:
-          antecedent = FlMin(v.mu[rule.mu_a], v.mu[rule.mu_b]);
+        case CRule::kMinOfTwo: {
+          const double ma = v.mu[rule.mu_a], mb = v.mu[rule.mu_b];
+          const double b_or_a = IsNaN(mb) ? ma : mb;  // FlMin(ma, mb) without a branch
+          antecedent = ma < b_or_a ? ma : b_or_a;
           break;
+        }
+        case CRule::kMaxOfTwo: {
+          const double ma = v.mu[rule.mu_a], mb = v.mu[rule.mu_b];
+          const double b_or_a = IsNaN(mb) ? ma : mb;  // FlMax(ma, mb) without a branch
+          antecedent = ma > b_or_a ? ma : b_or_a;
+          break;
+        }
         case CRule::kProdOfTwo:
           antecedent = v.mu[rule.mu_a] * v.mu[rule.mu_b];
           break;
@@ -1204,13 +1219,17 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       }
       const double degree = rule.weight * antecedent;
       recorder.Rule(r, degree);
-      if (!Fires(degree)) continue;
+      const bool fires = Fires(degree);
       if (rule.plain_act >= 0) {  // one unhedged consequent on a merged max output
+        // FlMax(a, degree) when it fires, without a branch on whether it does: as in the plain
+        // rules, a degree that does not fire becomes 0 or NaN, which the max ignores.
         double& a = v.act[rule.plain_act];
-        a = FlMax(a, degree);
-        v.fired[rule.plain_output] = 1;
+        const double d = degree * static_cast<double>(fires);
+        a = d > a ? d : a;
+        v.fired[rule.plain_output] |= static_cast<std::int32_t>(fires);
         continue;
       }
+      if (!fires) continue;
       for (int c = rule.consequent_begin; c < rule.consequent_end; ++c) {
         const CConsequent& cons = pd.consequents[c];
         if (cons.plain_max) {

@@ -596,6 +596,11 @@ class Compiler {
         r->mu_a = op[0].index;
         r->mu_b = op[1].index;
       }
+    } else if (n == 3 && op[0].code == COp::kLoadMu && op[1].code == COp::kLoadMu &&
+               op[2].code == COp::kOr && static_cast<SNorm>(op[2].sub) == SNorm::kMaximum) {
+      r->fast = CRule::kMaxOfTwo;
+      r->mu_a = op[0].index;
+      r->mu_b = op[1].index;
     }
   }
   void ClassifyRule(CRule* r) const { ClassifyRule(r, pd_->ops); }
