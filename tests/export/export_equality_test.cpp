@@ -92,7 +92,10 @@ TEST_P(GeneratedCode, CompilesCleanAndEqualsTheEngineOnEverySystem) {
     ASSERT_TRUE(p.loaded.ok) << c.name << ": " << p.loaded.error;
     p.compiled = Compile(p.loaded.model);
     ASSERT_TRUE(p.compiled.ok) << c.name << ": " << FormatAll(p.compiled.diagnostics);
-    p.prefix = "gen_" + c.name;
+    // A prefix per variant: the C++ headers' tables are inline variables, whose names do not
+    // carry their type, so a float and a double header of one prefix loaded into one process
+    // would share one table (an ODR violation; the dynamic linker binds them as unique symbols).
+    p.prefix = "gen_" + std::string(variant.name) + "_" + c.name;
     ExportOptions options;
     options.language = variant.language;
     options.single_precision = variant.single;
