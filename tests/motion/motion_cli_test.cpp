@@ -9,6 +9,8 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+
+#include <unistd.h>
 #include <vector>
 
 #include "terrafis/terrain/image.h"
@@ -58,18 +60,24 @@ std::vector<std::string> Lines(const std::string& text) {
 // Frames of the shipped sparse grassland, rendered once for all tests of this file.
 class MotionCliTest : public ::testing::Test {
  protected:
+  // One folder per process: ctest runs every test of the suite as its own process, in parallel.
   static void SetUpTestSuite() {
-    dir_ = fs::path(TERRAFIS_BINARY_DIR) / "motion_cli_test_tmp";
+    dir_ = fs::path(TERRAFIS_BINARY_DIR) /
+           ("motion_cli_test_tmp_" + std::to_string(static_cast<long>(::getpid())));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     const Result r = RunCli(dir_, {"sim", "render", "grassland_sparse", "--frames", "16",
                                    "--no-depth", "--no-masks", "--out", "frames"});
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    render_error_ = r.exit_code == 0 ? "" : "sim render failed: " + r.err;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
+  // A failed render fails every test (a failure in SetUpTestSuite would only skip them).
+  void SetUp() override { ASSERT_EQ(render_error_, ""); }
   static fs::path dir_;
+  static std::string render_error_;
 };
 fs::path MotionCliTest::dir_;
+std::string MotionCliTest::render_error_;
 
 TEST_F(MotionCliTest, PrintsEachDecision) {
   const Result r = RunCli(dir_, {"motion", "frames"});
