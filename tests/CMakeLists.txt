@@ -63,10 +63,10 @@ if(TARGET motion_tests)
   target_compile_definitions(motion_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(motion_tests terrafis)
 endif()
-# The full closed-loop sweep (20 seeds of each grassland scenario, three controllers): hours of
+# The full closed-loop sweep (20 seeds of each grassland scenario, four controllers): an hour of
 # rendering on two cores, so only with `ctest -L report`.
 add_test(NAME motion_sweep COMMAND ${TERRAFIS_SOURCE_DIR}/tools/motion_sweep.sh
-  $<TARGET_FILE:terrafis> ${CMAKE_BINARY_DIR}/motion_sweep 20 60)
+  $<TARGET_FILE:terrafis> ${CMAKE_BINARY_DIR}/motion_sweep 20 30)
 set_tests_properties(motion_sweep PROPERTIES LABELS report TIMEOUT 36000)
 terrafis_test_area(follow_tests ${CMAKE_CURRENT_SOURCE_DIR}/follow terrafis::terrain)
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary

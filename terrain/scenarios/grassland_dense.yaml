@@ -21,6 +21,13 @@ rocks:
   min_diameter: 0.05
   max_diameter: 0.25
 obstacles:
+  # The obstacle on the way: a drum 5-8 m ahead within 0.8 m of the straight line to the goal,
+  # so that driving straight meets it in most seeds (as in Ravari et al. 2009, Fig. 6, where the
+  # robot has to steer around what stands in its way). It is listed first so that the others keep
+  # their spacing from it; with a 0.39 m robot radius a drum of radius 0.25-0.4 blocks a straight
+  # drive when it stands within 0.64-0.79 m of the line. Drives of 30 s at 0.3 m/s (9 m) reach it.
+  - {type: cylinder, count: 1, radius_min: 0.25, radius_max: 0.4, height_min: 1.5, height_max: 2.5,
+     region: [-21, -18, -0.8, 0.8], min_spacing: 4, keep_clear: 4}
   - {type: tree, count: 28, radius_min: 0.15, radius_max: 0.3, height_min: 3, height_max: 6,
      region: [-22, 24, -16, 16], min_spacing: 2.5, keep_clear: 4}
   - {type: cylinder, count: 14, radius_min: 0.25, radius_max: 0.4, height_min: 1.5, height_max: 2.5,

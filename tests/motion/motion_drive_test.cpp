@@ -11,12 +11,16 @@
 namespace terrafis::terrain {
 namespace {
 
+// Every drive ends at its first collision, as in tools/motion_sweep.sh. The blind baseline needs
+// no pictures, so it renders one frame per second (its motion is stepped the same way).
 DriveReport Drive(const std::string& scenario, std::uint64_t seed, const std::string& controller,
                   const ControllerOptions& options, double seconds) {
   DriveOptions o;
   o.scenario = scenario;
   o.seed = seed;
   o.time_limit = seconds;
+  o.stop_on_collision = true;
+  if (controller == "straight") o.frame_rate = 1;
   std::string error;
   auto c = MakeController(controller, options, &error);
   EXPECT_NE(c, nullptr) << error;
@@ -26,6 +30,10 @@ DriveReport Drive(const std::string& scenario, std::uint64_t seed, const std::st
   }
   return report;
 }
+
+// The extensions the sweep evaluates (README "motion"; tools/motion_sweep.sh EXTENSIONS).
+const ControllerOptions kExtended = {
+    {"tie_break", "true"}, {"max_rotation_deg", "3"}, {"column_smoothing", "0.5"}};
 
 TEST(MotionDrive, ControllerIsInTheTable) {
   const std::vector<std::string> names = ControllerNames();
@@ -44,11 +52,10 @@ class MotionDriveSeeds : public ::testing::TestWithParam<Case> {};
 
 TEST_P(MotionDriveSeeds, AvoidsWhatTheStraightBaselineHits) {
   const Case c = GetParam();
-  // Long enough for the baseline to reach its first obstacle (28 s on dense seed 1) and for the
-  // navigator to drive past it; short enough for the normal suite (two drives of 350 frames).
-  const double seconds = 35;
+  // The sweep's drive length: the drum on the way stands 5-8 m ahead (9 m at 0.3 m/s).
+  const double seconds = 30;
   const DriveReport straight = Drive(c.scenario, c.seed, "straight", {{"speed", "0.3"}}, seconds);
-  const DriveReport motion = Drive(c.scenario, c.seed, "motion", {}, seconds);
+  const DriveReport motion = Drive(c.scenario, c.seed, "motion", kExtended, seconds);
   EXPECT_GT(straight.collisions, 0) << straight.BriefReport();
   EXPECT_EQ(motion.collisions, 0) << motion.BriefReport();
   EXPECT_GT(motion.distance, 0.8 * 0.3 * seconds) << motion.BriefReport();  // it kept driving
@@ -56,7 +63,8 @@ TEST_P(MotionDriveSeeds, AvoidsWhatTheStraightBaselineHits) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Grassland, MotionDriveSeeds,
-                         ::testing::Values(Case{"grassland_dense", 1}));
+                         ::testing::Values(Case{"grassland_sparse", 1},
+                                           Case{"grassland_dense", 1}));
 
 }  // namespace
 }  // namespace terrafis::terrain

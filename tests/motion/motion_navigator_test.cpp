@@ -66,6 +66,25 @@ TEST(MotionRules, SteeringTurnsTowardTheBetterSide) {
   EXPECT_NEAR(steering.Eval(0, 0), 0.0, 1e-12);
 }
 
+// The alternative completion of Table II: the paper's 7 rules as in motion_steering.rules, the
+// open cells turning away from the worse side.
+TEST(MotionRules, AvoidingSteeringTurnsAwayFromTheWorseSide) {
+  Fis paper = Load("motion_steering.rules");
+  Fis avoid = Load("motion_steering_avoid.rules");
+  // NB/Z (left much worse, right as the middle): straight in the paper's completion, PS = +0.5
+  // (right) here; its mirror image Z/NB -> NS = -0.5.
+  EXPECT_NEAR(paper.Eval(-0.5, 0), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(avoid.Eval(-0.5, 0), 0.5);
+  EXPECT_DOUBLE_EQ(avoid.Eval(0, -0.5), -0.5);
+  // NS/Z (both full at -0.1, 0) -> PS.
+  EXPECT_DOUBLE_EQ(avoid.Eval(-0.1, 0), 0.5);
+  // Cells that are Table II's own give the same in both files: PB/Z -> NB, NS/PS -> PS,
+  // PS/PS -> Z, NS/NS -> Z.
+  for (const auto& [a, b] : std::vector<std::pair<double, double>>{
+           {0.8, 0}, {-0.1, 0.1}, {0.1, 0.1}, {-0.1, -0.1}, {0, 0}})
+    EXPECT_NEAR(avoid.Eval(a, b), paper.Eval(a, b), 1e-12) << a << ", " << b;
+}
+
 // A flat grass world with one tall obstacle ahead, to the right (side < 0) or left (side > 0).
 // The ground is one material (no seeded sand patches), so that the left and right cases are
 // mirror images up to the grass texture: with the obstacle in the middle column both side columns
@@ -101,13 +120,15 @@ struct DriveSummary {
   int decisions = 0;
   double rotation_sum = 0;
   double last_left = 0, last_right = 0;
+  int tie_broken = 0;
+  int both_sides_better = 0;  // decisions where S_L and S_R both beat S_M by > 0.05
 };
 
 // Drives straight at 0.3 m/s for `frames` frames at 10 Hz, feeding the navigator.
-DriveSummary DriveStraightAt(double side, int frames) {
+DriveSummary DriveStraightAt(double side, int frames, const MotionNavigatorOptions& options = {}) {
   auto sim = ObstacleWorld(side);
   std::string error;
-  auto nav = MotionNavigator::Create(MotionNavigatorOptions(), &error);
+  auto nav = MotionNavigator::Create(options, &error);
   EXPECT_NE(nav, nullptr) << error;
   DriveSummary s;
   for (int i = 0; i < frames; ++i) {
@@ -122,6 +143,10 @@ DriveSummary DriveStraightAt(double side, int frames) {
       s.rotation_sum += step.rotation_deg;
       s.last_left = step.column_score[0];
       s.last_right = step.column_score[2];
+      if (step.tie_broken) ++s.tie_broken;
+      if (step.column_score[0] - step.column_score[1] > 0.05 &&
+          step.column_score[2] - step.column_score[1] > 0.05)
+        ++s.both_sides_better;
     }
     sim->Step({0.3, 0}, 0.1);
   }
@@ -143,6 +168,22 @@ TEST(MotionNavigator, SteersAwayFromAnObstacleOnTheLeft) {
   EXPECT_EQ(s.decisions, 25);
   EXPECT_GT(s.rotation_sum, 0) << "should turn right";
   EXPECT_GT(s.last_right, s.last_left);
+}
+
+// An obstacle dead ahead: both side columns beat the middle one. Table II (PS/PS -> Z) keeps the
+// paper's navigator nearly straight; the tie-break (an option) turns it by MAX_ROTATION per
+// decision toward one side while the middle stays the worst column.
+TEST(MotionNavigator, TieBreakTurnsAtAnObstacleDeadAhead) {
+  const DriveSummary paper = DriveStraightAt(0, 60);
+  MotionNavigatorOptions o;
+  o.tie_break = true;
+  const DriveSummary tie = DriveStraightAt(0, 60, o);
+  EXPECT_EQ(paper.tie_broken, 0);
+  EXPECT_GT(paper.both_sides_better, 0) << "the obstacle should darken the middle column";
+  // The drive is open loop (straight), so both see the same frames; every decision where both
+  // sides beat the middle by the margin and FIS 2 said less than half a degree is a tie-break.
+  EXPECT_GT(tie.tie_broken, 0);
+  EXPECT_GT(std::abs(tie.rotation_sum), std::abs(paper.rotation_sum) + 0.5 * tie.tie_broken);
 }
 
 TEST(MotionNavigator, ImuDiscountSkipsTiltingFrames) {

@@ -63,7 +63,7 @@ TEST(MotionOptions, BadValuesAndUnknownKeysAreErrors) {
 
 TEST(MotionOptions, EveryKeyIsListedOnce) {
   const std::vector<std::string> keys = MotionOptionKeys();
-  EXPECT_EQ(keys.size(), 24u);
+  EXPECT_EQ(keys.size(), 27u);
   for (std::size_t i = 0; i < keys.size(); ++i)
     for (std::size_t j = i + 1; j < keys.size(); ++j) EXPECT_NE(keys[i], keys[j]);
 }

@@ -38,6 +38,7 @@ class MotionController : public Controller {
     if (step.redetected) ++redetections_;
     if (step.decided) {
       ++decisions_;
+      if (step.tie_broken) ++tie_breaks_;
       const double r = step.rotation_deg;
       abs_rotation_ += std::abs(r);
       const int sign = r > 1e-9 ? 1 : (r < -1e-9 ? -1 : 0);
@@ -60,15 +61,11 @@ class MotionController : public Controller {
   std::map<std::string, double> Statistics() const override {
     const double f = frames_ > 0 ? frames_ : 1;
     const double d = decisions_ > 0 ? decisions_ : 1;
-    return {{"decisions", decisions_},
-            {"left_decisions", left_},
-            {"right_decisions", right_},
-            {"turn_reversals", reversals_},
-            {"mean_abs_rotation_deg", abs_rotation_ / d},
-            {"discounted_frames", discounted_},
-            {"redetections", redetections_},
-            {"mean_tracks", tracks_ / f},
-            {"mean_remembered", remembered_ / f}};
+    return {{"decisions", decisions_},          {"left_decisions", left_},
+            {"right_decisions", right_},        {"turn_reversals", reversals_},
+            {"tie_breaks", tie_breaks_},        {"mean_abs_rotation_deg", abs_rotation_ / d},
+            {"discounted_frames", discounted_}, {"redetections", redetections_},
+            {"mean_tracks", tracks_ / f},       {"mean_remembered", remembered_ / f}};
   }
 
  private:
@@ -76,6 +73,7 @@ class MotionController : public Controller {
   double last_time_ = -1;
   int last_sign_ = 0;
   double frames_ = 0, decisions_ = 0, left_ = 0, right_ = 0, reversals_ = 0, abs_rotation_ = 0;
+  double tie_breaks_ = 0;
   double discounted_ = 0, redetections_ = 0, tracks_ = 0, remembered_ = 0;
 };
 

@@ -254,6 +254,7 @@ std::string MotionStepJson(const MotionStep& step, const std::vector<MotionFeatu
   j["S_R"] = step.column_score[2];
   j["counts"] = step.column_count;
   j["rotation_deg"] = step.rotation_deg;
+  j["tie_broken"] = step.tie_broken;
   if (features) {
     nlohmann::json list = nlohmann::json::array();
     for (const MotionFeature& f : *features) {

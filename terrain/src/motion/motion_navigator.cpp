@@ -108,6 +108,9 @@ struct MotionNavigator::Impl {
   double gyro_pitch = 0;  // integrated pitch rate since the start (rad)
   double last_time = -1;
   double steering_scale = 1;  // rules' rotation units -> degrees
+  std::array<double, 3> smoothed_columns{0, 0, 0};
+  bool has_smoothed_columns = false;
+  int last_turn_sign = 0;  // side of the last non-zero decision (+1 right, -1 left)
 
   void MakeTracker() {
     FeatureTrackerOptions t;
@@ -209,6 +212,8 @@ void MotionNavigator::Reset() {
   m.decision_pending = false;
   m.gyro_pitch = 0;
   m.last_time = -1;
+  m.has_smoothed_columns = false;
+  m.last_turn_sign = 0;
 }
 
 const MotionNavigatorOptions& MotionNavigator::options() const { return impl_->options; }
@@ -338,6 +343,16 @@ const MotionStep& MotionNavigator::Update(const Image8& frame, const MotionSenso
     step.column_score[c] = step.column_count[c] >= o.min_column_features
                                ? sum[c] / step.column_count[c]
                                : o.empty_column_score;
+  // The paper feeds each frame's means; smoothing (an option) averages them over frames, and the
+  // step reports what FIS 2 sees.
+  if (o.column_smoothing < 1 && !step.discounted) {
+    if (!m.has_smoothed_columns) m.smoothed_columns = step.column_score;
+    for (int c = 0; c < 3; ++c)
+      m.smoothed_columns[c] = (1 - o.column_smoothing) * m.smoothed_columns[c] +
+                              o.column_smoothing * step.column_score[c];
+    m.has_smoothed_columns = true;
+  }
+  if (o.column_smoothing < 1 && m.has_smoothed_columns) step.column_score = m.smoothed_columns;
 
   // Fuzzy system 2: a decision every decision_interval frames, none while initialising; a
   // decision that falls on a discounted frame waits for the next steady one.
@@ -355,6 +370,17 @@ const MotionStep& MotionNavigator::Update(const Image8& frame, const MotionSenso
     fis::Evaluate(m.steering.program, in, out.data(), *m.steering.scratch);
     const double r = out[m.steering.output];
     step.rotation_deg = std::isfinite(r) ? r * m.steering_scale : 0;
+    const double left_gain = in[m.steering.input_a], right_gain = in[m.steering.input_b];
+    if (o.tie_break && left_gain > o.tie_break_margin && right_gain > o.tie_break_margin &&
+        std::abs(step.rotation_deg) < 0.5 * o.max_rotation_deg) {
+      int side = m.last_turn_sign != 0 ? m.last_turn_sign : 1;
+      if (std::abs(left_gain - right_gain) >= 0.5 * o.tie_break_margin)
+        side = right_gain > left_gain ? 1 : -1;
+      step.rotation_deg = side * o.max_rotation_deg;
+      step.tie_broken = true;
+    }
+    if (step.rotation_deg > 1e-9) m.last_turn_sign = 1;
+    if (step.rotation_deg < -1e-9) m.last_turn_sign = -1;
     step.decided = true;
     m.decision_pending = false;
     m.frames_since_decision = 0;

@@ -37,6 +37,9 @@ const std::vector<Key>& Keys() {
       {"frame_rate", &Options::frame_rate},
       {"min_column_features", &Options::min_column_features},
       {"empty_column_score", &Options::empty_column_score},
+      {"column_smoothing", &Options::column_smoothing},
+      {"tie_break", &Options::tie_break},
+      {"tie_break_margin", &Options::tie_break_margin},
       {"scoring_rules", &Options::scoring_rules},
       {"steering_rules", &Options::steering_rules},
       {"imu_discount", &Options::imu_discount},
@@ -128,6 +131,10 @@ bool MotionNavigatorOptions::IsValid(std::string* why) const {
   if (min_column_features < 1) return fail("min_column_features must be at least 1");
   if (!(empty_column_score >= 0 && empty_column_score <= 1))
     return fail("empty_column_score must be in [0, 1]");
+  if (!(column_smoothing > 0 && column_smoothing <= 1))
+    return fail("column_smoothing must be in (0, 1]");
+  if (!(tie_break_margin >= 0 && tie_break_margin <= 1))
+    return fail("tie_break_margin must be in [0, 1]");
   if (!(imu_max_rate_deg > 0)) return fail("imu_max_rate_deg must be > 0");
   if (!(hfov_deg > 1 && hfov_deg < 179)) return fail("hfov_deg must be in (1, 179)");
   if (memory_frames < 1) return fail("memory_frames must be at least 1");

@@ -54,6 +54,18 @@ struct MotionNavigatorOptions {
   double frame_rate = 10;       // frames per second (turns rotation per decision into a rate)
   int min_column_features = 3;  // a column with fewer scored features gets empty_column_score
   double empty_column_score = 0.5;
+  // Beyond the paper (off = the paper's behaviour). Column smoothing: the column means fed to
+  // FIS 2 are an exponential average over frames with this weight of the newest (1 = none), so
+  // that one frame's noisy mean does not flip the turn.
+  double column_smoothing = 1;
+  // Tie-break for Table II's PS/PS -> Z: with an obstacle dead ahead both side columns score
+  // better than the middle by about the same amount and the paper's rules keep the robot
+  // straight. With tie_break, when both S_L - S_M and S_R - S_M exceed tie_break_margin and FIS 2
+  // asks for less than half of MAX_ROTATION, the robot turns by MAX_ROTATION toward the better
+  // side, or, when the two differ by less than tie_break_margin / 2, toward the side it turned to
+  // last (right if it never turned), so that it commits to one way around the obstacle.
+  bool tie_break = false;
+  double tie_break_margin = 0.05;
   std::string scoring_rules;   // "" = the shipped rules/motion_scoring.rules (embedded)
   std::string steering_rules;  // "" = the shipped rules/motion_steering.rules (embedded)
   // IMU (beyond the paper). Discount: a frame whose |pitch rate| or |roll rate| exceeds the limit
@@ -127,6 +139,7 @@ struct MotionStep {
   std::array<double, 3> column_score{0, 0, 0};  // S_L, S_M, S_R (after empty_column_score)
   std::array<int, 3> column_count{0, 0, 0};     // scored features per column
   double rotation_deg = 0;  // the last decision's rotation (held between decisions)
+  bool tie_broken = false;  // this decision came from the tie-break, not FIS 2
   // This frame's cost (thread CPU time) per stage.
   double tracking_seconds = 0, scoring_seconds = 0, steering_seconds = 0;
 };
