@@ -6,6 +6,7 @@
 # reversals: the zigzag statistics), the colliding seeds of each, and writes each run's
 # report.json, path.csv and top_view.png under OUT_DIR.
 #
+#   [VARIANTS="straight paper extended memory"] \
 #   tools/motion_sweep.sh TERRAFIS_BINARY OUT_DIR [SEEDS=20] [SECONDS=30] [JOBS=1]
 #
 # Every run ends at its first collision (--stop-on-collision): a run counts as collision-free or
@@ -26,9 +27,15 @@ seconds=${4:-30}
 jobs=${5:-1}
 mkdir -p "$out"
 
-# The extensions beyond Ravari et al. (2009), README "motion": the tie-break for Table II's
-# PS/PS -> Z, MAX_ROTATION scaled up for 0.3 m/s (the paper drove 5 cm/s), column smoothing.
-EXTENSIONS="tie_break=true max_rotation_deg=3 column_smoothing=0.5"
+# The extensions beyond Ravari et al. (2009), README "motion": the avoiding completion of Table
+# II's open cells, the tie-break for its PS/PS -> Z, MAX_ROTATION 3 degrees for 0.3 m/s (the
+# paper drove 5 cm/s), column smoothing, and the gyro's pitch correction (the paper's remedy for
+# camera tilt on bumps).
+rules_dir=$(cd "$(dirname "$0")/../rules" && pwd)
+EXTENSIONS="steering_rules=$rules_dir/motion_steering_avoid.rules tie_break=true max_rotation_deg=3"
+EXTENSIONS+=" column_smoothing=0.5 pitch_correction=true"
+# Which variants to drive (all four by default).
+VARIANTS=${VARIANTS:-straight paper extended memory}
 
 run_one() {  # scenario seed variant
   local scenario=$1 seed=$2 variant=$3 dir="$out/$1/$3/seed_$2"
@@ -49,7 +56,7 @@ export terrafis out seconds EXTENSIONS
 
 for scenario in grassland_sparse grassland_dense; do
   for seed in $(seq 1 "$seeds"); do
-    for variant in straight paper extended memory; do
+    for variant in $VARIANTS; do
       echo "$scenario $seed $variant"
     done
   done

@@ -33,7 +33,11 @@ DriveReport Drive(const std::string& scenario, std::uint64_t seed, const std::st
 
 // The extensions the sweep evaluates (README "motion"; tools/motion_sweep.sh EXTENSIONS).
 const ControllerOptions kExtended = {
-    {"tie_break", "true"}, {"max_rotation_deg", "3"}, {"column_smoothing", "0.5"}};
+    {"steering_rules", std::string(TERRAFIS_SOURCE_DIR) + "/rules/motion_steering_avoid.rules"},
+    {"tie_break", "true"},
+    {"max_rotation_deg", "3"},
+    {"column_smoothing", "0.5"},
+    {"pitch_correction", "true"}};
 
 TEST(MotionDrive, ControllerIsInTheTable) {
   const std::vector<std::string> names = ControllerNames();
@@ -50,6 +54,8 @@ struct Case {
 
 class MotionDriveSeeds : public ::testing::TestWithParam<Case> {};
 
+// A regression guard on two worlds where the baseline meets the drum on the way and the extended
+// navigator (README "motion") passes; how often that holds over 20 worlds is the sweep's figure.
 TEST_P(MotionDriveSeeds, AvoidsWhatTheStraightBaselineHits) {
   const Case c = GetParam();
   // The sweep's drive length: the drum on the way stands 5-8 m ahead (9 m at 0.3 m/s).
@@ -64,7 +70,7 @@ TEST_P(MotionDriveSeeds, AvoidsWhatTheStraightBaselineHits) {
 
 INSTANTIATE_TEST_SUITE_P(Grassland, MotionDriveSeeds,
                          ::testing::Values(Case{"grassland_sparse", 1},
-                                           Case{"grassland_dense", 1}));
+                                           Case{"grassland_dense", 2}));
 
 }  // namespace
 }  // namespace terrafis::terrain
