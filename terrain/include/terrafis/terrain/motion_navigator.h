@@ -16,7 +16,9 @@
 // Beyond the paper, as options: discounting frames when the IMU's pitch or roll rate says the
 // camera is tilting (the paper proposes a gyroscope), correcting dv by the IMU pitch change, and a
 // memory of features that left the view sideways, turned with the odometry's heading change so
-// that they keep voting for their side (the paper's cure for its zigzag in sparse worlds).
+// that they keep voting for their side (the paper's cure for its zigzag in sparse worlds), a
+// time average of the column means, and a tie-break for Table II's PS/PS -> Z (an obstacle dead
+// ahead). The defaults are the paper's.
 #pragma once
 
 #include <array>
