@@ -348,7 +348,7 @@ TFX_FN tfx_real tfx_membership(const tfx_program* p, const tfx_term* t, tfx_real
   }
 }
 )TFX"
-                                           R"TFX(
+                                        R"TFX(
 /* ---- norms (fuzzylite 6) ---- */
 TFX_FN tfx_real tfx_tnorm(int norm, tfx_real a, tfx_real b) {
   (void)a;
@@ -459,7 +459,7 @@ TFX_FN tfx_real tfx_hedges(const int* h, int n, tfx_real x) {
   return x;
 }
 )TFX"
-                                           R"TFX(@if function
+                                        R"TFX(@if function
 /* ---- Function terms: a postfix formula over the value slots ---- */
 TFX_FN tfx_real tfx_round(tfx_real x) {
   return x > TFX_K(0.0) ? TFX_FLOOR(x + TFX_K(0.5)) : TFX_CEIL(x - TFX_K(0.5));
@@ -606,7 +606,7 @@ TFX_FN tfx_real tfx_antecedent(const tfx_program* p, const tfx_system* sys, cons
   }
 }
 )TFX"
-                                           R"TFX(
+                                        R"TFX(
 /* ---- aggregated output set ---- */
 @if sampled
 TFX_FN tfx_real tfx_aggregated(const tfx_program* p, const tfx_var* v, const tfx_work* w, int n,
@@ -701,7 +701,7 @@ TFX_FN tfx_real tfx_maxima(const tfx_program* p, const tfx_var* v, const tfx_wor
 }
 @endif
 )TFX"
-                                           R"TFX(
+                                        R"TFX(
 @if exact
 /* ---- exact (analytic) defuzzification of a piecewise-linear aggregated set ----
  * The sweep walks [min, max] between consecutive term vertices and implication kinks; on each such
@@ -942,7 +942,7 @@ TFX_FN tfx_real tfx_exact(const tfx_program* p, const tfx_var* v, const tfx_work
 }
 @endif
 )TFX"
-                                           R"TFX(
+                                        R"TFX(
 @if tsukamoto
 /* ---- Tsukamoto: the x at which a monotonic term reaches the activation degree ---- */
 TFX_FN tfx_real tfx_tsukamoto(const tfx_program* p, const tfx_term* t, tfx_real w, tfx_real min,

@@ -10,7 +10,8 @@
 namespace terrafis::fis {
 namespace {
 
-const char* const kRuntimePrologue = R"TFX(/* terrafis runtime: loads and evaluates exported fuzzy systems (.tfp program images).
+const char* const kRuntimePrologue =
+    R"TFX(/* terrafis runtime: loads and evaluates exported fuzzy systems (.tfp program images).
  *
  * Header-only C99 (also valid C++): no allocation, no exceptions, no I/O, no global state. The
  * caller provides all memory: an arena for the loaded tables (tfrt_arena_size) and scratch for an

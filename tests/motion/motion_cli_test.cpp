@@ -2,6 +2,7 @@
 // it prints, the annotated frames it writes and its errors.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -9,8 +10,6 @@
 #include <iterator>
 #include <sstream>
 #include <string>
-
-#include <unistd.h>
 #include <vector>
 
 #include "terrafis/terrain/image.h"

@@ -1,10 +1,10 @@
 // A small reader for numeric CSV tables (a header naming the columns, then rows of numbers), with
 // errors reported as diagnostics at the offending line and column.
 //
-// A leading UTF-8 byte order mark is skipped. Fields are separated by commas; spaces around a field are ignored; a field may be quoted with
-// double quotes ("" inside quotes is a quote). Lines end in \n or \r\n; blank lines are skipped.
-// Numbers are read exactly (std::from_chars), with an optional leading '+'; nan, inf and -inf are
-// accepted.
+// A leading UTF-8 byte order mark is skipped. Fields are separated by commas; spaces around a field
+// are ignored; a field may be quoted with double quotes ("" inside quotes is a quote). Lines end in
+// \n or \r\n; blank lines are skipped. Numbers are read exactly (std::from_chars), with an optional
+// leading '+'; nan, inf and -inf are accepted.
 #pragma once
 
 #include <string>

@@ -39,7 +39,6 @@ double PlaneSlopeDeg(const std::vector<Eigen::Vector3d>& pts) {
 
 }  // namespace
 
-
 bool SimulatorOptions::IsValid(std::string* why) const {
   if (!(truth_range > 0)) {
     if (why) *why = "truth_range must be > 0";

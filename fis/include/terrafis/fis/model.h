@@ -2,10 +2,10 @@
 //
 // A `Model` is one file: one or more `System`s evaluated in order. Within a file a name denotes one
 // quantity: an input of a later system whose name equals an output of an earlier system reads that
-// output's crisp (defuzzified) value (the file's chaining); inputs of the same name in several systems
-// are one external input of the file. The model is plain data (no behaviour beyond lookups) so that
-// the .rules checker, the FLL/FIS/FCL importers, the tuner and the exporters all share it; the
-// compiler (`program.h`) turns a checked model into a flat program for evaluation.
+// output's crisp (defuzzified) value (the file's chaining); inputs of the same name in several
+// systems are one external input of the file. The model is plain data (no behaviour beyond lookups)
+// so that the .rules checker, the FLL/FIS/FCL importers, the tuner and the exporters all share it;
+// the compiler (`program.h`) turns a checked model into a flat program for evaluation.
 #pragma once
 
 #include <cmath>
@@ -69,7 +69,8 @@ struct Term {
   std::vector<SourceSpan> param_spans;  // per parameter, when read from a .rules file
 };
 
-// T-norms (conjunction, implication) and S-norms (disjunction, aggregation), as fuzzylite 6 names them.
+// T-norms (conjunction, implication) and S-norms (disjunction, aggregation), as fuzzylite 6 names
+// them.
 enum class TNorm {
   kNone,
   kMinimum,
@@ -120,8 +121,9 @@ struct Variable {
   double min = 0.0;
   double max = 1.0;
   bool enabled = true;
-  bool clamp = false;  // fuzzylite's lock-range: inputs are clamped before fuzzification, outputs after
-  bool tune = false;   // the tuner may move every term of this variable
+  bool clamp =
+      false;  // fuzzylite's lock-range: inputs are clamped before fuzzification, outputs after
+  bool tune = false;  // the tuner may move every term of this variable
   std::vector<Term> terms;
   SourcePos pos;
   SourceSpan min_span, max_span;

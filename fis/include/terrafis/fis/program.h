@@ -128,7 +128,7 @@ struct Explanation {
   struct OutputSet {
     std::string system, variable;
     std::vector<std::pair<std::string, double>> activations;  // term → aggregated activation
-    std::vector<std::pair<double, double>> samples;            // (x, aggregated membership)
+    std::vector<std::pair<double, double>> samples;           // (x, aggregated membership)
     double value;
     bool no_rule_fired;
   };
