@@ -59,6 +59,12 @@ class FollowCommand : public Command {
                           "forced transition this far past the taught length (fraction)");
     evaluate_->add_option("--lookahead-time", eval_.follower.heading_lookahead_time,
                           "θ_o samples the taught heading this many seconds ahead");
+    evaluate_
+        ->add_option("--search", search_,
+                     "correspondence search half-window at a segment start (px: X Y)")
+        ->expected(2);
+    evaluate_->add_option("--gamma", eval_.follower.gamma, "pixel-to-radian gain γ");
+    evaluate_->add_option("--eta", eval_.follower.eta, "weight η of the visual term (eq. 1)");
     evaluate_->add_option("--teach-turn-rate", eval_.teach_turn_rate_deg,
                           "turn-rate limit of the teaching drives (deg/s, 0 = the robot's)");
   }
@@ -73,6 +79,10 @@ class FollowCommand : public Command {
     } else {
       std::string report;
       if (no_offsets_) eval_.offsets.clear();
+      if (search_.size() == 2) {
+        eval_.follower.search_x = search_[0];
+        eval_.follower.search_y = search_[1];
+      }
       if (no_roll_study_) eval_.rough_scenario.clear();
       ok = terrain::RunFollowEvaluation(eval_, &report, &error);
       if (ok) std::printf("%s", report.c_str());
@@ -178,6 +188,7 @@ class FollowCommand : public Command {
   std::string frames_, odometry_, out_, taught_;
   int features_ = 0;
   bool no_roll_ = false, no_offsets_ = false, no_roll_study_ = false;
+  std::vector<int> search_;
   terrain::FollowerOptions follower_;
   terrain::EvaluationOptions eval_;
 };

@@ -109,7 +109,8 @@ nlohmann::json SummaryJson(const Summary& s) {
 bool WriteSteps(const Taught& t, const ReplayRun& r, const std::string& file, std::string* error) {
   std::ostringstream csv;
   csv << "frame,x,y,yaw_deg,along,lateral,segment,features,turn_rate_deg,theta_visual_deg,"
-         "theta_odometry_deg,roll_deg,delta,delta_previous,distance,switched,forced\n";
+         "theta_odometry_deg,roll_deg,true_roll_deg,delta,delta_previous,distance,switched,"
+         "forced\n";
   constexpr double kDeg = 180 / std::numbers::pi;
   for (std::size_t i = 0; i < r.steps.size() && i < r.truth.size(); ++i) {
     const auto& p = r.truth[i];
@@ -117,12 +118,12 @@ bool WriteSteps(const Taught& t, const ReplayRun& r, const std::string& file, st
     double lateral = 0, along = 0;
     LateralError(t.run.truth, p.x, p.y, &lateral, &along);
     char row[400];
-    std::snprintf(row, sizeof row,
-                  "%zu,%.3f,%.3f,%.2f,%.3f,%.3f,%d,%d,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%d,%d\n",
-                  i, p.x, p.y, p.yaw * kDeg, along, lateral, s.segment, s.features,
-                  s.command.turn_rate * kDeg, s.theta_visual * kDeg, s.theta_odometry * kDeg,
-                  s.roll * kDeg, s.delta, s.delta_previous, s.distance, s.switched ? 1 : 0,
-                  s.forced ? 1 : 0);
+    std::snprintf(
+        row, sizeof row,
+        "%zu,%.3f,%.3f,%.2f,%.3f,%.3f,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.3f,%d,%d\n", i,
+        p.x, p.y, p.yaw * kDeg, along, lateral, s.segment, s.features, s.command.turn_rate * kDeg,
+        s.theta_visual * kDeg, s.theta_odometry * kDeg, s.roll * kDeg, p.roll * kDeg, s.delta,
+        s.delta_previous, s.distance, s.switched ? 1 : 0, s.forced ? 1 : 0);
     csv << row;
   }
   return detail::WriteTextAtomically(file, csv.str(), error);
