@@ -92,10 +92,13 @@ class PathTeacher {
 };
 
 struct FollowerOptions {
-  // θ_d(i) = γ·(pixel expression): γ converts pixels to radians (≈ field of view / width, but it
-  // is a gain, not a calibration). θ_d > 0 means "turn right" (image convention).
-  double gamma = 0.0025;  // rad per pixel
-  double eta = 0.5;       // weight of the visual term against the odometry term (eq. 1)
+  // θ_d(i) = γ·(pixel expression), θ_d > 0 means "turn right" (image convention). The field of
+  // view over the width would be 0.0027 rad/px; γ is four times that because, against the
+  // odometry term at η = 0.5, the funnel votes of a background tens of metres away were too weak
+  // to pull the robot across from a lateral offset (from 2 m it never halved the error), and the
+  // taught odometry's heading wander then steered the replay. It is a gain, not a calibration.
+  double gamma = 0.01;  // rad per pixel
+  double eta = 0.5;     // weight of the visual term against the odometry term (eq. 1)
   // Turn-rate command (rad/s, CCW > 0 as DriveCommand): ω = −turn_gain · θ_d, clamped to
   // ±max_turn_rate. The sign flips because θ_d > 0 (turn right) is clockwise.
   double turn_gain = 1.0;       // 1/s
