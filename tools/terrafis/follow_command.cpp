@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,9 @@ class FollowCommand : public Command {
         ->expected(2);
     evaluate_->add_option("--gamma", eval_.follower.gamma, "pixel-to-radian gain γ");
     evaluate_->add_option("--eta", eval_.follower.eta, "weight η of the visual term (eq. 1)");
+    evaluate_->add_option("--added-roll", added_roll_deg_,
+                          "repeat the roll study with the replay camera rolled ± this much more "
+                          "(deg, a 4 m sinusoid; 0 = not repeated)");
     evaluate_->add_option("--teach-turn-rate", eval_.teach_turn_rate_deg,
                           "turn-rate limit of the teaching drives (deg/s, 0 = the robot's)");
   }
@@ -79,6 +83,7 @@ class FollowCommand : public Command {
     } else {
       std::string report;
       if (no_offsets_) eval_.offsets.clear();
+      eval_.added_roll = added_roll_deg_ * std::numbers::pi / 180;
       if (search_.size() == 2) {
         eval_.follower.search_x = search_[0];
         eval_.follower.search_y = search_[1];
@@ -189,6 +194,7 @@ class FollowCommand : public Command {
   int features_ = 0;
   bool no_roll_ = false, no_offsets_ = false, no_roll_study_ = false;
   std::vector<int> search_;
+  double added_roll_deg_ = 3;
   terrain::FollowerOptions follower_;
   terrain::EvaluationOptions eval_;
 };

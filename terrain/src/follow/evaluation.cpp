@@ -23,6 +23,10 @@ bool EvaluationOptions::IsValid(std::string* why) const {
     if (why) *why = "replays must be at least 1";
     return false;
   }
+  if (!(std::abs(added_roll) < 0.5)) {
+    if (why) *why = "added_roll must be below 0.5 rad";
+    return false;
+  }
   return follower.IsValid(why);
 }
 
@@ -131,9 +135,10 @@ bool WriteSteps(const Taught& t, const ReplayRun& r, const std::string& file, st
 
 bool Replays(const Taught& t, const FollowerOptions& follower, int count, std::uint64_t first_seed,
              bool roll, const std::string& steps_dir, std::vector<ReplayRun>* runs,
-             std::string* error) {
+             std::string* error, double added_roll = 0) {
   for (int i = 0; i < count; ++i) {
     ReplayRunOptions o;
+    o.added_roll = added_roll;
     o.follower = follower;
     o.noise_seed = first_seed + i;
     o.follower.roll_compensation = roll;
@@ -141,8 +146,9 @@ bool Replays(const Taught& t, const FollowerOptions& follower, int count, std::u
     if (!ReplayInSimulator(t.scenario, t.run.path, t.run.truth, o, &r, error)) return false;
     if (!steps_dir.empty() &&
         !WriteSteps(t, r,
-                    (fs::path(steps_dir) / (t.scenario.name + (roll ? "" : "_noroll") + "_" +
-                                            std::to_string(o.noise_seed) + ".csv"))
+                    (fs::path(steps_dir) /
+                     (t.scenario.name + (added_roll != 0 ? "_addedroll" : "") +
+                      (roll ? "" : "_noroll") + "_" + std::to_string(o.noise_seed) + ".csv"))
                         .string(),
                     error))
       return false;
@@ -289,6 +295,26 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
        << F2(b.lateral_rms) << " / " << F2(b.lateral_max) << " | — |\n";
     json["roll"]["with"] = SummaryJson(a);
     json["roll"]["without"] = SummaryJson(b);
+    if (options.added_roll != 0) {
+      // The same replays with the camera rolled on top of the terrain's (see ReplayRunOptions).
+      std::vector<ReplayRun> added_on, added_off;
+      if (!Replays(*t, options.follower, options.replays, 1001, true, steps_dir, &added_on, error,
+                   options.added_roll) ||
+          !Replays(*t, options.follower, options.replays, 1001, false, steps_dir, &added_off, error,
+                   options.added_roll))
+        return false;
+      const Summary c = Summarise(*t, added_on), d = Summarise(*t, added_off);
+      const std::string label =
+          "camera rolled ±" + F2(options.added_roll * 180 / std::numbers::pi) + "° more, ";
+      md << "| " << label << "RANSAC over pairs | " << F2(c.accuracy) << " | "
+         << F2(c.repeatability) << " | " << F2(c.lateral_rms) << " / " << F2(c.lateral_max) << " | "
+         << F2(c.mean_roll_deg) << " |\n";
+      md << "| " << label << "none | " << F2(d.accuracy) << " | " << F2(d.repeatability) << " | "
+         << F2(d.lateral_rms) << " / " << F2(d.lateral_max) << " | — |\n";
+      json["roll"]["added_roll_deg"] = options.added_roll * 180 / std::numbers::pi;
+      json["roll"]["added_with"] = SummaryJson(c);
+      json["roll"]["added_without"] = SummaryJson(d);
+    }
   }
 
   *report = md.str();

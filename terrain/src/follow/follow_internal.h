@@ -19,6 +19,9 @@ inline double WrapAngle(double a) {
 
 // 8-bit gray copy of an RGB or gray frame.
 cv::Mat ToGray(const Image8& frame);
+// The frame rotated about its centre by `angle` (rad, counter-clockwise in the image as seen),
+// borders replicated: a camera roll added in the simulator.
+Image8 RotateImage(const Image8& frame, double angle);
 
 // size×size gray patch centred on (x, y), sub-pixel, borders replicated.
 std::vector<std::uint8_t> ExtractPatch(const cv::Mat& gray, double x, double y, int size);

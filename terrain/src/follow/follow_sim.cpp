@@ -31,6 +31,10 @@ bool ReplayRunOptions::IsValid(std::string* why) const {
     if (why) *why = "time_limit_factor and aim_distance must be positive, lateral_offset finite";
     return false;
   }
+  if (!(std::abs(added_roll) < 0.5) || !(added_roll_wavelength > 0)) {
+    if (why) *why = "added_roll must be below 0.5 rad, added_roll_wavelength positive";
+    return false;
+  }
   return true;
 }
 
@@ -206,11 +210,25 @@ bool ReplayInSimulator(const Scenario& scenario, const TaughtPath& path,
   const int limit = static_cast<int>(options.time_limit_factor * taught_truth.size()) + 10;
   constexpr int kGiveUpBlocked = 25;
   int blocked = 0;
+  double driven = 0;  // true distance, for the added camera roll
   for (int frame = 0; frame < limit; ++frame) {
     Frame f;
     if (!sim->Render(&f, error)) return false;
-    run->truth.push_back(sim->robot().pose());
-    const FollowStep step = follower.Update(f.views[0].color, sim->robot().odometry());
+    const Pose pose = sim->robot().pose();
+    if (!run->truth.empty()) {
+      const Pose& last = run->truth.back();
+      driven += std::hypot(pose.x - last.x, pose.y - last.y);
+    }
+    run->truth.push_back(pose);
+    const Image8& view = f.views[0].color;
+    const FollowStep step =
+        options.added_roll == 0
+            ? follower.Update(view, sim->robot().odometry())
+            : follower.Update(
+                  detail::RotateImage(view,
+                                      options.added_roll * std::sin(2 * std::numbers::pi * driven /
+                                                                    options.added_roll_wavelength)),
+                  sim->robot().odometry());
     run->steps.push_back(step);
     if (step.finished) {
       run->finished = true;

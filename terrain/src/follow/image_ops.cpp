@@ -19,6 +19,17 @@ cv::Mat ToGray(const Image8& frame) {
   return gray;
 }
 
+Image8 RotateImage(const Image8& frame, double angle) {
+  const int type = frame.channels == 3 ? CV_8UC3 : CV_8UC1;
+  cv::Mat view(frame.height, frame.width, type, const_cast<std::uint8_t*>(frame.pixels.data()));
+  const cv::Point2f centre((frame.width - 1) / 2.0f, (frame.height - 1) / 2.0f);
+  const cv::Mat rotation = cv::getRotationMatrix2D(centre, angle * 180 / CV_PI, 1.0);
+  Image8 out = frame;
+  cv::Mat target(out.height, out.width, type, out.pixels.data());
+  cv::warpAffine(view, target, rotation, view.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+
 std::vector<std::uint8_t> ExtractPatch(const cv::Mat& gray, double x, double y, int size) {
   cv::Mat patch;
   cv::getRectSubPix(gray, cv::Size(size, size),

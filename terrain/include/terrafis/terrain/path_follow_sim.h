@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,12 @@ struct ReplayRunOptions {
   double heading_offset = 0;
   double aim_distance = 50;
   double time_limit_factor = 2.0;  // × the taught duration
+  // Extra roll of the replay camera (rad): the image is rotated about its centre by
+  // added_roll · sin(2π · distance / added_roll_wavelength) before the follower sees it. The
+  // teaching drive rolled over the same bumps at the same places, so the roll left between the
+  // taught and the replayed images is small; this makes it as large as the paper's.
+  double added_roll = 0;
+  double added_roll_wavelength = 4;  // m of true distance driven
   FollowerOptions follower;
   bool IsValid(std::string* why) const;
 };
@@ -86,6 +93,8 @@ struct EvaluationOptions {
   std::string out_dir;       // report.json + report.md, steps/ (per-replay CSV, taught paths)
   FollowerOptions follower;  // for every replay (roll_compensation is set by the study)
   double teach_turn_rate_deg = TeachRunOptions().max_turn_rate_deg;  // of the teaching drives
+  // The roll study is repeated with this extra replay camera roll (rad; 0 = not repeated).
+  double added_roll = 3 * std::numbers::pi / 180;
   bool IsValid(std::string* why) const;
 };
 
