@@ -224,6 +224,22 @@ TEST_F(IndoorPath, ReplayFromALateralOffsetConverges) {
   EXPECT_LE(smallest, 0.25);
 }
 
+TEST_F(IndoorPath, RansacFindsARollAddedToTheReplayCamera) {
+  ReplayRunOptions o;
+  o.noise_seed = 104;
+  o.added_roll = 3 * std::numbers::pi / 180;  // ±3°, a sinusoid over 4 m
+  ReplayRun replay;
+  std::string error;
+  ASSERT_TRUE(ReplayInSimulator(*scenario_, run_->path, run_->truth, o, &replay, &error)) << error;
+  EXPECT_TRUE(replay.finished);
+  // |3° · sin| averages 1.91° over whole periods; frames without a consensus remove nothing.
+  EXPECT_GT(replay.statistics["mean_abs_roll_deg"], 1.2);
+  EXPECT_LT(replay.statistics["mean_abs_roll_deg"], 2.5);
+  double final_error = 0, max_lateral = 0;
+  Measure(replay, &final_error, &max_lateral);
+  EXPECT_LT(final_error, 0.5);
+}
+
 TEST_F(IndoorPath, ReplayUnderDifferentLightingStillFollows) {
   Scenario dim = *scenario_;
   dim.lighting.sun_intensity = 0.55;
