@@ -10,6 +10,7 @@ function(terrafis_test_area name dir)
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}"
     TERRAFIS_BINARY_DIR="${CMAKE_BINARY_DIR}")
   terrafis_warnings(${name})

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "run_cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,16 +31,7 @@ void WriteFile(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
-std::string Quote(const std::string& arg) {
-  std::string quoted = "'";
-  for (char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
+using Result = terrafis::test_support::CliResult;
 
 class CliTest : public ::testing::Test {
  protected:
@@ -51,22 +44,7 @@ class CliTest : public ::testing::Test {
 
   // Runs terrafis with `args` in the test's directory, `input` on standard input.
   Result Run(const std::vector<std::string>& args, const std::string& input = "") {
-    WriteFile(dir_ / "stdin.txt", input);
-    std::string command = "cd " + Quote(dir_.string()) + " && " + Quote(TERRAFIS_CLI);
-    for (const std::string& arg : args) {
-      command += ' ';  // appended separately: `" " + Quote(arg)` trips a GCC 12 -Wrestrict bug
-      command += Quote(arg);
-    }
-    command += " <stdin.txt >stdout.txt 2>stderr.txt";
-    const int status = std::system(command.c_str());
-    Result result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = ReadFile(dir_ / "stdout.txt");
-    result.err = ReadFile(dir_ / "stderr.txt");
-    fs::remove(dir_ / "stdin.txt");
-    fs::remove(dir_ / "stdout.txt");
-    fs::remove(dir_ / "stderr.txt");
-    return result;
+    return terrafis::test_support::RunCli(TERRAFIS_CLI, args, dir_, input);
   }
 
   std::string Data(const std::string& name) const { return kData + "/" + name; }

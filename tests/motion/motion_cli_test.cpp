@@ -12,41 +12,17 @@
 #include <string>
 #include <vector>
 
+#include "run_cli.h"
 #include "terrafis/terrain/image.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string Quote(const std::string& arg) {
-  std::string quoted = "'";
-  for (char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
+using Result = terrafis::test_support::CliResult;
 
 Result RunCli(const fs::path& dir, const std::vector<std::string>& args) {
-  std::string command = "cd " + Quote(dir.string()) + " && " + Quote(TERRAFIS_CLI);
-  for (const std::string& arg : args) {
-    command += ' ';
-    command += Quote(arg);
-  }
-  command += " </dev/null >stdout.txt 2>stderr.txt";
-  const int status = std::system(command.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadFile(dir / "stdout.txt");
-  r.err = ReadFile(dir / "stderr.txt");
-  return r;
+  return terrafis::test_support::RunCli(TERRAFIS_CLI, args, dir);
 }
 
 std::vector<std::string> Lines(const std::string& text) {

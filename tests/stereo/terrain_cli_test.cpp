@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "run_cli.h"
 #include "stereo_testing.h"
 #include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/image.h"
@@ -33,10 +34,7 @@ void WriteFile(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
+using Result = test_support::CliResult;
 
 Image8 Noise(int width, int height, std::uint32_t seed) {
   Image8 im;
@@ -75,19 +73,7 @@ class TerrainCliTest : public ::testing::Test {
   }
 
   Result Run(const std::vector<std::string>& args) {
-    std::string command = "cd '" + dir_.string() + "' && '" + TERRAFIS_CLI + "'";
-    for (const std::string& arg : args) {
-      command += " '";
-      command += arg;
-      command += "'";
-    }
-    command += " >stdout.txt 2>stderr.txt";
-    const int status = std::system(command.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadFile(dir_ / "stdout.txt");
-    r.err = ReadFile(dir_ / "stderr.txt");
-    return r;
+    return test_support::RunCli(TERRAFIS_CLI, args, dir_);
   }
 
   // Runs with the default pair and calibration, replacing `file` by `content` first.

@@ -6,6 +6,7 @@ terrafis_test_area(tunedata_tests ${CMAKE_CURRENT_LIST_DIR} terrafis::terrain te
 add_executable(tunedata_report_tests ${CMAKE_CURRENT_LIST_DIR}/report/accuracy_report_test.cpp)
 target_link_libraries(tunedata_report_tests PRIVATE terrafis::terrain terrafis::tuner terrafis::fis
   GTest::gtest GTest::gtest_main)
+target_include_directories(tunedata_report_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../support)
 terrafis_warnings(tunedata_report_tests)
 gtest_discover_tests(tunedata_report_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS report TIMEOUT 1800)

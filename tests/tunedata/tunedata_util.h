@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "run_cli.h"
 #include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/labelset.h"
 #include "terrafis/terrain/terrain_assessment.h"
@@ -89,35 +90,11 @@ inline void StripFeatureColumns(const fs::path& dir) {
   WriteAll(dir / "manifest.csv", out);
 }
 
-struct CliResult {
-  int exit_code = -1;
-  std::string out, err;
-};
+using test_support::CliResult;
 
-inline std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs the terrafis binary with `args`, capturing both streams (standard error not a terminal).
+// Runs the terrafis binary with `args` in `scratch`, capturing both streams.
 inline CliResult RunCli(const std::vector<std::string>& args, const fs::path& scratch) {
-  std::string command = Quote(TERRAFIS_CLI);
-  for (const std::string& a : args) {
-    command += ' ';
-    command += Quote(a);
-  }
-  const fs::path out = scratch / "cli_stdout.txt", err = scratch / "cli_stderr.txt";
-  command += " >";
-  command += Quote(out.string());
-  command += " 2>";
-  command += Quote(err.string());
-  const int status = std::system(command.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  return r;
+  return test_support::RunCli(TERRAFIS_CLI, args, scratch);
 }
 
 // The whole-view traversability of `rules` on every pair of a rendered set, next to its labels.
