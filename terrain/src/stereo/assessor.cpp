@@ -105,6 +105,11 @@ struct TerrainAssessor::Impl {
   TerrainVerdict Judge(const detail::GroundPlane& plane, int ground_points, double area,
                        const std::vector<const DetectedRock*>& rocks,
                        const std::vector<Eigen::Vector2d>& rock_xy);
+  void FindRocksByAppearance(const cv::Mat& unlike_ground, const cv::Mat& silhouettes,
+                             const cv::Mat& height_above, const std::vector<int>& blind,
+                             const Eigen::Matrix3f& level_from_camera,
+                             const detail::GroundPlane& plane, TerrainAssessment* res,
+                             std::vector<Eigen::Vector2d>* rock_xy) const;
 };
 
 TerrainAssessor::TerrainAssessor() : impl_(std::make_unique<Impl>()) {}
@@ -277,6 +282,129 @@ TerrainVerdict TerrainAssessor::Impl::Judge(const detail::GroundPlane& plane, in
   v.roughness = out_roughness >= 0 ? out[out_roughness] : kNaN;
   v.traversability = out[out_traversability];
   return v;
+}
+
+// The appearance path (Howard et al. 2001, Section 2.1: targets are what differs from the ground
+// signature, bounded by edges). Stereo height finds rocks near the rig; beyond about 4.5 m a 5-15
+// cm rock is a few pixels tall, the matcher's block smooths it into the ground and its height is
+// within the depth noise, and in the blind band at the left border there is no depth at all. Both
+// rocks still differ from the ground in the left image: regions unlike the local ground signature
+// become targets when their outline is an intensity edge (a rock's silhouette; ground-cover
+// patches and shadows fade or cut across edges), they are compact, and, where there is depth,
+// they stand at least a little above the local ground (confirmation only). Their range comes from
+// the ground plane at their foot, so their metric size does not depend on their own disparity.
+void TerrainAssessor::Impl::FindRocksByAppearance(
+    const cv::Mat& unlike_ground, const cv::Mat& silhouettes, const cv::Mat& height_above,
+    const std::vector<int>& blind, const Eigen::Matrix3f& level_from_camera,
+    const detail::GroundPlane& plane, TerrainAssessment* res,
+    std::vector<Eigen::Vector2d>* rock_xy) const {
+  if (!plane.ok) return;
+  // Where stereo height is trusted, appearance adds nothing but false alarms (ground-cover patches
+  // look unlike the ground too): only targets beyond kStereoReach, or in the blind band beyond
+  // kBandReach (nearer, the band is wide and close-up grass and gravel texture is too varied).
+  constexpr double kStereoReach = 4.5;               // m
+  constexpr double kBandReach = 2.5;                 // m
+  constexpr double kConfirmHeight = 0.02;            // m above the local ground (90th percentile)
+  constexpr double kMinFill = 0.5;                   // pixels / box area: compact, not a streak
+  constexpr double kMinSilhouette = 0.35;            // share of the outline on a Canny edge
+  constexpr double kMaxWidth = 2.0;                  // m across: larger regions are ground patches
+  constexpr double kMaxOverlap = 0.1;                // share already on a stereo target
+  constexpr int kBelowHorizon = 2;                   // rows
+  const double row_reach = 1.5 * options.max_range;  // a far rock's top, seen above its foot
+  const int W = res->width, H = res->height;
+  const Eigen::Vector3f normal = plane.normal.cast<float>();
+  const float offset = static_cast<float>(plane.offset);
+  auto foot_of = [&](float x, float y, Eigen::Vector3f* foot) {
+    const Eigen::Vector3f ray = level_from_camera * Eigen::Vector3f((x - camera.cx) / camera.fx,
+                                                                    (y - camera.cy) / camera.fy, 1);
+    const float along = normal.dot(ray);
+    if (along >= 0) return false;  // above the ground's horizon
+    const float t = offset / along;
+    if (!(t > 0)) return false;
+    *foot = t * ray;
+    return true;
+  };
+  cv::Mat candidate(H, W, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < H; ++y) {
+    Eigen::Vector3f f;
+    if (!foot_of(0.5f * W, y, &f) || std::hypot(f.x(), f.y()) > row_reach) continue;
+    const std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
+    std::uint8_t* c = candidate.ptr<std::uint8_t>(y);
+    for (int x = 0; x < W; ++x)
+      c[x] = u[x] && res->horizon[x] >= 0 && y >= res->horizon[x] + kBelowHorizon;
+  }
+  cv::morphologyEx(candidate, candidate, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S);
+  struct Acc {
+    int pixels = 0, on_rock = 0, in_band = 0, outline = 0, outline_on_edge = 0;
+    std::vector<float> height;
+  };
+  std::vector<Acc> acc(n);
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const float* h = height_above.ptr<float>(y);
+    for (int x = 0; x < W; ++x) {
+      if (l[x] <= 0) continue;
+      Acc& a = acc[l[x]];
+      ++a.pixels;
+      if (res->rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) ++a.on_rock;
+      if (x < 2 * blind[y]) ++a.in_band;
+      if (std::isfinite(h[x])) a.height.push_back(h[x]);
+      if (x == 0 || x == W - 1 || y == 0 || y == H - 1 || l[x - 1] != l[x] || l[x + 1] != l[x] ||
+          labels.at<int>(y - 1, x) != l[x] || labels.at<int>(y + 1, x) != l[x]) {
+        ++a.outline;
+        if (silhouettes.at<std::uint8_t>(y, x)) ++a.outline_on_edge;
+      }
+    }
+  }
+  std::vector<int> rock_of(n, -1);
+  for (int k = 1; k < n; ++k) {
+    Acc& a = acc[k];
+    const int left = stats.at<int>(k, cv::CC_STAT_LEFT), top = stats.at<int>(k, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    if (a.pixels < options.min_rock_pixels || a.on_rock > kMaxOverlap * a.pixels) continue;
+    // As for stereo targets: a blob under a third as tall as wide is a band of ground.
+    if (3 * h < w || a.pixels < kMinFill * w * h) continue;
+    if (a.outline_on_edge < kMinSilhouette * a.outline) continue;
+    Eigen::Vector3f foot;
+    if (!foot_of(left + 0.5f * w, static_cast<float>(top + h - 1), &foot)) continue;
+    const double range = std::hypot(foot.x(), foot.y());
+    if (range < options.min_range || range > options.max_range) continue;
+    const bool in_band = 2 * a.in_band >= a.pixels;
+    if (range < (in_band ? kBandReach : kStereoReach)) continue;
+    const double width = w * range / camera.fx;
+    if (width > kMaxWidth) continue;
+    if (!in_band) {
+      if (a.height.empty()) continue;
+      std::nth_element(a.height.begin(), a.height.begin() + (a.height.size() - 1) * 9 / 10,
+                       a.height.end());
+      if (!(a.height[(a.height.size() - 1) * 9 / 10] >= kConfirmHeight)) continue;
+    }
+    DetectedRock rock;
+    rock.pixels = a.pixels;
+    rock.bbox[0] = left;
+    rock.bbox[1] = top;
+    rock.bbox[2] = left + w - 1;
+    rock.bbox[3] = top + h - 1;
+    rock.distance = range;
+    // Metric height from the image: the silhouette's rows at the foot's range (stereo height at
+    // these ranges is smoothed away, which is why the target was not seeded).
+    rock.height = h * range / camera.fy;
+    rock.width = width;
+    rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * (left + 0.5 * w) / W)));
+    rock_of[k] = static_cast<int>(res->rocks.size());
+    res->rocks.push_back(rock);
+    rock_xy->emplace_back(foot.x(), foot.y());
+  }
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < W; ++x) {
+      std::int32_t& r = res->rock_labels[static_cast<std::size_t>(y) * W + x];
+      if (l[x] > 0 && rock_of[l[x]] >= 0 && r < 0) r = rock_of[l[x]];
+    }
+  }
 }
 
 bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, TerrainAssessment* result,
@@ -568,9 +696,9 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     constexpr float kUnlikeGround = 3.0f;
     for (int y = 0; y < H; ++y) {
       std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
-      // Only where it is used (next to the band), plus the reach of the 7 x 7 closing (6 px).
-      const int x_end = std::min(W, 2 * blind[y] + 7);
-      for (int x = 0; x < x_end; ++x) {
+      // Over the whole row: next to the band it bounds the growth, everywhere it proposes
+      // targets for the appearance path below.
+      for (int x = 0; x < W; ++x) {
         const int t = use[(y / kTile) * tx_n + x / kTile];
         if (t < 0) continue;
         const Signature& sig = tiles[t];
@@ -616,6 +744,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   cv::Mat edges;
   cv::Canny(left_gray, edges, 60, 150);
   cv::dilate(edges, edges, cv::Mat());
+  const cv::Mat silhouettes = edges.clone();
   // Next to the band appearance bounds the growth instead (a rock's outline is both an edge and
   // unlike the ground there).
   for (int y = 0; y < H; ++y)
@@ -741,6 +870,8 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     }
     res.rock_labels.swap(next);
   }
+  FindRocksByAppearance(unlike_ground, silhouettes, height_above, blind, level_from_camera,
+                        view_plane, &res, &rock_xy);
   std::vector<int> grown(res.rocks.size(), 0);
   for (std::int32_t k : res.rock_labels)
     if (k >= 0) ++grown[k];
