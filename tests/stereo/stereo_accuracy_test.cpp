@@ -244,10 +244,9 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
   EXPECT_GE(total.F1(), 0.85);
 }
 
-// Held-out scenes (other seeds and positions; scored, but not tuned on, while choosing between
-// detector variants): a guard against settings that only fit the scenes above. The detector does
-// not reach the target here (F1 0.80), so the test runs as a report (`ctest -L report -R
-// stereo_rocks_heldout`) and is skipped in the normal suite, rather than being weakened.
+// Held-out scenes (other seeds and positions; scored while choosing between detector variants): a
+// guard against settings that only fit the scenes above. Like the fresh and new sets below, a
+// report (`ctest -L report -R stereo_rocks_heldout`), skipped in the normal suite.
 TEST(StereoAccuracy, RocksOnHeldOutScenesFoundWithF1AtLeast085) {
   if (std::getenv("TERRAFIS_REPORT") == nullptr)
     GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
@@ -267,9 +266,8 @@ TEST(StereoAccuracy, RocksOnHeldOutScenesFoundWithF1AtLeast085) {
   EXPECT_GE(total.F1(), 0.85);
 }
 
-// Fresh scenes: seeds and positions first rendered after the detector's settings were fixed (the
-// held-out scenes above had been looked at while choosing them), so this is the honest score of
-// the detector on frames it was not developed on. A report like the held-out set.
+// Fresh scenes: first rendered after the stereo-height detector's settings were fixed; they were
+// then looked at while adding the appearance path, so they count as held-out data now.
 TEST(StereoAccuracy, RocksOnFreshScenesFoundWithF1AtLeast085) {
   if (std::getenv("TERRAFIS_REPORT") == nullptr)
     GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
@@ -285,6 +283,28 @@ TEST(StereoAccuracy, RocksOnFreshScenesFoundWithF1AtLeast085) {
                {"grassland_sparse", 23, 5},
                {"rough_ground", 21, 2},
                {"rough_ground", 22, 7}},
+              &total);
+  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
+  EXPECT_GE(total.F1(), 0.85);
+}
+
+// New scenes: seeds and positions first rendered after the appearance path's settings were fixed,
+// never looked at before that: the honest score on frames the detector was not developed on.
+TEST(StereoAccuracy, RocksOnNewScenesFoundWithF1AtLeast085) {
+  if (std::getenv("TERRAFIS_REPORT") == nullptr)
+    GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
+  RockScore total;
+  ScoreScenes({{"mars_yard", 41, 2},
+               {"mars_yard", 42, 7},
+               {"mars_yard", 43, 0},
+               {"mars_yard", 44, 10},
+               {"mars_yard", 45, 5},
+               {"mars_yard", 46, 3},
+               {"slanted_ramp", 41, 0},
+               {"grassland_sparse", 42, 2},
+               {"grassland_sparse", 43, 6},
+               {"rough_ground", 41, 1},
+               {"rough_ground", 42, 4}},
               &total);
   ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
   EXPECT_GE(total.F1(), 0.85);
