@@ -376,11 +376,13 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
     if (range < (in_band ? kBandReach : kStereoReach)) continue;
     const double width = w * range / camera.fx;
     if (width > kMaxWidth) continue;
+    double stereo_height = kNaN;
     if (!in_band) {
       if (a.height.empty()) continue;
       std::nth_element(a.height.begin(), a.height.begin() + (a.height.size() - 1) * 9 / 10,
                        a.height.end());
-      if (!(a.height[(a.height.size() - 1) * 9 / 10] >= kConfirmHeight)) continue;
+      stereo_height = a.height[(a.height.size() - 1) * 9 / 10];
+      if (!(stereo_height >= kConfirmHeight)) continue;
     }
     DetectedRock rock;
     rock.pixels = a.pixels;
@@ -389,9 +391,13 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
     rock.bbox[2] = left + w - 1;
     rock.bbox[3] = top + h - 1;
     rock.distance = range;
-    // Metric height from the image: the silhouette's rows at the foot's range (stereo height at
-    // these ranges is smoothed away, which is why the target was not seeded).
-    rock.height = h * range / camera.fy;
+    // Metric height for small vs large: the depth's (the 90th percentile above the local ground,
+    // smoothed low at range, so such a rock is seldom called large); in the blind band, where
+    // there is none, the silhouette's rows at the foot's range, which overstates it a little (the
+    // rock's top and shadow are in the silhouette). With the silhouette's height everywhere, far
+    // targets turned large and the nominal PI on labeled_sets/sim_stereo rose from 75 to 82 (raw
+    // labels), on a plateau the tuner did not leave.
+    rock.height = in_band ? h * range / camera.fy : stereo_height;
     rock.width = width;
     rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * (left + 0.5 * w) / W)));
     rock_of[k] = static_cast<int>(res->rocks.size());
