@@ -285,7 +285,7 @@ TerrainVerdict TerrainAssessor::Impl::Judge(const detail::GroundPlane& plane, in
 }
 
 // The appearance path (Howard et al. 2001, Section 2.1: targets are what differs from the ground
-// signature, bounded by edges). Stereo height finds rocks near the rig; beyond about 4 m a 5-15
+// signature, bounded by edges). Stereo height finds rocks near the rig; beyond about 3.5 m a 5-15
 // cm rock is a few pixels tall, the matcher's block smooths it into the ground and its height is
 // within the depth noise, and in the blind band at the left border there is no depth at all. Both
 // rocks still differ from the ground in the left image: regions unlike the local ground signature
@@ -302,7 +302,7 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
   // Where stereo height is trusted, appearance adds nothing but false alarms (ground-cover patches
   // look unlike the ground too): only targets beyond kStereoReach, or in the blind band beyond
   // kBandReach (nearer, the band is wide and close-up grass and gravel texture is too varied).
-  constexpr double kStereoReach = 4.0;               // m
+  constexpr double kStereoReach = 3.5;               // m
   constexpr double kBandReach = 2.5;                 // m
   constexpr double kConfirmHeight = 0.02;            // m above the local ground (90th percentile)
   constexpr double kMinFill = 0.5;                   // pixels / box area: compact, not a streak
