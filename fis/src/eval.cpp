@@ -9,6 +9,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include "eval_internal.h"
 #include "eval_program.h"
@@ -18,6 +21,24 @@
 namespace terrafis::fis {
 namespace detail {
 namespace {
+
+// a > b ? a : b, and x >= t ? x : 0, as one max / compare-and-mask (the compiler makes the
+// ternaries a compare and a move through integer registers, or a branch).
+inline double SelectMax(double a, double b) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(a), _mm_set_sd(b)));
+#else
+  return a > b ? a : b;
+#endif
+}
+inline double KeepIfAtLeast(double x, double t) {
+#if defined(__SSE2__)
+  const __m128d v = _mm_set_sd(x);
+  return _mm_cvtsd_f64(_mm_and_pd(_mm_cmpge_sd(v, _mm_set_sd(t)), v));
+#else
+  return x >= t ? x : 0.0;
+#endif
+}
 
 struct View {
   double* values;
@@ -663,24 +684,12 @@ inline void AddSegment(double origin, double xa, double ya, double xb, double yb
   area2 += a;
   moment6 += m;
 }
-// Where SingleSums() and PairSums() put their segments: added into running sums (Accumulate), or
-// each segment's sums stored apart (Store: segment k at area2[k * stride], moment6[k * stride]),
-// for one row to compute the intervals side by side and add them up in order afterwards.
+// Where SingleSegments() and PairSegments() put their segments: added into running sums.
 struct Accumulate {
   double& area2;
   double& moment6;
   void operator()(double origin, double xa, double ya, double xb, double yb) {
     AddSegment(origin, xa, ya, xb, yb, area2, moment6);
-  }
-};
-struct Store {
-  double* area2;
-  double* moment6;
-  int stride;
-  int k = 0;
-  void operator()(double origin, double xa, double ya, double xb, double yb) {
-    SegmentSums(origin, xa, ya, xb, yb, area2[k * stride], moment6[k * stride]);
-    ++k;
   }
 };
 
@@ -701,15 +710,16 @@ inline void SingleSegments(double origin, double x0, double x1, double y0, doubl
     add(origin, x0, y0 * h, on ? x1 : x0, y1 * h);
   }
 }
-// Segments SingleSegments() and PairSegments() give (zero-width ones included).
-template <int kImpl>
-inline constexpr int kSingleSegments = kImpl == kClip ? 2 : 1;
-template <int kImpl>
-inline constexpr int kPairSegments = kImpl == kClip ? 6 : 2;
+// An interval's sums are added up on their own, then into the running totals: the totals wait on
+// one addition per interval rather than one per segment, and one row can compute its intervals
+// side by side (RowCentroidSums) and add them in order with the same bits.
 template <int kImpl>
 inline void SingleSums(double origin, double x0, double x1, double y0, double slope, double h,
                        double& area2, double& moment6) {
-  SingleSegments<kImpl>(origin, x0, x1, y0, slope, h, Accumulate{area2, moment6});
+  double a = 0.0, m = 0.0;
+  SingleSegments<kImpl>(origin, x0, x1, y0, slope, h, Accumulate{a, m});
+  area2 += a;
+  moment6 += m;
 }
 
 // Two pieces (alpha, beta) at levels ha, hb on [x0, x1]. A piece at level <= 0 is replaced by
@@ -757,8 +767,10 @@ inline void PairSegments(double origin, double x0, double x1, double alpha_a, do
 template <int kImpl>
 inline void PairSums(double origin, double x0, double x1, double alpha_a, double beta_a, double ha,
                      double alpha_b, double beta_b, double hb, double& area2, double& moment6) {
-  PairSegments<kImpl>(origin, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb,
-                      Accumulate{area2, moment6});
+  double a = 0.0, m = 0.0;
+  PairSegments<kImpl>(origin, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb, Accumulate{a, m});
+  area2 += a;
+  moment6 += m;
 }
 
 template <int kImpl>
@@ -821,8 +833,10 @@ __attribute__((always_inline)) inline void RowSingles(
   n = n / kRowCentroidPad * kRowCentroidPad;  // whole vectors (the arrays are padded)
 #pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
   for (int j = 0; j < n; ++j) {
-    SingleSegments<kImpl>(origin, x0[j], x1[j], alpha[j], beta[j], h[j],
-                          Store{area2 + j, moment6 + j, n});
+    double a = 0.0, m = 0.0;
+    SingleSegments<kImpl>(origin, x0[j], x1[j], alpha[j], beta[j], h[j], Accumulate{a, m});
+    area2[j] = a;
+    moment6[j] = m;
   }
 }
 template <int kImpl>
@@ -834,8 +848,11 @@ __attribute__((always_inline)) inline void RowPairs(
   n = n / kRowCentroidPad * kRowCentroidPad;
 #pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
   for (int j = 0; j < n; ++j) {
+    double a = 0.0, m = 0.0;
     PairSegments<kImpl>(origin, x0[j], x1[j], alpha_a[j], beta_a[j], ha[j], alpha_b[j], beta_b[j],
-                        hb[j], Store{area2 + j, moment6 + j, n});
+                        hb[j], Accumulate{a, m});
+    area2[j] = a;
+    moment6[j] = m;
   }
 }
 #define TERRAFIS_ROW_KERNELS(kImpl, Name)                                                         \
@@ -857,18 +874,17 @@ TERRAFIS_ROW_KERNELS(kScale, Scale)
 template <int kImpl>
 void RowCentroidSums(const RowCentroid& rc, const double* act, double origin, double* area2_out,
                      double* moment6_out) {
-  constexpr int kS = kSingleSegments<kImpl>, kP = kPairSegments<kImpl>;
   const int ns = static_cast<int>(rc.single_x0.size()), np = static_cast<int>(rc.pair_x0.size());
   double hs[kRowCentroidMax], ha[kRowCentroidMax], hb[kRowCentroidMax];
-  double area[kS * kRowCentroidMax + kP * kRowCentroidMax];
-  double moment[kS * kRowCentroidMax + kP * kRowCentroidMax];
+  // Per interval: the singles' sums, then the pairs'.
+  double area[2 * kRowCentroidMax], moment[2 * kRowCentroidMax];
   for (int j = 0; j < ns; ++j) hs[j] = act[rc.single_term[j]];
   for (int j = 0; j < np; ++j) {
     ha[j] = act[rc.pair_term_a[j]];
     hb[j] = act[rc.pair_term_b[j]];
   }
-  double* pair_area = area + kS * ns;
-  double* pair_moment = moment + kS * ns;
+  double* pair_area = area + ns;
+  double* pair_moment = moment + ns;
   if constexpr (kImpl == kClip) {
     if (ns) {
       RowSinglesClip(origin, ns, rc.single_x0.data(), rc.single_x1.data(), rc.single_alpha.data(),
@@ -1130,10 +1146,36 @@ __attribute__((target_clones("avx2", "default"))) void RunLanes(const ProgramDat
   }
 }
 
+// The clip levels act[t_begin, t_end) of a plain_rules system, each the max over its rules
+// (ProgramData::plain_by_term) of the weighted min of two degrees, kept when it fires: a level is
+// M >= 1e-6 ? M : 0 with M the max of 0 and the rules' degrees, which is the max of the degrees
+// that fire (or 0). Returns whether any level is above 0, i.e. whether any rule fired. A NaN
+// degree (from a NaN input) may count here where Run()'s rule-by-rule loop ignores it; the outputs
+// that read it are NaN by the NaN rule either way.
+__attribute__((target_clones("avx2", "default"))) bool PlainLevels(
+    const CPlainRule* __restrict rules, const std::int32_t* __restrict term_begin, int t_begin,
+    int t_end, const double* __restrict mu, double* __restrict act) {
+  bool any = false;
+  for (int t = t_begin; t < t_end; ++t) {
+    double m = 0.0;
+    for (int r = term_begin[t]; r < term_begin[t + 1]; ++r) {
+      const CPlainRule& rule = rules[r];
+      const double ma = mu[rule.mu_a], mb = mu[rule.mu_b];
+      m = SelectMax(rule.weight * (ma < mb ? ma : mb), m);
+    }
+    const double level = KeepIfAtLeast(m, kMachEps);
+    act[t] = level;
+    any |= level > 0.0;
+  }
+  return any;
+}
+
 struct NoRecorder {
+  static constexpr bool kRecords = false;
   void Rule(int, double) {}
 };
 struct RuleRecorder {
+  static constexpr bool kRecords = true;
   std::vector<double>* degrees;
   void Rule(int rule, double degree) { (*degrees)[rule] = degree; }
 };
@@ -1162,13 +1204,22 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         v.mu[m] = TermValue(pd, terms[mu.term], v.values[mu.slot], v);
       }
     }
-    for (int o = sys.output_begin; o < sys.output_end; ++o) {
-      const COutput& co = pd.out[o];
-      for (int t = co.term_begin; t < co.term_end; ++t) v.act[t] = 0.0;
-      v.fired[o] = 0;
-      v.count[o] = 0;
+    if (!Recorder::kRecords && sys.plain_rules) {
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        const COutput& co = pd.out[o];
+        v.fired[o] = PlainLevels(pd.plain_by_term.data(), pd.plain_term_begin.data(), co.term_begin,
+                                 co.term_end, v.mu, v.act);
+        v.count[o] = 0;
+      }
+    } else {
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        const COutput& co = pd.out[o];
+        for (int t = co.term_begin; t < co.term_end; ++t) v.act[t] = 0.0;
+        v.fired[o] = 0;
+        v.count[o] = 0;
+      }
     }
-    if (sys.plain_rules) {
+    if (Recorder::kRecords && sys.plain_rules) {
       // min of two degrees, max into the term's clip level: selects, no branches.
       const CPlainRule* plain = pd.plain_rules.data();
       const double* __restrict mu = v.mu;

@@ -129,8 +129,8 @@ struct RowCentroid {
   std::vector<double> pair_x0, pair_x1, pair_alpha_a, pair_beta_a, pair_alpha_b, pair_beta_b;
   std::vector<std::int32_t> pair_term_a, pair_term_b;
   std::vector<std::int32_t> order;  // the intervals in order: single j as j, pair j as ~j
-  // The sums of the singles' segments (segment k of single j at k * singles + j) then the pairs'
-  // (segment k of pair j at kSingle * singles + k * pairs + j): the order to add them in.
+  // The sums of the singles' intervals (single j at j) then the pairs' (pair j at singles + j):
+  // the order to add them in.
   std::vector<std::int32_t> sum_index;
 };
 // At most this many one-piece (and two-piece) intervals per RowCentroid (stack buffers); the
@@ -192,6 +192,11 @@ struct ProgramData {
   std::vector<CConsequent> consequents;
   std::vector<CRule> rules;
   std::vector<CPlainRule> plain_rules;  // indexed like rules; used by plain_rules systems
+  // The same rules grouped by the clip level they raise (a max does not depend on the order of
+  // its operands), so that one row computes each level as one max over its rules: rules of output
+  // term t are plain_by_term[plain_term_begin[t], plain_term_begin[t + 1]).
+  std::vector<CPlainRule> plain_by_term;
+  std::vector<std::int32_t> plain_term_begin;
   TrapezoidTable trapezoids;
   std::vector<CBlock> blocks;
   std::vector<COutput> out;

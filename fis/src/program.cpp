@@ -226,18 +226,8 @@ void BuildRowCentroids(ProgramData& pd) {
     if (ns > kRowCentroidMax || np > kRowCentroidMax) rc.ok = false;
     // With one or two intervals, walking them in order costs less than the side-by-side setup.
     if (rc.order.size() < 3) rc.ok = false;
-    // Where each segment's sums are, in the order they are added.
-    const bool clip = co.merged_implication == TNorm::kMinimum;
-    const int single_segments = clip ? 2 : 1, pair_segments = clip ? 6 : 2;
-    for (const std::int32_t e : rc.order) {
-      if (e >= 0) {
-        for (int k = 0; k < single_segments; ++k) rc.sum_index.push_back(k * ns + e);
-      } else {
-        for (int k = 0; k < pair_segments; ++k) {
-          rc.sum_index.push_back(single_segments * ns + k * np + ~e);
-        }
-      }
-    }
+    // Where each interval's sums are (the singles', then the pairs'), in the order they are added.
+    for (const std::int32_t e : rc.order) rc.sum_index.push_back(e >= 0 ? e : ns + ~e);
     if (rc.ok) pd.row_centroids[o] = std::move(rc);
   }
 }
@@ -300,6 +290,23 @@ void BuildPlainRules(ProgramData& pd) {
       plain.act = rule.plain_act;
       plain.output = rule.plain_output;
       plain.weight = rule.weight;
+    }
+  }
+  // Grouped by output term (a counting sort, stable).
+  const std::size_t terms = pd.out_terms.size();
+  pd.plain_term_begin.assign(terms + 1, 0);
+  for (const CSystem& sys : pd.systems) {
+    if (!sys.plain_rules) continue;
+    for (int r = sys.rule_begin; r < sys.rule_end; ++r)
+      ++pd.plain_term_begin[pd.plain_rules[r].act + 1];
+  }
+  for (std::size_t t = 0; t < terms; ++t) pd.plain_term_begin[t + 1] += pd.plain_term_begin[t];
+  pd.plain_by_term.assign(static_cast<std::size_t>(pd.plain_term_begin[terms]), CPlainRule{});
+  std::vector<std::int32_t> next(pd.plain_term_begin.begin(), pd.plain_term_begin.end() - 1);
+  for (const CSystem& sys : pd.systems) {
+    if (!sys.plain_rules) continue;
+    for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+      pd.plain_by_term[next[pd.plain_rules[r].act]++] = pd.plain_rules[r];
     }
   }
 }
