@@ -167,24 +167,24 @@ inline double TrapezoidDegree(double a, double b, double c, double d, double hei
 }
 // Degrees [begin, end) of a TrapezoidTable, side by side: one row's degrees are independent, so
 // the select form vectorises across them (the values of the lanes, which use it across rows).
+// Whole vectors: the table and the scratch degrees are padded (kTrapezoidPad), so the degrees
+// past `end` are computed too, into the degrees of later systems (which compute theirs before
+// reading them) or into the padding.
 __attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
     const double* __restrict a, const double* __restrict b, const double* __restrict c,
     const double* __restrict d, const double* __restrict height, const double* __restrict triangle,
-    const double* __restrict x, double* __restrict mu, int n) {
+    const std::int32_t* __restrict slot, const double* __restrict values, double* __restrict mu,
+    int n) {
+  n = (n + kTrapezoidPad - 1) / kTrapezoidPad * kTrapezoidPad;
   for (int i = 0; i < n; ++i) {
-    mu[i] = TrapezoidDegree(a[i], b[i], c[i], d[i], height[i], triangle[i], x[i]);
+    mu[i] = TrapezoidDegree(a[i], b[i], c[i], d[i], height[i], triangle[i], values[slot[i]]);
   }
 }
-void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const double* values,
-                      double* mu) {
-  constexpr int kChunk = 64;
-  double x[kChunk];
-  for (int m = begin; m < end; m += kChunk) {
-    const int n = std::min(kChunk, end - m);
-    for (int i = 0; i < n; ++i) x[i] = values[tt.slot[m + i]];
-    TrapezoidDegreesOf(tt.a.data() + m, tt.b.data() + m, tt.c.data() + m, tt.d.data() + m,
-                       tt.height.data() + m, tt.triangle.data() + m, x, mu + m, n);
-  }
+inline void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const double* values,
+                             double* mu) {
+  TrapezoidDegreesOf(tt.a.data() + begin, tt.b.data() + begin, tt.c.data() + begin,
+                     tt.d.data() + begin, tt.height.data() + begin, tt.triangle.data() + begin,
+                     tt.slot.data() + begin, values, mu + begin, end - begin);
 }
 
 // The vectorisable inner loops of sampled Mamdani aggregation (max of clipped/scaled terms).
@@ -712,7 +712,7 @@ inline void SingleSegments(double origin, double x0, double x1, double y0, doubl
 }
 // An interval's sums are added up on their own, then into the running totals: the totals wait on
 // one addition per interval rather than one per segment, and one row can compute its intervals
-// side by side (RowCentroidSums) and add them in order with the same bits.
+// side by side (RowCentroidOf) and add them in order with the same bits.
 template <int kImpl>
 inline void SingleSums(double origin, double x0, double x1, double y0, double slope, double h,
                        double& area2, double& moment6) {
@@ -822,88 +822,56 @@ void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v,
   *moment6_out = moment6;
 }
 
-// RowCentroid: the intervals of one row side by side. Each interval's segments are stored apart,
-// then added up in the order MergedCentroidSums() adds them (intervals with every piece off add
-// zero-width segments, exact zeros), so the sums have the same bits.
+// RowCentroid: the intervals of one row side by side, in one call. Each interval's sums are
+// stored apart, then added up in the order MergedCentroidSums() adds them (intervals with every
+// piece off add zero-width segments, exact zeros), so the sums have the same bits. The arrays are
+// padded to whole vectors; the padding's sums are computed and never read.
 template <int kImpl>
-__attribute__((always_inline)) inline void RowSingles(
-    double origin, int n, const double* __restrict x0, const double* __restrict x1,
-    const double* __restrict alpha, const double* __restrict beta, const double* __restrict h,
-    double* __restrict area2, double* __restrict moment6) {
-  n = n / kRowCentroidPad * kRowCentroidPad;  // whole vectors (the arrays are padded)
-#pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
-  for (int j = 0; j < n; ++j) {
-    double a = 0.0, m = 0.0;
-    SingleSegments<kImpl>(origin, x0[j], x1[j], alpha[j], beta[j], h[j], Accumulate{a, m});
-    area2[j] = a;
-    moment6[j] = m;
-  }
-}
-template <int kImpl>
-__attribute__((always_inline)) inline void RowPairs(
-    double origin, int n, const double* __restrict x0, const double* __restrict x1,
-    const double* __restrict alpha_a, const double* __restrict beta_a, const double* __restrict ha,
-    const double* __restrict alpha_b, const double* __restrict beta_b, const double* __restrict hb,
-    double* __restrict area2, double* __restrict moment6) {
-  n = n / kRowCentroidPad * kRowCentroidPad;
-#pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
-  for (int j = 0; j < n; ++j) {
-    double a = 0.0, m = 0.0;
-    PairSegments<kImpl>(origin, x0[j], x1[j], alpha_a[j], beta_a[j], ha[j], alpha_b[j], beta_b[j],
-                        hb[j], Accumulate{a, m});
-    area2[j] = a;
-    moment6[j] = m;
-  }
-}
-#define TERRAFIS_ROW_KERNELS(kImpl, Name)                                                         \
-  __attribute__((target_clones("avx2", "default"))) void RowSingles##Name(                        \
-      double origin, int n, const double* x0, const double* x1, const double* alpha,              \
-      const double* beta, const double* h, double* area2, double* moment6) {                      \
-    RowSingles<kImpl>(origin, n, x0, x1, alpha, beta, h, area2, moment6);                         \
-  }                                                                                               \
-  __attribute__((target_clones("avx2", "default"))) void RowPairs##Name(                          \
-      double origin, int n, const double* x0, const double* x1, const double* alpha_a,            \
-      const double* beta_a, const double* ha, const double* alpha_b, const double* beta_b,        \
-      const double* hb, double* area2, double* moment6) {                                         \
-    RowPairs<kImpl>(origin, n, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb, area2, moment6); \
-  }
-TERRAFIS_ROW_KERNELS(kClip, Clip)
-TERRAFIS_ROW_KERNELS(kScale, Scale)
-#undef TERRAFIS_ROW_KERNELS
-
-template <int kImpl>
-void RowCentroidSums(const RowCentroid& rc, const double* act, double origin, double* area2_out,
-                     double* moment6_out) {
-  const int ns = static_cast<int>(rc.single_x0.size()), np = static_cast<int>(rc.pair_x0.size());
-  double hs[kRowCentroidMax], ha[kRowCentroidMax], hb[kRowCentroidMax];
+__attribute__((always_inline)) inline void RowCentroidOf(const RowCentroid& rc,
+                                                         const double* __restrict act,
+                                                         double origin, double* area2_out,
+                                                         double* moment6_out) {
+  const int ns = static_cast<int>(rc.single_x0.size()) / kRowCentroidPad * kRowCentroidPad;
+  const int np = static_cast<int>(rc.pair_x0.size()) / kRowCentroidPad * kRowCentroidPad;
   // Per interval: the singles' sums, then the pairs'.
   double area[2 * kRowCentroidMax], moment[2 * kRowCentroidMax];
+  double hs[kRowCentroidMax], ha[kRowCentroidMax], hb[kRowCentroidMax];
   for (int j = 0; j < ns; ++j) hs[j] = act[rc.single_term[j]];
   for (int j = 0; j < np; ++j) {
     ha[j] = act[rc.pair_term_a[j]];
     hb[j] = act[rc.pair_term_b[j]];
   }
-  double* pair_area = area + ns;
-  double* pair_moment = moment + ns;
-  if constexpr (kImpl == kClip) {
-    if (ns) {
-      RowSinglesClip(origin, ns, rc.single_x0.data(), rc.single_x1.data(), rc.single_alpha.data(),
-                     rc.single_beta.data(), hs, area, moment);
+  {
+    const double* __restrict x0 = rc.single_x0.data();
+    const double* __restrict x1 = rc.single_x1.data();
+    const double* __restrict alpha = rc.single_alpha.data();
+    const double* __restrict beta = rc.single_beta.data();
+    double* __restrict a2 = area;
+    double* __restrict m6 = moment;
+#pragma GCC ivdep  // the arrays do not overlap
+    for (int j = 0; j < ns; ++j) {
+      double a = 0.0, m = 0.0;
+      SingleSegments<kImpl>(origin, x0[j], x1[j], alpha[j], beta[j], hs[j], Accumulate{a, m});
+      a2[j] = a;
+      m6[j] = m;
     }
-    if (np) {
-      RowPairsClip(origin, np, rc.pair_x0.data(), rc.pair_x1.data(), rc.pair_alpha_a.data(),
-                   rc.pair_beta_a.data(), ha, rc.pair_alpha_b.data(), rc.pair_beta_b.data(), hb,
-                   pair_area, pair_moment);
-    }
-  } else {
-    if (ns) {
-      RowSinglesScale(origin, ns, rc.single_x0.data(), rc.single_x1.data(), rc.single_alpha.data(),
-                      rc.single_beta.data(), hs, area, moment);
-    }
-    if (np) {
-      RowPairsScale(origin, np, rc.pair_x0.data(), rc.pair_x1.data(), rc.pair_alpha_a.data(),
-                    rc.pair_beta_a.data(), ha, rc.pair_alpha_b.data(), rc.pair_beta_b.data(), hb,
-                    pair_area, pair_moment);
+  }
+  {
+    const double* __restrict x0 = rc.pair_x0.data();
+    const double* __restrict x1 = rc.pair_x1.data();
+    const double* __restrict alpha_a = rc.pair_alpha_a.data();
+    const double* __restrict beta_a = rc.pair_beta_a.data();
+    const double* __restrict alpha_b = rc.pair_alpha_b.data();
+    const double* __restrict beta_b = rc.pair_beta_b.data();
+    double* __restrict a2 = area + ns;
+    double* __restrict m6 = moment + ns;
+#pragma GCC ivdep  // the arrays do not overlap
+    for (int j = 0; j < np; ++j) {
+      double a = 0.0, m = 0.0;
+      PairSegments<kImpl>(origin, x0[j], x1[j], alpha_a[j], beta_a[j], ha[j], alpha_b[j], beta_b[j],
+                          hb[j], Accumulate{a, m});
+      a2[j] = a;
+      m6[j] = m;
     }
   }
   double area2 = 0.0, moment6 = 0.0;
@@ -913,6 +881,16 @@ void RowCentroidSums(const RowCentroid& rc, const double* act, double origin, do
   }
   *area2_out = area2;
   *moment6_out = moment6;
+}
+__attribute__((target_clones("avx2", "default"))) void RowCentroidClip(const RowCentroid& rc,
+                                                                       const double* act,
+                                                                       double origin, double* area2,
+                                                                       double* moment6) {
+  RowCentroidOf<kClip>(rc, act, origin, area2, moment6);
+}
+__attribute__((target_clones("avx2", "default"))) void RowCentroidScale(
+    const RowCentroid& rc, const double* act, double origin, double* area2, double* moment6) {
+  RowCentroidOf<kScale>(rc, act, origin, area2, moment6);
 }
 
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
@@ -924,9 +902,9 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     if (co.merged) {
       const RowCentroid& rc = pd.row_centroids[&co - pd.out.data()];
       if (rc.ok && co.merged_implication == TNorm::kMinimum)
-        RowCentroidSums<kClip>(rc, v.act + co.term_begin, origin, &area2, &moment6);
+        RowCentroidClip(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (rc.ok)
-        RowCentroidSums<kScale>(rc, v.act + co.term_begin, origin, &area2, &moment6);
+        RowCentroidScale(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (co.merged_implication == TNorm::kMinimum)
         MergedCentroidSums<kClip>(pd, co, v, origin, &area2, &moment6);
       else

@@ -86,10 +86,13 @@ struct CPlainRule {
 // value slot each reads. Shoulders are trapezoids with infinite vertices; a triangle a b c is
 // a b b c with `triangle` 1 (its falling side has no 1e-6 tail at c, fuzzylite's Triangle).
 // Derived from ProgramData::params (refreshed with them).
+// The arrays (and the scratch degrees) have kTrapezoidPad entries more than there are degrees, so
+// that one row computes them in whole vectors.
 struct TrapezoidTable {
   std::vector<double> a, b, c, d, height, triangle;
   std::vector<std::int32_t> slot;
 };
+inline constexpr int kTrapezoidPad = 4;
 
 // Rows evaluated side by side by EvaluateBatch() when ProgramData::lanes (see eval.cpp).
 inline constexpr int kLanes = 8;

@@ -237,13 +237,14 @@ void BuildRowCentroids(ProgramData& pd) {
 void FillTrapezoidTable(ProgramData& pd) {
   TrapezoidTable& t = pd.trapezoids;
   const std::size_t n = pd.mus.size();
-  t.a.assign(n, 0.0);
-  t.b.assign(n, 0.0);
-  t.c.assign(n, 0.0);
-  t.d.assign(n, 0.0);
-  t.height.assign(n, 0.0);
-  t.triangle.assign(n, 0.0);
-  t.slot.assign(n, 0);
+  const std::size_t padded = n + kTrapezoidPad;  // whole vectors (TrapezoidTable)
+  t.a.assign(padded, 0.0);
+  t.b.assign(padded, 0.0);
+  t.c.assign(padded, 0.0);
+  t.d.assign(padded, 0.0);
+  t.height.assign(padded, 0.0);
+  t.triangle.assign(padded, 0.0);
+  t.slot.assign(padded, 0);
   for (std::size_t m = 0; m < n; ++m) {
     const CTerm& term = pd.terms[pd.mus[m].term];
     t.slot[m] = pd.mus[m].slot;
@@ -872,7 +873,7 @@ class Compiler {
       return at;
     };
     pd_->off_values = take(sizeof(double) * pd_->num_slots);
-    pd_->off_mu = take(sizeof(double) * pd_->mus.size());
+    pd_->off_mu = take(sizeof(double) * (pd_->mus.size() + kTrapezoidPad));
     pd_->off_stack = take(sizeof(double) * (pd_->max_stack + 1));
     pd_->off_fstack = take(sizeof(double) * (pd_->max_formula_stack + 1));
     pd_->off_act = take(sizeof(double) * pd_->out_terms.size());
