@@ -925,13 +925,18 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   double* p = v.points;
   int n = 0;
   double area = 0.0;
+  // The maxima criteria need the highest point, the bisector the area; both are kept on the way
+  // rather than in another pass, without a branch per segment (adding 0.0 changes no sum).
+  double ymax = -1.0;
   Segments(pd, co, v, [&](double xa, double ya, double xb, double yb) {
     p[2 * n] = xa;
     p[2 * n + 1] = ya;
     p[2 * n + 2] = xb;
     p[2 * n + 3] = yb;
     n += 2;
-    if (xb > xa) area += 0.5 * (xb - xa) * (ya + yb);
+    ymax = SelectMax(ya, SelectMax(yb, ymax));
+    const double piece = 0.5 * (xb - xa) * (ya + yb);
+    area += xb > xa ? piece : 0.0;
   });
   switch (co.defuzzifier) {
     case DefuzzifierType::kBisector: {
@@ -959,8 +964,6 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     case DefuzzifierType::kMeanOfMaximum:
     case DefuzzifierType::kSmallestOfMaximum:
     case DefuzzifierType::kLargestOfMaximum: {
-      double ymax = -1.0;
-      for (int i = 0; i < n; ++i) ymax = std::max(ymax, p[2 * i + 1]);
       int first = -1, last = -1;
       for (int i = 0; i < n; ++i) {
         if (IsEq(p[2 * i + 1], ymax)) {
@@ -1241,6 +1244,9 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         }
         case CRule::kProdOfTwo:
           antecedent = v.mu[rule.mu_a] * v.mu[rule.mu_b];
+          break;
+        case CRule::kSumOfTwo:
+          antecedent = ApplySNorm(SNorm::kAlgebraicSum, v.mu[rule.mu_a], v.mu[rule.mu_b]);
           break;
         default:
           antecedent = RunOps(pd.ops.data() + rule.op_begin, pd.ops.data() + rule.op_end, v.mu,

@@ -63,8 +63,8 @@ struct CConsequent {
 
 struct CRule {
   // Common antecedents skip the postfix program: a single membership degree, or the min,
-  // product or max of two.
-  enum Fast : std::uint8_t { kGeneral, kSingle, kMinOfTwo, kProdOfTwo, kMaxOfTwo };
+  // product, max or algebraic sum of two.
+  enum Fast : std::uint8_t { kGeneral, kSingle, kMinOfTwo, kProdOfTwo, kMaxOfTwo, kSumOfTwo };
   Fast fast = kGeneral;
   std::int32_t mu_a = 0, mu_b = 0;
   // One unhedged consequent on a merged max output: firing is act[plain_act] max= degree.

@@ -605,8 +605,11 @@ class Compiler {
         r->mu_b = op[1].index;
       }
     } else if (n == 3 && op[0].code == COp::kLoadMu && op[1].code == COp::kLoadMu &&
-               op[2].code == COp::kOr && static_cast<SNorm>(op[2].sub) == SNorm::kMaximum) {
-      r->fast = CRule::kMaxOfTwo;
+               op[2].code == COp::kOr &&
+               (static_cast<SNorm>(op[2].sub) == SNorm::kMaximum ||
+                static_cast<SNorm>(op[2].sub) == SNorm::kAlgebraicSum)) {
+      r->fast =
+          static_cast<SNorm>(op[2].sub) == SNorm::kMaximum ? CRule::kMaxOfTwo : CRule::kSumOfTwo;
       r->mu_a = op[0].index;
       r->mu_b = op[1].index;
     }
