@@ -9,6 +9,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include "eval_internal.h"
 #include "eval_program.h"
@@ -18,6 +21,24 @@
 namespace terrafis::fis {
 namespace detail {
 namespace {
+
+// a > b ? a : b, and x >= t ? x : 0, as one max / compare-and-mask (the compiler makes the
+// ternaries a compare and a move through integer registers, or a branch).
+inline double SelectMax(double a, double b) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(a), _mm_set_sd(b)));
+#else
+  return a > b ? a : b;
+#endif
+}
+inline double KeepIfAtLeast(double x, double t) {
+#if defined(__SSE2__)
+  const __m128d v = _mm_set_sd(x);
+  return _mm_cvtsd_f64(_mm_and_pd(_mm_cmpge_sd(v, _mm_set_sd(t)), v));
+#else
+  return x >= t ? x : 0.0;
+#endif
+}
 
 struct View {
   double* values;
@@ -146,24 +167,24 @@ inline double TrapezoidDegree(double a, double b, double c, double d, double hei
 }
 // Degrees [begin, end) of a TrapezoidTable, side by side: one row's degrees are independent, so
 // the select form vectorises across them (the values of the lanes, which use it across rows).
+// Whole vectors: the table and the scratch degrees are padded (kTrapezoidPad), so the degrees
+// past `end` are computed too, into the degrees of later systems (which compute theirs before
+// reading them) or into the padding.
 __attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
     const double* __restrict a, const double* __restrict b, const double* __restrict c,
     const double* __restrict d, const double* __restrict height, const double* __restrict triangle,
-    const double* __restrict x, double* __restrict mu, int n) {
+    const std::int32_t* __restrict slot, const double* __restrict values, double* __restrict mu,
+    int n) {
+  n = (n + kTrapezoidPad - 1) / kTrapezoidPad * kTrapezoidPad;
   for (int i = 0; i < n; ++i) {
-    mu[i] = TrapezoidDegree(a[i], b[i], c[i], d[i], height[i], triangle[i], x[i]);
+    mu[i] = TrapezoidDegree(a[i], b[i], c[i], d[i], height[i], triangle[i], values[slot[i]]);
   }
 }
-void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const double* values,
-                      double* mu) {
-  constexpr int kChunk = 64;
-  double x[kChunk];
-  for (int m = begin; m < end; m += kChunk) {
-    const int n = std::min(kChunk, end - m);
-    for (int i = 0; i < n; ++i) x[i] = values[tt.slot[m + i]];
-    TrapezoidDegreesOf(tt.a.data() + m, tt.b.data() + m, tt.c.data() + m, tt.d.data() + m,
-                       tt.height.data() + m, tt.triangle.data() + m, x, mu + m, n);
-  }
+inline void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const double* values,
+                             double* mu) {
+  TrapezoidDegreesOf(tt.a.data() + begin, tt.b.data() + begin, tt.c.data() + begin,
+                     tt.d.data() + begin, tt.height.data() + begin, tt.triangle.data() + begin,
+                     tt.slot.data() + begin, values, mu + begin, end - begin);
 }
 
 // The vectorisable inner loops of sampled Mamdani aggregation (max of clipped/scaled terms).
@@ -663,24 +684,12 @@ inline void AddSegment(double origin, double xa, double ya, double xb, double yb
   area2 += a;
   moment6 += m;
 }
-// Where SingleSums() and PairSums() put their segments: added into running sums (Accumulate), or
-// each segment's sums stored apart (Store: segment k at area2[k * stride], moment6[k * stride]),
-// for one row to compute the intervals side by side and add them up in order afterwards.
+// Where SingleSegments() and PairSegments() put their segments: added into running sums.
 struct Accumulate {
   double& area2;
   double& moment6;
   void operator()(double origin, double xa, double ya, double xb, double yb) {
     AddSegment(origin, xa, ya, xb, yb, area2, moment6);
-  }
-};
-struct Store {
-  double* area2;
-  double* moment6;
-  int stride;
-  int k = 0;
-  void operator()(double origin, double xa, double ya, double xb, double yb) {
-    SegmentSums(origin, xa, ya, xb, yb, area2[k * stride], moment6[k * stride]);
-    ++k;
   }
 };
 
@@ -701,15 +710,16 @@ inline void SingleSegments(double origin, double x0, double x1, double y0, doubl
     add(origin, x0, y0 * h, on ? x1 : x0, y1 * h);
   }
 }
-// Segments SingleSegments() and PairSegments() give (zero-width ones included).
-template <int kImpl>
-inline constexpr int kSingleSegments = kImpl == kClip ? 2 : 1;
-template <int kImpl>
-inline constexpr int kPairSegments = kImpl == kClip ? 6 : 2;
+// An interval's sums are added up on their own, then into the running totals: the totals wait on
+// one addition per interval rather than one per segment, and one row can compute its intervals
+// side by side (RowCentroidOf) and add them in order with the same bits.
 template <int kImpl>
 inline void SingleSums(double origin, double x0, double x1, double y0, double slope, double h,
                        double& area2, double& moment6) {
-  SingleSegments<kImpl>(origin, x0, x1, y0, slope, h, Accumulate{area2, moment6});
+  double a = 0.0, m = 0.0;
+  SingleSegments<kImpl>(origin, x0, x1, y0, slope, h, Accumulate{a, m});
+  area2 += a;
+  moment6 += m;
 }
 
 // Two pieces (alpha, beta) at levels ha, hb on [x0, x1]. A piece at level <= 0 is replaced by
@@ -757,8 +767,10 @@ inline void PairSegments(double origin, double x0, double x1, double alpha_a, do
 template <int kImpl>
 inline void PairSums(double origin, double x0, double x1, double alpha_a, double beta_a, double ha,
                      double alpha_b, double beta_b, double hb, double& area2, double& moment6) {
-  PairSegments<kImpl>(origin, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb,
-                      Accumulate{area2, moment6});
+  double a = 0.0, m = 0.0;
+  PairSegments<kImpl>(origin, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb, Accumulate{a, m});
+  area2 += a;
+  moment6 += m;
 }
 
 template <int kImpl>
@@ -810,84 +822,56 @@ void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v,
   *moment6_out = moment6;
 }
 
-// RowCentroid: the intervals of one row side by side. Each interval's segments are stored apart,
-// then added up in the order MergedCentroidSums() adds them (intervals with every piece off add
-// zero-width segments, exact zeros), so the sums have the same bits.
+// RowCentroid: the intervals of one row side by side, in one call. Each interval's sums are
+// stored apart, then added up in the order MergedCentroidSums() adds them (intervals with every
+// piece off add zero-width segments, exact zeros), so the sums have the same bits. The arrays are
+// padded to whole vectors; the padding's sums are computed and never read.
 template <int kImpl>
-__attribute__((always_inline)) inline void RowSingles(
-    double origin, int n, const double* __restrict x0, const double* __restrict x1,
-    const double* __restrict alpha, const double* __restrict beta, const double* __restrict h,
-    double* __restrict area2, double* __restrict moment6) {
-  n = n / kRowCentroidPad * kRowCentroidPad;  // whole vectors (the arrays are padded)
-#pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
-  for (int j = 0; j < n; ++j) {
-    SingleSegments<kImpl>(origin, x0[j], x1[j], alpha[j], beta[j], h[j],
-                          Store{area2 + j, moment6 + j, n});
-  }
-}
-template <int kImpl>
-__attribute__((always_inline)) inline void RowPairs(
-    double origin, int n, const double* __restrict x0, const double* __restrict x1,
-    const double* __restrict alpha_a, const double* __restrict beta_a, const double* __restrict ha,
-    const double* __restrict alpha_b, const double* __restrict beta_b, const double* __restrict hb,
-    double* __restrict area2, double* __restrict moment6) {
-  n = n / kRowCentroidPad * kRowCentroidPad;
-#pragma GCC ivdep  // the arrays do not overlap (too many pairs for run-time alias checks)
-  for (int j = 0; j < n; ++j) {
-    PairSegments<kImpl>(origin, x0[j], x1[j], alpha_a[j], beta_a[j], ha[j], alpha_b[j], beta_b[j],
-                        hb[j], Store{area2 + j, moment6 + j, n});
-  }
-}
-#define TERRAFIS_ROW_KERNELS(kImpl, Name)                                                         \
-  __attribute__((target_clones("avx2", "default"))) void RowSingles##Name(                        \
-      double origin, int n, const double* x0, const double* x1, const double* alpha,              \
-      const double* beta, const double* h, double* area2, double* moment6) {                      \
-    RowSingles<kImpl>(origin, n, x0, x1, alpha, beta, h, area2, moment6);                         \
-  }                                                                                               \
-  __attribute__((target_clones("avx2", "default"))) void RowPairs##Name(                          \
-      double origin, int n, const double* x0, const double* x1, const double* alpha_a,            \
-      const double* beta_a, const double* ha, const double* alpha_b, const double* beta_b,        \
-      const double* hb, double* area2, double* moment6) {                                         \
-    RowPairs<kImpl>(origin, n, x0, x1, alpha_a, beta_a, ha, alpha_b, beta_b, hb, area2, moment6); \
-  }
-TERRAFIS_ROW_KERNELS(kClip, Clip)
-TERRAFIS_ROW_KERNELS(kScale, Scale)
-#undef TERRAFIS_ROW_KERNELS
-
-template <int kImpl>
-void RowCentroidSums(const RowCentroid& rc, const double* act, double origin, double* area2_out,
-                     double* moment6_out) {
-  constexpr int kS = kSingleSegments<kImpl>, kP = kPairSegments<kImpl>;
-  const int ns = static_cast<int>(rc.single_x0.size()), np = static_cast<int>(rc.pair_x0.size());
+__attribute__((always_inline)) inline void RowCentroidOf(const RowCentroid& rc,
+                                                         const double* __restrict act,
+                                                         double origin, double* area2_out,
+                                                         double* moment6_out) {
+  const int ns = static_cast<int>(rc.single_x0.size()) / kRowCentroidPad * kRowCentroidPad;
+  const int np = static_cast<int>(rc.pair_x0.size()) / kRowCentroidPad * kRowCentroidPad;
+  // Per interval: the singles' sums, then the pairs'.
+  double area[2 * kRowCentroidMax], moment[2 * kRowCentroidMax];
   double hs[kRowCentroidMax], ha[kRowCentroidMax], hb[kRowCentroidMax];
-  double area[kS * kRowCentroidMax + kP * kRowCentroidMax];
-  double moment[kS * kRowCentroidMax + kP * kRowCentroidMax];
   for (int j = 0; j < ns; ++j) hs[j] = act[rc.single_term[j]];
   for (int j = 0; j < np; ++j) {
     ha[j] = act[rc.pair_term_a[j]];
     hb[j] = act[rc.pair_term_b[j]];
   }
-  double* pair_area = area + kS * ns;
-  double* pair_moment = moment + kS * ns;
-  if constexpr (kImpl == kClip) {
-    if (ns) {
-      RowSinglesClip(origin, ns, rc.single_x0.data(), rc.single_x1.data(), rc.single_alpha.data(),
-                     rc.single_beta.data(), hs, area, moment);
+  {
+    const double* __restrict x0 = rc.single_x0.data();
+    const double* __restrict x1 = rc.single_x1.data();
+    const double* __restrict alpha = rc.single_alpha.data();
+    const double* __restrict beta = rc.single_beta.data();
+    double* __restrict a2 = area;
+    double* __restrict m6 = moment;
+#pragma GCC ivdep  // the arrays do not overlap
+    for (int j = 0; j < ns; ++j) {
+      double a = 0.0, m = 0.0;
+      SingleSegments<kImpl>(origin, x0[j], x1[j], alpha[j], beta[j], hs[j], Accumulate{a, m});
+      a2[j] = a;
+      m6[j] = m;
     }
-    if (np) {
-      RowPairsClip(origin, np, rc.pair_x0.data(), rc.pair_x1.data(), rc.pair_alpha_a.data(),
-                   rc.pair_beta_a.data(), ha, rc.pair_alpha_b.data(), rc.pair_beta_b.data(), hb,
-                   pair_area, pair_moment);
-    }
-  } else {
-    if (ns) {
-      RowSinglesScale(origin, ns, rc.single_x0.data(), rc.single_x1.data(), rc.single_alpha.data(),
-                      rc.single_beta.data(), hs, area, moment);
-    }
-    if (np) {
-      RowPairsScale(origin, np, rc.pair_x0.data(), rc.pair_x1.data(), rc.pair_alpha_a.data(),
-                    rc.pair_beta_a.data(), ha, rc.pair_alpha_b.data(), rc.pair_beta_b.data(), hb,
-                    pair_area, pair_moment);
+  }
+  {
+    const double* __restrict x0 = rc.pair_x0.data();
+    const double* __restrict x1 = rc.pair_x1.data();
+    const double* __restrict alpha_a = rc.pair_alpha_a.data();
+    const double* __restrict beta_a = rc.pair_beta_a.data();
+    const double* __restrict alpha_b = rc.pair_alpha_b.data();
+    const double* __restrict beta_b = rc.pair_beta_b.data();
+    double* __restrict a2 = area + ns;
+    double* __restrict m6 = moment + ns;
+#pragma GCC ivdep  // the arrays do not overlap
+    for (int j = 0; j < np; ++j) {
+      double a = 0.0, m = 0.0;
+      PairSegments<kImpl>(origin, x0[j], x1[j], alpha_a[j], beta_a[j], ha[j], alpha_b[j], beta_b[j],
+                          hb[j], Accumulate{a, m});
+      a2[j] = a;
+      m6[j] = m;
     }
   }
   double area2 = 0.0, moment6 = 0.0;
@@ -897,6 +881,16 @@ void RowCentroidSums(const RowCentroid& rc, const double* act, double origin, do
   }
   *area2_out = area2;
   *moment6_out = moment6;
+}
+__attribute__((target_clones("avx2", "default"))) void RowCentroidClip(const RowCentroid& rc,
+                                                                       const double* act,
+                                                                       double origin, double* area2,
+                                                                       double* moment6) {
+  RowCentroidOf<kClip>(rc, act, origin, area2, moment6);
+}
+__attribute__((target_clones("avx2", "default"))) void RowCentroidScale(
+    const RowCentroid& rc, const double* act, double origin, double* area2, double* moment6) {
+  RowCentroidOf<kScale>(rc, act, origin, area2, moment6);
 }
 
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
@@ -908,9 +902,9 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     if (co.merged) {
       const RowCentroid& rc = pd.row_centroids[&co - pd.out.data()];
       if (rc.ok && co.merged_implication == TNorm::kMinimum)
-        RowCentroidSums<kClip>(rc, v.act + co.term_begin, origin, &area2, &moment6);
+        RowCentroidClip(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (rc.ok)
-        RowCentroidSums<kScale>(rc, v.act + co.term_begin, origin, &area2, &moment6);
+        RowCentroidScale(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (co.merged_implication == TNorm::kMinimum)
         MergedCentroidSums<kClip>(pd, co, v, origin, &area2, &moment6);
       else
@@ -931,13 +925,18 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   double* p = v.points;
   int n = 0;
   double area = 0.0;
+  // The maxima criteria need the highest point, the bisector the area; both are kept on the way
+  // rather than in another pass, without a branch per segment (adding 0.0 changes no sum).
+  double ymax = -1.0;
   Segments(pd, co, v, [&](double xa, double ya, double xb, double yb) {
     p[2 * n] = xa;
     p[2 * n + 1] = ya;
     p[2 * n + 2] = xb;
     p[2 * n + 3] = yb;
     n += 2;
-    if (xb > xa) area += 0.5 * (xb - xa) * (ya + yb);
+    ymax = SelectMax(ya, SelectMax(yb, ymax));
+    const double piece = 0.5 * (xb - xa) * (ya + yb);
+    area += xb > xa ? piece : 0.0;
   });
   switch (co.defuzzifier) {
     case DefuzzifierType::kBisector: {
@@ -965,8 +964,6 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     case DefuzzifierType::kMeanOfMaximum:
     case DefuzzifierType::kSmallestOfMaximum:
     case DefuzzifierType::kLargestOfMaximum: {
-      double ymax = -1.0;
-      for (int i = 0; i < n; ++i) ymax = std::max(ymax, p[2 * i + 1]);
       int first = -1, last = -1;
       for (int i = 0; i < n; ++i) {
         if (IsEq(p[2 * i + 1], ymax)) {
@@ -1130,10 +1127,36 @@ __attribute__((target_clones("avx2", "default"))) void RunLanes(const ProgramDat
   }
 }
 
+// The clip levels act[t_begin, t_end) of a plain_rules system, each the max over its rules
+// (ProgramData::plain_by_term) of the weighted min of two degrees, kept when it fires: a level is
+// M >= 1e-6 ? M : 0 with M the max of 0 and the rules' degrees, which is the max of the degrees
+// that fire (or 0). Returns whether any level is above 0, i.e. whether any rule fired. A NaN
+// degree (from a NaN input) may count here where Run()'s rule-by-rule loop ignores it; the outputs
+// that read it are NaN by the NaN rule either way.
+__attribute__((target_clones("avx2", "default"))) bool PlainLevels(
+    const CPlainRule* __restrict rules, const std::int32_t* __restrict term_begin, int t_begin,
+    int t_end, const double* __restrict mu, double* __restrict act) {
+  bool any = false;
+  for (int t = t_begin; t < t_end; ++t) {
+    double m = 0.0;
+    for (int r = term_begin[t]; r < term_begin[t + 1]; ++r) {
+      const CPlainRule& rule = rules[r];
+      const double ma = mu[rule.mu_a], mb = mu[rule.mu_b];
+      m = SelectMax(rule.weight * (ma < mb ? ma : mb), m);
+    }
+    const double level = KeepIfAtLeast(m, kMachEps);
+    act[t] = level;
+    any |= level > 0.0;
+  }
+  return any;
+}
+
 struct NoRecorder {
+  static constexpr bool kRecords = false;
   void Rule(int, double) {}
 };
 struct RuleRecorder {
+  static constexpr bool kRecords = true;
   std::vector<double>* degrees;
   void Rule(int rule, double degree) { (*degrees)[rule] = degree; }
 };
@@ -1162,13 +1185,22 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         v.mu[m] = TermValue(pd, terms[mu.term], v.values[mu.slot], v);
       }
     }
-    for (int o = sys.output_begin; o < sys.output_end; ++o) {
-      const COutput& co = pd.out[o];
-      for (int t = co.term_begin; t < co.term_end; ++t) v.act[t] = 0.0;
-      v.fired[o] = 0;
-      v.count[o] = 0;
+    if (!Recorder::kRecords && sys.plain_rules) {
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        const COutput& co = pd.out[o];
+        v.fired[o] = PlainLevels(pd.plain_by_term.data(), pd.plain_term_begin.data(), co.term_begin,
+                                 co.term_end, v.mu, v.act);
+        v.count[o] = 0;
+      }
+    } else {
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        const COutput& co = pd.out[o];
+        for (int t = co.term_begin; t < co.term_end; ++t) v.act[t] = 0.0;
+        v.fired[o] = 0;
+        v.count[o] = 0;
+      }
     }
-    if (sys.plain_rules) {
+    if (Recorder::kRecords && sys.plain_rules) {
       // min of two degrees, max into the term's clip level: selects, no branches.
       const CPlainRule* plain = pd.plain_rules.data();
       const double* __restrict mu = v.mu;
@@ -1212,6 +1244,9 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         }
         case CRule::kProdOfTwo:
           antecedent = v.mu[rule.mu_a] * v.mu[rule.mu_b];
+          break;
+        case CRule::kSumOfTwo:
+          antecedent = ApplySNorm(SNorm::kAlgebraicSum, v.mu[rule.mu_a], v.mu[rule.mu_b]);
           break;
         default:
           antecedent = RunOps(pd.ops.data() + rule.op_begin, pd.ops.data() + rule.op_end, v.mu,
