@@ -204,6 +204,30 @@ TEST_F(IndoorPath, ReplayWithOdometryNoiseReachesTheTaughtEnd) {
             3 * replay.statistics["forced_transitions"]);
 }
 
+// The final milestone has no next segment to make up for a late eq. 4 transition: stopping at
+// the frame nearest to the last segment's taught length ends closer to the taught end than
+// waiting for δ and δ⁻ to drop, and closer than the paper's indoor accuracy (0.14 m).
+TEST_F(IndoorPath, ReplayStopsAtTheTaughtEndRatherThanPastIt) {
+  double final_error[2] = {0, 0};
+  for (int stop = 0; stop < 2; ++stop) {
+    ReplayRunOptions o;
+    o.noise_seed = 105;
+    o.follower.stop_at_final_length = stop == 1;
+    ReplayRun replay;
+    std::string error;
+    ASSERT_TRUE(ReplayInSimulator(*scenario_, run_->path, run_->truth, o, &replay, &error))
+        << error;
+    ASSERT_TRUE(replay.finished);
+    double max_lateral = 0;
+    Measure(replay, &final_error[stop], &max_lateral);
+    if (stop == 0) {
+      EXPECT_EQ(replay.statistics["final_stop_by_length"], 0);
+    }
+  }
+  EXPECT_LT(final_error[1], final_error[0]);
+  EXPECT_LT(final_error[1], 0.14);
+}
+
 TEST_F(IndoorPath, ReplayFromALateralOffsetConverges) {
   ReplayRunOptions o;
   o.noise_seed = 102;

@@ -41,7 +41,7 @@ struct Summary {
   double accuracy = 0, repeatability = 0, max_final_error = 0;
   double lateral_rms = 0, lateral_max = 0;
   int finished = 0, replays = 0, collisions = 0;
-  double transitions = 0, forced = 0, mean_roll_deg = 0;
+  double transitions = 0, forced = 0, final_by_length = 0, mean_roll_deg = 0;
 };
 
 std::string F2(double v) {
@@ -68,6 +68,8 @@ Summary Summarise(const Taught& t, const std::vector<ReplayRun>& runs) {
         r.statistics.count("milestone_transitions") ? r.statistics.at("milestone_transitions") : 0;
     s.forced +=
         r.statistics.count("forced_transitions") ? r.statistics.at("forced_transitions") : 0;
+    s.final_by_length +=
+        r.statistics.count("final_stop_by_length") ? r.statistics.at("final_stop_by_length") : 0;
     s.mean_roll_deg +=
         r.statistics.count("mean_abs_roll_deg") ? r.statistics.at("mean_abs_roll_deg") : 0;
     for (const auto& p : r.truth) {
@@ -90,6 +92,7 @@ Summary Summarise(const Taught& t, const std::vector<ReplayRun>& runs) {
   s.lateral_rms = lat_n ? std::sqrt(lat_sq / lat_n) : 0;
   s.transitions /= n;
   s.forced /= n;
+  s.final_by_length /= n;
   s.mean_roll_deg /= n;
   return s;
 }
@@ -105,6 +108,7 @@ nlohmann::json SummaryJson(const Summary& s) {
           {"collisions", s.collisions},
           {"milestone_transitions", s.transitions},
           {"forced_transitions", s.forced},
+          {"final_stop_by_length", s.final_by_length},
           {"mean_abs_roll_deg", s.mean_roll_deg}};
 }
 
@@ -204,7 +208,9 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
   md << "### Accuracy and repeatability (" << options.replays
      << " replays per path from the taught start, odometry noise per replay)\n\n";
   md << "| path | length (m) | segments | accuracy (m) | repeatability (m) | max final error (m) | "
-        "lateral RMS / max (m) | finished | transitions eq. 4 / forced | paper acc. / rep. (m) |\n";
+        "lateral RMS / max (m) | finished | transitions eq. 4 / forced / end by length | paper "
+        "acc. / "
+        "rep. (m) |\n";
   md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   std::map<std::string, std::vector<ReplayRun>> with_roll;
   for (const auto& name : names) {
@@ -218,7 +224,8 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     md << "| " << name << " | " << F2(t->run.path.Length()) << " | " << t->run.path.segments.size()
        << " | " << F2(s.accuracy) << " | " << F2(s.repeatability) << " | " << F2(s.max_final_error)
        << " | " << F2(s.lateral_rms) << " / " << F2(s.lateral_max) << " | " << s.finished << "/"
-       << s.replays << " | " << F2(s.transitions) << " / " << F2(s.forced) << " | "
+       << s.replays << " | " << F2(s.transitions) << " / " << F2(s.forced) << " / "
+       << F2(s.final_by_length) << " | "
        << (std::isnan(p.first) ? "—" : F2(p.first) + " / " + F2(p.second)) << " |\n";
     json["paths"][name] = SummaryJson(s);
     json["paths"][name]["length_m"] = t->run.path.Length();

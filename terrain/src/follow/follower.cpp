@@ -148,7 +148,7 @@ struct PathFollower::Impl {
   std::uint64_t frame = 0;
   double mean_speed = 0;
   // statistics
-  int switches = 0, forced = 0, steps = 0;
+  int switches = 0, forced = 0, steps = 0, final_by_length = 0;
   double feature_sum = 0, roll_sum = 0;
 
   Impl(const TaughtPath& p, const FollowerOptions& options)
@@ -316,11 +316,19 @@ struct PathFollower::Impl {
 
     const bool overrun = distance > seg.length + std::max(o.max_overrun_fraction * seg.length,
                                                           o.max_overrun_frames * last_step);
-    if ((dropped && distance >= o.min_switch_fraction * seg.length) || overrun) {
+    // The final milestone has no next segment to absorb a late transition, and eq. 4 can only
+    // see the end once δ has fallen for a frame or two, i.e. after it has been passed. So the
+    // replay also stops at the frame nearest to the taught length by odometry: when the next
+    // frame would overshoot it by more than this one falls short.
+    const bool last = segment + 1 == static_cast<int>(path.segments.size());
+    const bool at_end = last && o.stop_at_final_length && distance + 0.5 * last_step >= seg.length;
+    const bool by_eq4 = dropped && distance >= o.min_switch_fraction * seg.length;
+    if (by_eq4 || overrun || at_end) {
       out.switched = true;
-      out.forced = !dropped;
+      out.forced = !by_eq4 && !at_end;
       ++switches;
-      forced += !dropped;
+      forced += out.forced;
+      final_by_length += at_end && !by_eq4;
       ++segment;
       if (segment >= static_cast<int>(path.segments.size())) {
         finished = true;
@@ -400,7 +408,8 @@ bool PathFollower::finished() const { return impl_->finished; }
 
 std::map<std::string, double> PathFollower::Statistics() const {
   const auto& m = *impl_;
-  return {{"milestone_transitions", m.switches - m.forced},
+  return {{"milestone_transitions", m.switches - m.forced - m.final_by_length},
+          {"final_stop_by_length", m.final_by_length},
           {"forced_transitions", m.forced},
           {"mean_features", m.steps ? m.feature_sum / m.steps : 0},
           {"mean_abs_roll_deg", m.steps ? m.roll_sum / m.steps * 180 / std::numbers::pi : 0},

@@ -121,6 +121,10 @@ struct FollowerOptions {
   // the median-filtered signals, which is most of a short segment at 5 frames/s).
   double max_overrun_fraction = 0.3;
   int max_overrun_frames = 3;
+  // On the last segment, also stop at the frame nearest to its taught length (odometry), since
+  // eq. 4 only fires a frame or two after the milestone has been passed and no later segment
+  // makes up for it (indoors that overshot the taught end by 0.17 m in every replay).
+  bool stop_at_final_length = true;
   bool roll_compensation = true;            // RANSAC roll removal over feature pairs
   int ransac_pairs = 80;                    // random pairs drawn
   double ransac_inlier_angle = 0.01;        // rad: pairs agreeing with a hypothesis
@@ -160,7 +164,8 @@ class PathFollower {
   void ResumeAt(int segment);
   int segment() const;
   bool finished() const;
-  // Transitions by eq. 4 and by the overrun guard, mean features, mean |roll|.
+  // Transitions by eq. 4, by the overrun guard and the final stop by length, mean features,
+  // mean |roll|.
   std::map<std::string, double> Statistics() const;
 
  private:
