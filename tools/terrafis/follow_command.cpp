@@ -64,6 +64,8 @@ class FollowCommand : public Command {
         ->add_option("--search", search_,
                      "correspondence search half-window at a segment start (px: X Y)")
         ->expected(2);
+    evaluate_->add_option("--match-margin", eval_.follower.min_match_margin,
+                          "drop a correspondence whose second NCC peak is this close to the best");
     evaluate_->add_option("--gamma", eval_.follower.gamma, "pixel-to-radian gain γ");
     evaluate_->add_option("--eta", eval_.follower.eta, "weight η of the visual term (eq. 1)");
     evaluate_->add_option("--added-roll", added_roll_deg_,

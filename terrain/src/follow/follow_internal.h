@@ -32,8 +32,10 @@ struct PatchMatch {
 };
 
 // Best normalised cross-correlation (invariant to α·J + β brightness changes) of `patch` within
-// ±search_x, ±search_y of (x, y).
+// ±search_x, ±search_y of (x, y); with min_margin > 0, not found when another peak at least one
+// patch size away scores within min_margin of the best (an ambiguous, repeating texture).
 PatchMatch MatchPatch(const cv::Mat& gray, const std::vector<std::uint8_t>& patch, int size,
-                      double x, double y, int search_x, int search_y, double min_score);
+                      double x, double y, int search_x, int search_y, double min_score,
+                      double min_margin = 0);
 
 }  // namespace terrafis::terrain::detail

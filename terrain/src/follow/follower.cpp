@@ -40,6 +40,8 @@ bool FollowerOptions::IsValid(std::string* why) const {
   if (search_x < 1 || search_y < 1) return fail("search_x and search_y must be at least 1");
   if (!(min_match_score > -1 && min_match_score < 1))
     return fail("min_match_score must be in (-1, 1)");
+  if (!(min_match_margin >= 0 && min_match_margin < 1))
+    return fail("min_match_margin must be in [0, 1)");
   if (lk_window < 3 || lk_window % 2 == 0 || lk_levels < 0 || lk_levels > 8)
     return fail("lk_window must be odd and >= 3, lk_levels in [0, 8]");
   if (!(max_forward_backward_error > 0)) return fail("max_forward_backward_error must be positive");
@@ -167,8 +169,9 @@ struct PathFollower::Impl {
     const auto& seg = path.segments[segment];
     for (int i = 0; i < static_cast<int>(seg.features.size()); ++i) {
       const auto& f = seg.features[i];
-      const auto m = detail::MatchPatch(gray, f.first_patch, path.patch_size, f.first_x, f.first_y,
-                                        o.search_x, o.search_y, o.min_match_score);
+      const auto m =
+          detail::MatchPatch(gray, f.first_patch, path.patch_size, f.first_x, f.first_y, o.search_x,
+                             o.search_y, o.min_match_score, o.min_match_margin);
       if (m.found) active.push_back({i, m.x, m.y});
     }
     last_odometry = odometry;
@@ -360,7 +363,8 @@ struct PathFollower::Impl {
         const auto& f = seg.features[i];
         ++probed;
         const auto m = detail::MatchPatch(gray, f.milestone_patch, path.patch_size, f.milestone_x,
-                                          f.milestone_y, o.search_x, o.search_y, o.min_match_score);
+                                          f.milestone_y, o.search_x, o.search_y, o.min_match_score,
+                                          o.min_match_margin);
         if (!m.found) continue;
         ++matched;
         sum += (m.x - f.milestone_x) * (m.x - f.milestone_x);

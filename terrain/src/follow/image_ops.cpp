@@ -38,7 +38,8 @@ std::vector<std::uint8_t> ExtractPatch(const cv::Mat& gray, double x, double y, 
 }
 
 PatchMatch MatchPatch(const cv::Mat& gray, const std::vector<std::uint8_t>& patch, int size,
-                      double x, double y, int search_x, int search_y, double min_score) {
+                      double x, double y, int search_x, int search_y, double min_score,
+                      double min_margin) {
   PatchMatch out;
   const int half = size / 2;
   const int x0 = std::max(0, static_cast<int>(std::lround(x)) - search_x - half);
@@ -53,6 +54,16 @@ PatchMatch MatchPatch(const cv::Mat& gray, const std::vector<std::uint8_t>& patc
   cv::Point at;
   cv::minMaxLoc(scores, nullptr, &best, nullptr, &at);
   if (!(best >= min_score)) return out;
+  if (min_margin > 0) {
+    // A repeating texture matches equally well elsewhere: the second-best peak, at least one
+    // patch size away from the best, must be clearly lower.
+    cv::Mat others = scores.clone();
+    cv::rectangle(others, cv::Rect(at.x - size, at.y - size, 2 * size + 1, 2 * size + 1),
+                  cv::Scalar(-1), cv::FILLED);
+    double second = -1;
+    cv::minMaxLoc(others, nullptr, &second);
+    if (second > best - min_margin) return out;
+  }
   // Sub-pixel peak by a parabola through the neighbours in each direction.
   auto refine = [&](int i, int j, bool horizontal) {
     const int ni = horizontal ? i : i, nj = horizontal ? j : j;

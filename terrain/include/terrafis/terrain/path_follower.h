@@ -125,11 +125,21 @@ struct FollowerOptions {
   // eq. 4 only fires a frame or two after the milestone has been passed and no later segment
   // makes up for it (indoors that overshot the taught end by 0.17 m in every replay).
   bool stop_at_final_length = true;
-  bool roll_compensation = true;            // RANSAC roll removal over feature pairs
-  int ransac_pairs = 80;                    // random pairs drawn
-  double ransac_inlier_angle = 0.01;        // rad: pairs agreeing with a hypothesis
-  int search_x = 40, search_y = 30;         // px: correspondence search around the taught spot
+  bool roll_compensation = true;      // RANSAC roll removal over feature pairs
+  int ransac_pairs = 80;              // random pairs drawn
+  double ransac_inlier_angle = 0.01;  // rad: pairs agreeing with a hypothesis
+  // Correspondence at a segment start: normalised cross-correlation within ±search_x, ±search_y
+  // of the taught spot. From a lateral offset of 1–2 m the nearer features (trees 4–15 m away)
+  // sit 40–100 px from where they were taught, so a ±40 px window keeps mostly the distant ones,
+  // which say little about lateral position. A wider window needs the ambiguity test: the ground
+  // texture repeats (in the simulator every texture_scale metres, on real paving every slab), and
+  // a match whose second-best peak (one patch size or more away) scores within min_match_margin
+  // of the best is dropped; from an offset of one repeat the ground otherwise looks as if on the
+  // taught line. Both stay off by default: under a lighting change the margin test drops half
+  // the features indoors (README, "Lateral start offsets").
+  int search_x = 40, search_y = 30;         // px
   double min_match_score = 0.7;             // normalised cross-correlation to accept a match
+  double min_match_margin = 0;              // best minus second-best peak; 0 = no ambiguity test
   int lk_window = 15, lk_levels = 3;        // frame-to-frame tracking
   double max_forward_backward_error = 1.0;  // px
   bool IsValid(std::string* why) const;
