@@ -40,6 +40,8 @@ bool FollowerOptions::IsValid(std::string* why) const {
   if (search_x < 1 || search_y < 1) return fail("search_x and search_y must be at least 1");
   if (!(min_match_score > -1 && min_match_score < 1))
     return fail("min_match_score must be in (-1, 1)");
+  if (!(min_match_margin >= 0 && min_match_margin < 1))
+    return fail("min_match_margin must be in [0, 1)");
   if (lk_window < 3 || lk_window % 2 == 0 || lk_levels < 0 || lk_levels > 8)
     return fail("lk_window must be odd and >= 3, lk_levels in [0, 8]");
   if (!(max_forward_backward_error > 0)) return fail("max_forward_backward_error must be positive");
@@ -148,7 +150,7 @@ struct PathFollower::Impl {
   std::uint64_t frame = 0;
   double mean_speed = 0;
   // statistics
-  int switches = 0, forced = 0, steps = 0;
+  int switches = 0, forced = 0, steps = 0, final_by_length = 0;
   double feature_sum = 0, roll_sum = 0;
 
   Impl(const TaughtPath& p, const FollowerOptions& options)
@@ -167,8 +169,9 @@ struct PathFollower::Impl {
     const auto& seg = path.segments[segment];
     for (int i = 0; i < static_cast<int>(seg.features.size()); ++i) {
       const auto& f = seg.features[i];
-      const auto m = detail::MatchPatch(gray, f.first_patch, path.patch_size, f.first_x, f.first_y,
-                                        o.search_x, o.search_y, o.min_match_score);
+      const auto m =
+          detail::MatchPatch(gray, f.first_patch, path.patch_size, f.first_x, f.first_y, o.search_x,
+                             o.search_y, o.min_match_score, o.min_match_margin);
       if (m.found) active.push_back({i, m.x, m.y});
     }
     last_odometry = odometry;
@@ -316,11 +319,19 @@ struct PathFollower::Impl {
 
     const bool overrun = distance > seg.length + std::max(o.max_overrun_fraction * seg.length,
                                                           o.max_overrun_frames * last_step);
-    if ((dropped && distance >= o.min_switch_fraction * seg.length) || overrun) {
+    // The final milestone has no next segment to absorb a late transition, and eq. 4 can only
+    // see the end once δ has fallen for a frame or two, i.e. after it has been passed. So the
+    // replay also stops at the frame nearest to the taught length by odometry: when the next
+    // frame would overshoot it by more than this one falls short.
+    const bool last = segment + 1 == static_cast<int>(path.segments.size());
+    const bool at_end = last && o.stop_at_final_length && distance + 0.5 * last_step >= seg.length;
+    const bool by_eq4 = dropped && distance >= o.min_switch_fraction * seg.length;
+    if (by_eq4 || overrun || at_end) {
       out.switched = true;
-      out.forced = !dropped;
+      out.forced = !by_eq4 && !at_end;
       ++switches;
-      forced += !dropped;
+      forced += out.forced;
+      final_by_length += at_end && !by_eq4;
       ++segment;
       if (segment >= static_cast<int>(path.segments.size())) {
         finished = true;
@@ -352,7 +363,8 @@ struct PathFollower::Impl {
         const auto& f = seg.features[i];
         ++probed;
         const auto m = detail::MatchPatch(gray, f.milestone_patch, path.patch_size, f.milestone_x,
-                                          f.milestone_y, o.search_x, o.search_y, o.min_match_score);
+                                          f.milestone_y, o.search_x, o.search_y, o.min_match_score,
+                                          o.min_match_margin);
         if (!m.found) continue;
         ++matched;
         sum += (m.x - f.milestone_x) * (m.x - f.milestone_x);
@@ -400,7 +412,8 @@ bool PathFollower::finished() const { return impl_->finished; }
 
 std::map<std::string, double> PathFollower::Statistics() const {
   const auto& m = *impl_;
-  return {{"milestone_transitions", m.switches - m.forced},
+  return {{"milestone_transitions", m.switches - m.forced - m.final_by_length},
+          {"final_stop_by_length", m.final_by_length},
           {"forced_transitions", m.forced},
           {"mean_features", m.steps ? m.feature_sum / m.steps : 0},
           {"mean_abs_roll_deg", m.steps ? m.roll_sum / m.steps * 180 / std::numbers::pi : 0},
