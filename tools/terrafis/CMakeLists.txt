@@ -25,12 +25,32 @@ add_custom_command(OUTPUT ${TERRAFIS_DEMO_CPP}
 # A rules/traversability.rules added later is picked up at the next configure.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TERRAFIS_SOURCE_DIR}/rules)
 
-file(GLOB TERRAFIS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(terrafis ${TERRAFIS_CLI_SOURCES} ${TERRAFIS_DEMO_CPP})
-target_include_directories(terrafis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(terrafis PRIVATE terrafis::fis terrafis::tuner terrafis::terrain terrafis_plot terrafis_label
+# Two binaries (terrain_binary.h): `terrafis` has the fis-only commands and links no OpenCV, PCL or
+# OSMesa, so it starts at once; `terrafis-terrain` has every command, and `terrafis` execs it for
+# the terrain commands below (and for `tune` on stereo pairs). The sources both share are compiled
+# once; a new *_command.cpp is a fis command unless it is added to this list.
+set(TERRAFIS_TERRAIN_ONLY_SOURCES demo_command.cpp follow_command.cpp label_command.cpp
+  motion_command.cpp sim_command.cpp terrain_command.cpp tune_set_stereo.cpp terrain_binary.cpp)
+file(GLOB TERRAFIS_CLI_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM TERRAFIS_CLI_SOURCES ${TERRAFIS_TERRAIN_ONLY_SOURCES} launcher.cpp)
+add_library(terrafis_cli_common OBJECT ${TERRAFIS_CLI_SOURCES})
+target_include_directories(terrafis_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(terrafis_cli_common PUBLIC terrafis::fis terrafis::tuner terrafis_plot
   CLI11::CLI11 fmt::fmt)
-target_compile_definitions(terrafis PRIVATE TERRAFIS_VERSION="${PROJECT_VERSION}"
+target_compile_definitions(terrafis_cli_common PRIVATE TERRAFIS_VERSION="${PROJECT_VERSION}"
   TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
+terrafis_warnings(terrafis_cli_common)
+
+add_executable(terrafis_full_cli ${TERRAFIS_TERRAIN_ONLY_SOURCES} ${TERRAFIS_DEMO_CPP})
+set_target_properties(terrafis_full_cli PROPERTIES OUTPUT_NAME terrafis-terrain)
+target_link_libraries(terrafis_full_cli PRIVATE terrafis_cli_common terrafis::terrain terrafis_label)
+target_compile_definitions(terrafis_full_cli PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
+terrafis_warnings(terrafis_full_cli)
+
+add_executable(terrafis launcher.cpp)
+target_link_libraries(terrafis PRIVATE terrafis_cli_common)
 terrafis_warnings(terrafis)
-install(TARGETS terrafis RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Whatever runs `terrafis` (tests, tools/run demo) may need terrafis-terrain beside it.
+add_dependencies(terrafis terrafis_full_cli)
+install(TARGETS terrafis terrafis_full_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,9 @@
-// The subcommand registry (see command.h).
+// The subcommand registry (see command.h) and the process's arguments (terrain_binary.h).
 #include "command.h"
 
 #include <algorithm>
+
+#include "terrain_binary.h"
 
 namespace terrafis::cli {
 namespace {
@@ -13,7 +15,16 @@ std::vector<CommandInfo>& Registry() {
   return registry;
 }
 
+std::vector<char*>& Arguments() {
+  static std::vector<char*> arguments;
+  return arguments;
+}
+
 }  // namespace
+
+void SetProcessArguments(int argc, char** argv) { Arguments().assign(argv, argv + argc); }
+
+const std::vector<char*>& ProcessArguments() { return Arguments(); }
 
 bool RegisterCommand(CommandInfo info) {
   Registry().push_back(std::move(info));

@@ -23,6 +23,7 @@
 #include "terrafis/tuner/labeled_set.h"
 #include "terrafis/tuner/statistics.h"
 #include "terrafis/tuner/tuner.h"
+#include "terrain_binary.h"
 #include "tune_set.h"
 
 namespace terrafis::cli {
@@ -188,6 +189,6 @@ class DemoCommand : public Command {
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(DemoCommand, "demo", "evaluate the traversability system on a grid")
+TERRAFIS_REGISTER_COMMAND(DemoCommand, "demo", kDemoSummary)
 
 }  // namespace terrafis::cli

@@ -13,6 +13,7 @@
 #include "files.h"
 #include "terrafis/terrain/path_follow_sim.h"
 #include "terrafis/terrain/path_follower.h"
+#include "terrain_binary.h"
 
 namespace terrafis::cli {
 namespace {
@@ -201,7 +202,6 @@ class FollowCommand : public Command {
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(FollowCommand, "follow",
-                          "teach-and-replay path following (funnel lane) on frames or in the sim")
+TERRAFIS_REGISTER_COMMAND(FollowCommand, "follow", kFollowSummary)
 
 }  // namespace terrafis::cli

@@ -27,6 +27,7 @@
 #include "label/report.h"
 #include "model_file.h"
 #include "terrafis/tuner/output.h"
+#include "terrain_binary.h"
 
 namespace terrafis::cli {
 namespace {
@@ -215,7 +216,6 @@ class LabelCommand : public Command {
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(LabelCommand, "label",
-                          "rate a labelled set's images on a local web page (the expert's DOP)")
+TERRAFIS_REGISTER_COMMAND(LabelCommand, "label", kLabelSummary)
 
 }  // namespace terrafis::cli

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.h"
+#include "terrain_binary.h"
 
 namespace {
 
@@ -73,6 +74,10 @@ int RunMain(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  terrafis::cli::SetProcessArguments(argc, argv);
+  if (const int handed_over = terrafis::cli::HandOverTerrainCommand(argc, argv); handed_over >= 0) {
+    return handed_over;
+  }
   try {
     return RunMain(argc, argv);
   } catch (const std::exception& e) {

@@ -13,6 +13,7 @@
 #include "command.h"
 #include "files.h"
 #include "terrafis/terrain/motion_navigator.h"
+#include "terrain_binary.h"
 
 namespace terrafis::cli {
 namespace {
@@ -151,7 +152,6 @@ class MotionCommand : public Command {
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(MotionCommand, "motion",
-                          "monocular motion scoring and fuzzy steering over recorded frames")
+TERRAFIS_REGISTER_COMMAND(MotionCommand, "motion", kMotionSummary)
 
 }  // namespace terrafis::cli

@@ -15,6 +15,7 @@
 #include "terrafis/terrain/labelset.h"
 #include "terrafis/terrain/path_follow_sim.h"
 #include "terrafis/terrain/simulator.h"
+#include "terrain_binary.h"
 
 namespace terrafis::cli {
 namespace {
@@ -194,6 +195,6 @@ class SimCommand : public Command {
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(SimCommand, "sim", "render simulated outdoor scenes with ground truth")
+TERRAFIS_REGISTER_COMMAND(SimCommand, "sim", kSimSummary)
 
 }  // namespace terrafis::cli

@@ -19,6 +19,7 @@
 #include "command.h"
 #include "terrafis/terrain/image.h"
 #include "terrafis/terrain/terrain_assessment.h"
+#include "terrain_binary.h"
 
 namespace terrafis::cli {
 namespace {
@@ -314,8 +315,6 @@ class TerrainCommand : public Command {
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(
-    TerrainCommand, "terrain",
-    "stereo terrain assessment of one pair or three rigs (Howard et al. 2001)")
+TERRAFIS_REGISTER_COMMAND(TerrainCommand, "terrain", kTerrainSummary)
 
 }  // namespace terrafis::cli

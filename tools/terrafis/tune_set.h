@@ -4,9 +4,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "terrafis/fis/model.h"
-#include "terrafis/terrain/terrain_assessment.h"
 #include "terrafis/tuner/labeled_set.h"
 
 namespace terrafis::cli {
@@ -18,7 +18,6 @@ struct TuneSetOptions {
   std::string calibration;  // "" = SET/calibration.yaml
   bool progress = false;    // print "image i/N" progress on standard error
   bool terminal = false;    // redraw it in place (else one line per update)
-  terrain::TerrainAssessmentOptions assessment;
 };
 
 // What happened, for the command's summary line.
@@ -36,5 +35,11 @@ bool LoadTuneSet(const std::string& set_path, const fis::Model& model,
 // "features of 24 stereo pairs: 3 extracted (2.1 pairs/s), 21 from the cache …" or "" for a
 // features CSV.
 std::string DescribeTuneSet(const TuneSetInfo& info);
+
+// The stereo half of LoadTuneSet, for a manifest read without feature columns (`lenient`) whose
+// system reads `inputs`. In terrafis-terrain it extracts the features (tune_set_stereo.cpp); in
+// the fis-only terrafis it hands the whole run over to terrafis-terrain (terrain_binary.h).
+bool LoadStereoTuneSet(tuner::LabeledSet lenient, const std::vector<std::string>& inputs,
+                       const TuneSetOptions& options, tuner::LabeledSet* set, TuneSetInfo* info);
 
 }  // namespace terrafis::cli
