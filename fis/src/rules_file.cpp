@@ -92,8 +92,11 @@ RulesFile ParseRules(std::string_view text, std::string name) {
     sink.Error(SourcePos{}, "file too large (" + std::to_string(file.text_.size()) +
                                 " bytes; at most " + std::to_string(kMaxFileSize - 1) + ")");
   } else {
-    const detail::Lexed lexed = detail::Lex(file.text_);
-    detail::Parse(file.text_, lexed, reporter, *file.document_);
+    {
+      // The tokens are not needed once the tree is built: freed before the checker allocates.
+      const detail::Lexed lexed = detail::Lex(file.text_);
+      detail::Parse(file.text_, lexed, reporter, *file.document_);
+    }
     if (!reporter.stopped()) detail::Check(*file.document_, reporter, file.model_);
   }
   file.diagnostics_ = sink.Take();

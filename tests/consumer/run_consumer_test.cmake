@@ -77,4 +77,22 @@ if(EXISTS "${prefix}/lib/cmake/terrafis/terrafis-terrain-targets.cmake")
     message(FATAL_ERROR "consumer_terrain with TERRAFIS_SCENARIO_DIR printed:\n${run_output}\nexpected:\n${expected}")
   endif()
 endif()
+# The installed CLI: `terrafis` runs the fis commands itself and hands the terrain commands over
+# to terrafis-terrain, installed beside it (tools/terrafis/terrain_binary.h).
+if(EXISTS "${prefix}/bin/terrafis")
+  if(NOT EXISTS "${prefix}/bin/terrafis-terrain")
+    message(FATAL_ERROR "terrafis is installed without terrafis-terrain beside it")
+  endif()
+  file(WRITE "${WORK_DIR}/tiny.rules"
+    "system s {\n  input x [0, 1] { term LO triangle 0 0 1 }\n"
+    "  output y [0, 1] { term Y triangle 0 0.5 1 }\n  rules { if x is LO then y is Y }\n}\n")
+  run("${prefix}/bin/terrafis" eval "${WORK_DIR}/tiny.rules" --at x=0)
+  if(NOT run_output STREQUAL "x,y\n0,0.5\n")
+    message(FATAL_ERROR "installed `terrafis eval` printed:\n${run_output}")
+  endif()
+  run("${prefix}/bin/terrafis" terrain --help)
+  if(NOT run_output MATCHES "Usage: terrafis terrain ")
+    message(FATAL_ERROR "installed `terrafis terrain --help` printed:\n${run_output}")
+  endif()
+endif()
 message(STATUS "consumer built against ${prefix} and printed the expected values")

@@ -41,7 +41,7 @@ class ExportCommand : public Command {
     std::string why;
     if (!options.IsValid(&why)) throw UsageError(why);
 
-    LoadedModel loaded = LoadModelFile(file_);
+    LoadedModel loaded = LoadModelFile(file_, /*keep_parse_tree=*/true);
     if (!loaded.ok) {
       PrintDiagnostics(loaded.diagnostics, /*errors_only=*/true, stderr);
       return kExitBadInput;

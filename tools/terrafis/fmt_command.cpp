@@ -42,7 +42,7 @@ class FmtCommand : public Command {
  private:
   // Returns false on an error, or under --check when the file is not canonical.
   bool FormatOne(const std::string& path) {
-    LoadedModel loaded = LoadModelFile(path);
+    LoadedModel loaded = LoadModelFile(path, /*keep_parse_tree=*/true);
     if (!loaded.ok) {
       PrintDiagnostics(loaded.diagnostics, /*errors_only=*/true, stderr);
       return false;

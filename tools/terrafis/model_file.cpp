@@ -21,13 +21,18 @@ fis::Diagnostic FileError(const std::string& name, std::string message) {
   return diagnostic;
 }
 
-LoadedModel FromRulesFile(fis::RulesFile rules, std::string name) {
+LoadedModel FromRulesFile(fis::RulesFile rules, std::string name, bool keep_parse_tree) {
   LoadedModel loaded;
   loaded.name = std::move(name);
   loaded.ok = rules.ok();
-  loaded.model = rules.model();
   loaded.diagnostics = rules.diagnostics();
-  loaded.rules.emplace(std::move(rules));
+  if (keep_parse_tree) {
+    loaded.model = rules.model();
+    loaded.rules.emplace(std::move(rules));
+  } else {
+    // The parse tree is freed here, before the caller compiles, and the model is not copied.
+    loaded.model = std::move(rules).TakeModel();
+  }
   return loaded;
 }
 
@@ -35,11 +40,11 @@ LoadedModel FromRulesFile(fis::RulesFile rules, std::string name) {
 
 std::string SupportedExtensions() { return "'.rules', '.fll', '.fis', '.fcl'"; }
 
-LoadedModel LoadRulesText(const std::string& text, const std::string& name) {
-  return FromRulesFile(fis::ParseRules(text, name), name);
+LoadedModel LoadRulesText(const std::string& text, const std::string& name, bool keep_parse_tree) {
+  return FromRulesFile(fis::ParseRules(text, name), name, keep_parse_tree);
 }
 
-LoadedModel LoadModelFile(const std::string& path) {
+LoadedModel LoadModelFile(const std::string& path, bool keep_parse_tree) {
   const std::string name = DisplayName(path);
   if (path == "-") {
     std::string text, error;
@@ -49,10 +54,10 @@ LoadedModel LoadModelFile(const std::string& path) {
       loaded.diagnostics.push_back(FileError(name, "cannot read standard input"));
       return loaded;
     }
-    return LoadRulesText(text, name);
+    return LoadRulesText(text, name, keep_parse_tree);
   }
   const std::string extension = Extension(path);
-  if (extension == ".rules") return FromRulesFile(fis::ReadRulesFile(path), name);
+  if (extension == ".rules") return FromRulesFile(fis::ReadRulesFile(path), name, keep_parse_tree);
   if (fis::FormatFromPath(path)) {
     fis::ImportResult imported = fis::LoadModel(path);
     LoadedModel loaded;

@@ -19,17 +19,21 @@ struct LoadedModel {
   bool ok = false;   // read and checked without errors
   fis::Model model;
   std::vector<fis::Diagnostic> diagnostics;  // errors and warnings, in order
-  std::optional<fis::RulesFile> rules;       // the parse tree, for .rules files only
+  // The parse tree, for .rules files read with keep_parse_tree only (its model() is `model`).
+  std::optional<fis::RulesFile> rules;
 };
 
 // The file extensions LoadModelFile understands, for messages ("'.rules'").
 std::string SupportedExtensions();
 
 // Reads `path` ("-" = a .rules text on standard input) with the reader its extension names.
-LoadedModel LoadModelFile(const std::string& path);
+// `keep_parse_tree` keeps a .rules file's tree in `rules` (for fmt); without it the tree is freed
+// at once, which matters for a large rule base.
+LoadedModel LoadModelFile(const std::string& path, bool keep_parse_tree = false);
 
 // Loads from text already in memory (an embedded default); `name` is used in messages.
-LoadedModel LoadRulesText(const std::string& text, const std::string& name);
+LoadedModel LoadRulesText(const std::string& text, const std::string& name,
+                          bool keep_parse_tree = false);
 
 // Compiles a checked model; on failure appends the compiler's diagnostics and returns nullopt.
 std::optional<fis::Program> CompileModel(const fis::Model& model,

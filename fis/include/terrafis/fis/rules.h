@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "terrafis/fis/diagnostic.h"
@@ -40,6 +41,11 @@ class RulesFile {
   // else (comments, spacing, order) is kept byte for byte. `tuned` must have this file's structure
   // (same systems, variables and terms, e.g. a copy of model() with moved parameters).
   std::string RewriteNumbers(const Model& tuned) const;
+
+  // Moves the checked model out, for a caller that needs nothing else of the file (a copy of a
+  // 100 000-rule model costs as much as checking it). Afterwards model() is empty, and Format()
+  // and RewriteNumbers() must not be used.
+  Model TakeModel() && { return std::move(model_); }
 
  private:
   friend RulesFile ParseRules(std::string_view text, std::string name);
