@@ -280,7 +280,7 @@ class Checker {
     if (item.kind == Kind::kRule) return "if";
     if (item.kind == Kind::kTable) return "table";
     if (item.words.empty()) return "{";
-    return item.words[0].text;
+    return std::string(item.words[0].text);
   }
 
   static bool NumberOf(const Word& w, double* value) {
@@ -308,7 +308,7 @@ class Checker {
   template <typename T>
   std::optional<T> OneOf(const Item& item, const std::vector<Spelling<T>>& table, const char* what,
                          bool allow_none = true) {
-    const std::string& keyword = item.words[0].text;
+    const std::string_view keyword = item.words[0].text;
     std::vector<std::string> names;
     for (const auto& s : table) {
       if (allow_none || std::string_view(s.name) != "none") names.emplace_back(s.name);
@@ -692,8 +692,8 @@ class Checker {
       }
       variable->min = lo;
       variable->max = hi;
-      variable->min_span = w[next + 1].span;
-      variable->max_span = w[next + 3].span;
+      variable->min_span = w[next + 1].span();
+      variable->max_span = w[next + 3].span();
       has_range = true;
       next += 5;
     }
@@ -814,7 +814,7 @@ class Checker {
       Error(w[2].pos, "unknown term type '" + w[2].text + "'" + DidYouMean(w[2].text, type_names));
       return false;
     }
-    const std::string type_name = w[2].text;
+    const std::string type_name(w[2].text);
     std::size_t next = 3;
     if (term->type == TermType::kFunction) {
       if (next >= w.size() || w[next].kind != TokenKind::kString) {
@@ -833,7 +833,7 @@ class Checker {
         return false;
       }
       term->params.push_back(value);
-      term->param_spans.push_back(w[next].span);
+      term->param_spans.push_back(w[next].span());
       ++next;
     }
     while (next < w.size()) {
@@ -982,7 +982,7 @@ class Checker {
 
   // Resolves `term` of `variable`; -1 with an error when it is not one of its terms.
   int ResolveTerm(const Variable& variable, const Word& term) {
-    const int index = variable.FindTerm(term.text);
+    const int index = variable.FindTerm(std::string(term.text));
     if (index < 0) {
       Error(term.pos, "'" + term.text + "' is not a term of '" + variable.name + "'" +
                           DidYouMean(term.text, TermNames(variable)));
@@ -993,7 +993,7 @@ class Checker {
   bool ResolveProposition(const ExprNode& node, const System& system, Expression* out) {
     out->kind = Expression::Kind::kProposition;
     out->pos = node.variable.pos;
-    const std::string& name = node.variable.text;
+    const std::string name(node.variable.text);  // Find* take a std::string
     const Variable* variable = nullptr;
     if (node.activation) {
       const int o = system.FindOutput(name);
@@ -1072,7 +1072,7 @@ class Checker {
   bool ResolveConsequent(const Word& variable_word, const std::vector<Word>& hedges,
                          const Word& term_word, const System& system, Consequent* out) {
     out->pos = variable_word.pos;
-    const int o = system.FindOutput(variable_word.text);
+    const int o = system.FindOutput(std::string(variable_word.text));
     if (o < 0) {
       std::vector<std::string> outputs;
       for (const Variable& v : system.outputs) outputs.push_back(v.name);
@@ -1225,7 +1225,7 @@ class Checker {
   }
 
   int InputIndex(const System& system, const Word& word) {
-    const int i = system.FindInput(word.text);
+    const int i = system.FindInput(std::string(word.text));
     if (i < 0) {
       std::vector<std::string> inputs;
       for (const Variable& v : system.inputs) inputs.push_back(v.name);
@@ -1235,7 +1235,7 @@ class Checker {
     return i;
   }
   int OutputIndex(const System& system, const Word& word) {
-    const int o = system.FindOutput(word.text);
+    const int o = system.FindOutput(std::string(word.text));
     if (o < 0) {
       std::vector<std::string> outputs;
       for (const Variable& v : system.outputs) outputs.push_back(v.name);

@@ -1,6 +1,9 @@
 // The parse tree of a .rules file and the internal entry points of its front end (lexer, parser,
 // checker, printer). The tree keeps every word with its position and byte span and every comment,
 // so that the canonical printer can keep comments and the tuner can rewrite numbers in place.
+// Every word and comment is a view into the document's own copy of the source (or, for a string
+// with escapes, into its unescaped copy), so a node holds no heap string: a 100 000-rule file
+// makes a million words.
 //
 // The parser is deliberately shallow: a file is a list of items (statements, `{ … }` blocks, rules
 // and tables) and it knows the syntax of rules and tables only; what a statement means (`type`,
@@ -8,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -64,15 +68,16 @@ Lexed Lex(std::string_view text);
 
 // One word of a statement, a block header or a table row.
 struct Word {
-  TokenKind kind = TokenKind::kIdentifier;
-  std::string text;     // as written; for strings the unescaped value
-  double number = 0.0;  // kNumber only
+  std::string_view text;  // as written; for strings the unescaped value
+  double number = 0.0;    // kNumber only
   SourcePos pos;
-  SourceSpan span;
+  std::uint32_t offset = 0, length = 0;  // the token's bytes in the source (32-bit, as in Token)
+  TokenKind kind = TokenKind::kIdentifier;
+  SourceSpan span() const { return SourceSpan{offset, length}; }
 };
 
 struct Comment {
-  std::string text;  // from '#' to the end of the line, trailing blanks removed
+  std::string_view text;  // from '#' to the end of the line, trailing blanks removed
   bool blank_line_before = false;
 };
 
@@ -80,7 +85,7 @@ struct Comment {
 // multi-line rule), and the comment at the end of its (last) line.
 struct Comments {
   std::vector<Comment> leading;
-  std::string trailing;
+  std::string_view trailing;
   bool blank_line_before = false;
 };
 
@@ -130,9 +135,9 @@ struct Item {
   std::vector<Item> children;
   // kBlock and kTable: the comment after '{' on its line, comments before '}', the comment
   // after '}'.
-  std::string open_trailing;
+  std::string_view open_trailing;
   std::vector<Comment> closing_comments;
-  std::string close_trailing;
+  std::string_view close_trailing;
   // kRule.
   RuleNode rule;
   // kTable.
@@ -140,6 +145,13 @@ struct Item {
 };
 
 struct RulesDocument {
+  RulesDocument() = default;
+  // The views point into `source` and `unescaped`: the document is neither copied nor moved.
+  RulesDocument(const RulesDocument&) = delete;
+  RulesDocument& operator=(const RulesDocument&) = delete;
+
+  std::string source;                 // what the words and comments view
+  std::deque<std::string> unescaped;  // string literals with escapes, unescaped (stable addresses)
   std::vector<Item> items;
   std::vector<Comment> closing_comments;  // comments after the last item
 };
@@ -161,7 +173,15 @@ class Reporter {
   bool stopped_ = false;
 };
 
-// Parses `text` into `document`; syntax errors go to `reporter`.
+// Messages are built from words: `"'" + word.text + "'"`.
+inline std::string operator+(std::string a, std::string_view b) { return a.append(b); }
+inline std::string operator+(std::string_view a, const std::string& b) {
+  return std::string(a).append(b);
+}
+inline std::string operator+(const char* a, std::string_view b) { return std::string(a).append(b); }
+inline std::string operator+(std::string_view a, const char* b) { return std::string(a).append(b); }
+
+// Parses `text` into `document` (which keeps its own copy of it); syntax errors go to `reporter`.
 void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter, RulesDocument& document);
 
 // Checks the tree and builds the model (with positions and number spans).

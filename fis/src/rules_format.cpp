@@ -34,7 +34,7 @@ std::string WordText(const Word& w) {
     case TokenKind::kString:
       return QuoteString(w.text);
     default:
-      return w.text;
+      return std::string(w.text);
   }
 }
 
@@ -99,7 +99,7 @@ void AppendExpr(std::string& s, const ExprNode& node) {
   if (node.parenthesized) s += ')';
 }
 
-void Line(std::string& out, int indent, const std::string& text, const std::string& trailing) {
+void Line(std::string& out, int indent, std::string_view text, std::string_view trailing) {
   out.append(indent, ' ');
   out += text;
   if (!trailing.empty()) {

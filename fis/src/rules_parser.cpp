@@ -22,16 +22,18 @@ struct PendingComment {
   int line = 0;
 };
 
-std::string TrimRight(std::string_view s) {
+std::string_view TrimRight(std::string_view s) {
   std::size_t n = s.size();
   while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r')) --n;
-  return std::string(s.substr(0, n));
+  return s.substr(0, n);
 }
 
 class Parser {
  public:
-  Parser(std::string_view text, const Lexed& lexed, Reporter& reporter)
-      : text_(text), lexed_(lexed), reporter_(reporter) {}
+  // `text` is the document's own source, which the words view.
+  Parser(std::string_view text, const Lexed& lexed, Reporter& reporter,
+         std::deque<std::string>& unescaped)
+      : text_(text), lexed_(lexed), reporter_(reporter), unescaped_(unescaped) {}
 
   void Run(RulesDocument& document) {
     while (true) {
@@ -154,16 +156,25 @@ class Parser {
     Word w;
     w.kind = t.kind;
     w.pos = PosOf(t);
-    w.span = SourceSpan{t.offset, t.length};
+    w.offset = t.offset;
+    w.length = t.length;
     const std::string_view s = TextOf(t);
     if (t.kind == TokenKind::kString) {
+      const std::string_view inside =
+          s.size() >= 2 ? s.substr(1, s.size() - 2) : std::string_view();
+      if (inside.find('\\') == std::string_view::npos) {
+        w.text = inside;
+        return w;
+      }
+      std::string& value = unescaped_.emplace_back();
       for (std::size_t i = 1; i + 1 < s.size(); ++i) {
         if (s[i] == '\\' && i + 2 < s.size()) ++i;
-        w.text += s[i];
+        value += s[i];
       }
+      w.text = value;
       return w;
     }
-    w.text = std::string(s);
+    w.text = s;
     if (t.kind == TokenKind::kNumber) {
       if (s == "inf") {
         w.number = std::numeric_limits<double>::infinity();
@@ -189,10 +200,10 @@ class Parser {
 
   // Moves pending comments into `comments`: the one on `line` is the trailing comment, any
   // others (written inside a multi-line item) go before it.
-  void TakeComments(std::vector<Comment>& leading, std::string& trailing, int line) {
+  void TakeComments(std::vector<Comment>& leading, std::string_view& trailing, int line) {
     for (PendingComment& p : pending_) {
       if (p.line == line && trailing.empty()) {
-        trailing = std::move(p.comment.text);
+        trailing = p.comment.text;
       } else {
         leading.push_back(std::move(p.comment));
       }
@@ -298,7 +309,7 @@ class Parser {
     const Token& open = Consume();
     const SourcePos open_pos = PosOf(open);
     const int open_line = open.line;
-    std::string unused;
+    std::string_view unused;
     TakeComments(item.comments.leading, unused, -1);
     if (depth + 1 >= kMaxBlockDepth) {
       reporter_.Error(open_pos, "blocks nested too deeply (at most " +
@@ -317,7 +328,7 @@ class Parser {
   // At the expected '}' of a block or table.
   void FinishBraces(Item& item, SourcePos open_pos) {
     const Token& t = Peek();
-    std::string unused;
+    std::string_view unused;
     TakeComments(item.closing_comments, unused, -1);
     if (t.kind != TokenKind::kRBrace) {
       reporter_.Error(open_pos, "this '{' is never closed");
@@ -350,7 +361,7 @@ class Parser {
     const Token& open = Consume();
     const SourcePos open_pos = PosOf(open);
     const int open_line = open.line;
-    std::string unused;
+    std::string_view unused;
     TakeComments(item.comments.leading, unused, -1);
     Peek();
     TakeComments(item.comments.leading, item.open_trailing, open_line);
@@ -620,6 +631,7 @@ class Parser {
   std::string_view text_;
   const Lexed& lexed_;
   Reporter& reporter_;
+  std::deque<std::string>& unescaped_;
   std::size_t index_ = 0;
   std::size_t next_error_ = 0;  // the message of the next kError token
   int last_line_ = 0;
@@ -652,7 +664,8 @@ void Reporter::Note(SourcePos pos, std::string message) {
 }
 
 void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter, RulesDocument& document) {
-  Parser(text, lexed, reporter).Run(document);
+  document.source.assign(text);
+  Parser(document.source, lexed, reporter, document.unescaped).Run(document);
 }
 
 }  // namespace terrafis::fis::detail
