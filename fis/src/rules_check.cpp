@@ -285,7 +285,7 @@ class Checker {
 
   static bool NumberOf(const Word& w, double* value) {
     if (w.kind == TokenKind::kNumber) {
-      *value = w.number;
+      *value = w.number();
       return true;
     }
     if (w.kind == TokenKind::kIdentifier && w.text == "nan") {
@@ -1069,8 +1069,8 @@ class Checker {
     return false;
   }
 
-  bool ResolveConsequent(const Word& variable_word, const std::vector<Word>& hedges,
-                         const Word& term_word, const System& system, Consequent* out) {
+  bool ResolveConsequent(const Word& variable_word, Parts<Word> hedges, const Word& term_word,
+                         const System& system, Consequent* out) {
     out->pos = variable_word.pos;
     const int o = system.FindOutput(std::string(variable_word.text));
     if (o < 0) {

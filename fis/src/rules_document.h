@@ -12,8 +12,11 @@
 
 #include <cstdint>
 #include <deque>
+#include <memory>
+#include <memory_resource>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "terrafis/fis/diagnostic.h"
@@ -66,14 +69,47 @@ struct Lexed {
 // Splits `text` into tokens; never fails (errors become kError tokens).
 Lexed Lex(std::string_view text);
 
+// The parts of a rule (a condition's operands, a proposition's hedges, the conclusions) are kept
+// in the document's arena as a pointer and a count: no vector and no heap block per node, and a
+// rule's nodes lie next to each other.
+template <typename T>
+class Parts {
+ public:
+  Parts() = default;
+  Parts(const T* data, std::size_t size) : data_(data), size_(static_cast<std::uint32_t>(size)) {}
+  const T* begin() const { return data_; }
+  const T* end() const { return data_ + size_; }
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+  const T& front() const { return data_[0]; }
+  const T& back() const { return data_[size_ - 1]; }
+
+ private:
+  const T* data_ = nullptr;
+  std::uint32_t size_ = 0;
+};
+
+// Copies `parts` into `arena`; the arena never runs destructors, hence trivially destructible.
+template <typename T>
+Parts<T> Keep(std::pmr::memory_resource& arena, const T* parts, std::size_t count) {
+  static_assert(std::is_trivially_destructible_v<T>);
+  if (count == 0) return {};
+  T* copy = static_cast<T*>(arena.allocate(count * sizeof(T), alignof(T)));
+  std::uninitialized_copy(parts, parts + count, copy);
+  return {copy, count};
+}
+
 // One word of a statement, a block header or a table row.
+// 40 bytes: a number's value is converted from its text when asked for (only term parameters,
+// ranges and weights are), not stored in every word.
 struct Word {
   std::string_view text;  // as written; for strings the unescaped value
-  double number = 0.0;    // kNumber only
   SourcePos pos;
   std::uint32_t offset = 0, length = 0;  // the token's bytes in the source (32-bit, as in Token)
   TokenKind kind = TokenKind::kIdentifier;
   SourceSpan span() const { return SourceSpan{offset, length}; }
+  double number() const;  // kNumber only (0 otherwise)
 };
 
 struct Comment {
@@ -92,28 +128,28 @@ struct Comments {
 // A rule antecedent as written: and/or are n-ary (a chain of `and` is one node), parentheses are
 // remembered so that the printer writes them back.
 struct ExprNode {
-  enum class Kind { kProposition, kAnd, kOr, kNot };
+  enum class Kind : std::uint8_t { kProposition, kAnd, kOr, kNot };
   Kind kind = Kind::kProposition;
   bool parenthesized = false;
   // kProposition: `variable is hedges… term` or `activation(variable) is hedges… term`; the term
   // word is `any` for "is any".
   bool activation = false;
-  Word variable;
-  std::vector<Word> hedges;
-  Word term;
-  std::vector<ExprNode> children;
   SourcePos pos;
+  Word variable;
+  Parts<Word> hedges;
+  Word term;
+  Parts<ExprNode> children;
 };
 
 struct ConsequentNode {
   Word variable;
-  std::vector<Word> hedges;
+  Parts<Word> hedges;
   Word term;
 };
 
 struct RuleNode {
   ExprNode antecedent;
-  std::vector<ConsequentNode> consequents;
+  Parts<ConsequentNode> consequents;
   bool has_weight = false;
   Word weight;
 };
@@ -152,6 +188,7 @@ struct RulesDocument {
 
   std::string source;                 // what the words and comments view
   std::deque<std::string> unescaped;  // string literals with escapes, unescaped (stable addresses)
+  std::pmr::monotonic_buffer_resource arena;  // what the rules' Parts point into
   std::vector<Item> items;
   std::vector<Comment> closing_comments;  // comments after the last item
 };

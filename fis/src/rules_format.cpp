@@ -30,7 +30,7 @@ namespace {
 std::string WordText(const Word& w) {
   switch (w.kind) {
     case TokenKind::kNumber:
-      return FormatNumber(w.number);
+      return FormatNumber(w.number());
     case TokenKind::kString:
       return QuoteString(w.text);
     default:
@@ -58,7 +58,7 @@ std::string PrintWords(const std::vector<Word>& words, std::size_t from = 0) {
 }
 
 // " is very TERM": the part of a condition or a conclusion after the variable.
-void AppendIsHedgesTerm(std::string& s, const std::vector<Word>& hedges, const Word& term) {
+void AppendIsHedgesTerm(std::string& s, Parts<Word> hedges, const Word& term) {
   s += " is ";
   for (const Word& h : hedges) {
     s += h.text;

@@ -32,8 +32,8 @@ class Parser {
  public:
   // `text` is the document's own source, which the words view.
   Parser(std::string_view text, const Lexed& lexed, Reporter& reporter,
-         std::deque<std::string>& unescaped)
-      : text_(text), lexed_(lexed), reporter_(reporter), unescaped_(unescaped) {}
+         std::deque<std::string>& unescaped, std::pmr::memory_resource& arena)
+      : text_(text), lexed_(lexed), reporter_(reporter), unescaped_(unescaped), arena_(arena) {}
 
   void Run(RulesDocument& document) {
     while (true) {
@@ -175,15 +175,6 @@ class Parser {
       return w;
     }
     w.text = s;
-    if (t.kind == TokenKind::kNumber) {
-      if (s == "inf") {
-        w.number = std::numeric_limits<double>::infinity();
-      } else if (s == "-inf") {
-        w.number = -std::numeric_limits<double>::infinity();
-      } else {
-        std::from_chars(s.data(), s.data() + s.size(), w.number);
-      }
-    }
     return w;
   }
 
@@ -418,11 +409,12 @@ class Parser {
         SkipNewlines();
       }
     }
+    consequents_.clear();
     while (ok) {
       ConsequentNode c;
       ok = ParseProposition(c.variable, c.hedges, c.term, nullptr, "a conclusion");
       if (!ok) break;
-      item.rule.consequents.push_back(std::move(c));
+      consequents_.push_back(c);
       // "and" continues the conclusion, also at the start of the next line if a proposition
       // follows (a block-level `and prod` has no `is`).
       const Token& t = Peek();
@@ -450,6 +442,7 @@ class Parser {
       }
       break;
     }
+    item.rule.consequents = Keep(arena_, consequents_.data(), consequents_.size());
     if (!ok) {
       paren_depth_ = 0;
       SkipLine();
@@ -479,18 +472,20 @@ class Parser {
     }
     out.kind = ExprNode::Kind::kOr;
     out.pos = first.pos;
-    out.children.reserve(2);
-    out.children.push_back(std::move(first));
-    while (IsWord(Peek(), "or")) {
+    const std::size_t base = operands_.size();
+    operands_.push_back(first);
+    bool ok = true;
+    while (ok && IsWord(Peek(), "or")) {
       Consume();
       SkipNewlines();
-      if (!ParseAnd(out.children.emplace_back(), depth)) {
-        out.children.pop_back();
-        return false;
-      }
+      ExprNode next;
+      ok = ParseAnd(next, depth);
+      if (!ok) break;  // a failed operand is not kept
+      operands_.push_back(next);
       ContinueAntecedent();
     }
-    return true;
+    out.children = KeepOperands(base);
+    return ok;
   }
 
   bool ParseAnd(ExprNode& out, int depth) {
@@ -498,24 +493,33 @@ class Parser {
     if (!ParseUnary(first, depth)) return false;
     ContinueAntecedent();
     if (!IsWord(Peek(), "and")) {
-      out = std::move(first);
+      out = first;
       return true;
     }
     out.kind = ExprNode::Kind::kAnd;
     out.pos = first.pos;
-    out.children.reserve(2);
-    out.children.push_back(std::move(first));
-    while (IsWord(Peek(), "and")) {
+    const std::size_t base = operands_.size();
+    operands_.push_back(first);
+    bool ok = true;
+    while (ok && IsWord(Peek(), "and")) {
       Consume();
       SkipNewlines();
-      // Parsed in place (no moves of a large node); a failed operand is not kept.
-      if (!ParseUnary(out.children.emplace_back(), depth)) {
-        out.children.pop_back();
-        return false;
-      }
+      ExprNode next;
+      ok = ParseUnary(next, depth);
+      if (!ok) break;  // a failed operand is not kept
+      operands_.push_back(next);
       ContinueAntecedent();
     }
-    return true;
+    out.children = KeepOperands(base);
+    return ok;
+  }
+
+  // The operands of the and/or being parsed are stacked in operands_ above `base` (a nested
+  // one's are kept and popped before the next is pushed); they go to the arena together.
+  Parts<ExprNode> KeepOperands(std::size_t base) {
+    const Parts<ExprNode> kept = Keep(arena_, operands_.data() + base, operands_.size() - base);
+    operands_.resize(base);
+    return kept;
   }
 
   bool ParseUnary(ExprNode& out, int depth) {
@@ -531,8 +535,10 @@ class Parser {
       Consume();
       SkipNewlines();
       out.kind = ExprNode::Kind::kNot;
-      out.children.emplace_back();
-      return ParseUnary(out.children.back(), depth + 1);
+      ExprNode operand;
+      const bool ok = ParseUnary(operand, depth + 1);
+      out.children = Keep(arena_, &operand, 1);
+      return ok;
     }
     if (t.kind == TokenKind::kLParen) {
       const SourcePos open = PosOf(t);
@@ -564,7 +570,7 @@ class Parser {
   }
 
   // `variable is hedges… term`, or with `activation` non-null also `activation(variable) is …`.
-  bool ParseProposition(Word& variable, std::vector<Word>& hedges, Word& term, bool* activation,
+  bool ParseProposition(Word& variable, Parts<Word>& hedges, Word& term, bool* activation,
                         const char* what) {
     const Token& t = Peek();
     if (activation != nullptr && IsWord(t, "activation") &&
@@ -604,13 +610,15 @@ class Parser {
     }
     Consume();
     SkipNewlines();
+    hedges_.clear();
     while (true) {
       const Token& h = Peek();
       if (h.kind != TokenKind::kIdentifier || !IsHedgeWord(TextOf(h))) break;
-      hedges.push_back(MakeWord(h));
+      hedges_.push_back(MakeWord(h));
       Consume();
       SkipNewlines();
     }
+    hedges = Keep(arena_, hedges_.data(), hedges_.size());
     const Token& name = Peek();
     if (name.kind != TokenKind::kIdentifier || (IsReserved(TextOf(name)) && !IsWord(name, "any"))) {
       reporter_.Error(PosOf(name), "expected a term name after '" +
@@ -638,6 +646,10 @@ class Parser {
   int paren_depth_ = 0;
   int conditions_ = 0;
   std::vector<PendingComment> pending_;
+  std::pmr::memory_resource& arena_;
+  std::vector<ExprNode> operands_;
+  std::vector<Word> hedges_;
+  std::vector<ConsequentNode> consequents_;
 };
 
 }  // namespace
@@ -663,9 +675,18 @@ void Reporter::Note(SourcePos pos, std::string message) {
   if (!stopped_) sink_.Note(pos, std::move(message));
 }
 
+double Word::number() const {
+  if (kind != TokenKind::kNumber) return 0.0;
+  if (text == "inf") return std::numeric_limits<double>::infinity();
+  if (text == "-inf") return -std::numeric_limits<double>::infinity();
+  double value = 0.0;
+  std::from_chars(text.data(), text.data() + text.size(), value);
+  return value;
+}
+
 void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter, RulesDocument& document) {
   document.source.assign(text);
-  Parser(document.source, lexed, reporter, document.unescaped).Run(document);
+  Parser(document.source, lexed, reporter, document.unescaped, document.arena).Run(document);
 }
 
 }  // namespace terrafis::fis::detail

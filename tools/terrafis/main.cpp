@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "command.h"
 #include "terrain_binary.h"
 
@@ -71,9 +75,21 @@ int RunMain(int argc, char** argv) {
   return kExitUsage;  // unreachable: require_subcommand(1) guarantees one parsed subcommand
 }
 
+// A command runs once and exits, so memory it frees is better kept for its next allocations than
+// handed back to the system: with glibc's defaults every large block (the tokens of a big .rules
+// file, a growing arena) is its own mapping and the memory that replaces it is faulted in again,
+// page by page (a fifth of the page faults of checking 100 000 rules).
+void KeepFreedMemory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest; blocks above it are still mapped
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  KeepFreedMemory();
   terrafis::cli::SetProcessArguments(argc, argv);
   if (const int handed_over = terrafis::cli::HandOverTerrainCommand(argc, argv); handed_over >= 0) {
     return handed_over;
