@@ -458,7 +458,7 @@ class Checker {
         "description", "type",  "and",   "or",     "implication", "aggregation",
         "defuzzifier", "allow", "input", "output", "rules",       "table"};
     std::unordered_map<std::string, SourcePos> names;  // variable names, in source order
-    for (const Item& child : item.children) {
+    for (const Item& child : item.braces().children) {
       if (reporter_.stopped()) return;
       if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
@@ -724,7 +724,7 @@ class Checker {
                                                          "term"};
     static const std::vector<std::string> kOutputWords = {
         "description", "clamp", "disabled", "term", "default", "aggregation", "defuzzifier"};
-    for (const Item& child : item.children) {
+    for (const Item& child : item.braces().children) {
       if (reporter_.stopped()) return false;
       if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
@@ -939,8 +939,8 @@ class Checker {
     }
     static const std::vector<std::string> kBlockWords = {"description", "disabled", "and",  "or",
                                                          "implication", "if",       "table"};
-    block.rules.reserve(item.children.size());  // usually one rule an item
-    for (const Item& child : item.children) {
+    block.rules.reserve(item.braces().children.size());  // usually one rule an item
+    for (const Item& child : item.braces().children) {
       if (reporter_.stopped()) return;
       if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
@@ -1260,12 +1260,12 @@ class Checker {
     const int row_input = InputIndex(system, w[3]);
     const int column_input = InputIndex(system, w[5]);
     if (output < 0 || row_input < 0 || column_input < 0) return;
-    if (item.rows.empty()) {
+    if (item.braces().rows.empty()) {
       Error(item.pos, "the table has no header row (the terms of '" + w[5].text + "')");
       return;
     }
     std::vector<Cell> header;
-    if (!SplitCells(item.rows[0], &header)) return;
+    if (!SplitCells(item.braces().rows[0], &header)) return;
     std::vector<int> column_terms;
     for (const Cell& cell : header) {
       if (cell.none || cell.has_weight || cell.term.kind != TokenKind::kIdentifier) {
@@ -1275,10 +1275,10 @@ class Checker {
       column_terms.push_back(ResolveTerm(system.inputs[column_input], cell.term));
       if (column_terms.back() < 0) return;
     }
-    for (std::size_t r = 1; r < item.rows.size(); ++r) {
+    for (std::size_t r = 1; r < item.braces().rows.size(); ++r) {
       if (reporter_.stopped()) return;
       std::vector<Cell> cells;
-      if (!SplitCells(item.rows[r], &cells)) continue;
+      if (!SplitCells(item.braces().rows[r], &cells)) continue;
       if (cells.empty()) continue;
       if (cells[0].none || cells[0].has_weight) {
         Error(cells[0].pos, "a row starts with a term of '" + w[3].text + "'");
@@ -1304,11 +1304,11 @@ class Checker {
   }
 
   void CheckListTable(const Item& item, const System& system, RuleBlock& block) {
-    if (item.rows.empty()) {
+    if (item.braces().rows.empty()) {
       Error(item.pos, "the table has no header row ('input … -> output …')");
       return;
     }
-    const TableRow& head = item.rows[0];
+    const TableRow& head = item.braces().rows[0];
     std::vector<int> inputs, outputs;
     int arrows = 0;
     for (const Word& word : head.words) arrows += word.kind == TokenKind::kArrow ? 1 : 0;
@@ -1345,10 +1345,10 @@ class Checker {
             "the header row of a list table is 'input … -> output …'");
       return;
     }
-    for (std::size_t r = 1; r < item.rows.size(); ++r) {
+    for (std::size_t r = 1; r < item.braces().rows.size(); ++r) {
       if (reporter_.stopped()) return;
       std::vector<Cell> cells;
-      if (!SplitCells(item.rows[r], &cells) || cells.empty()) continue;
+      if (!SplitCells(item.braces().rows[r], &cells) || cells.empty()) continue;
       const std::size_t width = inputs.size() + 1 + outputs.size();
       if (cells.size() != width || cells[inputs.size()].none ||
           cells[inputs.size()].term.kind != TokenKind::kArrow) {

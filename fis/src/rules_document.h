@@ -159,6 +159,20 @@ struct TableRow {
   Comments comments;
 };
 
+struct Item;
+
+// What only blocks and tables have, kept apart so that a rule's item (most of a big file) is small.
+struct Braces {
+  // kBlock.
+  std::vector<Item> children;
+  // The comment after '{' on its line, comments before '}', the comment after '}'.
+  std::string_view open_trailing;
+  std::vector<Comment> closing_comments;
+  std::string_view close_trailing;
+  // kTable.
+  std::vector<TableRow> rows;
+};
+
 struct Item {
   enum class Kind { kStatement, kBlock, kRule, kTable };
   Kind kind = Kind::kStatement;
@@ -167,18 +181,24 @@ struct Item {
   SourcePos pos;
   // kStatement: its words (keyword first); kBlock and kTable: the header before '{'.
   std::vector<Word> words;
-  // kBlock.
-  std::vector<Item> children;
-  // kBlock and kTable: the comment after '{' on its line, comments before '}', the comment
-  // after '}'.
-  std::string_view open_trailing;
-  std::vector<Comment> closing_comments;
-  std::string_view close_trailing;
   // kRule.
   RuleNode rule;
-  // kTable.
-  std::vector<TableRow> rows;
+
+  // kBlock and kTable (empty for the others).
+  const Braces& braces() const;
+  Braces& MutableBraces() {
+    if (!braces_) braces_ = std::make_unique<Braces>();
+    return *braces_;
+  }
+
+ private:
+  std::unique_ptr<Braces> braces_;
 };
+
+inline const Braces& Item::braces() const {
+  static const Braces kNone;
+  return braces_ ? *braces_ : kNone;
+}
 
 struct RulesDocument {
   RulesDocument() = default;

@@ -141,8 +141,8 @@ void PrintItems(std::string& out, const std::vector<Item>& items, int indent);
 void PrintTable(std::string& out, const Item& item, int indent) {
   const bool matrix = item.words.size() > 1;
   std::vector<std::vector<std::string>> rows;
-  for (std::size_t r = 0; r < item.rows.size(); ++r) {
-    rows.push_back(Cells(item.rows[r]));
+  for (std::size_t r = 0; r < item.braces().rows.size(); ++r) {
+    rows.push_back(Cells(item.braces().rows[r]));
     // The header of a matrix names the columns; it starts one cell to the right.
     if (matrix && r == 0) rows.back().insert(rows.back().begin(), std::string());
   }
@@ -151,9 +151,9 @@ void PrintTable(std::string& out, const Item& item, int indent) {
     if (widths.size() < row.size()) widths.resize(row.size(), 0);
     for (std::size_t c = 0; c < row.size(); ++c) widths[c] = std::max(widths[c], row[c].size());
   }
-  Line(out, indent, PrintWords(item.words) + " {", item.open_trailing);
+  Line(out, indent, PrintWords(item.words) + " {", item.braces().open_trailing);
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    const Comments& comments = item.rows[r].comments;
+    const Comments& comments = item.braces().rows[r].comments;
     if (r > 0 && comments.blank_line_before) out += '\n';
     PrintComments(out, indent + 2, comments.leading, false);
     std::string text;
@@ -163,20 +163,21 @@ void PrintTable(std::string& out, const Item& item, int indent) {
     }
     Line(out, indent + 2, text, comments.trailing);
   }
-  PrintComments(out, indent + 2, item.closing_comments, !rows.empty());
-  Line(out, indent, "}", item.close_trailing);
+  PrintComments(out, indent + 2, item.braces().closing_comments, !rows.empty());
+  Line(out, indent, "}", item.braces().close_trailing);
 }
 
 void PrintBlock(std::string& out, const Item& item, int indent) {
   const std::string header = PrintWords(item.words);
-  if (item.children.empty() && item.closing_comments.empty() && item.open_trailing.empty()) {
-    Line(out, indent, header + " {}", item.close_trailing);
+  if (item.braces().children.empty() && item.braces().closing_comments.empty() &&
+      item.braces().open_trailing.empty()) {
+    Line(out, indent, header + " {}", item.braces().close_trailing);
     return;
   }
-  Line(out, indent, header + " {", item.open_trailing);
-  PrintItems(out, item.children, indent + 2);
-  PrintComments(out, indent + 2, item.closing_comments, !item.children.empty());
-  Line(out, indent, "}", item.close_trailing);
+  Line(out, indent, header + " {", item.braces().open_trailing);
+  PrintItems(out, item.braces().children, indent + 2);
+  PrintComments(out, indent + 2, item.braces().closing_comments, !item.braces().children.empty());
+  Line(out, indent, "}", item.braces().close_trailing);
 }
 
 void PrintItems(std::string& out, const std::vector<Item>& items, int indent) {

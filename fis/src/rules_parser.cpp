@@ -310,9 +310,9 @@ class Parser {
       return;
     }
     Peek();
-    TakeComments(item.comments.leading, item.open_trailing, open_line);
-    item.children.reserve(CountLinesOfBlock());
-    ParseItems(item.children, depth + 1);
+    TakeComments(item.comments.leading, item.MutableBraces().open_trailing, open_line);
+    item.MutableBraces().children.reserve(CountLinesOfBlock());
+    ParseItems(item.MutableBraces().children, depth + 1);
     FinishBraces(item, open_pos);
   }
 
@@ -320,7 +320,7 @@ class Parser {
   void FinishBraces(Item& item, SourcePos open_pos) {
     const Token& t = Peek();
     std::string_view unused;
-    TakeComments(item.closing_comments, unused, -1);
+    TakeComments(item.MutableBraces().closing_comments, unused, -1);
     if (t.kind != TokenKind::kRBrace) {
       reporter_.Error(open_pos, "this '{' is never closed");
       return;
@@ -328,7 +328,8 @@ class Parser {
     const int close_line = t.line;
     Consume();
     Peek();
-    TakeComments(item.closing_comments, item.close_trailing, close_line);
+    TakeComments(item.MutableBraces().closing_comments, item.MutableBraces().close_trailing,
+                 close_line);
   }
 
   void ParseTable(Item& item) {
@@ -355,7 +356,7 @@ class Parser {
     std::string_view unused;
     TakeComments(item.comments.leading, unused, -1);
     Peek();
-    TakeComments(item.comments.leading, item.open_trailing, open_line);
+    TakeComments(item.comments.leading, item.MutableBraces().open_trailing, open_line);
     while (true) {
       const Token& t = Peek();
       if (t.kind == TokenKind::kNewline || t.kind == TokenKind::kSemicolon) {
@@ -385,7 +386,7 @@ class Parser {
         Consume();
       }
       TakeComments(row.comments.leading, row.comments.trailing, last_line_);
-      item.rows.push_back(std::move(row));
+      item.MutableBraces().rows.push_back(std::move(row));
     }
     FinishBraces(item, open_pos);
   }
