@@ -19,6 +19,28 @@ constexpr std::size_t kMaxFileSize = std::size_t{1} << 30;
 
 bool Same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
+// Lexes, parses and checks `text` (a RulesFile's own text, which its document copies).
+void ParseText(const std::string& name, const std::string& text, Model& model,
+               std::vector<Diagnostic>& diagnostics,
+               std::unique_ptr<detail::RulesDocument>& document) {
+  model.source_name = name;
+  DiagnosticSink sink(name, text);
+  detail::Reporter reporter(sink);
+  document = std::make_unique<detail::RulesDocument>();
+  if (text.size() >= kMaxFileSize) {
+    sink.Error(SourcePos{}, "file too large (" + std::to_string(text.size()) + " bytes; at most " +
+                                std::to_string(kMaxFileSize - 1) + ")");
+  } else {
+    {
+      // The tokens are not needed once the tree is built: freed before the checker allocates.
+      const detail::Lexed lexed = detail::Lex(text);
+      detail::Parse(text, lexed, reporter, *document);
+    }
+    if (!reporter.stopped()) detail::Check(*document, reporter, model);
+  }
+  diagnostics = sink.Take();
+}
+
 }  // namespace
 
 RulesFile::RulesFile() = default;
@@ -84,22 +106,7 @@ RulesFile ParseRules(std::string_view text, std::string name) {
   RulesFile file;
   file.name_ = std::move(name);
   file.text_ = std::string(text);
-  file.model_.source_name = file.name_;
-  DiagnosticSink sink(file.name_, file.text_);
-  detail::Reporter reporter(sink);
-  file.document_ = std::make_unique<detail::RulesDocument>();
-  if (file.text_.size() >= kMaxFileSize) {
-    sink.Error(SourcePos{}, "file too large (" + std::to_string(file.text_.size()) +
-                                " bytes; at most " + std::to_string(kMaxFileSize - 1) + ")");
-  } else {
-    {
-      // The tokens are not needed once the tree is built: freed before the checker allocates.
-      const detail::Lexed lexed = detail::Lex(file.text_);
-      detail::Parse(file.text_, lexed, reporter, *file.document_);
-    }
-    if (!reporter.stopped()) detail::Check(*file.document_, reporter, file.model_);
-  }
-  file.diagnostics_ = sink.Take();
+  ParseText(file.name_, file.text_, file.model_, file.diagnostics_, file.document_);
   return file;
 }
 
@@ -107,13 +114,34 @@ RulesFile ReadRulesFile(const std::string& path) {
   std::error_code ec;
   const bool directory = std::filesystem::is_directory(path, ec);
   std::ifstream in(path, std::ios::binary);
-  std::string text;
   if (in && !directory) {
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    if (in.good() || in.eof()) {
+    // A regular file is read in one piece into the text the RulesFile keeps (no growing buffer,
+    // no copy); anything else (a pipe, a device) through a string stream.
+    std::string text;
+    const auto size = std::filesystem::is_regular_file(path, ec)
+                          ? std::filesystem::file_size(path, ec)
+                          : std::uintmax_t{0};
+    if (!ec && size > 0 && size < kMaxFileSize) {
+      text.resize(static_cast<std::size_t>(size));
+      in.read(text.data(), static_cast<std::streamsize>(size));
+      text.resize(static_cast<std::size_t>(in.gcount()));
+      if (in.good() && in.peek() != std::ifstream::traits_type::eof()) {
+        // The file grew since its size was taken: read the rest too.
+        std::ostringstream rest;
+        rest << in.rdbuf();
+        text += std::move(rest).str();
+      }
+    } else {
+      std::ostringstream buffer;
+      buffer << in.rdbuf();
       text = std::move(buffer).str();
-      return ParseRules(text, path);
+    }
+    if (!in.bad()) {
+      RulesFile file;
+      file.name_ = path;
+      file.text_ = std::move(text);
+      ParseText(file.name_, file.text_, file.model_, file.diagnostics_, file.document_);
+      return file;
     }
   }
   RulesFile file;
