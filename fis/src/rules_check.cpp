@@ -280,12 +280,12 @@ class Checker {
     if (item.kind == Kind::kRule) return "if";
     if (item.kind == Kind::kTable) return "table";
     if (item.words.empty()) return "{";
-    return item.words[0].text;
+    return std::string(item.words[0].text);
   }
 
   static bool NumberOf(const Word& w, double* value) {
     if (w.kind == TokenKind::kNumber) {
-      *value = w.number;
+      *value = w.number();
       return true;
     }
     if (w.kind == TokenKind::kIdentifier && w.text == "nan") {
@@ -308,7 +308,7 @@ class Checker {
   template <typename T>
   std::optional<T> OneOf(const Item& item, const std::vector<Spelling<T>>& table, const char* what,
                          bool allow_none = true) {
-    const std::string& keyword = item.words[0].text;
+    const std::string_view keyword = item.words[0].text;
     std::vector<std::string> names;
     for (const auto& s : table) {
       if (allow_none || std::string_view(s.name) != "none") names.emplace_back(s.name);
@@ -458,7 +458,7 @@ class Checker {
         "description", "type",  "and",   "or",     "implication", "aggregation",
         "defuzzifier", "allow", "input", "output", "rules",       "table"};
     std::unordered_map<std::string, SourcePos> names;  // variable names, in source order
-    for (const Item& child : item.children) {
+    for (const Item& child : item.braces().children) {
       if (reporter_.stopped()) return;
       if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
@@ -692,8 +692,8 @@ class Checker {
       }
       variable->min = lo;
       variable->max = hi;
-      variable->min_span = w[next + 1].span;
-      variable->max_span = w[next + 3].span;
+      variable->min_span = w[next + 1].span();
+      variable->max_span = w[next + 3].span();
       has_range = true;
       next += 5;
     }
@@ -724,7 +724,7 @@ class Checker {
                                                          "term"};
     static const std::vector<std::string> kOutputWords = {
         "description", "clamp", "disabled", "term", "default", "aggregation", "defuzzifier"};
-    for (const Item& child : item.children) {
+    for (const Item& child : item.braces().children) {
       if (reporter_.stopped()) return false;
       if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
@@ -814,7 +814,7 @@ class Checker {
       Error(w[2].pos, "unknown term type '" + w[2].text + "'" + DidYouMean(w[2].text, type_names));
       return false;
     }
-    const std::string type_name = w[2].text;
+    const std::string type_name(w[2].text);
     std::size_t next = 3;
     if (term->type == TermType::kFunction) {
       if (next >= w.size() || w[next].kind != TokenKind::kString) {
@@ -833,7 +833,7 @@ class Checker {
         return false;
       }
       term->params.push_back(value);
-      term->param_spans.push_back(w[next].span);
+      term->param_spans.push_back(w[next].span());
       ++next;
     }
     while (next < w.size()) {
@@ -939,8 +939,8 @@ class Checker {
     }
     static const std::vector<std::string> kBlockWords = {"description", "disabled", "and",  "or",
                                                          "implication", "if",       "table"};
-    block.rules.reserve(item.children.size());  // usually one rule an item
-    for (const Item& child : item.children) {
+    block.rules.reserve(item.braces().children.size());  // usually one rule an item
+    for (const Item& child : item.braces().children) {
       if (reporter_.stopped()) return;
       if (child.syntax_error) continue;
       const std::string word = ItemWord(child);
@@ -982,7 +982,7 @@ class Checker {
 
   // Resolves `term` of `variable`; -1 with an error when it is not one of its terms.
   int ResolveTerm(const Variable& variable, const Word& term) {
-    const int index = variable.FindTerm(term.text);
+    const int index = variable.FindTerm(std::string(term.text));
     if (index < 0) {
       Error(term.pos, "'" + term.text + "' is not a term of '" + variable.name + "'" +
                           DidYouMean(term.text, TermNames(variable)));
@@ -993,7 +993,7 @@ class Checker {
   bool ResolveProposition(const ExprNode& node, const System& system, Expression* out) {
     out->kind = Expression::Kind::kProposition;
     out->pos = node.variable.pos;
-    const std::string& name = node.variable.text;
+    const std::string name(node.variable.text);  // Find* take a std::string
     const Variable* variable = nullptr;
     if (node.activation) {
       const int o = system.FindOutput(name);
@@ -1069,10 +1069,10 @@ class Checker {
     return false;
   }
 
-  bool ResolveConsequent(const Word& variable_word, const std::vector<Word>& hedges,
-                         const Word& term_word, const System& system, Consequent* out) {
+  bool ResolveConsequent(const Word& variable_word, Parts<Word> hedges, const Word& term_word,
+                         const System& system, Consequent* out) {
     out->pos = variable_word.pos;
-    const int o = system.FindOutput(variable_word.text);
+    const int o = system.FindOutput(std::string(variable_word.text));
     if (o < 0) {
       std::vector<std::string> outputs;
       for (const Variable& v : system.outputs) outputs.push_back(v.name);
@@ -1225,7 +1225,7 @@ class Checker {
   }
 
   int InputIndex(const System& system, const Word& word) {
-    const int i = system.FindInput(word.text);
+    const int i = system.FindInput(std::string(word.text));
     if (i < 0) {
       std::vector<std::string> inputs;
       for (const Variable& v : system.inputs) inputs.push_back(v.name);
@@ -1235,7 +1235,7 @@ class Checker {
     return i;
   }
   int OutputIndex(const System& system, const Word& word) {
-    const int o = system.FindOutput(word.text);
+    const int o = system.FindOutput(std::string(word.text));
     if (o < 0) {
       std::vector<std::string> outputs;
       for (const Variable& v : system.outputs) outputs.push_back(v.name);
@@ -1260,12 +1260,12 @@ class Checker {
     const int row_input = InputIndex(system, w[3]);
     const int column_input = InputIndex(system, w[5]);
     if (output < 0 || row_input < 0 || column_input < 0) return;
-    if (item.rows.empty()) {
+    if (item.braces().rows.empty()) {
       Error(item.pos, "the table has no header row (the terms of '" + w[5].text + "')");
       return;
     }
     std::vector<Cell> header;
-    if (!SplitCells(item.rows[0], &header)) return;
+    if (!SplitCells(item.braces().rows[0], &header)) return;
     std::vector<int> column_terms;
     for (const Cell& cell : header) {
       if (cell.none || cell.has_weight || cell.term.kind != TokenKind::kIdentifier) {
@@ -1275,10 +1275,10 @@ class Checker {
       column_terms.push_back(ResolveTerm(system.inputs[column_input], cell.term));
       if (column_terms.back() < 0) return;
     }
-    for (std::size_t r = 1; r < item.rows.size(); ++r) {
+    for (std::size_t r = 1; r < item.braces().rows.size(); ++r) {
       if (reporter_.stopped()) return;
       std::vector<Cell> cells;
-      if (!SplitCells(item.rows[r], &cells)) continue;
+      if (!SplitCells(item.braces().rows[r], &cells)) continue;
       if (cells.empty()) continue;
       if (cells[0].none || cells[0].has_weight) {
         Error(cells[0].pos, "a row starts with a term of '" + w[3].text + "'");
@@ -1304,11 +1304,11 @@ class Checker {
   }
 
   void CheckListTable(const Item& item, const System& system, RuleBlock& block) {
-    if (item.rows.empty()) {
+    if (item.braces().rows.empty()) {
       Error(item.pos, "the table has no header row ('input … -> output …')");
       return;
     }
-    const TableRow& head = item.rows[0];
+    const TableRow& head = item.braces().rows[0];
     std::vector<int> inputs, outputs;
     int arrows = 0;
     for (const Word& word : head.words) arrows += word.kind == TokenKind::kArrow ? 1 : 0;
@@ -1345,10 +1345,10 @@ class Checker {
             "the header row of a list table is 'input … -> output …'");
       return;
     }
-    for (std::size_t r = 1; r < item.rows.size(); ++r) {
+    for (std::size_t r = 1; r < item.braces().rows.size(); ++r) {
       if (reporter_.stopped()) return;
       std::vector<Cell> cells;
-      if (!SplitCells(item.rows[r], &cells) || cells.empty()) continue;
+      if (!SplitCells(item.braces().rows[r], &cells) || cells.empty()) continue;
       const std::size_t width = inputs.size() + 1 + outputs.size();
       if (cells.size() != width || cells[inputs.size()].none ||
           cells[inputs.size()].term.kind != TokenKind::kArrow) {

@@ -22,16 +22,18 @@ struct PendingComment {
   int line = 0;
 };
 
-std::string TrimRight(std::string_view s) {
+std::string_view TrimRight(std::string_view s) {
   std::size_t n = s.size();
   while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r')) --n;
-  return std::string(s.substr(0, n));
+  return s.substr(0, n);
 }
 
 class Parser {
  public:
-  Parser(std::string_view text, const Lexed& lexed, Reporter& reporter)
-      : text_(text), lexed_(lexed), reporter_(reporter) {}
+  // `text` is the document's own source, which the words view.
+  Parser(std::string_view text, const Lexed& lexed, Reporter& reporter,
+         std::deque<std::string>& unescaped, std::pmr::memory_resource& arena)
+      : text_(text), lexed_(lexed), reporter_(reporter), unescaped_(unescaped), arena_(arena) {}
 
   void Run(RulesDocument& document) {
     while (true) {
@@ -154,25 +156,25 @@ class Parser {
     Word w;
     w.kind = t.kind;
     w.pos = PosOf(t);
-    w.span = SourceSpan{t.offset, t.length};
+    w.offset = t.offset;
+    w.length = t.length;
     const std::string_view s = TextOf(t);
     if (t.kind == TokenKind::kString) {
+      const std::string_view inside =
+          s.size() >= 2 ? s.substr(1, s.size() - 2) : std::string_view();
+      if (inside.find('\\') == std::string_view::npos) {
+        w.text = inside;
+        return w;
+      }
+      std::string& value = unescaped_.emplace_back();
       for (std::size_t i = 1; i + 1 < s.size(); ++i) {
         if (s[i] == '\\' && i + 2 < s.size()) ++i;
-        w.text += s[i];
+        value += s[i];
       }
+      w.text = value;
       return w;
     }
-    w.text = std::string(s);
-    if (t.kind == TokenKind::kNumber) {
-      if (s == "inf") {
-        w.number = std::numeric_limits<double>::infinity();
-      } else if (s == "-inf") {
-        w.number = -std::numeric_limits<double>::infinity();
-      } else {
-        std::from_chars(s.data(), s.data() + s.size(), w.number);
-      }
-    }
+    w.text = s;
     return w;
   }
 
@@ -189,10 +191,10 @@ class Parser {
 
   // Moves pending comments into `comments`: the one on `line` is the trailing comment, any
   // others (written inside a multi-line item) go before it.
-  void TakeComments(std::vector<Comment>& leading, std::string& trailing, int line) {
+  void TakeComments(std::vector<Comment>& leading, std::string_view& trailing, int line) {
     for (PendingComment& p : pending_) {
       if (p.line == line && trailing.empty()) {
-        trailing = std::move(p.comment.text);
+        trailing = p.comment.text;
       } else {
         leading.push_back(std::move(p.comment));
       }
@@ -298,7 +300,7 @@ class Parser {
     const Token& open = Consume();
     const SourcePos open_pos = PosOf(open);
     const int open_line = open.line;
-    std::string unused;
+    std::string_view unused;
     TakeComments(item.comments.leading, unused, -1);
     if (depth + 1 >= kMaxBlockDepth) {
       reporter_.Error(open_pos, "blocks nested too deeply (at most " +
@@ -308,17 +310,17 @@ class Parser {
       return;
     }
     Peek();
-    TakeComments(item.comments.leading, item.open_trailing, open_line);
-    item.children.reserve(CountLinesOfBlock());
-    ParseItems(item.children, depth + 1);
+    TakeComments(item.comments.leading, item.MutableBraces().open_trailing, open_line);
+    item.MutableBraces().children.reserve(CountLinesOfBlock());
+    ParseItems(item.MutableBraces().children, depth + 1);
     FinishBraces(item, open_pos);
   }
 
   // At the expected '}' of a block or table.
   void FinishBraces(Item& item, SourcePos open_pos) {
     const Token& t = Peek();
-    std::string unused;
-    TakeComments(item.closing_comments, unused, -1);
+    std::string_view unused;
+    TakeComments(item.MutableBraces().closing_comments, unused, -1);
     if (t.kind != TokenKind::kRBrace) {
       reporter_.Error(open_pos, "this '{' is never closed");
       return;
@@ -326,7 +328,8 @@ class Parser {
     const int close_line = t.line;
     Consume();
     Peek();
-    TakeComments(item.closing_comments, item.close_trailing, close_line);
+    TakeComments(item.MutableBraces().closing_comments, item.MutableBraces().close_trailing,
+                 close_line);
   }
 
   void ParseTable(Item& item) {
@@ -350,10 +353,10 @@ class Parser {
     const Token& open = Consume();
     const SourcePos open_pos = PosOf(open);
     const int open_line = open.line;
-    std::string unused;
+    std::string_view unused;
     TakeComments(item.comments.leading, unused, -1);
     Peek();
-    TakeComments(item.comments.leading, item.open_trailing, open_line);
+    TakeComments(item.comments.leading, item.MutableBraces().open_trailing, open_line);
     while (true) {
       const Token& t = Peek();
       if (t.kind == TokenKind::kNewline || t.kind == TokenKind::kSemicolon) {
@@ -383,7 +386,7 @@ class Parser {
         Consume();
       }
       TakeComments(row.comments.leading, row.comments.trailing, last_line_);
-      item.rows.push_back(std::move(row));
+      item.MutableBraces().rows.push_back(std::move(row));
     }
     FinishBraces(item, open_pos);
   }
@@ -407,11 +410,12 @@ class Parser {
         SkipNewlines();
       }
     }
+    consequents_.clear();
     while (ok) {
       ConsequentNode c;
       ok = ParseProposition(c.variable, c.hedges, c.term, nullptr, "a conclusion");
       if (!ok) break;
-      item.rule.consequents.push_back(std::move(c));
+      consequents_.push_back(c);
       // "and" continues the conclusion, also at the start of the next line if a proposition
       // follows (a block-level `and prod` has no `is`).
       const Token& t = Peek();
@@ -439,6 +443,7 @@ class Parser {
       }
       break;
     }
+    item.rule.consequents = Keep(arena_, consequents_.data(), consequents_.size());
     if (!ok) {
       paren_depth_ = 0;
       SkipLine();
@@ -468,18 +473,20 @@ class Parser {
     }
     out.kind = ExprNode::Kind::kOr;
     out.pos = first.pos;
-    out.children.reserve(2);
-    out.children.push_back(std::move(first));
-    while (IsWord(Peek(), "or")) {
+    const std::size_t base = operands_.size();
+    operands_.push_back(first);
+    bool ok = true;
+    while (ok && IsWord(Peek(), "or")) {
       Consume();
       SkipNewlines();
-      if (!ParseAnd(out.children.emplace_back(), depth)) {
-        out.children.pop_back();
-        return false;
-      }
+      ExprNode next;
+      ok = ParseAnd(next, depth);
+      if (!ok) break;  // a failed operand is not kept
+      operands_.push_back(next);
       ContinueAntecedent();
     }
-    return true;
+    out.children = KeepOperands(base);
+    return ok;
   }
 
   bool ParseAnd(ExprNode& out, int depth) {
@@ -487,24 +494,33 @@ class Parser {
     if (!ParseUnary(first, depth)) return false;
     ContinueAntecedent();
     if (!IsWord(Peek(), "and")) {
-      out = std::move(first);
+      out = first;
       return true;
     }
     out.kind = ExprNode::Kind::kAnd;
     out.pos = first.pos;
-    out.children.reserve(2);
-    out.children.push_back(std::move(first));
-    while (IsWord(Peek(), "and")) {
+    const std::size_t base = operands_.size();
+    operands_.push_back(first);
+    bool ok = true;
+    while (ok && IsWord(Peek(), "and")) {
       Consume();
       SkipNewlines();
-      // Parsed in place (no moves of a large node); a failed operand is not kept.
-      if (!ParseUnary(out.children.emplace_back(), depth)) {
-        out.children.pop_back();
-        return false;
-      }
+      ExprNode next;
+      ok = ParseUnary(next, depth);
+      if (!ok) break;  // a failed operand is not kept
+      operands_.push_back(next);
       ContinueAntecedent();
     }
-    return true;
+    out.children = KeepOperands(base);
+    return ok;
+  }
+
+  // The operands of the and/or being parsed are stacked in operands_ above `base` (a nested
+  // one's are kept and popped before the next is pushed); they go to the arena together.
+  Parts<ExprNode> KeepOperands(std::size_t base) {
+    const Parts<ExprNode> kept = Keep(arena_, operands_.data() + base, operands_.size() - base);
+    operands_.resize(base);
+    return kept;
   }
 
   bool ParseUnary(ExprNode& out, int depth) {
@@ -520,8 +536,10 @@ class Parser {
       Consume();
       SkipNewlines();
       out.kind = ExprNode::Kind::kNot;
-      out.children.emplace_back();
-      return ParseUnary(out.children.back(), depth + 1);
+      ExprNode operand;
+      const bool ok = ParseUnary(operand, depth + 1);
+      out.children = Keep(arena_, &operand, 1);
+      return ok;
     }
     if (t.kind == TokenKind::kLParen) {
       const SourcePos open = PosOf(t);
@@ -553,7 +571,7 @@ class Parser {
   }
 
   // `variable is hedges… term`, or with `activation` non-null also `activation(variable) is …`.
-  bool ParseProposition(Word& variable, std::vector<Word>& hedges, Word& term, bool* activation,
+  bool ParseProposition(Word& variable, Parts<Word>& hedges, Word& term, bool* activation,
                         const char* what) {
     const Token& t = Peek();
     if (activation != nullptr && IsWord(t, "activation") &&
@@ -593,13 +611,15 @@ class Parser {
     }
     Consume();
     SkipNewlines();
+    hedges_.clear();
     while (true) {
       const Token& h = Peek();
       if (h.kind != TokenKind::kIdentifier || !IsHedgeWord(TextOf(h))) break;
-      hedges.push_back(MakeWord(h));
+      hedges_.push_back(MakeWord(h));
       Consume();
       SkipNewlines();
     }
+    hedges = Keep(arena_, hedges_.data(), hedges_.size());
     const Token& name = Peek();
     if (name.kind != TokenKind::kIdentifier || (IsReserved(TextOf(name)) && !IsWord(name, "any"))) {
       reporter_.Error(PosOf(name), "expected a term name after '" +
@@ -620,12 +640,17 @@ class Parser {
   std::string_view text_;
   const Lexed& lexed_;
   Reporter& reporter_;
+  std::deque<std::string>& unescaped_;
   std::size_t index_ = 0;
   std::size_t next_error_ = 0;  // the message of the next kError token
   int last_line_ = 0;
   int paren_depth_ = 0;
   int conditions_ = 0;
   std::vector<PendingComment> pending_;
+  std::pmr::memory_resource& arena_;
+  std::vector<ExprNode> operands_;
+  std::vector<Word> hedges_;
+  std::vector<ConsequentNode> consequents_;
 };
 
 }  // namespace
@@ -651,8 +676,18 @@ void Reporter::Note(SourcePos pos, std::string message) {
   if (!stopped_) sink_.Note(pos, std::move(message));
 }
 
+double Word::number() const {
+  if (kind != TokenKind::kNumber) return 0.0;
+  if (text == "inf") return std::numeric_limits<double>::infinity();
+  if (text == "-inf") return -std::numeric_limits<double>::infinity();
+  double value = 0.0;
+  std::from_chars(text.data(), text.data() + text.size(), value);
+  return value;
+}
+
 void Parse(std::string_view text, const Lexed& lexed, Reporter& reporter, RulesDocument& document) {
-  Parser(text, lexed, reporter).Run(document);
+  document.source.assign(text);
+  Parser(document.source, lexed, reporter, document.unescaped, document.arena).Run(document);
 }
 
 }  // namespace terrafis::fis::detail
