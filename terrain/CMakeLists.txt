@@ -37,6 +37,8 @@ terrafis_terrain_embed_rules(motion_scoring.rules embedded_motion_rules.h
   kMotionScoringRules)
 terrafis_terrain_embed_rules(motion_steering.rules embedded_motion_rules.h
   kMotionSteeringRules)
+terrafis_terrain_embed_rules(motion_steering_avoid.rules embedded_motion_rules.h
+  kMotionSteeringAvoidRules)
 add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES} ${TERRAFIS_TERRAIN_EMBEDDED_SOURCES})
 add_library(terrafis::terrain ALIAS terrafis_terrain)
 set_target_properties(terrafis_terrain PROPERTIES EXPORT_NAME terrain OUTPUT_NAME terrafis_terrain

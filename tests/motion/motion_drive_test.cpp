@@ -31,14 +31,6 @@ DriveReport Drive(const std::string& scenario, std::uint64_t seed, const std::st
   return report;
 }
 
-// The extensions the sweep evaluates (README "motion"; tools/motion_sweep.sh EXTENSIONS).
-const ControllerOptions kExtended = {
-    {"steering_rules", std::string(TERRAFIS_SOURCE_DIR) + "/rules/motion_steering_avoid.rules"},
-    {"tie_break", "true"},
-    {"max_rotation_deg", "3"},
-    {"column_smoothing", "0.5"},
-    {"pitch_correction", "true"}};
-
 TEST(MotionDrive, ControllerIsInTheTable) {
   const std::vector<std::string> names = ControllerNames();
   EXPECT_NE(std::find(names.begin(), names.end(), "motion"), names.end());
@@ -54,14 +46,16 @@ struct Case {
 
 class MotionDriveSeeds : public ::testing::TestWithParam<Case> {};
 
-// A regression guard on two worlds where the baseline meets the drum on the way and the extended
-// navigator (README "motion") passes; how often that holds over 20 worlds is the sweep's figure.
+// A regression guard on worlds where the baseline meets the drum on the way and the navigator as
+// shipped (the default options, README "motion") passes; how often that holds over 20 worlds is the
+// sweep's figure. Dense seed 1 is one the navigator hit before the feature deficit: a smooth drum
+// left of the way that gave its column no features.
 TEST_P(MotionDriveSeeds, AvoidsWhatTheStraightBaselineHits) {
   const Case c = GetParam();
   // The sweep's drive length: the drum on the way stands 5-8 m ahead (9 m at 0.3 m/s).
   const double seconds = 30;
   const DriveReport straight = Drive(c.scenario, c.seed, "straight", {{"speed", "0.3"}}, seconds);
-  const DriveReport motion = Drive(c.scenario, c.seed, "motion", kExtended, seconds);
+  const DriveReport motion = Drive(c.scenario, c.seed, "motion", {}, seconds);
   EXPECT_GT(straight.collisions, 0) << straight.BriefReport();
   EXPECT_EQ(motion.collisions, 0) << motion.BriefReport();
   EXPECT_GT(motion.distance, 0.8 * 0.3 * seconds) << motion.BriefReport();  // it kept driving
@@ -69,7 +63,7 @@ TEST_P(MotionDriveSeeds, AvoidsWhatTheStraightBaselineHits) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Grassland, MotionDriveSeeds,
-                         ::testing::Values(Case{"grassland_sparse", 1},
+                         ::testing::Values(Case{"grassland_sparse", 1}, Case{"grassland_dense", 1},
                                            Case{"grassland_dense", 2}));
 
 }  // namespace

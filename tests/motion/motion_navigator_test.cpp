@@ -92,16 +92,17 @@ TEST(MotionRules, AvoidingSteeringTurnsAwayFromTheWorseSide) {
 // the turn comes only once one side is clearly better. With random patches that balance was
 // tipped by the ground (patches left and right differ) rather than by the obstacle: with the tree
 // 0.3 m left the navigator did not turn within 60 frames, and 0.2 m right it still does not.
-std::unique_ptr<Simulator> ObstacleWorld(double side) {
+std::unique_ptr<Simulator> ObstacleWorld(double side, const std::string& obstacle = "tree") {
   const std::string yaml =
       "name: motion_obstacle\nseed: 3\n"
       "terrain: {size: [30, 20], hill_amplitude: 0, bump_amplitude: 0, material: grass,\n"
       "          patch_fraction: 0}\n"
       "rocks: {density: 0}\n"
       "obstacles:\n"
-      "  - {type: tree, x: 5, y: " +
-      std::to_string(side) +
-      ", radius: 0.4, height: 4}\n"
+      "  - {type: " +
+      obstacle + ", x: 5, y: " + std::to_string(side) +
+      ", radius: 0.4, height: " + (obstacle == "tree" ? "4" : "2") +
+      "}\n"
       "camera: {width: 640, height: 480, hfov_deg: 45, mount_height: 0.6, tilt_deg: 8}\n"
       "robot: {start: [0, 0, 0]}\n";
   Scenario scenario;
@@ -118,6 +119,7 @@ std::unique_ptr<Simulator> ObstacleWorld(double side) {
 
 struct DriveSummary {
   int decisions = 0;
+  double mean_left_minus_right = 0;  // S_L - S_R over the decisions
   double rotation_sum = 0;
   double last_left = 0, last_right = 0;
   int tie_broken = 0;
@@ -125,12 +127,15 @@ struct DriveSummary {
 };
 
 // Drives straight at 0.3 m/s for `frames` frames at 10 Hz, feeding the navigator.
-DriveSummary DriveStraightAt(double side, int frames, const MotionNavigatorOptions& options = {}) {
-  auto sim = ObstacleWorld(side);
+DriveSummary DriveStraightAt(double side, int frames,
+                             const MotionNavigatorOptions& options = PaperMotionOptions(),
+                             const std::string& obstacle = "tree") {
+  auto sim = ObstacleWorld(side, obstacle);
   std::string error;
   auto nav = MotionNavigator::Create(options, &error);
   EXPECT_NE(nav, nullptr) << error;
   DriveSummary s;
+  double left_minus_right = 0;
   for (int i = 0; i < frames; ++i) {
     Frame frame;
     EXPECT_TRUE(sim->Render(&frame, &error)) << error;
@@ -144,12 +149,14 @@ DriveSummary DriveStraightAt(double side, int frames, const MotionNavigatorOptio
       s.last_left = step.column_score[0];
       s.last_right = step.column_score[2];
       if (step.tie_broken) ++s.tie_broken;
+      left_minus_right += step.column_score[0] - step.column_score[2];
       if (step.column_score[0] - step.column_score[1] > 0.05 &&
           step.column_score[2] - step.column_score[1] > 0.05)
         ++s.both_sides_better;
     }
     sim->Step({0.3, 0}, 0.1);
   }
+  if (s.decisions > 0) s.mean_left_minus_right = left_minus_right / s.decisions;
   return s;
 }
 
@@ -175,7 +182,7 @@ TEST(MotionNavigator, SteersAwayFromAnObstacleOnTheLeft) {
 // decision toward one side while the middle stays the worst column.
 TEST(MotionNavigator, TieBreakTurnsAtAnObstacleDeadAhead) {
   const DriveSummary paper = DriveStraightAt(0, 60);
-  MotionNavigatorOptions o;
+  MotionNavigatorOptions o = PaperMotionOptions();
   o.tie_break = true;
   const DriveSummary tie = DriveStraightAt(0, 60, o);
   EXPECT_EQ(paper.tie_broken, 0);
@@ -186,9 +193,25 @@ TEST(MotionNavigator, TieBreakTurnsAtAnObstacleDeadAhead) {
   EXPECT_GT(std::abs(tie.rotation_sum), std::abs(paper.rotation_sum) + 0.5 * tie.tie_broken);
 }
 
+// A drum (a smooth cylinder: no corners on its face) on the left, straddling the left and middle
+// columns. Its column is scored by the grass in front of it and by the few corners on its rims,
+// and looks nearly as good as the open right side; the feature deficit counts the features it
+// hides as votes against its column, so the left scores clearly worse than the right and the
+// navigator (the default options) turns right.
+TEST(MotionNavigator, FeatureDeficitSeesASmoothDrum) {
+  MotionNavigatorOptions without = MotionNavigatorOptions();
+  without.feature_deficit = false;
+  const DriveSummary blind = DriveStraightAt(0.6, 60, without, "cylinder");
+  const DriveSummary deficit = DriveStraightAt(0.6, 60, MotionNavigatorOptions(), "cylinder");
+  ASSERT_EQ(deficit.decisions, 25);
+  EXPECT_LT(deficit.mean_left_minus_right, blind.mean_left_minus_right - 0.05)
+      << "without " << blind.mean_left_minus_right << ", with " << deficit.mean_left_minus_right;
+  EXPECT_GT(deficit.rotation_sum, 0) << "should turn right";
+}
+
 TEST(MotionNavigator, ImuDiscountSkipsTiltingFrames) {
   auto sim = ObstacleWorld(-0.9);
-  MotionNavigatorOptions o;
+  MotionNavigatorOptions o = PaperMotionOptions();
   o.imu_discount = true;
   o.imu_max_rate_deg = 4;
   std::string error;

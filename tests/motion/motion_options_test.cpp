@@ -20,17 +20,19 @@ fs::path TempFile(const std::string& name, const std::string& text) {
   return p;
 }
 
-TEST(MotionOptions, DefaultsAreThePapers) {
-  const MotionNavigatorOptions o;
-  std::string why;
-  EXPECT_TRUE(o.IsValid(&why)) << why;
-  EXPECT_EQ(o.max_features, 250);
-  EXPECT_EQ(o.min_distance, 30);
-  EXPECT_EQ(o.redetect_below, 125);
-  EXPECT_EQ(o.init_frames, 10);
-  EXPECT_EQ(o.decision_interval, 2);
-  EXPECT_EQ(o.max_rotation_deg, 1);
-  EXPECT_EQ(o.hfov_deg, 45);
+// The perception is the paper's in both the default and the "paper" preset (Sec. III-A).
+TEST(MotionOptions, PerceptionIsThePapers) {
+  for (const MotionNavigatorOptions& o : {MotionNavigatorOptions(), PaperMotionOptions()}) {
+    std::string why;
+    EXPECT_TRUE(o.IsValid(&why)) << why;
+    EXPECT_EQ(o.max_features, 250);
+    EXPECT_EQ(o.min_distance, 30);
+    EXPECT_EQ(o.redetect_below, 125);
+    EXPECT_EQ(o.init_frames, 10);
+    EXPECT_EQ(o.decision_interval, 2);
+    EXPECT_EQ(o.hfov_deg, 45);
+  }
+  EXPECT_EQ(PaperMotionOptions().max_rotation_deg, 1);
 }
 
 TEST(MotionOptions, SetParsesEachKind) {
@@ -63,7 +65,7 @@ TEST(MotionOptions, BadValuesAndUnknownKeysAreErrors) {
 
 TEST(MotionOptions, EveryKeyIsListedOnce) {
   const std::vector<std::string> keys = MotionOptionKeys();
-  EXPECT_EQ(keys.size(), 27u);
+  EXPECT_EQ(keys.size(), 30u);
   for (std::size_t i = 0; i < keys.size(); ++i)
     for (std::size_t j = i + 1; j < keys.size(); ++j) EXPECT_NE(keys[i], keys[j]);
 }
@@ -127,6 +129,39 @@ TEST(MotionOptions, CreateRejectsInvalidOptionsAndMissingRules) {
   EXPECT_NE(error.find("/nonexistent/scoring.rules"), std::string::npos) << error;
 }
 
+// The default is the project's navigator; preset=paper is Ravari et al. (2009) as written.
+TEST(MotionOptions, PresetsReplaceEveryOption) {
+  const MotionNavigatorOptions shipped;
+  EXPECT_EQ(shipped.steering_table, "avoid");
+  EXPECT_TRUE(shipped.tie_break);
+  EXPECT_TRUE(shipped.feature_deficit);
+  EXPECT_TRUE(shipped.pitch_correction);
+  EXPECT_EQ(shipped.max_rotation_deg, 3);
+  EXPECT_EQ(shipped.column_smoothing, 0.5);
+  EXPECT_TRUE(shipped.memory);
+  MotionNavigatorOptions o;
+  std::string error;
+  ASSERT_TRUE(SetMotionOption("max_features", "300", &o, &error)) << error;
+  ASSERT_TRUE(SetMotionOption("preset", "paper", &o, &error)) << error;
+  EXPECT_EQ(MotionOptionsYaml(o), MotionOptionsYaml(PaperMotionOptions()));
+  EXPECT_EQ(o.max_features, 250);  // the paper's, not the earlier 300
+  EXPECT_EQ(o.steering_table, "paper");
+  EXPECT_EQ(o.max_rotation_deg, 1);
+  EXPECT_FALSE(o.tie_break || o.feature_deficit || o.pitch_correction || o.memory ||
+               o.imu_discount);
+  EXPECT_EQ(o.column_smoothing, 1);
+  ASSERT_TRUE(SetMotionOption("preset", "default", &o, &error)) << error;
+  EXPECT_EQ(MotionOptionsYaml(o), MotionOptionsYaml(shipped));
+  EXPECT_FALSE(SetMotionOption("preset", "papers", &o, &error));
+  EXPECT_EQ(error, "motion option preset: 'papers' is not default or paper");
+  o.steering_table = "straight";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "steering_table must be avoid or paper");
+  std::string created_error;
+  EXPECT_EQ(MotionNavigator::Create(o, &created_error), nullptr);
+  EXPECT_EQ(created_error, "invalid motion options: steering_table must be avoid or paper");
+}
+
 TEST(MotionOptions, ControllerTakesKeysAndConfig) {
   std::string error;
   EXPECT_EQ(MakeMotionController({{"memory", "perhaps"}}, &error), nullptr);
@@ -136,6 +171,13 @@ TEST(MotionOptions, ControllerTakesKeysAndConfig) {
       MakeMotionController({{"config", file.string()}, {"memory_frames", "5"}}, &error);
   ASSERT_NE(controller, nullptr) << error;
   EXPECT_EQ(controller->Name(), "motion");
+  // A preset with other keys (applied after it, MakeMotionController), and a bad preset.
+  EXPECT_NE(MakeMotionController({{"preset", "paper"}, {"max_rotation_deg", "2"}}, &error), nullptr)
+      << error;
+  EXPECT_EQ(MakeMotionController({{"preset", "none"}}, &error), nullptr);
+  EXPECT_EQ(error, "motion option preset: 'none' is not default or paper");
+  EXPECT_EQ(MakeMotionController({{"log", "/nonexistent/dir/log.jsonl"}}, &error), nullptr);
+  EXPECT_EQ(error, "cannot write the motion decision log '/nonexistent/dir/log.jsonl'");
   fs::remove(file);
 }
 

@@ -1,6 +1,8 @@
 // The `motion` controller of closed-loop drives: the navigator of Ravari et al. (2009) on the mono
 // camera, with the robot's odometry and IMU as its sensors (never the simulator's truth).
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <numbers>
 
 #include "terrafis/terrain/motion_navigator.h"
@@ -10,8 +12,11 @@ namespace {
 
 class MotionController : public Controller {
  public:
-  explicit MotionController(std::unique_ptr<MotionNavigator> navigator)
-      : navigator_(std::move(navigator)) {}
+  MotionController(std::unique_ptr<MotionNavigator> navigator, std::unique_ptr<std::ofstream> log,
+                   std::string frames_dir)
+      : navigator_(std::move(navigator)),
+        log_(std::move(log)),
+        frames_dir_(std::move(frames_dir)) {}
 
   std::string Name() const override { return "motion"; }
 
@@ -37,6 +42,19 @@ class MotionController : public Controller {
     if (step.discounted) ++discounted_;
     if (step.redetected) ++redetections_;
     if (step.decided) {
+      if (!frames_dir_.empty()) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/decision_%05d.png", input.frame);
+        std::string ignored;
+        WritePng(AnnotateMotionFrame(*input.left, step, navigator_->features()), frames_dir_ + name,
+                 &ignored);
+      }
+      if (log_) {
+        // The features too: the log is for finding out why a drive went where it did.
+        *log_ << "{\"time\":" << input.time
+              << ",\"odometry_yaw_deg\":" << input.odometry.yaw * 180.0 / std::numbers::pi
+              << ",\"step\":" << MotionStepJson(step, &navigator_->features()) << "}\n";
+      }
       ++decisions_;
       if (step.tie_broken) ++tie_breaks_;
       const double r = step.rotation_deg;
@@ -70,6 +88,8 @@ class MotionController : public Controller {
 
  private:
   std::unique_ptr<MotionNavigator> navigator_;
+  std::unique_ptr<std::ofstream> log_;  // decision log (JSON lines), when asked for
+  std::string frames_dir_;              // an annotated frame per decision, when asked for
   double last_time_ = -1;
   int last_sign_ = 0;
   double frames_ = 0, decisions_ = 0, left_ = 0, right_ = 0, reversals_ = 0, abs_rotation_ = 0;
@@ -82,16 +102,30 @@ class MotionController : public Controller {
 std::unique_ptr<Controller> MakeMotionController(const ControllerOptions& options,
                                                  std::string* error) {
   MotionNavigatorOptions o;
+  // A preset replaces every option, so it goes first, then the config file, then the other keys.
+  if (auto it = options.find("preset"); it != options.end()) {
+    if (!SetMotionOption(it->first, it->second, &o, error)) return nullptr;
+  }
   if (auto it = options.find("config"); it != options.end()) {
     if (!LoadMotionOptions(it->second, &o, error)) return nullptr;
   }
+  std::unique_ptr<std::ofstream> log;
+  if (auto it = options.find("log"); it != options.end()) {
+    log = std::make_unique<std::ofstream>(it->second);
+    if (!*log) {
+      *error = "cannot write the motion decision log '" + it->second + "'";
+      return nullptr;
+    }
+  }
   for (const auto& [key, value] : options) {
-    if (key == "config") continue;
+    if (key == "preset" || key == "config" || key == "log" || key == "frames") continue;
     if (!SetMotionOption(key, value, &o, error)) return nullptr;
   }
   std::unique_ptr<MotionNavigator> navigator = MotionNavigator::Create(o, error);
   if (!navigator) return nullptr;
-  return std::make_unique<MotionController>(std::move(navigator));
+  std::string frames_dir;
+  if (auto it = options.find("frames"); it != options.end()) frames_dir = it->second;
+  return std::make_unique<MotionController>(std::move(navigator), std::move(log), frames_dir);
 }
 
 }  // namespace terrafis::terrain

@@ -185,11 +185,14 @@ std::unique_ptr<MotionNavigator> MotionNavigator::Create(const MotionNavigatorOp
   Impl& m = *nav->impl_;
   m.options = options;
   std::string e;
+  const bool avoid = options.steering_table == "avoid";
   if (!CompileRules(options.scoring_rules, detail::kMotionScoringRulesName,
                     detail::kMotionScoringRulesText, "dv", "v_y", "score", &m.scoring, &e) ||
-      !CompileRules(options.steering_rules, detail::kMotionSteeringRulesName,
-                    detail::kMotionSteeringRulesText, "left_minus_middle", "right_minus_middle",
-                    "rotation", &m.steering, &e)) {
+      !CompileRules(
+          options.steering_rules,
+          avoid ? detail::kMotionSteeringAvoidRulesName : detail::kMotionSteeringRulesName,
+          avoid ? detail::kMotionSteeringAvoidRulesText : detail::kMotionSteeringRulesText,
+          "left_minus_middle", "right_minus_middle", "rotation", &m.steering, &e)) {
     if (error) *error = e;
     return nullptr;
   }
@@ -343,6 +346,21 @@ const MotionStep& MotionNavigator::Update(const Image8& frame, const MotionSenso
     step.column_score[c] = step.column_count[c] >= o.min_column_features
                                ? sum[c] / step.column_count[c]
                                : o.empty_column_score;
+  if (o.feature_deficit) {
+    // Occupancy from the tracks that survived a frame, young ones included: the side columns'
+    // features are younger (forward motion pushes them out of the view and new ones come in),
+    // whereas on a smooth face even fresh detections are lost at once.
+    std::array<int, 3> held{0, 0, 0};
+    for (const MotionFeature& mf : m.features)
+      if (!mf.remembered && mf.age >= 2) ++held[mf.column];
+    const double mean_held = (held[0] + held[1] + held[2]) / 3.0;
+    for (int c = 0; c < 3; ++c) {
+      if (mean_held < o.min_column_features || held[c] >= mean_held) continue;
+      const double occupancy = held[c] / mean_held;
+      step.column_score[c] =
+          occupancy * step.column_score[c] + (1 - occupancy) * o.missing_feature_score;
+    }
+  }
   // The paper feeds each frame's means; smoothing (an option) averages them over frames, and the
   // step reports what FIS 2 sees.
   if (o.column_smoothing < 1 && !step.discounted) {

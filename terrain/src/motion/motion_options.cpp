@@ -40,7 +40,10 @@ const std::vector<Key>& Keys() {
       {"column_smoothing", &Options::column_smoothing},
       {"tie_break", &Options::tie_break},
       {"tie_break_margin", &Options::tie_break_margin},
+      {"feature_deficit", &Options::feature_deficit},
+      {"missing_feature_score", &Options::missing_feature_score},
       {"scoring_rules", &Options::scoring_rules},
+      {"steering_table", &Options::steering_table},
       {"steering_rules", &Options::steering_rules},
       {"imu_discount", &Options::imu_discount},
       {"imu_max_rate_deg", &Options::imu_max_rate_deg},
@@ -104,7 +107,7 @@ std::string JoinedKeys() {
     if (!all.empty()) all += ", ";
     all += k.name;
   }
-  return all;
+  return all + ", preset";
 }
 
 }  // namespace
@@ -135,6 +138,10 @@ bool MotionNavigatorOptions::IsValid(std::string* why) const {
     return fail("column_smoothing must be in (0, 1]");
   if (!(tie_break_margin >= 0 && tie_break_margin <= 1))
     return fail("tie_break_margin must be in [0, 1]");
+  if (!(missing_feature_score >= 0 && missing_feature_score <= 1))
+    return fail("missing_feature_score must be in [0, 1]");
+  if (steering_table != "avoid" && steering_table != "paper")
+    return fail("steering_table must be avoid or paper");
   if (!(imu_max_rate_deg > 0)) return fail("imu_max_rate_deg must be > 0");
   if (!(hfov_deg > 1 && hfov_deg < 179)) return fail("hfov_deg must be in (1, 179)");
   if (memory_frames < 1) return fail("memory_frames must be at least 1");
@@ -151,8 +158,32 @@ std::vector<std::string> MotionOptionKeys() {
   return names;
 }
 
+MotionNavigatorOptions PaperMotionOptions() {
+  MotionNavigatorOptions o;
+  o.max_rotation_deg = 1;
+  o.column_smoothing = 1;
+  o.tie_break = false;
+  o.feature_deficit = false;
+  o.steering_table = "paper";
+  o.pitch_correction = false;
+  o.imu_discount = false;
+  o.memory = false;
+  return o;
+}
+
 bool SetMotionOption(const std::string& key, const std::string& value,
                      MotionNavigatorOptions* options, std::string* error) {
+  if (key == "preset") {
+    if (value == "default") {
+      *options = MotionNavigatorOptions();
+    } else if (value == "paper") {
+      *options = PaperMotionOptions();
+    } else {
+      if (error) *error = "motion option preset: '" + value + "' is not default or paper";
+      return false;
+    }
+    return true;
+  }
   for (const Key& k : Keys()) {
     if (key != k.name) continue;
     bool ok = std::visit(

@@ -17,8 +17,14 @@
 // camera is tilting (the paper proposes a gyroscope), correcting dv by the IMU pitch change, and a
 // memory of features that left the view sideways, turned with the odometry's heading change so
 // that they keep voting for their side (the paper's cure for its zigzag in sparse worlds), a
-// time average of the column means, and a tie-break for Table II's PS/PS -> Z (an obstacle dead
-// ahead). The defaults are the paper's.
+// time average of the column means, a tie-break for Table II's PS/PS -> Z (an obstacle dead
+// ahead), the avoiding completion of Table II's open cells, and the feature deficit (a column
+// short of features is hiding something smooth).
+//
+// The defaults are this project's navigator, the configuration evaluated in the README ("motion"):
+// the paper's perception and fuzzy systems plus the avoiding Table II, tie-break, 3 deg per
+// decision, column smoothing, pitch correction, feature deficit and memory. The paper's navigator
+// as written is the preset "paper" (PaperMotionOptions(), `--set preset=paper`).
 #pragma once
 
 #include <array>
@@ -50,26 +56,41 @@ struct MotionNavigatorOptions {
   // Feature measures.
   double speed_smoothing = 0.3;  // weight of the newest frame in the v_y average (0, 1]
   // Decision.
-  int decision_interval = 2;    // frames between decisions
-  double max_rotation_deg = 1;  // MAX_ROTATION: the steering output is scaled to it
+  int decision_interval = 2;  // frames between decisions
+  // MAX_ROTATION: the steering output is scaled to it. The paper's 1 deg per decision suits its
+  // 5 cm/s; at 0.3 m/s (3 cm per frame) the robot needs 3 deg to clear a drum seen 4 m ahead.
+  double max_rotation_deg = 3;
   double forward_speed = 0.3;   // m/s commanded while navigating
   double frame_rate = 10;       // frames per second (turns rotation per decision into a rate)
   int min_column_features = 3;  // a column with fewer scored features gets empty_column_score
   double empty_column_score = 0.5;
-  // Beyond the paper (off = the paper's behaviour). Column smoothing: the column means fed to
-  // FIS 2 are an exponential average over frames with this weight of the newest (1 = none), so
-  // that one frame's noisy mean does not flip the turn.
-  double column_smoothing = 1;
+  // Beyond the paper (the "paper" preset switches each off). Column smoothing: the column means
+  // fed to FIS 2 are an exponential average over frames with this weight of the newest (1 = none),
+  // so that one frame's noisy mean does not flip the turn.
+  double column_smoothing = 0.5;
   // Tie-break for Table II's PS/PS -> Z: with an obstacle dead ahead both side columns score
   // better than the middle by about the same amount and the paper's rules keep the robot
   // straight. With tie_break, when both S_L - S_M and S_R - S_M exceed tie_break_margin and FIS 2
   // asks for less than half of MAX_ROTATION, the robot turns by MAX_ROTATION toward the better
   // side, or, when the two differ by less than tie_break_margin / 2, toward the side it turned to
   // last (right if it never turned), so that it commits to one way around the obstacle.
-  bool tie_break = false;
+  bool tie_break = true;
   double tie_break_margin = 0.05;
-  std::string scoring_rules;   // "" = the shipped rules/motion_scoring.rules (embedded)
-  std::string steering_rules;  // "" = the shipped rules/motion_steering.rules (embedded)
+  // Feature deficit: a near obstacle with a smooth face (a drum) gives no corners that LK can
+  // follow, so its column is scored only by the ground in front of it and looks as good as open
+  // grass. Features are spread over the whole frame (the paper's uniform placement), so a column
+  // holding fewer tracks (those followed for at least 2 frames) than the mean of the three is short
+  // by what hides the textured background; with feature_deficit the missing share votes
+  // missing_feature_score: S_c = occupancy * S_c + (1 - occupancy) * missing_feature_score,
+  // occupancy = tracks in c / mean tracks per column (when below 1).
+  bool feature_deficit = true;
+  double missing_feature_score = 0;
+  std::string scoring_rules;  // "" = the shipped rules/motion_scoring.rules (embedded)
+  // FIS 2 when steering_rules is "": "avoid" = rules/motion_steering_avoid.rules (Table II's open
+  // cells turn away from the worse side), "paper" = rules/motion_steering.rules (they turn only
+  // toward a better side, so an obstacle straddling two columns is driven at); both embedded.
+  std::string steering_table = "avoid";
+  std::string steering_rules;  // a rule file instead of the shipped table
   // IMU (beyond the paper). Discount: a frame whose |pitch rate| or |roll rate| exceeds the limit
   // neither updates the feature speeds nor decides (the decision waits for a steady frame).
   bool imu_discount = false;
@@ -77,14 +98,14 @@ struct MotionNavigatorOptions {
   // Pitch correction: the gyro's pitch rate, integrated, gives the camera's pitch change since a
   // feature was first seen; dv and v_y are corrected by f * that change (f from hfov_deg). The
   // gyro rather than the attitude, whose noise (0.2 deg) would be 3 px per frame.
-  bool pitch_correction = false;
+  bool pitch_correction = true;
   double hfov_deg = 45;  // horizontal field of view: focal length for bearings and pitch (no
                          // calibration needed beyond it)
   // Memory (beyond the paper): features that leave the view through the left or right edge keep
   // voting for that side's column with their last score, turned by the odometry's heading change,
   // until memory_frames have passed, they turn farther than memory_max_bearing_deg beyond the
   // edge, or the robot has driven memory_distance metres.
-  bool memory = false;
+  bool memory = true;
   int memory_frames = 40;
   double memory_max_bearing_deg = 30;
   double memory_distance = 4;  // m
@@ -93,8 +114,13 @@ struct MotionNavigatorOptions {
   bool IsValid(std::string* why) const;
 };
 
+// Ravari et al. (2009) as written: Table II as in rules/motion_steering.rules, 1 deg per decision,
+// every option beyond the paper off.
+MotionNavigatorOptions PaperMotionOptions();
+
 // Sets one option from text (config files, `--set key=value`); false with a reason for an unknown
-// key or a bad value (the message names the key and lists the keys when it is unknown).
+// key or a bad value (the message names the key and lists the keys when it is unknown). The key
+// `preset` (`default` or `paper`) replaces every option by that preset's, so it comes first.
 bool SetMotionOption(const std::string& key, const std::string& value,
                      MotionNavigatorOptions* options, std::string* error);
 // Every key SetMotionOption accepts, in declaration order.
@@ -201,7 +227,9 @@ bool ReadMotionSensors(const std::string& truth_jsonl, std::vector<MotionSensors
 
 // The `motion` controller for closed-loop drives: the navigator on the left / mono camera,
 // odometry and IMU as sensors, driving at forward_speed and turning by the decisions. `options`
-// are MotionNavigatorOptions keys plus `config` (a YAML file read first).
+// are MotionNavigatorOptions keys plus `preset` (applied first), `config` (a YAML file read next),
+// and for looking into a drive `log` (a file: one JSON line per decision, with its features) and
+// `frames` (an existing directory: the annotated frame of every decision, decision_NNNNN.png).
 std::unique_ptr<Controller> MakeMotionController(const ControllerOptions& options,
                                                  std::string* error);
 
