@@ -123,9 +123,9 @@ TEST_F(MotionCliTest, OptionsFromSetAndConfig) {
   r = RunCli(dir_, {"motion", "frames", "--config", "nav.yaml", "--set", "decision_interval=1"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(Lines(r.out).back(), "16 frames, 6 decisions");
-  r = RunCli(dir_, {"motion", "--print-options", "frames", "--set", "memory=true"});
+  r = RunCli(dir_, {"motion", "--print-options", "frames", "--set", "memory=false"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("\nmemory: true\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nmemory: false\n"), std::string::npos) << r.out;
 }
 
 TEST_F(MotionCliTest, BadInputIsAnError) {

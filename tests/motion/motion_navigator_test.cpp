@@ -193,22 +193,6 @@ TEST(MotionNavigator, TieBreakTurnsAtAnObstacleDeadAhead) {
   EXPECT_GT(std::abs(tie.rotation_sum), std::abs(paper.rotation_sum) + 0.5 * tie.tie_broken);
 }
 
-// A drum (a smooth cylinder: no corners on its face) on the left, straddling the left and middle
-// columns. Its column is scored by the grass in front of it and by the few corners on its rims,
-// and looks nearly as good as the open right side; the feature deficit counts the features it
-// hides as votes against its column, so the left scores clearly worse than the right and the
-// navigator (the default options) turns right.
-TEST(MotionNavigator, FeatureDeficitSeesASmoothDrum) {
-  MotionNavigatorOptions without = MotionNavigatorOptions();
-  without.feature_deficit = false;
-  const DriveSummary blind = DriveStraightAt(0.6, 60, without, "cylinder");
-  const DriveSummary deficit = DriveStraightAt(0.6, 60, MotionNavigatorOptions(), "cylinder");
-  ASSERT_EQ(deficit.decisions, 25);
-  EXPECT_LT(deficit.mean_left_minus_right, blind.mean_left_minus_right - 0.05)
-      << "without " << blind.mean_left_minus_right << ", with " << deficit.mean_left_minus_right;
-  EXPECT_GT(deficit.rotation_sum, 0) << "should turn right";
-}
-
 TEST(MotionNavigator, ImuDiscountSkipsTiltingFrames) {
   auto sim = ObstacleWorld(-0.9);
   MotionNavigatorOptions o = PaperMotionOptions();

@@ -40,11 +40,11 @@ TEST(MotionOptions, SetParsesEachKind) {
   std::string error;
   ASSERT_TRUE(SetMotionOption("max_features", "300", &o, &error)) << error;
   ASSERT_TRUE(SetMotionOption("max_rotation_deg", "2.5", &o, &error)) << error;
-  ASSERT_TRUE(SetMotionOption("memory", "true", &o, &error)) << error;
+  ASSERT_TRUE(SetMotionOption("memory", "false", &o, &error)) << error;
   ASSERT_TRUE(SetMotionOption("scoring_rules", "/x/y.rules", &o, &error)) << error;
   EXPECT_EQ(o.max_features, 300);
   EXPECT_EQ(o.max_rotation_deg, 2.5);
-  EXPECT_TRUE(o.memory);
+  EXPECT_FALSE(o.memory);
   EXPECT_EQ(o.scoring_rules, "/x/y.rules");
 }
 
@@ -84,7 +84,7 @@ TEST(MotionOptions, IsValidNamesTheProblem) {
 
 TEST(MotionOptions, YamlRoundTrip) {
   MotionNavigatorOptions o;
-  o.memory = true;
+  o.memory = false;
   o.forward_speed = 0.35;
   o.max_rotation_deg = 1.5;
   o.steering_rules = "/tmp/steer.rules";
@@ -94,20 +94,20 @@ TEST(MotionOptions, YamlRoundTrip) {
   std::string error;
   ASSERT_TRUE(LoadMotionOptions(file.string(), &back, &error)) << error;
   EXPECT_EQ(MotionOptionsYaml(back), MotionOptionsYaml(o));
-  EXPECT_TRUE(back.memory);
+  EXPECT_FALSE(back.memory);
   EXPECT_EQ(back.forward_speed, 0.35);
   EXPECT_EQ(back.memory_frames, 17);
   fs::remove(file);
 }
 
 TEST(MotionOptions, YamlErrorsHaveAPosition) {
-  const fs::path file = TempFile("bad.yaml", "memory: true\nmax_rotatio: 2\n");
+  const fs::path file = TempFile("bad.yaml", "memory: false\nmax_rotatio: 2\n");
   MotionNavigatorOptions o;
   std::string error;
   EXPECT_FALSE(LoadMotionOptions(file.string(), &o, &error));
   EXPECT_EQ(error.rfind(file.string() + ":2:1: error: unknown motion option 'max_rotatio'", 0), 0u)
       << error;
-  EXPECT_FALSE(o.memory);  // nothing applied from a bad file
+  EXPECT_TRUE(o.memory);  // nothing applied from a bad file (the default stays)
   const fs::path invalid = TempFile("invalid.yaml", "init_frames: 0\n");
   EXPECT_FALSE(LoadMotionOptions(invalid.string(), &o, &error));
   EXPECT_EQ(error, invalid.string() + ":1:1: error: init_frames must be at least 1");
