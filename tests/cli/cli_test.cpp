@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "run_cli.h"
+#include "test_directory.h"
 
 namespace {
 
@@ -35,12 +36,7 @@ using Result = terrafis::test_support::CliResult;
 
 class CliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(TERRAFIS_BINARY_DIR) / "cli_test_tmp" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = terrafis::test_support::FreshTestDirectory("cli_test_tmp"); }
 
   // Runs terrafis with `args` in the test's directory, `input` on standard input.
   Result Run(const std::vector<std::string>& args, const std::string& input = "") {

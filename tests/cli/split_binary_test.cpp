@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "run_cli.h"
+#include "test_directory.h"
 
 namespace {
 
@@ -19,12 +20,7 @@ using terrafis::test_support::RunCli;
 
 class SplitBinaryTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(TERRAFIS_BINARY_DIR) / "cli_test_tmp" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = terrafis::test_support::FreshTestDirectory("cli_test_tmp"); }
   // The shared objects the dynamic loader would map for `program` (it is not run).
   CliResult LoadedObjects(const std::string& program) {
     return RunCli("/usr/bin/env", {"LD_TRACE_LOADED_OBJECTS=1", program}, dir_);

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "test_directory.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -50,10 +52,7 @@ Outcome RunCli(const fs::path& dir, const std::string& args) {
 class UnwritableOutput : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(TERRAFIS_BINARY_DIR) / "unwritable_output_tmp" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = terrafis::test_support::FreshTestDirectory("unwritable_output_tmp");
     rules_ = dir_ / "in.rules";
     fs::copy_file(fs::path(TERRAFIS_CLI_DATA) / "two_inputs.rules", rules_);
     std::ofstream(dir_ / "blocker") << "a regular file\n";

@@ -19,6 +19,7 @@
 #include "stereo_testing.h"
 #include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/image.h"
+#include "test_directory.h"
 
 namespace terrafis::terrain {
 namespace {
@@ -59,10 +60,7 @@ Image8 Uniform(int width, int height, std::uint8_t value) {
 class TerrainCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(TERRAFIS_BINARY_DIR) / "stereo_cli_tmp" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = terrafis::test_support::FreshTestDirectory("stereo_cli_tmp");
     rig_.camera = PinholeCamera::FromHorizontalFov(160, 120, 45);
     rig_.baseline = 0.15;
     rig_.tilt_deg = 8;
