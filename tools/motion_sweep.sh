@@ -13,7 +13,8 @@
 #
 # Seeds FIRST_SEED .. FIRST_SEED + SEEDS - 1 (the README's tuning seeds are 1-20, the held-out ones
 # 21-40). Ablation variants: no_avoid (the paper's completion of Table II), no_tie_break,
-# no_smoothing, rotation_1deg (the paper's MAX_ROTATION), no_pitch, no_deficit, no_memory.
+# no_smoothing, rotation_1deg (the paper's MAX_ROTATION), no_pitch, no_deficit, no_memory;
+# deficit_vs_columns is the earlier deficit (every column, short against the three columns' mean).
 #
 # Every run ends at its first collision (--stop-on-collision): a run counts as collision-free or
 # not, and its distance and heading change are those driven up to the collision. The straight
@@ -50,6 +51,7 @@ run_one() {  # scenario seed variant
     rotation_1deg) extra=(--set max_rotation_deg=1) ;;
     no_pitch) extra=(--set pitch_correction=false) ;;
     no_deficit) extra=(--set feature_deficit=false) ;;
+    deficit_vs_columns) extra=(--set deficit_history=0 --set deficit_middle_only=false) ;;
     *) echo "unknown variant $variant" >&2; return 2 ;;
   esac
   if [[ ! -f $dir/report.json ]]; then
@@ -77,7 +79,8 @@ names = {"straight": "straight (blind)", "paper": "motion, preset=paper",
          "no_smoothing": "default without column smoothing",
          "rotation_1deg": "default with 1 deg per decision",
          "no_pitch": "default without pitch correction",
-         "no_deficit": "default without feature deficit"}
+         "no_deficit": "default without feature deficit",
+         "deficit_vs_columns": "default, deficit against the columns' mean"}
 print(f"Seeds {first}-{first + seeds - 1}.\n")
 print("| scenario | controller | runs | collision-free | mean distance (m) | median min clearance (m) "
       "| heading change (deg/m) | turn reversals per 10 decisions |")

@@ -65,7 +65,7 @@ TEST(MotionOptions, BadValuesAndUnknownKeysAreErrors) {
 
 TEST(MotionOptions, EveryKeyIsListedOnce) {
   const std::vector<std::string> keys = MotionOptionKeys();
-  EXPECT_EQ(keys.size(), 30u);
+  EXPECT_EQ(keys.size(), 32u);
   for (std::size_t i = 0; i < keys.size(); ++i)
     for (std::size_t j = i + 1; j < keys.size(); ++j) EXPECT_NE(keys[i], keys[j]);
 }
@@ -135,6 +135,8 @@ TEST(MotionOptions, PresetsReplaceEveryOption) {
   EXPECT_EQ(shipped.steering_table, "avoid");
   EXPECT_TRUE(shipped.tie_break);
   EXPECT_TRUE(shipped.feature_deficit);
+  EXPECT_TRUE(shipped.deficit_middle_only);
+  EXPECT_EQ(shipped.deficit_history, 0.05);
   EXPECT_TRUE(shipped.pitch_correction);
   EXPECT_EQ(shipped.max_rotation_deg, 3);
   EXPECT_EQ(shipped.column_smoothing, 0.5);
@@ -160,6 +162,10 @@ TEST(MotionOptions, PresetsReplaceEveryOption) {
   std::string created_error;
   EXPECT_EQ(MotionNavigator::Create(o, &created_error), nullptr);
   EXPECT_EQ(created_error, "invalid motion options: steering_table must be avoid or paper");
+  o = shipped;
+  o.deficit_history = 1.5;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "deficit_history must be in [0, 1]");
 }
 
 TEST(MotionOptions, ControllerTakesKeysAndConfig) {

@@ -110,6 +110,8 @@ struct MotionNavigator::Impl {
   double steering_scale = 1;  // rules' rotation units -> degrees
   std::array<double, 3> smoothed_columns{0, 0, 0};
   bool has_smoothed_columns = false;
+  std::array<double, 3> track_share_average{1, 1, 1};
+  bool has_track_share_average = false;
   int last_turn_sign = 0;  // side of the last non-zero decision (+1 right, -1 left)
 
   void MakeTracker() {
@@ -216,6 +218,7 @@ void MotionNavigator::Reset() {
   m.gyro_pitch = 0;
   m.last_time = -1;
   m.has_smoothed_columns = false;
+  m.has_track_share_average = false;
   m.last_turn_sign = 0;
 }
 
@@ -354,11 +357,24 @@ const MotionStep& MotionNavigator::Update(const Image8& frame, const MotionSenso
     for (const MotionFeature& mf : m.features)
       if (!mf.remembered && mf.age >= 2) ++held[mf.column];
     const double mean_held = (held[0] + held[1] + held[2]) / 3.0;
-    for (int c = 0; c < 3; ++c) {
-      if (mean_held < o.min_column_features || held[c] >= mean_held) continue;
-      const double occupancy = held[c] / mean_held;
-      step.column_score[c] =
-          occupancy * step.column_score[c] + (1 - occupancy) * o.missing_feature_score;
+    if (mean_held >= o.min_column_features) {
+      std::array<double, 3> share{};
+      for (int c = 0; c < 3; ++c) share[c] = held[c] / mean_held;
+      std::array<double, 3> reference{1, 1, 1};
+      if (o.deficit_history > 0) {
+        if (!m.has_track_share_average) m.track_share_average = share;
+        reference = m.track_share_average;
+        for (int c = 0; c < 3; ++c)
+          m.track_share_average[c] =
+              (1 - o.deficit_history) * m.track_share_average[c] + o.deficit_history * share[c];
+        m.has_track_share_average = true;
+      }
+      for (int c = o.deficit_middle_only ? 1 : 0; c < (o.deficit_middle_only ? 2 : 3); ++c) {
+        if (share[c] >= reference[c] || reference[c] <= 0) continue;
+        const double occupancy = share[c] / reference[c];
+        step.column_score[c] =
+            occupancy * step.column_score[c] + (1 - occupancy) * o.missing_feature_score;
+      }
     }
   }
   // The paper feeds each frame's means; smoothing (an option) averages them over frames, and the

@@ -42,6 +42,8 @@ const std::vector<Key>& Keys() {
       {"tie_break_margin", &Options::tie_break_margin},
       {"feature_deficit", &Options::feature_deficit},
       {"missing_feature_score", &Options::missing_feature_score},
+      {"deficit_history", &Options::deficit_history},
+      {"deficit_middle_only", &Options::deficit_middle_only},
       {"scoring_rules", &Options::scoring_rules},
       {"steering_table", &Options::steering_table},
       {"steering_rules", &Options::steering_rules},
@@ -149,6 +151,8 @@ bool MotionNavigatorOptions::IsValid(std::string* why) const {
     return fail("memory_max_bearing_deg must be in (0, 90)");
   if (!(memory_distance > 0)) return fail("memory_distance must be > 0");
   if (!(memory_border >= 0)) return fail("memory_border must be >= 0");
+  if (!(deficit_history >= 0 && deficit_history <= 1))
+    return fail("deficit_history must be in [0, 1]");
   return true;
 }
 

@@ -79,12 +79,21 @@ struct MotionNavigatorOptions {
   // Feature deficit: a near obstacle with a smooth face (a drum) gives no corners that LK can
   // follow, so its column is scored only by the ground in front of it and looks as good as open
   // grass. Features are spread over the whole frame (the paper's uniform placement), so a column
-  // holding fewer tracks (those followed for at least 2 frames) than the mean of the three is short
-  // by what hides the textured background; with feature_deficit the missing share votes
-  // missing_feature_score: S_c = occupancy * S_c + (1 - occupancy) * missing_feature_score,
-  // occupancy = tracks in c / mean tracks per column (when below 1).
+  // holding fewer tracks (those followed for at least 2 frames) than it should (see
+  // deficit_history) is short by what hides the textured background; with feature_deficit the
+  // missing share votes missing_feature_score: S_c = occupancy * S_c + (1 - occupancy) *
+  // missing_feature_score, occupancy = the column's track share / its reference (when below 1).
   bool feature_deficit = true;
   double missing_feature_score = 0;
+  // deficit_history > 0: a column is short when its share of the tracks (tracks in c / mean per
+  // column) falls below its own running average of that share (an exponential average with this
+  // weight of the newest frame): something smooth grows in view there. 0 = short against the mean
+  // of the three columns, as above; that also read the side columns' steady shortfall (forward
+  // motion pushes their features out) and the frame-to-frame noise of their counts as obstacles,
+  // turned the robot into a drum it was passing in sparse worlds and flipped the turn's side.
+  // deficit_middle_only: only the middle column (the one driven at) gets the deficit.
+  double deficit_history = 0.05;
+  bool deficit_middle_only = true;
   std::string scoring_rules;  // "" = the shipped rules/motion_scoring.rules (embedded)
   // FIS 2 when steering_rules is "": "avoid" = rules/motion_steering_avoid.rules (Table II's open
   // cells turn away from the worse side), "paper" = rules/motion_steering.rules (they turn only
