@@ -11,8 +11,8 @@
 #   [SCENARIOS="grassland_sparse grassland_dense"] \
 #   tools/motion_sweep.sh TERRAFIS_BINARY OUT_DIR [SEEDS=20] [SECONDS=30] [JOBS=1]
 #
-# Seeds FIRST_SEED .. FIRST_SEED + SEEDS - 1 (the README's tuning seeds are 1-20, the held-out ones
-# 21-40). Ablation variants: no_avoid (the paper's completion of Table II), no_tie_break,
+# Seeds FIRST_SEED .. FIRST_SEED + SEEDS - 1 (the README's tuning seeds are 1-40, the held-out ones
+# 41-60). Ablation variants: no_avoid (the paper's completion of Table II), no_tie_break,
 # no_smoothing, rotation_1deg (the paper's MAX_ROTATION), no_pitch, no_deficit, no_memory;
 # deficit_vs_columns is the earlier deficit (every column, short against the three columns' mean).
 #
