@@ -226,110 +226,97 @@ void ScoreScenes(const std::vector<SceneCase>& scenes, RockScore* total) {
   std::printf("rocks: TP %d FP %d FN %d, F1 %.3f\n", total->tp, total->fp, total->fn, total->F1());
 }
 
-// The scenes the detector was developed on.
-TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
+// The target over `scenes`: F1 >= 0.85 on enough truth rocks to mean something.
+void ExpectF1AtLeast085(const std::vector<SceneCase>& scenes) {
   RockScore total;
-  ScoreScenes({{"mars_yard", 1, 0},
-               {"mars_yard", 2, 4},
-               {"mars_yard", 3, 8},
-               {"mars_yard", 4, 12},
-               {"mars_yard", 5, 2},
-               {"slanted_ramp", 5, 0},
-               {"grassland_sparse", 6, 0},
-               {"grassland_sparse", 7, 3},
-               {"rough_ground", 3, 0},
-               {"rough_ground", 4, 6}},
-              &total);
+  ScoreScenes(scenes, &total);
   ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
   EXPECT_GE(total.F1(), 0.85);
+}
+
+// The same on a held-out set, run only as the report (`ctest -L report -R stereo_rocks_heldout`).
+void ExpectReportF1AtLeast085(const std::vector<SceneCase>& scenes) {
+  if (std::getenv("TERRAFIS_REPORT") == nullptr)
+    GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
+  ExpectF1AtLeast085(scenes);
+}
+
+// The scenes the detector was developed on.
+TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
+  ExpectF1AtLeast085({{"mars_yard", 1, 0},
+                      {"mars_yard", 2, 4},
+                      {"mars_yard", 3, 8},
+                      {"mars_yard", 4, 12},
+                      {"mars_yard", 5, 2},
+                      {"slanted_ramp", 5, 0},
+                      {"grassland_sparse", 6, 0},
+                      {"grassland_sparse", 7, 3},
+                      {"rough_ground", 3, 0},
+                      {"rough_ground", 4, 6}});
 }
 
 // Held-out scenes (other seeds and positions; scored while choosing between detector variants): a
 // guard against settings that only fit the scenes above. Like the fresh and new sets below, a
 // report (`ctest -L report -R stereo_rocks_heldout`), skipped in the normal suite.
 TEST(StereoAccuracy, RocksOnHeldOutScenesFoundWithF1AtLeast085) {
-  if (std::getenv("TERRAFIS_REPORT") == nullptr)
-    GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
-  RockScore total;
-  ScoreScenes({{"mars_yard", 11, 0},
-               {"mars_yard", 12, 5},
-               {"mars_yard", 13, 10},
-               {"mars_yard", 14, 3},
-               {"mars_yard", 15, 7},
-               {"slanted_ramp", 11, 0},
-               {"grassland_sparse", 12, 0},
-               {"grassland_sparse", 13, 4},
-               {"rough_ground", 11, 0},
-               {"rough_ground", 12, 5}},
-              &total);
-  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
-  EXPECT_GE(total.F1(), 0.85);
+  ExpectReportF1AtLeast085({{"mars_yard", 11, 0},
+                            {"mars_yard", 12, 5},
+                            {"mars_yard", 13, 10},
+                            {"mars_yard", 14, 3},
+                            {"mars_yard", 15, 7},
+                            {"slanted_ramp", 11, 0},
+                            {"grassland_sparse", 12, 0},
+                            {"grassland_sparse", 13, 4},
+                            {"rough_ground", 11, 0},
+                            {"rough_ground", 12, 5}});
 }
 
 // Fresh scenes: first rendered after the stereo-height detector's settings were fixed; they were
 // then looked at while adding the appearance path, so they count as held-out data now.
 TEST(StereoAccuracy, RocksOnFreshScenesFoundWithF1AtLeast085) {
-  if (std::getenv("TERRAFIS_REPORT") == nullptr)
-    GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
-  RockScore total;
-  ScoreScenes({{"mars_yard", 21, 1},
-               {"mars_yard", 22, 6},
-               {"mars_yard", 23, 9},
-               {"mars_yard", 24, 2},
-               {"mars_yard", 25, 11},
-               {"mars_yard", 26, 4},
-               {"slanted_ramp", 21, 0},
-               {"grassland_sparse", 22, 1},
-               {"grassland_sparse", 23, 5},
-               {"rough_ground", 21, 2},
-               {"rough_ground", 22, 7}},
-              &total);
-  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
-  EXPECT_GE(total.F1(), 0.85);
+  ExpectReportF1AtLeast085({{"mars_yard", 21, 1},
+                            {"mars_yard", 22, 6},
+                            {"mars_yard", 23, 9},
+                            {"mars_yard", 24, 2},
+                            {"mars_yard", 25, 11},
+                            {"mars_yard", 26, 4},
+                            {"slanted_ramp", 21, 0},
+                            {"grassland_sparse", 22, 1},
+                            {"grassland_sparse", 23, 5},
+                            {"rough_ground", 21, 2},
+                            {"rough_ground", 22, 7}});
 }
 
 // New scenes: first rendered after the appearance path's settings were fixed; their misses then
 // moved the path's reach from 4 to 3.5 m, so they count as held-out data now.
 TEST(StereoAccuracy, RocksOnNewScenesFoundWithF1AtLeast085) {
-  if (std::getenv("TERRAFIS_REPORT") == nullptr)
-    GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
-  RockScore total;
-  ScoreScenes({{"mars_yard", 41, 2},
-               {"mars_yard", 42, 7},
-               {"mars_yard", 43, 0},
-               {"mars_yard", 44, 10},
-               {"mars_yard", 45, 5},
-               {"mars_yard", 46, 3},
-               {"slanted_ramp", 41, 0},
-               {"grassland_sparse", 42, 2},
-               {"grassland_sparse", 43, 6},
-               {"rough_ground", 41, 1},
-               {"rough_ground", 42, 4}},
-              &total);
-  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
-  EXPECT_GE(total.F1(), 0.85);
+  ExpectReportF1AtLeast085({{"mars_yard", 41, 2},
+                            {"mars_yard", 42, 7},
+                            {"mars_yard", 43, 0},
+                            {"mars_yard", 44, 10},
+                            {"mars_yard", 45, 5},
+                            {"mars_yard", 46, 3},
+                            {"slanted_ramp", 41, 0},
+                            {"grassland_sparse", 42, 2},
+                            {"grassland_sparse", 43, 6},
+                            {"rough_ground", 41, 1},
+                            {"rough_ground", 42, 4}});
 }
 
 // Unseen scenes: seeds and positions first rendered after the last change to the detector, never
 // looked at before that: the honest score on frames the detector was not developed on.
 TEST(StereoAccuracy, RocksOnUnseenScenesFoundWithF1AtLeast085) {
-  if (std::getenv("TERRAFIS_REPORT") == nullptr)
-    GTEST_SKIP() << "report test: ctest -L report -R stereo_rocks_heldout";
-  RockScore total;
-  ScoreScenes({{"mars_yard", 51, 4},
-               {"mars_yard", 52, 1},
-               {"mars_yard", 53, 8},
-               {"mars_yard", 54, 0},
-               {"mars_yard", 55, 6},
-               {"mars_yard", 56, 11},
-               {"slanted_ramp", 51, 0},
-               {"grassland_sparse", 52, 3},
-               {"grassland_sparse", 53, 0},
-               {"rough_ground", 51, 3},
-               {"rough_ground", 52, 0}},
-              &total);
-  ASSERT_GT(total.tp + total.fn, 20) << "too few truth rocks for a meaningful score";
-  EXPECT_GE(total.F1(), 0.85);
+  ExpectReportF1AtLeast085({{"mars_yard", 51, 4},
+                            {"mars_yard", 52, 1},
+                            {"mars_yard", 53, 8},
+                            {"mars_yard", 54, 0},
+                            {"mars_yard", 55, 6},
+                            {"mars_yard", 56, 11},
+                            {"slanted_ramp", 51, 0},
+                            {"grassland_sparse", 52, 3},
+                            {"grassland_sparse", 53, 0},
+                            {"rough_ground", 51, 3},
+                            {"rough_ground", 52, 0}});
 }
 
 // One rig per sector: given the same pair on all three rigs, each sector's verdict is exactly the
