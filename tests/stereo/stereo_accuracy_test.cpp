@@ -208,11 +208,13 @@ void ScoreScenes(const std::vector<SceneCase>& scenes, RockScore* total) {
     ASSERT_TRUE(assessor->Assess(frame.views[0].color, frame.views[1].color, &result,
                                  debug_dir ? &debug : nullptr, &error))
         << error;
-    if (debug_dir) {  // for looking at misses: the left image, the overlay and the truth masks
+    if (debug_dir) {  // for looking at misses: the left image, the overlay, the disparity, the
+                      // truth masks
       const std::string stem =
           std::string(debug_dir) + "/" + c.scenario + "_" + std::to_string(c.seed);
       WritePng(frame.views[0].color, stem + "_left.png", &error);
       WritePng(debug.overlay, stem + "_overlay.png", &error);
+      WritePng(debug.disparity, stem + "_disparity.png", &error);
       WriteInstanceMaskPng(frame.views[0].labels, PixelClass::kRock, stem + "_rocks.png", &error);
     }
     RockScore score;

@@ -4,6 +4,7 @@
 // concentration and separation, slope → the traversability rule base (Tables 1 and 2), for the
 // whole view and its left/front/right thirds.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -61,6 +62,102 @@ Image8 ImageFrom(const cv::Mat& rgb) {
   return im;
 }
 
+// Rocks lying side by side at the same range touch in the image and in depth, so neither a depth
+// step nor an edge (seeds are never cut) separates them, and the merged pair is wider than any
+// single rock (it then fails the aspect test, or matches neither rock). Seen from the side each
+// rock is a dome: the pixel count per image column falls between two of them, and the column where
+// they meet lies on their outlines (a Canny edge). A component is cut at the column where that
+// count drops below kNeck of the lower of the two peaks either side and at least half of the
+// column's pixels are on an edge, recursively, as long as both parts keep `min_pixels`. A single
+// rock's profile has one peak and a flat band of ground a level one, so neither is cut. Restats
+// `stats` to the new labels and returns the new label count.
+int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, int n,
+                 int min_pixels) {
+  constexpr double kNeck = 0.5;
+  constexpr int kMargin = 3;  // columns: no cut at a component's own ragged ends
+  const int H = labels->rows, W = labels->cols;
+  int next = n;
+  std::vector<std::array<int, 3>> cuts;  // label, first column of the new part, new label
+  struct Span {
+    int label, x0, x1;
+  };
+  std::vector<int> count, on_edge;
+  for (int k = 1; k < n; ++k) {
+    const int left = stats->at<int>(k, cv::CC_STAT_LEFT), w = stats->at<int>(k, cv::CC_STAT_WIDTH);
+    const int top = stats->at<int>(k, cv::CC_STAT_TOP), h = stats->at<int>(k, cv::CC_STAT_HEIGHT);
+    // Only a component too wide for one rock (the aspect test of both paths: at least a third as
+    // tall as wide) is taken for a row of rocks; cutting single rocks at their facets' shading
+    // made false targets of the pieces.
+    if (3 * h >= w || stats->at<int>(k, cv::CC_STAT_AREA) < 2 * min_pixels) continue;
+    count.assign(w, 0);
+    on_edge.assign(w, 0);
+    for (int y = top; y < top + h; ++y) {
+      const int* l = labels->ptr<int>(y);
+      const std::uint8_t* e = silhouettes.ptr<std::uint8_t>(y);
+      for (int x = left; x < left + w; ++x)
+        if (l[x] == k) {
+          ++count[x - left];
+          on_edge[x - left] += e[x] != 0;
+        }
+    }
+    // Owner label per column of this component after the cuts (column ranges).
+    std::vector<Span> todo{{k, 0, w - 1}};
+    while (!todo.empty()) {
+      const Span sp = todo.back();
+      todo.pop_back();
+      int best = -1;
+      double best_ratio = kNeck;
+      for (int v = sp.x0 + kMargin; v <= sp.x1 - kMargin; ++v) {
+        int peak_l = 0, peak_r = 0, sum_l = 0, sum_r = 0;
+        for (int x = sp.x0; x <= v; ++x) peak_l = std::max(peak_l, count[x]), sum_l += count[x];
+        for (int x = v; x <= sp.x1; ++x) peak_r = std::max(peak_r, count[x]);
+        for (int x = v + 1; x <= sp.x1; ++x) sum_r += count[x];
+        if (sum_l < min_pixels || sum_r < min_pixels) continue;
+        if (2 * on_edge[v] < count[v]) continue;
+        const double ratio = count[v] / static_cast<double>(std::min(peak_l, peak_r));
+        if (ratio < best_ratio) {
+          best_ratio = ratio;
+          best = v;
+        }
+      }
+      if (best < 0) continue;
+      cuts.push_back({sp.label, left + best + 1, next});
+      todo.push_back({sp.label, sp.x0, best});
+      todo.push_back({next, best + 1, sp.x1});
+      ++next;
+    }
+  }
+  if (cuts.empty()) return n;
+  // Apply the cuts in the order found: each moves the columns right of it to the new label.
+  for (const auto& [label, x_cut, new_label] : cuts)
+    for (int y = 0; y < H; ++y) {
+      int* l = labels->ptr<int>(y);
+      for (int x = x_cut; x < W; ++x)
+        if (l[x] == label) l[x] = new_label;
+    }
+  *stats = cv::Mat(next, 5, CV_32S, cv::Scalar(0));
+  for (int k = 0; k < next; ++k) {
+    stats->at<int>(k, cv::CC_STAT_LEFT) = W;
+    stats->at<int>(k, cv::CC_STAT_TOP) = H;
+  }
+  std::vector<int> right(next, -1), bottom(next, -1);
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels->ptr<int>(y);
+    for (int x = 0; x < W; ++x) {
+      const int k = l[x];
+      stats->at<int>(k, cv::CC_STAT_LEFT) = std::min(stats->at<int>(k, cv::CC_STAT_LEFT), x);
+      stats->at<int>(k, cv::CC_STAT_TOP) = std::min(stats->at<int>(k, cv::CC_STAT_TOP), y);
+      right[k] = std::max(right[k], x);
+      bottom[k] = std::max(bottom[k], y);
+      ++stats->at<int>(k, cv::CC_STAT_AREA);
+    }
+  }
+  for (int k = 0; k < next; ++k) {
+    stats->at<int>(k, cv::CC_STAT_WIDTH) = right[k] - stats->at<int>(k, cv::CC_STAT_LEFT) + 1;
+    stats->at<int>(k, cv::CC_STAT_HEIGHT) = bottom[k] - stats->at<int>(k, cv::CC_STAT_TOP) + 1;
+  }
+  return next;
+}
 }  // namespace
 
 bool TerrainAssessmentOptions::IsValid(std::string* why) const {
@@ -336,7 +433,10 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
   cv::morphologyEx(candidate, candidate, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S);
+  const int n =
+      SplitAtNecks(silhouettes, &labels, &stats,
+                   cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S),
+                   options.min_rock_pixels);
   struct Acc {
     int pixels = 0, on_rock = 0, in_band = 0, outline = 0, outline_on_edge = 0;
     std::vector<float> height;
@@ -777,13 +877,40 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   cv::morphologyEx(grow_cut, grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
+  const int n =
+      SplitAtNecks(silhouettes, &labels, &stats,
+                   cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S),
+                   options.min_rock_pixels);
   std::vector<int> seed_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
     const std::uint8_t* s = seeds.ptr<std::uint8_t>(y);
     for (int x = 0; x < W; ++x) {
       if (l[x] > 0 && s[x]) ++seed_count[l[x]];
+    }
+  }
+  // Within kBandReach band widths of the left border, SGBM's horizontal paths carry the band's
+  // guessed disparities rightwards over ground whose texture is ambiguous along the rows (far
+  // grass and gravel, foreshortened into horizontal streaks): raised blobs of bare ground at 4.5-7
+  // m with no outline in the image. There a target needs image evidence too, a silhouette: at
+  // least kBandSilhouette of its outline on a Canny edge. Those blobs had 0-6 %, the rocks found
+  // there 21-68 % (a rock's outline against the ground is an edge wherever it stands).
+  constexpr int kBandReach = 3;
+  constexpr double kBandSilhouette = 0.15;
+  std::vector<int> near_band(n, 0), outline(n, 0), outline_on_edge(n, 0);
+  for (int y = 1; y < H - 1; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const int* up = labels.ptr<int>(y - 1);
+    const int* down = labels.ptr<int>(y + 1);
+    const std::uint8_t* e = silhouettes.ptr<std::uint8_t>(y);
+    for (int x = 1; x < W - 1; ++x) {
+      const int k = l[x];
+      if (k <= 0) continue;
+      if (x < kBandReach * blind[y]) ++near_band[k];
+      if (l[x - 1] != k || l[x + 1] != k || up[x] != k || down[x] != k) {
+        ++outline[k];
+        outline_on_edge[k] += e[x] != 0;
+      }
     }
   }
   std::vector<int> rock_of(n, -1);
@@ -813,6 +940,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     // A target needs a seed well above the ground, enough pixels, and a minimum share of seed
     // pixels (a long thin strip of barely raised ground is undulation, not a rock).
     if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
+    if (2 * near_band[k] >= pixels && outline_on_edge[k] < kBandSilhouette * outline[k]) continue;
     Acc& a = acc[k];
     if (a.points < 3) continue;
     std::nth_element(a.range.begin(), a.range.begin() + a.range.size() / 2, a.range.end());
