@@ -321,6 +321,22 @@ TEST(StereoAccuracy, RocksOnUnseenScenesFoundWithF1AtLeast085) {
                             {"rough_ground", 52, 0}});
 }
 
+// Final scenes: seeds and positions first rendered after the neck cut and the band's silhouette
+// test were fixed (the five sets above were all looked at while making them), scored once.
+TEST(StereoAccuracy, RocksOnFinalScenesFoundWithF1AtLeast085) {
+  ExpectReportF1AtLeast085({{"mars_yard", 61, 3},
+                            {"mars_yard", 62, 9},
+                            {"mars_yard", 63, 0},
+                            {"mars_yard", 64, 5},
+                            {"mars_yard", 65, 12},
+                            {"mars_yard", 66, 2},
+                            {"slanted_ramp", 61, 0},
+                            {"grassland_sparse", 62, 4},
+                            {"grassland_sparse", 63, 1},
+                            {"rough_ground", 61, 2},
+                            {"rough_ground", 62, 5}});
+}
+
 // One rig per sector: given the same pair on all three rigs, each sector's verdict is exactly the
 // whole-view verdict of a single assessment of that pair.
 TEST(StereoRigs, EachRigsWholeViewIsItsSector) {
