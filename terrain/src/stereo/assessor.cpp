@@ -62,15 +62,11 @@ Image8 ImageFrom(const cv::Mat& rgb) {
   return im;
 }
 
-// Rocks lying side by side at the same range touch in the image and in depth, so neither a depth
-// step nor an edge (seeds are never cut) separates them, and the merged pair is wider than any
-// single rock (it then fails the aspect test, or matches neither rock). Seen from the side each
-// rock is a dome: the pixel count per image column falls between two of them, and the column where
-// they meet lies on their outlines (a Canny edge). A component is cut at the column where that
-// count drops below kNeck of the lower of the two peaks either side and at least half of the
-// column's pixels are on an edge, recursively, as long as both parts keep `min_pixels`. A single
-// rock's profile has one peak and a flat band of ground a level one, so neither is cut. Restats
-// `stats` to the new labels and returns the new label count.
+}  // namespace
+
+namespace detail {
+
+// Rows of touching rocks: see stereo_internal.h.
 int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, int n,
                  int min_pixels) {
   constexpr double kNeck = 0.5;
@@ -158,7 +154,8 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
   }
   return next;
 }
-}  // namespace
+
+}  // namespace detail
 
 bool TerrainAssessmentOptions::IsValid(std::string* why) const {
   auto fail = [&](const char* w) {
@@ -433,10 +430,10 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
   cv::morphologyEx(candidate, candidate, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
-  const int n =
-      SplitAtNecks(silhouettes, &labels, &stats,
-                   cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S),
-                   options.min_rock_pixels);
+  const int n = detail::SplitAtNecks(
+      silhouettes, &labels, &stats,
+      cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S),
+      options.min_rock_pixels);
   struct Acc {
     int pixels = 0, on_rock = 0, in_band = 0, outline = 0, outline_on_edge = 0;
     std::vector<float> height;
@@ -877,10 +874,10 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   cv::morphologyEx(grow_cut, grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
-  const int n =
-      SplitAtNecks(silhouettes, &labels, &stats,
-                   cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S),
-                   options.min_rock_pixels);
+  const int n = detail::SplitAtNecks(
+      silhouettes, &labels, &stats,
+      cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S),
+      options.min_rock_pixels);
   std::vector<int> seed_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);

@@ -30,4 +30,18 @@ GroundPlane FitGroundPlane(const std::vector<Eigen::Vector3f>& points, double vo
 cv::Mat ComputeDisparityMat(const cv::Mat& left_gray, const cv::Mat& right_gray,
                             const DisparitySettings& settings);
 
+// Rocks lying side by side at the same range touch in the image and in depth, so neither a depth
+// step nor an edge (seeds are never cut) separates them, and the merged pair is wider than any
+// single rock (it then fails the aspect test, or matches neither rock). Seen from the side each
+// rock is a dome: the pixel count per image column falls between two of them, and the column where
+// they meet lies on their outlines (a Canny edge). A component is cut at the column where that
+// count drops below half the lower of the two peaks either side and at least half of the
+// column's pixels are on an edge, recursively, as long as both parts keep `min_pixels`. A single
+// rock's profile has one peak and a flat band of ground a level one, so neither is cut. Restats
+// `stats` to the new labels and returns the new label count.
+// `labels` (CV_32S) and `stats` are connectedComponentsWithStats output with `n` labels;
+// `silhouettes` (CV_8U) is non-zero on the dilated Canny edges.
+int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, int n,
+                 int min_pixels);
+
 }  // namespace terrafis::terrain::detail
