@@ -430,10 +430,10 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
   cv::morphologyEx(candidate, candidate, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
-  const int n = detail::SplitAtNecks(
-      silhouettes, &labels, &stats,
-      cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S),
-      options.min_rock_pixels);
+  const int components =
+      cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S);
+  const int n =
+      detail::SplitAtNecks(silhouettes, &labels, &stats, components, options.min_rock_pixels);
   struct Acc {
     int pixels = 0, on_rock = 0, in_band = 0, outline = 0, outline_on_edge = 0;
     std::vector<float> height;
@@ -874,10 +874,10 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   cv::morphologyEx(grow_cut, grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
-  const int n = detail::SplitAtNecks(
-      silhouettes, &labels, &stats,
-      cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S),
-      options.min_rock_pixels);
+  const int components =
+      cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
+  const int n =
+      detail::SplitAtNecks(silhouettes, &labels, &stats, components, options.min_rock_pixels);
   std::vector<int> seed_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
@@ -886,13 +886,14 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       if (l[x] > 0 && s[x]) ++seed_count[l[x]];
     }
   }
-  // Within kBandReach band widths of the left border, SGBM's horizontal paths carry the band's
+  // Within kSmearReach band widths of the left border, SGBM's horizontal paths carry the band's
   // guessed disparities rightwards over ground whose texture is ambiguous along the rows (far
   // grass and gravel, foreshortened into horizontal streaks): raised blobs of bare ground at 4.5-7
   // m with no outline in the image. There a target needs image evidence too, a silhouette: at
-  // least kBandSilhouette of its outline on a Canny edge. Those blobs had 0-6 %, the rocks found
-  // there 21-68 % (a rock's outline against the ground is an edge wherever it stands).
-  constexpr int kBandReach = 3;
+  // least kBandSilhouette of its outline on a Canny edge. On the five development sets' final
+  // masks those blobs had 0-6 %, the rocks found there 21-68 % (a rock's outline against the
+  // ground is an edge wherever it stands).
+  constexpr int kSmearReach = 3;
   constexpr double kBandSilhouette = 0.15;
   std::vector<int> near_band(n, 0), outline(n, 0), outline_on_edge(n, 0);
   for (int y = 1; y < H - 1; ++y) {
@@ -903,7 +904,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     for (int x = 1; x < W - 1; ++x) {
       const int k = l[x];
       if (k <= 0) continue;
-      if (x < kBandReach * blind[y]) ++near_band[k];
+      if (x < kSmearReach * blind[y]) ++near_band[k];
       if (l[x - 1] != k || l[x + 1] != k || up[x] != k || down[x] != k) {
         ++outline[k];
         outline_on_edge[k] += e[x] != 0;
