@@ -1,6 +1,7 @@
 // The cut of a row of touching rocks (detail::SplitAtNecks): two domes side by side whose contact
 // column lies on their outlines are cut there; a single dome, a flat band of ground and a pair
-// whose contact shows no edge are not.
+// whose contact shows no edge are not. The trim of a rock's tail (detail::TrimThinEnds): a low
+// strip joined to a dome's foot is dropped; a dome alone, a flat band and a pair of domes are kept.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -74,6 +75,82 @@ TEST(RockRegions, ASingleRockIsNotCut) {
   cv::Mat mask(120, 200, CV_8U, cv::Scalar(0)), edges(120, 200, CV_8U, cv::Scalar(255));
   cv::ellipse(mask, cv::Point(100, 100), cv::Size(60, 15), 0, 180, 360, cv::Scalar(1), -1);
   EXPECT_EQ(Cut(mask, edges).n, 2);
+}
+
+struct Trimmed {
+  cv::Mat labels, stats;
+  int n = 0;
+  std::vector<std::uint8_t> trimmed;
+};
+
+Trimmed Trim(const cv::Mat& mask) {
+  Trimmed t;
+  cv::Mat centroids;
+  t.n = cv::connectedComponentsWithStats(mask, t.labels, t.stats, centroids, 8, CV_32S);
+  t.trimmed = detail::TrimThinEnds(&t.labels, &t.stats, t.n);
+  return t;
+}
+
+// A dome 50 px wide and 26 rows tall (rows 75..100) standing on row 100 at x = 100..150, with a
+// strip 4 rows tall along its foot from x = 20: 130 px wide, so the component fails the aspect test
+// as grown.
+cv::Mat DomeWithTail() {
+  cv::Mat mask(120, 200, CV_8U, cv::Scalar(0));
+  cv::ellipse(mask, cv::Point(125, 100), cv::Size(25, 25), 0, 180, 360, cv::Scalar(1), -1);
+  cv::rectangle(mask, cv::Rect(20, 96, 90, 4), cv::Scalar(1), -1);
+  return mask;
+}
+
+TEST(RockRegions, ATailAlongARocksFootIsTrimmed) {
+  const Trimmed t = Trim(DomeWithTail());
+  ASSERT_EQ(t.n, 2);
+  EXPECT_TRUE(t.trimmed[1]);
+  const int left = t.stats.at<int>(1, cv::CC_STAT_LEFT), w = t.stats.at<int>(1, cv::CC_STAT_WIDTH);
+  const int h = t.stats.at<int>(1, cv::CC_STAT_HEIGHT);
+  // The dome's columns of at least a third of its peak (26 rows) remain: x within a few pixels of
+  // 100..150, the tail left of it gone, and the part now passes the aspect test.
+  EXPECT_NEAR(left, 102, 3);
+  EXPECT_NEAR(left + w - 1, 148, 3);
+  EXPECT_EQ(h, 26);
+  EXPECT_GE(3 * h, w);
+  // Labels and stats agree; the tail's pixels are background now.
+  int area = 0;
+  for (int y = 0; y < t.labels.rows; ++y)
+    for (int x = 0; x < t.labels.cols; ++x) {
+      const int l = t.labels.at<int>(y, x);
+      area += l == 1;
+      if (l == 1) {
+        EXPECT_TRUE(x >= left && x < left + w);
+      }
+    }
+  EXPECT_EQ(area, t.stats.at<int>(1, cv::CC_STAT_AREA));
+  EXPECT_EQ(t.labels.at<int>(98, 40), 0);
+}
+
+TEST(RockRegions, ARockThatPassesTheAspectTestIsNotTrimmed) {
+  cv::Mat mask(120, 200, CV_8U, cv::Scalar(0));
+  cv::ellipse(mask, cv::Point(100, 100), cv::Size(25, 25), 0, 180, 360, cv::Scalar(1), -1);
+  const cv::Mat before = mask.clone();
+  const Trimmed t = Trim(mask);
+  ASSERT_EQ(t.n, 2);
+  EXPECT_FALSE(t.trimmed[1]);
+  EXPECT_EQ(t.stats.at<int>(1, cv::CC_STAT_AREA), cv::countNonZero(before));
+}
+
+TEST(RockRegions, AFlatBandAndAPairOfDomesAreNotTrimmed) {
+  cv::Mat band(120, 200, CV_8U, cv::Scalar(0));
+  cv::rectangle(band, cv::Rect(20, 60, 160, 10), cv::Scalar(1), -1);
+  Trimmed t = Trim(band);
+  ASSERT_EQ(t.n, 2);
+  EXPECT_FALSE(t.trimmed[1]);
+  EXPECT_EQ(t.stats.at<int>(1, cv::CC_STAT_WIDTH), 160);
+  cv::Mat pair, edges;
+  DrawPair(&pair, &edges);
+  t = Trim(pair);
+  ASSERT_EQ(t.n, 2);
+  // Both domes reach the peak: only their tapering outer ends are cut (a few columns each).
+  EXPECT_NEAR(t.stats.at<int>(1, cv::CC_STAT_LEFT), 50, 3);
+  EXPECT_NEAR(t.stats.at<int>(1, cv::CC_STAT_WIDTH), 100, 6);
 }
 
 }  // namespace

@@ -31,6 +31,9 @@ constexpr double kVoxel = 0.05;           // m, the plane fit's voxel grid
 constexpr double kInlierDistance = 0.05;  // m, RANSAC inlier band around the ground plane
 constexpr double kGroundCell = 1.0;       // m, the local-ground grid that follows gentle undulation
 constexpr double kAreaCell = 0.25;        // m, cells counted for the visible ground area
+// The share of a region's outline on a Canny edge that makes it a rock's silhouette in the image
+// (the appearance path's targets, and stereo targets cut free of a tail).
+constexpr double kMinSilhouette = 0.35;
 constexpr float kDepthStep = 2.0f;  // px of disparity between neighbours that separates targets
 
 double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
@@ -153,6 +156,49 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
     stats->at<int>(k, cv::CC_STAT_HEIGHT) = bottom[k] - stats->at<int>(k, cv::CC_STAT_TOP) + 1;
   }
   return next;
+}
+
+// Tails of barely raised ground on a rock: see stereo_internal.h.
+std::vector<std::uint8_t> TrimThinEnds(cv::Mat* labels, cv::Mat* stats, int n) {
+  constexpr int kThin = 3;  // a column under a third of the tallest one is tail
+  std::vector<std::uint8_t> trimmed(std::max(n, 0), 0);
+  std::vector<int> count;
+  for (int k = 1; k < n; ++k) {
+    const int left = stats->at<int>(k, cv::CC_STAT_LEFT), w = stats->at<int>(k, cv::CC_STAT_WIDTH);
+    const int top = stats->at<int>(k, cv::CC_STAT_TOP), h = stats->at<int>(k, cv::CC_STAT_HEIGHT);
+    if (3 * h >= w) continue;
+    count.assign(w, 0);
+    for (int y = top; y < top + h; ++y) {
+      const int* l = labels->ptr<int>(y);
+      for (int x = left; x < left + w; ++x) count[x - left] += l[x] == k;
+    }
+    const int peak = *std::max_element(count.begin(), count.end());
+    int a = 0, b = w - 1;
+    while (a < b && kThin * count[a] < peak) ++a;
+    while (b > a && kThin * count[b] < peak) --b;
+    if (a == 0 && b == w - 1) continue;
+    int area = 0, y0 = top + h, y1 = top - 1;
+    for (int y = top; y < top + h; ++y) {
+      int* l = labels->ptr<int>(y);
+      for (int x = left; x < left + w; ++x) {
+        if (l[x] != k) continue;
+        if (x < left + a || x > left + b) {
+          l[x] = 0;
+          continue;
+        }
+        ++area;
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+    }
+    stats->at<int>(k, cv::CC_STAT_LEFT) = left + a;
+    stats->at<int>(k, cv::CC_STAT_WIDTH) = b - a + 1;
+    stats->at<int>(k, cv::CC_STAT_TOP) = y0;
+    stats->at<int>(k, cv::CC_STAT_HEIGHT) = y1 - y0 + 1;
+    stats->at<int>(k, cv::CC_STAT_AREA) = area;
+    trimmed[k] = 1;
+  }
+  return trimmed;
 }
 
 }  // namespace detail
@@ -393,14 +439,15 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
     const detail::GroundPlane& plane, TerrainAssessment* res,
     std::vector<Eigen::Vector2d>* rock_xy) const {
   if (!plane.ok) return;
-  // Where stereo height is trusted, appearance adds nothing but false alarms (ground-cover patches
-  // look unlike the ground too): only targets beyond kStereoReach, or in the blind band beyond
-  // kBandReach (nearer, the band is wide and close-up grass and gravel texture is too varied).
-  constexpr double kStereoReach = 3.5;               // m
-  constexpr double kBandReach = 2.5;                 // m
+  // Only targets beyond kAppearanceReach: nearer, close-up grass and gravel texture is too varied
+  // (its patches look unlike the ground and have outlines). Between that and 3.5 m stereo height
+  // resolves rocks 5 cm tall only partly: their top is within a centimetre of the seed height, so
+  // the stereo path misses the lower ones, while their outline is clean and their depth confirms
+  // them (of the nine 5-9 cm rocks missed at 2.3-3.6 m on the six rock sets, three are found this
+  // way and one false alarm is added; the path had started at 3.5 m outside the blind band).
+  constexpr double kAppearanceReach = 2.5;           // m
   constexpr double kConfirmHeight = 0.02;            // m above the local ground (90th percentile)
   constexpr double kMinFill = 0.5;                   // pixels / box area: compact, not a streak
-  constexpr double kMinSilhouette = 0.35;            // share of the outline on a Canny edge
   constexpr double kMaxWidth = 2.0;                  // m across: larger regions are ground patches
   constexpr double kMaxOverlap = 0.1;                // share already on a stereo target
   constexpr int kBelowHorizon = 2;                   // rows
@@ -470,7 +517,7 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
     const double range = std::hypot(foot.x(), foot.y());
     if (range < options.min_range || range > options.max_range) continue;
     const bool in_band = 2 * a.in_band >= a.pixels;
-    if (range < (in_band ? kBandReach : kStereoReach)) continue;
+    if (range < kAppearanceReach) continue;
     const double width = w * range / camera.fx;
     if (width > kMaxWidth) continue;
     double stereo_height = kNaN;
@@ -878,6 +925,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
   const int n =
       detail::SplitAtNecks(silhouettes, &labels, &stats, components, options.min_rock_pixels);
+  const std::vector<std::uint8_t> trimmed = detail::TrimThinEnds(&labels, &stats, n);
   std::vector<int> seed_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
@@ -939,6 +987,10 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     // pixels (a long thin strip of barely raised ground is undulation, not a rock).
     if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
     if (2 * near_band[k] >= pixels && outline_on_edge[k] < kBandSilhouette * outline[k]) continue;
+    // A component cut free of its tail was too wide for one rock as grown: it needs the silhouette
+    // the appearance path asks of a rock (the raised patches of undulating ground that trimming
+    // also shapes into a dome have none).
+    if (trimmed[k] && outline_on_edge[k] < kMinSilhouette * outline[k]) continue;
     Acc& a = acc[k];
     if (a.points < 3) continue;
     std::nth_element(a.range.begin(), a.range.begin() + a.range.size() / 2, a.range.end());

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -43,5 +44,17 @@ cv::Mat ComputeDisparityMat(const cv::Mat& left_gray, const cv::Mat& right_gray,
 // `silhouettes` (CV_8U) is non-zero on the dilated Canny edges.
 int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, int n,
                  int min_pixels);
+
+// A rock's component often carries a tail: a strip of barely resolved ground along a row joined to
+// its foot (SGBM's horizontal paths smear a near rock's disparity over the ground beside it, and
+// at range the strip is raised as much as the rock's lower half). The tail makes the component too
+// wide for one rock, and the aspect test then drops the rock with it. In a component too wide for
+// one rock (under a third as tall as wide), the columns at either end holding under a third of
+// the tallest column's pixels are dropped (set to label 0): a dome's profile rises to its peak
+// within a few columns, a tail stays low. A flat band of ground has no peak to keep and is left as
+// it is, as are rocks that pass the aspect test. Restats `stats` for the trimmed labels and returns
+// per label whether it was trimmed.
+// `labels` (CV_32S) and `stats` are connectedComponentsWithStats output with `n` labels.
+std::vector<std::uint8_t> TrimThinEnds(cv::Mat* labels, cv::Mat* stats, int n);
 
 }  // namespace terrafis::terrain::detail

@@ -263,7 +263,7 @@ const std::vector<std::string>& StereoFeatureNames() {
 
 const std::string& StereoFeatureExtractorVersion() {
   // Bump the suffix whenever the stereo pipeline's numbers change.
-  static const std::string version = "terrain-assessment-5";
+  static const std::string version = "terrain-assessment-6";
   return version;
 }
 
