@@ -260,81 +260,88 @@ TEST(StereoAccuracy, RocksAboveTheSizeThresholdFoundWithF1AtLeast085) {
 // Held-out scenes (other seeds and positions; scored while choosing between detector variants): a
 // guard against settings that only fit the scenes above. Like the fresh and new sets below, a
 // report (`ctest -L report -R stereo_rocks_heldout`), skipped in the normal suite.
+std::vector<SceneCase> HeldOutScenes() {
+  return {{"mars_yard", 11, 0},        {"mars_yard", 12, 5},        {"mars_yard", 13, 10},
+          {"mars_yard", 14, 3},        {"mars_yard", 15, 7},        {"slanted_ramp", 11, 0},
+          {"grassland_sparse", 12, 0}, {"grassland_sparse", 13, 4}, {"rough_ground", 11, 0},
+          {"rough_ground", 12, 5}};
+}
 TEST(StereoAccuracy, RocksOnHeldOutScenesFoundWithF1AtLeast085) {
-  ExpectReportF1AtLeast085({{"mars_yard", 11, 0},
-                            {"mars_yard", 12, 5},
-                            {"mars_yard", 13, 10},
-                            {"mars_yard", 14, 3},
-                            {"mars_yard", 15, 7},
-                            {"slanted_ramp", 11, 0},
-                            {"grassland_sparse", 12, 0},
-                            {"grassland_sparse", 13, 4},
-                            {"rough_ground", 11, 0},
-                            {"rough_ground", 12, 5}});
+  ExpectReportF1AtLeast085(HeldOutScenes());
 }
 
 // Fresh scenes: first rendered after the stereo-height detector's settings were fixed; they were
 // then looked at while adding the appearance path, so they count as held-out data now.
+std::vector<SceneCase> FreshScenes() {
+  return {{"mars_yard", 21, 1},    {"mars_yard", 22, 6},        {"mars_yard", 23, 9},
+          {"mars_yard", 24, 2},    {"mars_yard", 25, 11},       {"mars_yard", 26, 4},
+          {"slanted_ramp", 21, 0}, {"grassland_sparse", 22, 1}, {"grassland_sparse", 23, 5},
+          {"rough_ground", 21, 2}, {"rough_ground", 22, 7}};
+}
 TEST(StereoAccuracy, RocksOnFreshScenesFoundWithF1AtLeast085) {
-  ExpectReportF1AtLeast085({{"mars_yard", 21, 1},
-                            {"mars_yard", 22, 6},
-                            {"mars_yard", 23, 9},
-                            {"mars_yard", 24, 2},
-                            {"mars_yard", 25, 11},
-                            {"mars_yard", 26, 4},
-                            {"slanted_ramp", 21, 0},
-                            {"grassland_sparse", 22, 1},
-                            {"grassland_sparse", 23, 5},
-                            {"rough_ground", 21, 2},
-                            {"rough_ground", 22, 7}});
+  ExpectReportF1AtLeast085(FreshScenes());
 }
 
 // New scenes: first rendered after the appearance path's settings were fixed; their misses then
 // moved the path's reach from 4 to 3.5 m, so they count as held-out data now.
+std::vector<SceneCase> NewScenes() {
+  return {{"mars_yard", 41, 2},    {"mars_yard", 42, 7},        {"mars_yard", 43, 0},
+          {"mars_yard", 44, 10},   {"mars_yard", 45, 5},        {"mars_yard", 46, 3},
+          {"slanted_ramp", 41, 0}, {"grassland_sparse", 42, 2}, {"grassland_sparse", 43, 6},
+          {"rough_ground", 41, 1}, {"rough_ground", 42, 4}};
+}
 TEST(StereoAccuracy, RocksOnNewScenesFoundWithF1AtLeast085) {
-  ExpectReportF1AtLeast085({{"mars_yard", 41, 2},
-                            {"mars_yard", 42, 7},
-                            {"mars_yard", 43, 0},
-                            {"mars_yard", 44, 10},
-                            {"mars_yard", 45, 5},
-                            {"mars_yard", 46, 3},
-                            {"slanted_ramp", 41, 0},
-                            {"grassland_sparse", 42, 2},
-                            {"grassland_sparse", 43, 6},
-                            {"rough_ground", 41, 1},
-                            {"rough_ground", 42, 4}});
+  ExpectReportF1AtLeast085(NewScenes());
 }
 
-// Unseen scenes: seeds and positions first rendered after the last change to the detector, never
-// looked at before that: the honest score on frames the detector was not developed on.
+// Unseen scenes: seeds and positions first rendered after the stereo path's band test, scored once;
+// their misses then led to the neck cut, so they count as held-out data now.
+std::vector<SceneCase> UnseenScenes() {
+  return {{"mars_yard", 51, 4},    {"mars_yard", 52, 1},        {"mars_yard", 53, 8},
+          {"mars_yard", 54, 0},    {"mars_yard", 55, 6},        {"mars_yard", 56, 11},
+          {"slanted_ramp", 51, 0}, {"grassland_sparse", 52, 3}, {"grassland_sparse", 53, 0},
+          {"rough_ground", 51, 3}, {"rough_ground", 52, 0}};
+}
 TEST(StereoAccuracy, RocksOnUnseenScenesFoundWithF1AtLeast085) {
-  ExpectReportF1AtLeast085({{"mars_yard", 51, 4},
-                            {"mars_yard", 52, 1},
-                            {"mars_yard", 53, 8},
-                            {"mars_yard", 54, 0},
-                            {"mars_yard", 55, 6},
-                            {"mars_yard", 56, 11},
-                            {"slanted_ramp", 51, 0},
-                            {"grassland_sparse", 52, 3},
-                            {"grassland_sparse", 53, 0},
-                            {"rough_ground", 51, 3},
-                            {"rough_ground", 52, 0}});
+  ExpectReportF1AtLeast085(UnseenScenes());
 }
 
 // Final scenes: seeds and positions first rendered after the neck cut and the band's silhouette
-// test were fixed (the five sets above were all looked at while making them), scored once.
+// test were fixed (the five sets above were all looked at while making them), scored once; their
+// misses and false alarms were then looked at for the appearance path's reach and the tail trim.
+std::vector<SceneCase> FinalScenes() {
+  return {{"mars_yard", 61, 3},    {"mars_yard", 62, 9},        {"mars_yard", 63, 0},
+          {"mars_yard", 64, 5},    {"mars_yard", 65, 12},       {"mars_yard", 66, 2},
+          {"slanted_ramp", 61, 0}, {"grassland_sparse", 62, 4}, {"grassland_sparse", 63, 1},
+          {"rough_ground", 61, 2}, {"rough_ground", 62, 5}};
+}
 TEST(StereoAccuracy, RocksOnFinalScenesFoundWithF1AtLeast085) {
-  ExpectReportF1AtLeast085({{"mars_yard", 61, 3},
-                            {"mars_yard", 62, 9},
-                            {"mars_yard", 63, 0},
-                            {"mars_yard", 64, 5},
-                            {"mars_yard", 65, 12},
-                            {"mars_yard", 66, 2},
-                            {"slanted_ramp", 61, 0},
-                            {"grassland_sparse", 62, 4},
-                            {"grassland_sparse", 63, 1},
-                            {"rough_ground", 61, 2},
-                            {"rough_ground", 62, 5}});
+  ExpectReportF1AtLeast085(FinalScenes());
+}
+
+// Large scenes: twelve seeds and positions in the unseen set's scene mix scaled up (one more
+// mars_yard), first rendered after the appearance path's reach moved to 2.5 m and the tail trim
+// were fixed, and scored once (28 truth rocks: grassland_sparse and slanted_ramp frames seldom hold
+// a counted rock, so the larger set is not much less noisy than the others).
+std::vector<SceneCase> LargeScenes() {
+  return {{"mars_yard", 71, 3},        {"mars_yard", 72, 8},    {"mars_yard", 73, 0},
+          {"mars_yard", 74, 11},       {"mars_yard", 75, 5},    {"mars_yard", 76, 1},
+          {"mars_yard", 77, 9},        {"slanted_ramp", 78, 0}, {"grassland_sparse", 79, 2},
+          {"grassland_sparse", 80, 5}, {"rough_ground", 81, 1}, {"rough_ground", 82, 4}};
+}
+TEST(StereoAccuracy, RocksOnLargeScenesFoundWithF1AtLeast085) {
+  ExpectReportF1AtLeast085(LargeScenes());
+}
+
+// All the sets above but the development one, pooled: the fairest single figure, since each
+// set's F1 moves by about 0.05 with one or two detections.
+TEST(StereoAccuracy, RocksOnAllHeldOutScenesPooledFoundWithF1AtLeast085) {
+  std::vector<SceneCase> all;
+  for (auto set : {HeldOutScenes, FreshScenes, NewScenes, UnseenScenes, FinalScenes, LargeScenes}) {
+    const std::vector<SceneCase> scenes = set();
+    all.insert(all.end(), scenes.begin(), scenes.end());
+  }
+  ExpectReportF1AtLeast085(all);
 }
 
 // One rig per sector: given the same pair on all three rigs, each sector's verdict is exactly the
