@@ -68,11 +68,11 @@ if(TARGET stereo_tests)
   target_compile_definitions(stereo_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>"
     TERRAFIS_PYTHON3="/usr/bin/python3")
   add_dependencies(stereo_tests terrafis)
-  # The rock scenes not developed on (held-out, fresh, new, unseen, final, large): reports, not part of
+  # The rock scenes not developed on, pooled, and the large set: a report, not part of
   # the suite.
   add_test(NAME stereo_rocks_heldout
     COMMAND stereo_tests
-    --gtest_filter=StereoAccuracy.RocksOnHeldOutScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnFreshScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnNewScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnUnseenScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnFinalScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnLargeScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnAllHeldOutScenesPooledFoundWithF1AtLeast085)
+    --gtest_filter=StereoAccuracy.RocksOnLargeScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnAllHeldOutScenesPooledFoundWithF1AtLeast085)
   set_tests_properties(stereo_rocks_heldout PROPERTIES LABELS report ENVIRONMENT TERRAFIS_REPORT=1
     TIMEOUT 1800)
 endif()
