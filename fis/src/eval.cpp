@@ -893,6 +893,46 @@ __attribute__((target_clones("avx2", "default"))) void RowCentroidScale(
   RowCentroidOf<kScale>(rc, act, origin, area2, moment6);
 }
 
+// ----- the closed-form exact centroid (LevelCentroid, eval_program.h) -----
+
+// What level segment (y0, span, w0, w1, m0, m1, m2) adds at clip level h: t = clamp(h - y0, 0,
+// span), area t (w0 + t w1), moment t (m0 + t (m1 + t m2)). Shared by one row and the lanes.
+inline void LevelSums(double h, double y0, double span, double w0, double w1, double m0, double m1,
+                      double m2, double& area, double& moment) {
+  double t = h - y0;
+  t = t < span ? t : span;
+  t = t > 0.0 ? t : 0.0;
+  area = t * (w0 + t * w1);
+  moment = t * (m0 + t * (m1 + t * m2));
+}
+// The clip level a segment reads: that of its term, or the lower of its pair's.
+inline double LevelOf(double ha, double hb) { return ha < hb ? ha : hb; }
+
+// One row: segment by segment, added in segment order as the lanes add them, so that the bits
+// equal the lanes'. Scalar: an output has a handful of segments (Table 2: five), fewer than the
+// gathers and the padding of a vector loop would cost.
+inline void LevelCentroidSums(const LevelCentroid& lc, const double* act, double* area_out,
+                              double* moment_out) {
+  const std::int32_t* ta = lc.term_a.data();
+  const std::int32_t* tb = lc.term_b.data();
+  const double *y0 = lc.y0.data(), *span = lc.span.data(), *w0 = lc.w0.data(), *w1 = lc.w1.data(),
+               *m0 = lc.m0.data(), *m1 = lc.m1.data(), *m2 = lc.m2.data();
+  double area = 0.0, moment = 0.0;
+  for (int j = 0; j < lc.count; ++j) {
+    double a, m;
+    LevelSums(LevelOf(act[ta[j]], act[tb[j]]), y0[j], span[j], w0[j], w1[j], m0[j], m1[j], m2[j], a,
+              m);
+    area += a;
+    moment += m;
+  }
+  *area_out = area;
+  *moment_out = moment;
+}
+// The centroid from the closed form's sums (one row and the lanes alike).
+inline double LevelCentroidValue(double origin, double area, double moment) {
+  return origin + moment / area;
+}
+
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   const double origin = co.min;  // moments about the range start, for accuracy
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
@@ -900,6 +940,12 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     // rather than per segment (a division per segment is what the integration would wait on).
     double area2 = 0.0, moment6 = 0.0;
     if (co.merged) {
+      const LevelCentroid& lc = pd.level_centroids[&co - pd.out.data()];
+      if (lc.ok) {
+        double area, moment;
+        LevelCentroidSums(lc, v.act + co.term_begin, &area, &moment);
+        return LevelCentroidValue(origin, area, moment);
+      }
       const RowCentroid& rc = pd.row_centroids[&co - pd.out.data()];
       if (rc.ok && co.merged_implication == TNorm::kMinimum)
         RowCentroidClip(rc, v.act + co.term_begin, origin, &area2, &moment6);
@@ -1024,8 +1070,26 @@ template <int kImpl>
 __attribute__((always_inline)) inline void LanesCentroid(const ProgramData& pd, const COutput& co,
                                                          const Lanes& l, double* result) {
   const double origin = co.min;
-  double area2[kLanes] = {}, moment6[kLanes] = {};
   const double* act = l.act + static_cast<std::size_t>(co.term_begin) * kLanes;
+  const LevelCentroid& lc = pd.level_centroids[&co - pd.out.data()];
+  if (lc.ok) {
+    double area[kLanes] = {}, moment[kLanes] = {};
+    for (int j = 0; j < lc.count; ++j) {
+      const double* ha = act + lc.term_a[j] * kLanes;
+      const double* hb = act + lc.term_b[j] * kLanes;
+      const double y0 = lc.y0[j], span = lc.span[j], w0 = lc.w0[j], w1 = lc.w1[j], m0 = lc.m0[j],
+                   m1 = lc.m1[j], m2 = lc.m2[j];
+      for (int r = 0; r < kLanes; ++r) {
+        double a, m;
+        LevelSums(LevelOf(ha[r], hb[r]), y0, span, w0, w1, m0, m1, m2, a, m);
+        area[r] += a;
+        moment[r] += m;
+      }
+    }
+    for (int r = 0; r < kLanes; ++r) result[r] = LevelCentroidValue(origin, area[r], moment[r]);
+    return;
+  }
+  double area2[kLanes] = {}, moment6[kLanes] = {};
   for (int k = co.interval_begin; k < co.interval_end; ++k) {
     const CInterval& in = pd.intervals[k];
     const int count = in.piece_end - in.piece_begin;

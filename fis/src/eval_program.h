@@ -141,6 +141,30 @@ struct RowCentroid {
 inline constexpr int kRowCentroidMax = 64;
 inline constexpr int kRowCentroidPad = 4;
 
+// One row's exact centroid of a merged output with min implication and max aggregation in closed
+// form, where every term is concave on its support (trapezoids, triangles, shoulders, rectangles,
+// ramps, clipped to the range) and at most two terms are above zero at any x. Then
+//   max(a, b) = a + b - min(a, b),
+// so the aggregated area and moment are those of each clipped term min(h_i, mu_i) less those of
+// min(H, g_ij) for every overlapping pair, H = min(h_i, h_j) and g_ij = min(mu_i, mu_j) (concave as
+// well). For a concave f whose level set {f >= y} is [L(y), R(y)], min(H, f) has area
+// integral_0^H (R - L) dy and moment integral_0^H (R^2 - L^2) / 2 dy; L and R are linear in y
+// between the levels of f's knots, so both are short polynomials in H per level segment, fixed at
+// Compile() time. A segment [y0, y0 + span] of a term (term_a == term_b) or of a pair adds, with
+// t = clamp(min(h_a, h_b) - y0, 0, span),
+//   area t (w0 + t w1) and moment (about the output's minimum) t (m0 + t (m1 + t m2)),
+// pairs with the sign folded into the coefficients. An inactive term (h = 0) adds exact zeros.
+// No branch depends on the row, so one row computes its segments side by side and the lanes the
+// same segments row by row, with the same bits. Derived from the intervals (rebuilt with them).
+struct LevelCentroid {
+  bool ok = false;
+  int count = 0;  // segments; the arrays are padded to a multiple of kLevelPad with zero spans
+  std::vector<std::int32_t> term_a, term_b;  // local terms
+  std::vector<double> y0, span, w0, w1, m0, m1, m2;
+};
+inline constexpr int kLevelPad = 4;
+inline constexpr int kLevelMax = 256;  // at most this many (padded) segments (stack buffers)
+
 struct COutput {
   std::int32_t system = 0;
   std::int32_t slot = 0;
@@ -210,7 +234,8 @@ struct ProgramData {
   std::vector<CInterval> intervals;
   std::vector<CPiece> pieces;
   std::vector<CSystem> systems;
-  std::vector<RowCentroid> row_centroids;  // per output
+  std::vector<RowCentroid> row_centroids;      // per output
+  std::vector<LevelCentroid> level_centroids;  // per output
   // For Explain(): rule index -> (system, block) and the system/variable of each mu.
   std::vector<std::int32_t> rule_block;
   std::vector<std::int32_t> block_system;

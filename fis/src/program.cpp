@@ -232,6 +232,170 @@ void BuildRowCentroids(ProgramData& pd) {
   }
 }
 
+// ----- LevelCentroid (eval_program.h): the closed-form exact centroid -----
+
+// A linear piece of a function on [x0, x1] (x from the output's minimum), f0 at x0, f1 at x1.
+struct LinearPiece {
+  double x0, x1, f0, f1;
+};
+
+// Whether pieces (in x order) form one concave function on their union: contiguous, continuous
+// from one piece to the next and with non-increasing slopes, up to rounding of the sampled pieces
+// (jumps are allowed only at the two ends, the vertical sides of a rectangle or of a term cut by
+// the range).
+bool IsConcave(const std::vector<LinearPiece>& f) {
+  double top = 0.0;
+  for (const LinearPiece& p : f) top = std::max({top, std::abs(p.f0), std::abs(p.f1)});
+  const double tol = 1e-9 * std::max(top, 1.0);
+  for (std::size_t k = 0; k + 1 < f.size(); ++k) {
+    const LinearPiece &a = f[k], &b = f[k + 1];
+    if (a.x1 != b.x0 || std::abs(a.f1 - b.f0) > tol) return false;
+    // Compared as rises over the same run, so that steep sides need no relative slope tolerance.
+    const double wa = a.x1 - a.x0, wb = b.x1 - b.x0;
+    if ((b.f1 - b.f0) * wa > (a.f1 - a.f0) * wb + tol * (wa + wb)) return false;
+  }
+  return true;
+}
+
+// The least and the greatest x where f >= y, for 0 < y <= max f (f concave).
+double LevelLeft(const std::vector<LinearPiece>& f, double y) {
+  for (const LinearPiece& p : f) {
+    if (p.f0 >= y) return p.x0;
+    if (p.f1 >= y) return p.x0 + (y - p.f0) * (p.x1 - p.x0) / (p.f1 - p.f0);
+  }
+  return kNaN;
+}
+double LevelRight(const std::vector<LinearPiece>& f, double y) {
+  for (auto it = f.rbegin(); it != f.rend(); ++it) {
+    const LinearPiece& p = *it;
+    if (p.f1 >= y) return p.x1;
+    if (p.f0 >= y) return p.x1 - (y - p.f1) * (p.x1 - p.x0) / (p.f0 - p.f1);
+  }
+  return kNaN;
+}
+
+// Appends the level segments of concave f (LevelCentroid), times `sign`, read at the clip level
+// min(h[term_a], h[term_b]). False when f is not concave or a coefficient is not finite.
+bool AppendLevelSegments(const std::vector<LinearPiece>& f, double sign, int term_a, int term_b,
+                         LevelCentroid& lc) {
+  if (f.empty()) return true;
+  if (!IsConcave(f)) return false;
+  // Between consecutive levels of f's piece ends, L and R are linear in y.
+  std::vector<double> levels{0.0};
+  for (const LinearPiece& p : f) {
+    levels.push_back(std::max(p.f0, 0.0));
+    levels.push_back(std::max(p.f1, 0.0));
+  }
+  std::sort(levels.begin(), levels.end());
+  // Levels a rounding apart (two piece ends of the same knot) are one: a segment between them
+  // would have no inner levels to read L and R at.
+  const double merge = 1e-12 * std::max(levels.back(), 1.0);
+  std::size_t kept = 1;
+  for (std::size_t k = 1; k < levels.size(); ++k) {
+    if (levels[k] > levels[kept - 1] + merge) levels[kept++] = levels[k];
+  }
+  // The top level stays exact: a clip level at or above it takes the whole function.
+  if (levels.back() > levels[kept - 1]) levels[kept - 1] = levels.back();
+  levels.resize(kept);
+  for (std::size_t k = 0; k + 1 < levels.size(); ++k) {
+    const double ya = levels[k], yb = levels[k + 1], span = yb - ya;
+    // L and R at two inner levels (not at the ends, where a vertical side makes them jump), then
+    // extended to the segment's start.
+    const double y1 = ya + span / 3.0, y2 = ya + 2.0 * span / 3.0;
+    const double l1 = LevelLeft(f, y1), l2 = LevelLeft(f, y2);
+    const double r1 = LevelRight(f, y1), r2 = LevelRight(f, y2);
+    const double ls = (l2 - l1) / (y2 - y1), rs = (r2 - r1) / (y2 - y1);
+    const double l0 = l1 - ls * (y1 - ya), r0 = r1 - rs * (y1 - ya);
+    // Width W0 + W1 t and sum S0 + S1 t of the ends at level ya + t: area t (W0 + t W1 / 2),
+    // moment integral_0^t (W0 + W1 s)(S0 + S1 s) / 2 ds.
+    const double W0 = r0 - l0, W1 = rs - ls, S0 = r0 + l0, S1 = rs + ls;
+    const double c[5] = {sign * W0, sign * 0.5 * W1, sign * 0.5 * W0 * S0,
+                         sign * 0.25 * (W0 * S1 + W1 * S0), sign * W1 * S1 / 6.0};
+    for (const double v : c) {
+      if (!std::isfinite(v)) return false;
+    }
+    lc.term_a.push_back(term_a);
+    lc.term_b.push_back(term_b);
+    lc.y0.push_back(ya);
+    lc.span.push_back(span);
+    lc.w0.push_back(c[0]);
+    lc.w1.push_back(c[1]);
+    lc.m0.push_back(c[2]);
+    lc.m1.push_back(c[3]);
+    lc.m2.push_back(c[4]);
+  }
+  return true;
+}
+
+bool LevelCentroidApplies(const COutput& co) {
+  return co.enabled && !co.weighted && co.merged && co.merged_implication == TNorm::kMinimum &&
+         co.resolution == 0 && !co.dynamic_terms && co.defuzzifier == DefuzzifierType::kCentroid &&
+         co.aggregation == SNorm::kMaximum && co.term_end - co.term_begin <= 64;
+}
+
+LevelCentroid BuildLevelCentroid(const ProgramData& pd, const COutput& co) {
+  LevelCentroid lc;
+  const int terms = co.term_end - co.term_begin;
+  const double origin = co.min;
+  std::vector<std::vector<LinearPiece>> term_pieces(terms);
+  std::map<std::pair<int, int>, std::vector<LinearPiece>> pair_pieces;
+  for (int k = co.interval_begin; k < co.interval_end; ++k) {
+    const CInterval& in = pd.intervals[k];
+    const int count = in.piece_end - in.piece_begin;
+    if (count > 2) return lc;  // three terms overlap: inclusion-exclusion would need triples
+    const double x0 = in.x0 - origin, x1 = in.x1 - origin;
+    LinearPiece lp[2];
+    for (int i = 0; i < count; ++i) {
+      const CPiece& p = pd.pieces[in.piece_begin + i];
+      lp[i] = {x0, x1, p.alpha, p.alpha + p.beta * (in.x1 - in.x0)};
+      std::vector<LinearPiece>& f = term_pieces[p.local_term];
+      if (!f.empty() && f.back().x1 != x0) return lc;  // zero between two parts: not concave
+      f.push_back(lp[i]);
+    }
+    if (count == 2) {
+      int a = pd.pieces[in.piece_begin].local_term, b = pd.pieces[in.piece_begin + 1].local_term;
+      const LinearPiece pa = a < b ? lp[0] : lp[1], pb = a < b ? lp[1] : lp[0];
+      std::vector<LinearPiece>& g = pair_pieces[{std::min(a, b), std::max(a, b)}];
+      if (!g.empty() && g.back().x1 != x0) return lc;
+      // min of two lines: at most one crossing inside.
+      const double d0 = pa.f0 - pb.f0, d1 = pa.f1 - pb.f1;
+      if (d0 * d1 < 0.0) {
+        const double s = d0 / (d0 - d1);
+        const double xc = x0 + s * (x1 - x0);
+        const double yc = pa.f0 + s * (pa.f1 - pa.f0);
+        if (xc > x0 && xc < x1) {
+          g.push_back({x0, xc, std::min(pa.f0, pb.f0), yc});
+          g.push_back({xc, x1, yc, std::min(pa.f1, pb.f1)});
+          continue;
+        }
+      }
+      g.push_back({x0, x1, std::min(pa.f0, pb.f0), std::min(pa.f1, pb.f1)});
+    }
+  }
+  for (int t = 0; t < terms; ++t) {
+    if (!AppendLevelSegments(term_pieces[t], 1.0, t, t, lc)) return LevelCentroid{};
+  }
+  for (const auto& [pair, g] : pair_pieces) {
+    if (!AppendLevelSegments(g, -1.0, pair.first, pair.second, lc)) return LevelCentroid{};
+  }
+  lc.count = static_cast<int>(lc.y0.size());
+  const std::size_t padded =
+      (lc.y0.size() + kLevelPad - 1) / kLevelPad * kLevelPad;  // zero spans add zeros
+  for (auto* v : {&lc.y0, &lc.span, &lc.w0, &lc.w1, &lc.m0, &lc.m1, &lc.m2}) v->resize(padded);
+  for (auto* v : {&lc.term_a, &lc.term_b}) v->resize(padded);
+  if (lc.count == 0 || padded > static_cast<std::size_t>(kLevelMax)) return LevelCentroid{};
+  lc.ok = true;
+  return lc;
+}
+
+// Built by the compiler and refreshed with the intervals.
+void BuildLevelCentroids(ProgramData& pd) {
+  pd.level_centroids.assign(pd.out.size(), LevelCentroid{});
+  for (std::size_t o = 0; o < pd.out.size(); ++o) {
+    if (LevelCentroidApplies(pd.out[o])) pd.level_centroids[o] = BuildLevelCentroid(pd, pd.out[o]);
+  }
+}
+
 // The flat trapezoid table of the membership degrees (eval_program.h), from pd.params: built by
 // the compiler and refreshed by UpdateTermParameters().
 void FillTrapezoidTable(ProgramData& pd) {
@@ -329,6 +493,7 @@ class Compiler {
       BuildPlainRules(*pd_);
       pd_->lanes = LanesApply(*pd_);
       BuildRowCentroids(*pd_);
+      BuildLevelCentroids(*pd_);
       Layout();
       ProgramData::Install(result.program, std::move(pd));
       result.ok = true;
@@ -1036,6 +1201,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     pd.out = std::move(out);
     pd.lanes = detail::LanesApply(pd);
     detail::BuildRowCentroids(pd);
+    detail::BuildLevelCentroids(pd);
   }
   // The program's model records the parameters it now evaluates.
   for (std::size_t s = 0; s < tuned.systems.size(); ++s) {

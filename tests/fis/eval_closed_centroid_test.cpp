@@ -1,0 +1,250 @@
+// The closed-form exact centroid (LevelCentroid in fis/src/eval_program.h): on random systems of
+// concave output terms of every kind it takes (trapezoids, triangles, shoulders, rectangles,
+// ramps; heights below 1; supports cut by the range; near-vertical and vertical sides) with at
+// most two terms overlapping, it must give what the general interval walk gives for the same
+// aggregated set, on rows with random clip levels, one active term, levels at and above a term's
+// height, the 1e-6 firing threshold, and no rule firing (the default); and EvaluateBatch() (the
+// lanes) must give the bits of Evaluate().
+//
+// The general walk is reached by the same system with two more output terms over the whole range
+// that no rule names: they never fire, so the aggregated set is the same, but with them three or
+// more terms overlap, which the closed form does not take. The test reads the compiled program to
+// check which path each one takes, so that neither silently changes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../../fis/src/eval_program.h"
+#include "terrafis/fis/program.h"
+
+namespace terrafis::fis {
+namespace {
+
+Term MakeTerm(const std::string& name, TermType type, std::vector<double> params,
+              double height = 1.0) {
+  Term t;
+  t.name = name;
+  t.type = type;
+  t.params = std::move(params);
+  t.height = height;
+  return t;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Output terms over supports [q_i, q_{i+2}] of sorted points q, so that at most two overlap at any
+// x; a random concave shape on each. The range may cut the first and last supports.
+std::vector<Term> RandomTerms(std::mt19937_64& rng, int n, double lo, double hi) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> q(n + 2);
+  for (double& x : q) x = lo - 1.0 + (hi - lo + 2.0) * u(rng);
+  std::sort(q.begin(), q.end());
+  std::vector<Term> terms;
+  for (int i = 0; i < n; ++i) {
+    const double a = q[i], d = q[i + 2];
+    double b = a + (d - a) * u(rng), c = a + (d - a) * u(rng);
+    if (b > c) std::swap(b, c);
+    const int kind = static_cast<int>(rng() % 8);
+    if (kind == 6) b = a + 1e-5 * (d - a);  // near-vertical rising side
+    if (kind == 7) c = d;                   // vertical falling side
+    const double height = u(rng) < 0.3 ? 0.3 + 0.7 * u(rng) : 1.0;
+    const std::string name = "t" + std::to_string(i);
+    if (i == 0 && u(rng) < 0.5) {
+      terms.push_back(MakeTerm(name, TermType::kLeftShoulder, {c, d}, height));
+    } else if (i == n - 1 && u(rng) < 0.5) {
+      terms.push_back(MakeTerm(name, TermType::kRightShoulder, {a, b}, height));
+    } else if (kind == 0) {
+      terms.push_back(MakeTerm(name, TermType::kTriangle, {a, b, d}, height));
+    } else if (kind == 1) {
+      terms.push_back(MakeTerm(name, TermType::kRectangle, {a, d}, height));
+    } else if (kind == 2) {
+      // A ramp rises (or falls) over part of its support and stays at its height beyond: it
+      // stays concave, but its support is open, so only as the last (or first) term.
+      if (i == n - 1) {
+        terms.push_back(MakeTerm(name, TermType::kRamp, {a, b}, height));
+      } else if (i == 0) {
+        terms.push_back(MakeTerm(name, TermType::kRamp, {d, c}, height));
+      } else {
+        terms.push_back(MakeTerm(name, TermType::kTrapezoid, {a, b, c, d}, height));
+      }
+    } else {
+      terms.push_back(MakeTerm(name, TermType::kTrapezoid, {a, b, c, d}, height));
+    }
+  }
+  return terms;
+}
+
+// One input per output term, X_i with term "on" = right shoulder 0 1, so that the clip level of
+// output term i is X_i on [0, 1] (when it fires): rows set the levels directly.
+Model LevelModel(const std::vector<Term>& out_terms, double lo, double hi, bool general) {
+  System s;
+  s.name = "levels";
+  Variable out;
+  out.name = "y";
+  out.min = lo;
+  out.max = hi;
+  out.terms = out_terms;
+  if (general) {
+    out.terms.push_back(MakeTerm("unused_a", TermType::kRectangle, {lo - 1, hi + 1}));
+    out.terms.push_back(MakeTerm("unused_b", TermType::kTriangle, {lo - 1, lo, hi + 1}));
+  }
+  out.defuzzifier.type = DefuzzifierType::kCentroid;
+  out.defuzzifier.resolution = 0;
+  out.default_value = -7.5;
+  RuleBlock block;
+  block.implication = TNorm::kMinimum;
+  for (std::size_t i = 0; i < out_terms.size(); ++i) {
+    Variable in;
+    in.name = "x" + std::to_string(i);
+    in.min = 0;
+    in.max = 1;
+    in.terms.push_back(MakeTerm("on", TermType::kRightShoulder, {0, 1}));
+    s.inputs.push_back(in);
+    Rule r;
+    r.antecedent.variable.index = static_cast<int>(i);
+    r.antecedent.term = 0;
+    Consequent c;
+    c.output = 0;
+    c.term = static_cast<int>(i);
+    r.consequents.push_back(c);
+    block.rules.push_back(r);
+  }
+  s.outputs.push_back(out);
+  s.blocks.push_back(block);
+  Model m;
+  m.source_name = general ? "levels-general" : "levels-closed";
+  m.systems.push_back(s);
+  return m;
+}
+
+// Clip levels of one row: random, some terms off, one term alone, levels at the 1e-6 threshold, at
+// and above a term's height, none firing.
+std::vector<double> RowLevels(std::mt19937_64& rng, int row, const std::vector<Term>& terms) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::size_t n = terms.size();
+  std::vector<double> h(n, 0.0);
+  switch (row % 6) {
+    case 0:  // no rule fires: the default
+      break;
+    case 1:  // one term alone
+      h[rng() % n] = 0.05 + 0.95 * u(rng);
+      break;
+    case 2:  // at or above a term's height, or at the firing threshold
+      for (std::size_t i = 0; i < n; ++i) {
+        const int k = static_cast<int>(rng() % 4);
+        h[i] = k == 0 ? terms[i].height : k == 1 ? 1.0 : k == 2 ? 1e-6 : 1.5e-6;
+      }
+      break;
+    default:
+      for (std::size_t i = 0; i < n; ++i) h[i] = u(rng) < 0.3 ? 0.0 : u(rng);
+  }
+  return h;
+}
+
+TEST(EvalClosedCentroid, EqualsTheGeneralIntervalWalk) {
+  std::mt19937_64 rng(20261222);
+  int compared = 0, closed_programs = 0;
+  for (int config = 0; config < 200; ++config) {
+    const double lo = -2.0 + 4.0 * std::uniform_real_distribution<double>(0, 1)(rng);
+    const double hi = lo + 0.5 + 20.0 * std::uniform_real_distribution<double>(0, 1)(rng);
+    const int n = 1 + static_cast<int>(rng() % 6);
+    const std::vector<Term> terms = RandomTerms(rng, n, lo, hi);
+    CompileResult closed = Compile(LevelModel(terms, lo, hi, false));
+    CompileResult general = Compile(LevelModel(terms, lo, hi, true));
+    ASSERT_TRUE(closed.ok && general.ok) << FormatAll(closed.diagnostics);
+    ASSERT_FALSE(general.program.data().level_centroids[0].ok);
+    // Every such system takes the closed form, unless the range leaves out every term.
+    const bool in_range = !closed.program.data().pieces.empty();
+    ASSERT_EQ(closed.program.data().level_centroids[0].ok, in_range) << "config " << config;
+    closed_programs += in_range;
+    Scratch sc(closed.program), sg(general.program);
+    const int rows = 60;
+    std::vector<double> in(static_cast<std::size_t>(rows) * n), single(rows);
+    for (int row = 0; row < rows; ++row) {
+      const std::vector<double> h = RowLevels(rng, row, terms);
+      std::copy(h.begin(), h.end(), in.begin() + static_cast<std::ptrdiff_t>(row) * n);
+      // The general program has the same inputs: the unused terms read none.
+      double y_closed = 0, y_general = 0;
+      Evaluate(closed.program, h.data(), &y_closed, sc);
+      Evaluate(general.program, h.data(), &y_general, sg);
+      single[row] = y_closed;
+      if (std::isnan(y_general)) {
+        EXPECT_TRUE(std::isnan(y_closed)) << "config " << config << " row " << row;
+      } else {
+        // Both integrate the same linear pieces exactly and differ by rounding only. The general
+        // walk places a clip kink at x0 + (h - y0) / slope, rounded relative to x rather than to
+        // h, so near the 1e-6 firing threshold its own error grows as 1 / h (two such rows checked
+        // in exact rational arithmetic: the closed form was off by 8e-16 and 0, the walk by
+        // 2.6e-11 and 2.1e-10); the closed form integrates over levels and has no such term.
+        double h_min = 1.0;
+        for (const double x : h) h_min = x >= 1e-6 ? std::min(h_min, x) : h_min;
+        const double tolerance = 1e-12 * std::max(1.0, hi - lo) * std::max(1.0, 1e-3 / h_min);
+        EXPECT_NEAR(y_closed, y_general, tolerance) << "config " << config << " row " << row;
+      }
+      if (row % 6 == 0) {
+        EXPECT_EQ(y_closed, -7.5);  // nothing fired: the default
+      }
+      ++compared;
+    }
+    // The lanes (8 rows side by side) give the bits of one row at a time.
+    ASSERT_TRUE(closed.program.data().lanes);
+    std::vector<double> batch(rows);
+    Scratch sb(closed.program);
+    EvaluateBatch(closed.program, in.data(), rows, batch.data(), sb);
+    for (int row = 0; row < rows; ++row) {
+      ASSERT_TRUE(SameBits(batch[row], single[row]))
+          << "config " << config << " row " << row << ": " << batch[row] << " vs " << single[row];
+    }
+  }
+  EXPECT_GE(closed_programs, 180);
+  EXPECT_EQ(compared, 200 * 60);
+}
+
+// Three terms over one point: the closed form does not take it (it would need the triple
+// overlap), and the general walk gives the centroid.
+TEST(EvalClosedCentroid, ThreeOverlappingTermsTakeTheGeneralWalk) {
+  const std::vector<Term> terms{MakeTerm("a", TermType::kTriangle, {0, 2, 4}),
+                                MakeTerm("b", TermType::kTriangle, {1, 3, 5}),
+                                MakeTerm("c", TermType::kTriangle, {2, 4, 6})};
+  CompileResult r = Compile(LevelModel(terms, 0, 6, false));
+  ASSERT_TRUE(r.ok);
+  EXPECT_FALSE(r.program.data().level_centroids[0].ok);
+  // All at level 1: a and c mirror each other about 3 and b is symmetric about it, so the set is.
+  Scratch s(r.program);
+  const double h[3] = {1, 1, 1};
+  double y = 0;
+  Evaluate(r.program, h, &y, s);
+  EXPECT_NEAR(y, 3.0, 1e-12);
+}
+
+// Hand-computed: triangle 0 0 10 (falling) clipped at 0.5 alone, and with a rectangle 8 10 at
+// level 0.25 overlapping it on [8, 10].
+TEST(EvalClosedCentroid, HandComputedTriangleAndRectangle) {
+  const std::vector<Term> terms{MakeTerm("t", TermType::kTriangle, {0, 0, 10}),
+                                MakeTerm("r", TermType::kRectangle, {8, 10})};
+  CompileResult r = Compile(LevelModel(terms, 0, 10, false));
+  ASSERT_TRUE(r.ok);
+  ASSERT_TRUE(r.program.data().level_centroids[0].ok);
+  Scratch s(r.program);
+  double y = 0;
+  const double only_triangle[2] = {0.5, 0};
+  Evaluate(r.program, only_triangle, &y, s);
+  EXPECT_NEAR(y, 35.0 / 9.0, 1e-12);  // as ExactOnAClippedFallingTriangle
+  // Triangle at 0.5: plateau 0..5 (area 2.5, moment 6.25), ramp 5..10 (area 1.25, moment
+  // 1.25 * (5 + 5/3)); the rectangle at 0.25 on 8..10 lies above the triangle (0.2 .. 0) there:
+  // max adds (0.25 - (10 - x)/10) over 8..10, area 0.5 - 0.2 = 0.3, moment
+  // integral_8^10 (0.25 - 1 + x/10) x dx = -0.75 * 18 + (1000 - 512) / 30.
+  const double both[2] = {0.5, 0.25};
+  Evaluate(r.program, both, &y, s);
+  const double area = 2.5 + 1.25 + 0.3;
+  const double moment = 6.25 + 1.25 * (5 + 5.0 / 3.0) + (-0.75 * 18 + 488.0 / 30.0);
+  EXPECT_NEAR(y, moment / area, 1e-12);
+}
+
+}  // namespace
+}  // namespace terrafis::fis
