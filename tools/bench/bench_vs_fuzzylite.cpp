@@ -281,15 +281,22 @@ int main(int argc, char** argv) {
       return it == recorder.rates.end() ? 0.0 : it->second;
     };
     const double ours = rate("terrafis/res100/"), theirs = rate("fuzzylite/res100/");
-    if (ours == 0 || theirs == 0) continue;  // filtered out
-    const double ratio = ours / theirs;
-    const double target = c.kind == "mamdani" ? 5 : 3;
-    const bool ok = ratio >= target;
-    missed += !ok;
-    std::printf("%-52s %-7s %12.0f %12.0f %6.1fx %5s %12.0f", c.name.c_str(), c.kind.c_str(), ours,
-                theirs, ratio, ok ? "ok" : "MISS", rate("terrafis-batch/res100/"));
     const double exact = rate("terrafis/exact/"), file = rate("fuzzylite/file/");
-    if (c.exact && exact > 0 && file > 0) {
+    const bool has_res100 = ours > 0 && theirs > 0;
+    const bool has_exact = c.exact && exact > 0 && file > 0;
+    if (!has_res100 && !has_exact) continue;  // filtered out
+    if (has_res100) {
+      const double ratio = ours / theirs;
+      const double target = c.kind == "mamdani" ? 5 : 3;
+      const bool ok = ratio >= target;
+      missed += !ok;
+      std::printf("%-52s %-7s %12.0f %12.0f %6.1fx %5s %12.0f", c.name.c_str(), c.kind.c_str(),
+                  ours, theirs, ratio, ok ? "ok" : "MISS", rate("terrafis-batch/res100/"));
+    } else {  // --benchmark_filter left out the res100 runs
+      std::printf("%-52s %-7s %12s %12s %7s %5s %12s", c.name.c_str(), c.kind.c_str(), "-", "-",
+                  "-", "-", "-");
+    }
+    if (has_exact) {
       const bool exact_ok = exact / file >= 30;
       missed += !exact_ok;
       std::printf("  %12.0f %12.0f %6.1fx %5s %12.0f", exact, file, exact / file,
