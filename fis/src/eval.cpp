@@ -170,7 +170,7 @@ inline double TrapezoidDegree(double a, double b, double c, double d, double hei
 // Whole vectors: the table and the scratch degrees are padded (kTrapezoidPad), so the degrees
 // past `end` are computed too, into the degrees of later systems (which compute theirs before
 // reading them) or into the padding.
-__attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
+__attribute__((always_inline)) inline void TrapezoidDegreesLoop(
     const double* __restrict a, const double* __restrict b, const double* __restrict c,
     const double* __restrict d, const double* __restrict height, const double* __restrict triangle,
     const std::int32_t* __restrict slot, const double* __restrict values, double* __restrict mu,
@@ -179,6 +179,13 @@ __attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
   for (int i = 0; i < n; ++i) {
     mu[i] = TrapezoidDegree(a[i], b[i], c[i], d[i], height[i], triangle[i], values[slot[i]]);
   }
+}
+__attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
+    const double* __restrict a, const double* __restrict b, const double* __restrict c,
+    const double* __restrict d, const double* __restrict height, const double* __restrict triangle,
+    const std::int32_t* __restrict slot, const double* __restrict values, double* __restrict mu,
+    int n) {
+  TrapezoidDegreesLoop(a, b, c, d, height, triangle, slot, values, mu, n);
 }
 inline void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const double* values,
                              double* mu) {
@@ -1197,7 +1204,7 @@ __attribute__((target_clones("avx2", "default"))) void RunLanes(const ProgramDat
 // that fire (or 0). Returns whether any level is above 0, i.e. whether any rule fired. A NaN
 // degree (from a NaN input) may count here where Run()'s rule-by-rule loop ignores it; the outputs
 // that read it are NaN by the NaN rule either way.
-__attribute__((target_clones("avx2", "default"))) bool PlainLevels(
+__attribute__((always_inline)) inline bool PlainLevelsLoop(
     const CPlainRule* __restrict rules, const std::int32_t* __restrict term_begin, int t_begin,
     int t_end, const double* __restrict mu, double* __restrict act) {
   bool any = false;
@@ -1213,6 +1220,68 @@ __attribute__((target_clones("avx2", "default"))) bool PlainLevels(
     any |= level > 0.0;
   }
   return any;
+}
+__attribute__((target_clones("avx2", "default"))) bool PlainLevels(
+    const CPlainRule* __restrict rules, const std::int32_t* __restrict term_begin, int t_begin,
+    int t_end, const double* __restrict mu, double* __restrict act) {
+  return PlainLevelsLoop(rules, term_begin, t_begin, t_end, mu, act);
+}
+
+// One row of a ProgramData::plain_row program: what Run() does for it (the same inline steps in
+// the same order, so the same bits, and those of the lanes), in one function, without Run()'s
+// dispatch on rule, term, defuzzifier and output kinds, which such programs never take.
+__attribute__((target_clones("avx2", "default"))) void RunPlainRow(const ProgramData& pd,
+                                                                   void* scratch,
+                                                                   const double* inputs,
+                                                                   double* outputs, State* state) {
+  char* base = static_cast<char*>(scratch);
+  double* __restrict values = reinterpret_cast<double*>(base + pd.off_values);
+  double* __restrict mu = reinterpret_cast<double*>(base + pd.off_mu);
+  double* __restrict act = reinterpret_cast<double*>(base + pd.off_act);
+  std::int32_t* __restrict fired = reinterpret_cast<std::int32_t*>(base + pd.off_fired);
+  const std::size_t num_inputs = pd.inputs.size();
+  const std::size_t num_outputs = pd.outputs.size();
+  for (std::size_t i = 0; i < num_inputs; ++i) values[i] = inputs[i];
+  for (std::size_t o = 0; o < num_outputs; ++o) values[num_inputs + o] = kNaN;
+  double* previous = state ? state->previous().data() : nullptr;
+  const TrapezoidTable& tt = pd.trapezoids;
+  for (const CSystem& sys : pd.systems) {
+    for (int i = sys.input_begin; i < sys.input_end; ++i) {
+      const CInput& in = pd.system_inputs[i];
+      const double x = values[in.source_slot];
+      values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
+    }
+    const int b = sys.mu_begin;
+    TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
+                         tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, values,
+                         mu + b, sys.mu_end - b);
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      fired[o] = PlainLevelsLoop(pd.plain_by_term.data(), pd.plain_term_begin.data(), co.term_begin,
+                                 co.term_end, mu, act);
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      bool nan_input = false;
+      for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(values[pd.deps[d]]);
+      double value = kNaN;
+      if (!nan_input) {
+        if (fired[o]) {
+          double area, moment;
+          LevelCentroidSums(pd.level_centroids[o], act + co.term_begin, &area, &moment);
+          value = LevelCentroidValue(co.min, area, moment);
+        }
+        if (IsNaN(value)) {
+          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
+                                                                        : co.default_value;
+        }
+        if (co.clamp) value = FlBound(value, co.min, co.max);
+        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+      }
+      values[co.slot] = value;
+      outputs[o] = value;
+    }
+  }
 }
 
 struct NoRecorder {
@@ -1412,6 +1481,10 @@ double AggregatedMembership(const ProgramData& pd, int output, const void* scrat
 
 void Evaluate(const Program& program, const double* inputs, double* outputs, Scratch& scratch,
               State* state) noexcept {
+  if (program.data().plain_row) {
+    detail::RunPlainRow(program.data(), scratch.data(), inputs, outputs, state);
+    return;
+  }
   detail::NoRecorder recorder;
   const detail::View v = detail::MakeView(program.data(), scratch.data());
   detail::Run(program.data(), v, inputs, outputs, state, recorder);

@@ -244,6 +244,9 @@ struct ProgramData {
   // of a merged output with at most two pieces per interval: rows can be evaluated kLanes at a
   // time, in lockstep (the same operations per row, so results equal a row-by-row evaluation).
   bool lanes = false;
+  // lanes, and every output has its closed-form centroid (LevelCentroid): Evaluate() runs one
+  // row through one function made for that form (RunPlainRow in eval.cpp).
+  bool plain_row = false;
 
   std::size_t num_slots = 0;
   int max_stack = 1;

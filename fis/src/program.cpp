@@ -388,11 +388,13 @@ LevelCentroid BuildLevelCentroid(const ProgramData& pd, const COutput& co) {
   return lc;
 }
 
-// Built by the compiler and refreshed with the intervals.
+// Built by the compiler and refreshed with the intervals (after LanesApply()).
 void BuildLevelCentroids(ProgramData& pd) {
   pd.level_centroids.assign(pd.out.size(), LevelCentroid{});
+  pd.plain_row = pd.lanes;
   for (std::size_t o = 0; o < pd.out.size(); ++o) {
     if (LevelCentroidApplies(pd.out[o])) pd.level_centroids[o] = BuildLevelCentroid(pd, pd.out[o]);
+    pd.plain_row &= pd.level_centroids[o].ok;
   }
 }
 

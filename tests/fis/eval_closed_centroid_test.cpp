@@ -15,12 +15,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "../../fis/src/eval_program.h"
 #include "terrafis/fis/program.h"
+#include "terrafis/fis/rules.h"
 
 namespace terrafis::fis {
 namespace {
@@ -191,8 +193,10 @@ TEST(EvalClosedCentroid, EqualsTheGeneralIntervalWalk) {
       }
       ++compared;
     }
-    // The lanes (8 rows side by side) give the bits of one row at a time.
+    // The lanes (8 rows side by side) give the bits of one row at a time, which here runs
+    // through RunPlainRow (ProgramData::plain_row).
     ASSERT_TRUE(closed.program.data().lanes);
+    ASSERT_TRUE(closed.program.data().plain_row);
     std::vector<double> batch(rows);
     Scratch sb(closed.program);
     EvaluateBatch(closed.program, in.data(), rows, batch.data(), sb);
@@ -244,6 +248,58 @@ TEST(EvalClosedCentroid, HandComputedTriangleAndRectangle) {
   const double area = 2.5 + 1.25 + 0.3;
   const double moment = 6.25 + 1.25 * (5 + 5.0 / 3.0) + (-0.75 * 18 + 488.0 / 30.0);
   EXPECT_NEAR(y, moment / area, 1e-12);
+}
+
+// Evaluate() of a plain_row program (RunPlainRow) gives the bits of the general Run(), which
+// Explain() takes: on the shipped traversability files and on a system whose output keeps its
+// previous value and clamps, at random, out-of-range, infinite and NaN inputs, carrying State.
+TEST(EvalClosedCentroid, PlainRowEqualsTheGeneralRun) {
+  const std::string kept =
+      "system s {\n  defuzzifier centroid exact\n"
+      "  input a [0, 4] {\n    term lo triangle 0 1 2\n    term hi right_shoulder 1.5 3\n  }\n"
+      "  input b [0, 1] {\n    term on trapezoid 0.2 0.4 0.6 0.8 height 0.9\n  }\n"
+      "  output y [0, 2] {\n    clamp\n    term p rectangle -1 0.8\n"
+      "    term q trapezoid 0.6 1 1.2 2.5 height 0.6\n    default previous or 2.5\n  }\n"
+      "  output z [0, 2] {\n    clamp\n    term r triangle 0 1 2\n    default 2.5\n  }\n"
+      "  rules {\n    if a is lo and b is on then y is p\n    if a is hi then y is q with 0.8\n"
+      "    if b is on then z is r\n  }\n}\n";
+  std::vector<Model> models;
+  for (const char* file : {"traversability_table2.rules", "traversability.rules"}) {
+    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
+    ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+    models.push_back(f.model());
+  }
+  const RulesFile f = ParseRules(kept, "kept.rules");
+  ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+  models.push_back(f.model());
+  std::mt19937_64 rng(5);
+  for (const Model& model : models) {
+    CompileResult r = Compile(model);
+    ASSERT_TRUE(r.ok);
+    const Program& p = r.program;
+    ASSERT_TRUE(p.data().plain_row) << model.source_name;
+    const std::size_t ni = p.num_inputs(), no = p.num_outputs();
+    Scratch scratch(p);
+    State fast_state(p), general_state(p);
+    std::vector<double> in(ni), out(no);
+    for (int row = 0; row < 400; ++row) {
+      for (std::size_t i = 0; i < ni; ++i) {
+        const VariableInfo& v = p.inputs()[i];
+        const int k = static_cast<int>(rng() % 10);
+        in[i] = k == 0   ? std::nan("")
+                : k == 1 ? -std::numeric_limits<double>::infinity()
+                : k == 2 ? v.max + 1.0
+                         : std::uniform_real_distribution<double>(v.min, v.max)(rng);
+      }
+      Evaluate(p, in.data(), out.data(), scratch, &fast_state);
+      const Explanation e = Explain(p, in.data(), &general_state);
+      for (std::size_t o = 0; o < no; ++o) {
+        ASSERT_TRUE(SameBits(out[o], e.outputs[o].value))
+            << model.source_name << " row " << row << " output " << o << ": " << out[o] << " vs "
+            << e.outputs[o].value;
+      }
+    }
+  }
 }
 
 }  // namespace
