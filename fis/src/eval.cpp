@@ -77,6 +77,9 @@ inline double TermValue(const ProgramData& pd, const CTerm& t, double x, const V
     case TermType::kTrapezoid:
       if (IsNaN(x)) return kNaN;
       return t.height * TrapezoidShape(p[0], p[1], p[2], p[3], x);
+    case TermType::kRamp:  // inline: hybrid/ObstacleAvoidance reads ramps on every row
+      if (IsNaN(x)) return kNaN;
+      return RampShape(p[0], p[1], t.height, x);
     case TermType::kConstant:
       return p[0];
     case TermType::kLinear: {
@@ -1042,6 +1045,16 @@ double DefuzzifyWeighted(const ProgramData& pd, const COutput& co, const View& v
   const int count = v.count[output_index];
   const Firing* firings = v.firings + co.firing_offset;
   double sum = 0.0, weights = 0.0;
+  if (co.constant_terms) {  // the usual Takagi-Sugeno output: z is the constant (as TermValue)
+    for (int f = 0; f < count; ++f) {
+      const double w = firings[f].degree;
+      const double z =
+          pd.params[pd.terms[pd.out_terms[co.term_begin + firings[f].local_term]].param_offset];
+      sum += w * z;
+      weights += w;
+    }
+    return co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
+  }
   for (int f = 0; f < count; ++f) {
     const double w = firings[f].degree;
     const CTerm& term = pd.terms[pd.out_terms[co.term_begin + firings[f].local_term]];
@@ -1241,7 +1254,11 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainRow(const Program
   std::int32_t* __restrict fired = reinterpret_cast<std::int32_t*>(base + pd.off_fired);
   const std::size_t num_inputs = pd.inputs.size();
   const std::size_t num_outputs = pd.outputs.size();
-  for (std::size_t i = 0; i < num_inputs; ++i) values[i] = inputs[i];
+  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
   for (std::size_t o = 0; o < num_outputs; ++o) values[num_inputs + o] = kNaN;
   double* previous = state ? state->previous().data() : nullptr;
   const TrapezoidTable& tt = pd.trapezoids;
@@ -1263,7 +1280,9 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainRow(const Program
     for (int o = sys.output_begin; o < sys.output_end; ++o) {
       const COutput& co = pd.out[o];
       bool nan_input = false;
-      for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(values[pd.deps[d]]);
+      if (any_nan_input || !co.external_deps) {
+        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(values[pd.deps[d]]);
+      }
       double value = kNaN;
       if (!nan_input) {
         if (fired[o]) {
@@ -1299,7 +1318,11 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
          Recorder& recorder) noexcept {
   const std::size_t num_inputs = pd.inputs.size();
   const std::size_t num_outputs = pd.outputs.size();
-  for (std::size_t i = 0; i < num_inputs; ++i) v.values[i] = inputs[i];
+  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    v.values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
   for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
   double* previous = state ? state->previous().data() : nullptr;
   const CTerm* terms = pd.terms.data();
@@ -1325,10 +1348,11 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
                                  co.term_end, v.mu, v.act);
         v.count[o] = 0;
       }
-    } else {
+    } else if (sys.output_end > sys.output_begin) {
+      // A system's output terms are contiguous: one fill rather than one per output.
+      std::fill(v.act + pd.out[sys.output_begin].term_begin,
+                v.act + pd.out[sys.output_end - 1].term_end, 0.0);
       for (int o = sys.output_begin; o < sys.output_end; ++o) {
-        const COutput& co = pd.out[o];
-        for (int t = co.term_begin; t < co.term_end; ++t) v.act[t] = 0.0;
         v.fired[o] = 0;
         v.count[o] = 0;
       }
@@ -1424,7 +1448,9 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       const COutput& co = pd.out[o];
       double value;
       bool nan_input = false;
-      for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
+      if (any_nan_input || !co.external_deps) {
+        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
+      }
       if (!co.enabled) {
         value = kNaN;
       } else if (nan_input) {

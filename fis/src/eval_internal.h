@@ -131,6 +131,19 @@ inline double TrapezoidShape(double a, double b, double c, double d, double x) {
   return 0.0;
 }
 
+// fuzzylite's Ramp::membership times the height, for x not NaN.
+inline double RampShape(double start, double end, double h, double x) {
+  if (IsEq(start, end)) return h * 0.0;
+  if (IsLt(start, end)) {
+    if (IsLE(x, start)) return h * 0.0;
+    if (IsGE(x, end)) return h * 1.0;
+    return h * (x - start) / (end - start);
+  }
+  if (IsGE(x, start)) return h * 0.0;
+  if (IsLE(x, end)) return h * 1.0;
+  return h * (start - x) / (start - end);
+}
+
 // Membership of a shape term (every type except Constant, Linear and Function, which need the
 // evaluation context) at x, parameters p[0..n). NaN in, NaN out. Parameter counts are checked by
 // the compiler; Membership() checks them itself.

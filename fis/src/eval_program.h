@@ -176,7 +176,8 @@ struct COutput {
   DefuzzifierType defuzzifier = DefuzzifierType::kCentroid;
   int resolution = 100;
   bool weighted = false;
-  bool tsukamoto = false;  // weighted: use Term::tsukamoto rather than the term's value
+  bool tsukamoto = false;       // weighted: use Term::tsukamoto rather than the term's value
+  bool constant_terms = false;  // weighted, every term a Constant: z is its value
   SNorm aggregation = SNorm::kMaximum;
   // Max aggregation with one min/prod implication: the rules of each term merge exactly into one
   // clip level (act[term]), so aggregation needs no per-firing list.
@@ -185,9 +186,10 @@ struct COutput {
   bool dynamic_terms = false;  // some term depends on the inputs (Linear/Function): no table
   std::int32_t term_begin = 0, term_end = 0;  // global output-term range (act[] and out_terms)
   std::int32_t firing_offset = 0, firing_capacity = 0;
-  std::int32_t dep_begin = 0, dep_end = 0;            // value slots whose NaN makes this output NaN
-  std::int32_t table_offset = 0;                      // sampled: terms x resolution memberships
-  std::int32_t sample_offset = 0;                     // sampled: the resolution sample positions
+  std::int32_t dep_begin = 0, dep_end = 0;  // value slots whose NaN makes this output NaN
+  bool external_deps = false;      // every dep is an external input's slot (read unchanged)
+  std::int32_t table_offset = 0;   // sampled: terms x resolution memberships
+  std::int32_t sample_offset = 0;  // sampled: the resolution sample positions
   std::int32_t interval_begin = 0, interval_end = 0;  // exact: static intervals
   std::int32_t polyline_capacity = 0;                 // exact: points of the aggregated set
 };

@@ -952,6 +952,19 @@ class Compiler {
     co.dep_begin = static_cast<int>(pd_->deps.size());
     pd_->deps.insert(pd_->deps.end(), deps.begin(), deps.end());
     co.dep_end = static_cast<int>(pd_->deps.size());
+    // A system input's slot copies (or clamps) its source, so it is NaN exactly when its source
+    // is; a source that is an external input makes the dep external.
+    co.external_deps = true;
+    for (int d = co.dep_begin; d < co.dep_end; ++d) {
+      const int slot = pd_->deps[d];
+      bool external = slot >= 0 && slot < static_cast<int>(pd_->inputs.size());
+      for (const CInput& in : pd_->system_inputs) {
+        if (in.local_slot == slot && in.source_slot >= 0 &&
+            in.source_slot < static_cast<int>(pd_->inputs.size()))
+          external = true;
+      }
+      co.external_deps &= external;
+    }
 
     const DefuzzifierType type = var.defuzzifier.type;
     co.weighted =
@@ -967,6 +980,8 @@ class Compiler {
         }
       }
       co.tsukamoto = wt == WeightedType::kTsukamoto;
+      co.constant_terms = !var.terms.empty();
+      for (const Term& t : var.terms) co.constant_terms &= t.type == TermType::kConstant;
     } else {
       if (firing_count > 0 && implications.count(TNorm::kNone)) {
         Error(var.pos, "output '" + var.name + "' is defuzzified by " + ToString(type) +

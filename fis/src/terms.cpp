@@ -148,18 +148,8 @@ double ShapeMembership(TermType type, const double* p, std::size_t n, double h, 
       return h * SShape(p[0], p[1], x);
     case TermType::kZShape:
       return h * ZShape(p[0], p[1], x);
-    case TermType::kRamp: {
-      const double start = p[0], end = p[1];
-      if (IsEq(start, end)) return h * 0.0;
-      if (IsLt(start, end)) {
-        if (IsLE(x, start)) return h * 0.0;
-        if (IsGE(x, end)) return h * 1.0;
-        return h * (x - start) / (end - start);
-      }
-      if (IsGE(x, start)) return h * 0.0;
-      if (IsLE(x, end)) return h * 1.0;
-      return h * (start - x) / (start - end);
-    }
+    case TermType::kRamp:
+      return RampShape(p[0], p[1], h, x);
     case TermType::kCosine: {
       const double center = p[0], width = p[1];
       if (IsLt(x, center - 0.5 * width) || IsGt(x, center + 0.5 * width)) return h * 0.0;
