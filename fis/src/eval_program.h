@@ -154,16 +154,14 @@ inline constexpr int kRowCentroidPad = 4;
 // t = clamp(min(h_a, h_b) - y0, 0, span),
 //   area t (w0 + t w1) and moment (about the output's minimum) t (m0 + t (m1 + t m2)),
 // pairs with the sign folded into the coefficients. An inactive term (h = 0) adds exact zeros.
-// No branch depends on the row, so one row computes its segments side by side and the lanes the
-// same segments row by row, with the same bits. Derived from the intervals (rebuilt with them).
+// No branch depends on the row; one row and the lanes add the same segments in the same order,
+// with the same bits. Derived from the intervals (rebuilt with them).
 struct LevelCentroid {
   bool ok = false;
-  int count = 0;  // segments; the arrays are padded to a multiple of kLevelPad with zero spans
+  int count = 0;                             // segments
   std::vector<std::int32_t> term_a, term_b;  // local terms
   std::vector<double> y0, span, w0, w1, m0, m1, m2;
 };
-inline constexpr int kLevelPad = 4;
-inline constexpr int kLevelMax = 256;  // at most this many (padded) segments (stack buffers)
 
 struct COutput {
   std::int32_t system = 0;

@@ -379,11 +379,7 @@ LevelCentroid BuildLevelCentroid(const ProgramData& pd, const COutput& co) {
     if (!AppendLevelSegments(g, -1.0, pair.first, pair.second, lc)) return LevelCentroid{};
   }
   lc.count = static_cast<int>(lc.y0.size());
-  const std::size_t padded =
-      (lc.y0.size() + kLevelPad - 1) / kLevelPad * kLevelPad;  // zero spans add zeros
-  for (auto* v : {&lc.y0, &lc.span, &lc.w0, &lc.w1, &lc.m0, &lc.m1, &lc.m2}) v->resize(padded);
-  for (auto* v : {&lc.term_a, &lc.term_b}) v->resize(padded);
-  if (lc.count == 0 || padded > static_cast<std::size_t>(kLevelMax)) return LevelCentroid{};
+  if (lc.count == 0) return LevelCentroid{};
   lc.ok = true;
   return lc;
 }
