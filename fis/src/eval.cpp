@@ -1222,12 +1222,27 @@ __attribute__((always_inline)) inline bool PlainLevelsLoop(
     int t_end, const double* __restrict mu, double* __restrict act) {
   bool any = false;
   for (int t = t_begin; t < t_end; ++t) {
+#if defined(__SSE2__)
+    // The same operations as below (minsd is a < b ? a : b, maxsd SelectMax()), kept in vector
+    // registers from the loads on: scalars would be moved in and out of them (zeroing the upper
+    // lane) around each max, four instructions more per rule.
+    __m128d mv = _mm_setzero_pd();
+    for (int r = term_begin[t]; r < term_begin[t + 1]; ++r) {
+      const CPlainRule& rule = rules[r];
+      const __m128d x =
+          _mm_mul_sd(_mm_min_sd(_mm_load_sd(mu + rule.mu_a), _mm_load_sd(mu + rule.mu_b)),
+                     _mm_load_sd(&rule.weight));
+      mv = _mm_max_sd(x, mv);
+    }
+    const double m = _mm_cvtsd_f64(mv);
+#else
     double m = 0.0;
     for (int r = term_begin[t]; r < term_begin[t + 1]; ++r) {
       const CPlainRule& rule = rules[r];
       const double ma = mu[rule.mu_a], mb = mu[rule.mu_b];
       m = SelectMax(rule.weight * (ma < mb ? ma : mb), m);
     }
+#endif
     const double level = KeepIfAtLeast(m, kMachEps);
     act[t] = level;
     any |= level > 0.0;

@@ -132,15 +132,19 @@ inline double TrapezoidShape(double a, double b, double c, double d, double x) {
 }
 
 // fuzzylite's Ramp::membership times the height, for x not NaN.
+// For x not NaN, IsLE(x, s) is x == s || x - s < 1e-6 (|x - s| < 1e-6 or x < s: a difference has
+// the sign of x - s, and is NaN only for equal infinities, which x == s takes), and IsGE(x, e) is
+// x == e || e - x < 1e-6; past IsEq(start, end), IsLt(start, end) is start < end. Written so, the
+// comparisons cost half the instructions (hybrid/ObstacleAvoidance reads two ramps every row).
 inline double RampShape(double start, double end, double h, double x) {
   if (IsEq(start, end)) return h * 0.0;
-  if (IsLt(start, end)) {
-    if (IsLE(x, start)) return h * 0.0;
-    if (IsGE(x, end)) return h * 1.0;
+  if (start < end) {
+    if (x == start || x - start < kMachEps) return h * 0.0;  // IsLE(x, start)
+    if (x == end || end - x < kMachEps) return h * 1.0;      // IsGE(x, end)
     return h * (x - start) / (end - start);
   }
-  if (IsGE(x, start)) return h * 0.0;
-  if (IsLE(x, end)) return h * 1.0;
+  if (x == start || start - x < kMachEps) return h * 0.0;  // IsGE(x, start)
+  if (x == end || x - end < kMachEps) return h * 1.0;      // IsLE(x, end)
   return h * (start - x) / (start - end);
 }
 
