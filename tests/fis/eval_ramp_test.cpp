@@ -59,11 +59,11 @@ TEST(EvalRamp, RewrittenComparisonsGiveTheDefinitionsBits) {
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::pair<double, double>> ends = {
-      {0, 1},     {1, 0},         {0, 0},          {0.3, 0.3 + 5e-7}, {0.3 + 5e-7, 0.3},
-      {0, 1e-6},  {1e-6, 0},      {-2, 3},         {3, -2},           {0, inf},
-      {inf, 0},   {-inf, 0},      {0, -inf},       {-inf, inf},       {inf, -inf},
-      {inf, inf}, {-inf, -inf},   {nan, 0},        {0, nan},          {1e300, -1e300},
-      {5, 5.5},   {1e-300, 2e-300}, {-0.0, 0.0},   {0.0, 2e-6},       {2e-6, 0.0}};
+      {0, 1},     {1, 0},           {0, 0},      {0.3, 0.3 + 5e-7}, {0.3 + 5e-7, 0.3},
+      {0, 1e-6},  {1e-6, 0},        {-2, 3},     {3, -2},           {0, inf},
+      {inf, 0},   {-inf, 0},        {0, -inf},   {-inf, inf},       {inf, -inf},
+      {inf, inf}, {-inf, -inf},     {nan, 0},    {0, nan},          {1e300, -1e300},
+      {5, 5.5},   {1e-300, 2e-300}, {-0.0, 0.0}, {0.0, 2e-6},       {2e-6, 0.0}};
   std::mt19937_64 rng(20261222);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   for (int i = 0; i < 2000; ++i) {
