@@ -77,6 +77,9 @@ inline double TermValue(const ProgramData& pd, const CTerm& t, double x, const V
     case TermType::kTrapezoid:
       if (IsNaN(x)) return kNaN;
       return t.height * TrapezoidShape(p[0], p[1], p[2], p[3], x);
+    case TermType::kRamp:  // inline: hybrid/ObstacleAvoidance reads ramps on every row
+      if (IsNaN(x)) return kNaN;
+      return RampShape(p[0], p[1], t.height, x);
     case TermType::kConstant:
       return p[0];
     case TermType::kLinear: {
@@ -170,7 +173,7 @@ inline double TrapezoidDegree(double a, double b, double c, double d, double hei
 // Whole vectors: the table and the scratch degrees are padded (kTrapezoidPad), so the degrees
 // past `end` are computed too, into the degrees of later systems (which compute theirs before
 // reading them) or into the padding.
-__attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
+__attribute__((always_inline)) inline void TrapezoidDegreesLoop(
     const double* __restrict a, const double* __restrict b, const double* __restrict c,
     const double* __restrict d, const double* __restrict height, const double* __restrict triangle,
     const std::int32_t* __restrict slot, const double* __restrict values, double* __restrict mu,
@@ -179,6 +182,13 @@ __attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
   for (int i = 0; i < n; ++i) {
     mu[i] = TrapezoidDegree(a[i], b[i], c[i], d[i], height[i], triangle[i], values[slot[i]]);
   }
+}
+__attribute__((target_clones("avx2", "default"))) void TrapezoidDegreesOf(
+    const double* __restrict a, const double* __restrict b, const double* __restrict c,
+    const double* __restrict d, const double* __restrict height, const double* __restrict triangle,
+    const std::int32_t* __restrict slot, const double* __restrict values, double* __restrict mu,
+    int n) {
+  TrapezoidDegreesLoop(a, b, c, d, height, triangle, slot, values, mu, n);
 }
 inline void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const double* values,
                              double* mu) {
@@ -893,6 +903,46 @@ __attribute__((target_clones("avx2", "default"))) void RowCentroidScale(
   RowCentroidOf<kScale>(rc, act, origin, area2, moment6);
 }
 
+// ----- the closed-form exact centroid (LevelCentroid, eval_program.h) -----
+
+// What level segment (y0, span, w0, w1, m0, m1, m2) adds at clip level h: t = clamp(h - y0, 0,
+// span), area t (w0 + t w1), moment t (m0 + t (m1 + t m2)). Shared by one row and the lanes.
+inline void LevelSums(double h, double y0, double span, double w0, double w1, double m0, double m1,
+                      double m2, double& area, double& moment) {
+  double t = h - y0;
+  t = t < span ? t : span;
+  t = t > 0.0 ? t : 0.0;
+  area = t * (w0 + t * w1);
+  moment = t * (m0 + t * (m1 + t * m2));
+}
+// The clip level a segment reads: that of its term, or the lower of its pair's.
+inline double LevelOf(double ha, double hb) { return ha < hb ? ha : hb; }
+
+// One row: segment by segment, added in segment order as the lanes add them, so that the bits
+// equal the lanes'. Scalar: an output has a handful of segments (Table 2: five), fewer than the
+// gathers and the padding of a vector loop would cost.
+inline void LevelCentroidSums(const LevelCentroid& lc, const double* act, double* area_out,
+                              double* moment_out) {
+  const std::int32_t* ta = lc.term_a.data();
+  const std::int32_t* tb = lc.term_b.data();
+  const double *y0 = lc.y0.data(), *span = lc.span.data(), *w0 = lc.w0.data(), *w1 = lc.w1.data(),
+               *m0 = lc.m0.data(), *m1 = lc.m1.data(), *m2 = lc.m2.data();
+  double area = 0.0, moment = 0.0;
+  for (int j = 0; j < lc.count; ++j) {
+    double a, m;
+    LevelSums(LevelOf(act[ta[j]], act[tb[j]]), y0[j], span[j], w0[j], w1[j], m0[j], m1[j], m2[j], a,
+              m);
+    area += a;
+    moment += m;
+  }
+  *area_out = area;
+  *moment_out = moment;
+}
+// The centroid from the closed form's sums (one row and the lanes alike).
+inline double LevelCentroidValue(double origin, double area, double moment) {
+  return origin + moment / area;
+}
+
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   const double origin = co.min;  // moments about the range start, for accuracy
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
@@ -900,6 +950,12 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     // rather than per segment (a division per segment is what the integration would wait on).
     double area2 = 0.0, moment6 = 0.0;
     if (co.merged) {
+      const LevelCentroid& lc = pd.level_centroids[&co - pd.out.data()];
+      if (lc.ok) {
+        double area, moment;
+        LevelCentroidSums(lc, v.act + co.term_begin, &area, &moment);
+        return LevelCentroidValue(origin, area, moment);
+      }
       const RowCentroid& rc = pd.row_centroids[&co - pd.out.data()];
       if (rc.ok && co.merged_implication == TNorm::kMinimum)
         RowCentroidClip(rc, v.act + co.term_begin, origin, &area2, &moment6);
@@ -989,6 +1045,16 @@ double DefuzzifyWeighted(const ProgramData& pd, const COutput& co, const View& v
   const int count = v.count[output_index];
   const Firing* firings = v.firings + co.firing_offset;
   double sum = 0.0, weights = 0.0;
+  if (co.constant_terms) {  // the usual Takagi-Sugeno output: z is the constant (as TermValue)
+    for (int f = 0; f < count; ++f) {
+      const double w = firings[f].degree;
+      const double z =
+          pd.params[pd.terms[pd.out_terms[co.term_begin + firings[f].local_term]].param_offset];
+      sum += w * z;
+      weights += w;
+    }
+    return co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
+  }
   for (int f = 0; f < count; ++f) {
     const double w = firings[f].degree;
     const CTerm& term = pd.terms[pd.out_terms[co.term_begin + firings[f].local_term]];
@@ -1024,8 +1090,26 @@ template <int kImpl>
 __attribute__((always_inline)) inline void LanesCentroid(const ProgramData& pd, const COutput& co,
                                                          const Lanes& l, double* result) {
   const double origin = co.min;
-  double area2[kLanes] = {}, moment6[kLanes] = {};
   const double* act = l.act + static_cast<std::size_t>(co.term_begin) * kLanes;
+  const LevelCentroid& lc = pd.level_centroids[&co - pd.out.data()];
+  if (lc.ok) {
+    double area[kLanes] = {}, moment[kLanes] = {};
+    for (int j = 0; j < lc.count; ++j) {
+      const double* ha = act + lc.term_a[j] * kLanes;
+      const double* hb = act + lc.term_b[j] * kLanes;
+      const double y0 = lc.y0[j], span = lc.span[j], w0 = lc.w0[j], w1 = lc.w1[j], m0 = lc.m0[j],
+                   m1 = lc.m1[j], m2 = lc.m2[j];
+      for (int r = 0; r < kLanes; ++r) {
+        double a, m;
+        LevelSums(LevelOf(ha[r], hb[r]), y0, span, w0, w1, m0, m1, m2, a, m);
+        area[r] += a;
+        moment[r] += m;
+      }
+    }
+    for (int r = 0; r < kLanes; ++r) result[r] = LevelCentroidValue(origin, area[r], moment[r]);
+    return;
+  }
+  double area2[kLanes] = {}, moment6[kLanes] = {};
   for (int k = co.interval_begin; k < co.interval_end; ++k) {
     const CInterval& in = pd.intervals[k];
     const int count = in.piece_end - in.piece_begin;
@@ -1133,22 +1217,105 @@ __attribute__((target_clones("avx2", "default"))) void RunLanes(const ProgramDat
 // that fire (or 0). Returns whether any level is above 0, i.e. whether any rule fired. A NaN
 // degree (from a NaN input) may count here where Run()'s rule-by-rule loop ignores it; the outputs
 // that read it are NaN by the NaN rule either way.
-__attribute__((target_clones("avx2", "default"))) bool PlainLevels(
+__attribute__((always_inline)) inline bool PlainLevelsLoop(
     const CPlainRule* __restrict rules, const std::int32_t* __restrict term_begin, int t_begin,
     int t_end, const double* __restrict mu, double* __restrict act) {
   bool any = false;
   for (int t = t_begin; t < t_end; ++t) {
+#if defined(__SSE2__)
+    // The same operations as below (minsd is a < b ? a : b, maxsd SelectMax()), kept in vector
+    // registers from the loads on: scalars would be moved in and out of them (zeroing the upper
+    // lane) around each max, four instructions more per rule.
+    __m128d mv = _mm_setzero_pd();
+    for (int r = term_begin[t]; r < term_begin[t + 1]; ++r) {
+      const CPlainRule& rule = rules[r];
+      const __m128d x =
+          _mm_mul_sd(_mm_min_sd(_mm_load_sd(mu + rule.mu_a), _mm_load_sd(mu + rule.mu_b)),
+                     _mm_load_sd(&rule.weight));
+      mv = _mm_max_sd(x, mv);
+    }
+    const double m = _mm_cvtsd_f64(mv);
+#else
     double m = 0.0;
     for (int r = term_begin[t]; r < term_begin[t + 1]; ++r) {
       const CPlainRule& rule = rules[r];
       const double ma = mu[rule.mu_a], mb = mu[rule.mu_b];
       m = SelectMax(rule.weight * (ma < mb ? ma : mb), m);
     }
+#endif
     const double level = KeepIfAtLeast(m, kMachEps);
     act[t] = level;
     any |= level > 0.0;
   }
   return any;
+}
+__attribute__((target_clones("avx2", "default"))) bool PlainLevels(
+    const CPlainRule* __restrict rules, const std::int32_t* __restrict term_begin, int t_begin,
+    int t_end, const double* __restrict mu, double* __restrict act) {
+  return PlainLevelsLoop(rules, term_begin, t_begin, t_end, mu, act);
+}
+
+// One row of a ProgramData::plain_row program: what Run() does for it (the same inline steps in
+// the same order, so the same bits, and those of the lanes), in one function, without Run()'s
+// dispatch on rule, term, defuzzifier and output kinds, which such programs never take.
+__attribute__((target_clones("avx2", "default"))) void RunPlainRow(const ProgramData& pd,
+                                                                   void* scratch,
+                                                                   const double* inputs,
+                                                                   double* outputs, State* state) {
+  char* base = static_cast<char*>(scratch);
+  double* __restrict values = reinterpret_cast<double*>(base + pd.off_values);
+  double* __restrict mu = reinterpret_cast<double*>(base + pd.off_mu);
+  double* __restrict act = reinterpret_cast<double*>(base + pd.off_act);
+  std::int32_t* __restrict fired = reinterpret_cast<std::int32_t*>(base + pd.off_fired);
+  const std::size_t num_inputs = pd.inputs.size();
+  const std::size_t num_outputs = pd.outputs.size();
+  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
+  for (std::size_t o = 0; o < num_outputs; ++o) values[num_inputs + o] = kNaN;
+  double* previous = state ? state->previous().data() : nullptr;
+  const TrapezoidTable& tt = pd.trapezoids;
+  for (const CSystem& sys : pd.systems) {
+    for (int i = sys.input_begin; i < sys.input_end; ++i) {
+      const CInput& in = pd.system_inputs[i];
+      const double x = values[in.source_slot];
+      values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
+    }
+    const int b = sys.mu_begin;
+    TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
+                         tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, values,
+                         mu + b, sys.mu_end - b);
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      fired[o] = PlainLevelsLoop(pd.plain_by_term.data(), pd.plain_term_begin.data(), co.term_begin,
+                                 co.term_end, mu, act);
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      bool nan_input = false;
+      if (any_nan_input || !co.external_deps) {
+        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(values[pd.deps[d]]);
+      }
+      double value = kNaN;
+      if (!nan_input) {
+        if (fired[o]) {
+          double area, moment;
+          LevelCentroidSums(pd.level_centroids[o], act + co.term_begin, &area, &moment);
+          value = LevelCentroidValue(co.min, area, moment);
+        }
+        if (IsNaN(value)) {
+          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
+                                                                        : co.default_value;
+        }
+        if (co.clamp) value = FlBound(value, co.min, co.max);
+        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+      }
+      values[co.slot] = value;
+      outputs[o] = value;
+    }
+  }
 }
 
 struct NoRecorder {
@@ -1166,7 +1333,11 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
          Recorder& recorder) noexcept {
   const std::size_t num_inputs = pd.inputs.size();
   const std::size_t num_outputs = pd.outputs.size();
-  for (std::size_t i = 0; i < num_inputs; ++i) v.values[i] = inputs[i];
+  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    v.values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
   for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
   double* previous = state ? state->previous().data() : nullptr;
   const CTerm* terms = pd.terms.data();
@@ -1192,10 +1363,11 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
                                  co.term_end, v.mu, v.act);
         v.count[o] = 0;
       }
-    } else {
+    } else if (sys.output_end > sys.output_begin) {
+      // A system's output terms are contiguous: one fill rather than one per output.
+      std::fill(v.act + pd.out[sys.output_begin].term_begin,
+                v.act + pd.out[sys.output_end - 1].term_end, 0.0);
       for (int o = sys.output_begin; o < sys.output_end; ++o) {
-        const COutput& co = pd.out[o];
-        for (int t = co.term_begin; t < co.term_end; ++t) v.act[t] = 0.0;
         v.fired[o] = 0;
         v.count[o] = 0;
       }
@@ -1291,7 +1463,9 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       const COutput& co = pd.out[o];
       double value;
       bool nan_input = false;
-      for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
+      if (any_nan_input || !co.external_deps) {
+        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
+      }
       if (!co.enabled) {
         value = kNaN;
       } else if (nan_input) {
@@ -1348,6 +1522,10 @@ double AggregatedMembership(const ProgramData& pd, int output, const void* scrat
 
 void Evaluate(const Program& program, const double* inputs, double* outputs, Scratch& scratch,
               State* state) noexcept {
+  if (program.data().plain_row) {
+    detail::RunPlainRow(program.data(), scratch.data(), inputs, outputs, state);
+    return;
+  }
   detail::NoRecorder recorder;
   const detail::View v = detail::MakeView(program.data(), scratch.data());
   detail::Run(program.data(), v, inputs, outputs, state, recorder);

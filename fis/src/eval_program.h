@@ -141,6 +141,28 @@ struct RowCentroid {
 inline constexpr int kRowCentroidMax = 64;
 inline constexpr int kRowCentroidPad = 4;
 
+// One row's exact centroid of a merged output with min implication and max aggregation in closed
+// form, where every term is concave on its support (trapezoids, triangles, shoulders, rectangles,
+// ramps, clipped to the range) and at most two terms are above zero at any x. Then
+//   max(a, b) = a + b - min(a, b),
+// so the aggregated area and moment are those of each clipped term min(h_i, mu_i) less those of
+// min(H, g_ij) for every overlapping pair, H = min(h_i, h_j) and g_ij = min(mu_i, mu_j) (concave as
+// well). For a concave f whose level set {f >= y} is [L(y), R(y)], min(H, f) has area
+// integral_0^H (R - L) dy and moment integral_0^H (R^2 - L^2) / 2 dy; L and R are linear in y
+// between the levels of f's knots, so both are short polynomials in H per level segment, fixed at
+// Compile() time. A segment [y0, y0 + span] of a term (term_a == term_b) or of a pair adds, with
+// t = clamp(min(h_a, h_b) - y0, 0, span),
+//   area t (w0 + t w1) and moment (about the output's minimum) t (m0 + t (m1 + t m2)),
+// pairs with the sign folded into the coefficients. An inactive term (h = 0) adds exact zeros.
+// No branch depends on the row; one row and the lanes add the same segments in the same order,
+// with the same bits. Derived from the intervals (rebuilt with them).
+struct LevelCentroid {
+  bool ok = false;
+  int count = 0;                             // segments
+  std::vector<std::int32_t> term_a, term_b;  // local terms
+  std::vector<double> y0, span, w0, w1, m0, m1, m2;
+};
+
 struct COutput {
   std::int32_t system = 0;
   std::int32_t slot = 0;
@@ -152,7 +174,8 @@ struct COutput {
   DefuzzifierType defuzzifier = DefuzzifierType::kCentroid;
   int resolution = 100;
   bool weighted = false;
-  bool tsukamoto = false;  // weighted: use Term::tsukamoto rather than the term's value
+  bool tsukamoto = false;       // weighted: use Term::tsukamoto rather than the term's value
+  bool constant_terms = false;  // weighted, every term a Constant: z is its value
   SNorm aggregation = SNorm::kMaximum;
   // Max aggregation with one min/prod implication: the rules of each term merge exactly into one
   // clip level (act[term]), so aggregation needs no per-firing list.
@@ -161,9 +184,10 @@ struct COutput {
   bool dynamic_terms = false;  // some term depends on the inputs (Linear/Function): no table
   std::int32_t term_begin = 0, term_end = 0;  // global output-term range (act[] and out_terms)
   std::int32_t firing_offset = 0, firing_capacity = 0;
-  std::int32_t dep_begin = 0, dep_end = 0;            // value slots whose NaN makes this output NaN
-  std::int32_t table_offset = 0;                      // sampled: terms x resolution memberships
-  std::int32_t sample_offset = 0;                     // sampled: the resolution sample positions
+  std::int32_t dep_begin = 0, dep_end = 0;  // value slots whose NaN makes this output NaN
+  bool external_deps = false;      // every dep is an external input's slot (read unchanged)
+  std::int32_t table_offset = 0;   // sampled: terms x resolution memberships
+  std::int32_t sample_offset = 0;  // sampled: the resolution sample positions
   std::int32_t interval_begin = 0, interval_end = 0;  // exact: static intervals
   std::int32_t polyline_capacity = 0;                 // exact: points of the aggregated set
 };
@@ -210,7 +234,8 @@ struct ProgramData {
   std::vector<CInterval> intervals;
   std::vector<CPiece> pieces;
   std::vector<CSystem> systems;
-  std::vector<RowCentroid> row_centroids;  // per output
+  std::vector<RowCentroid> row_centroids;      // per output
+  std::vector<LevelCentroid> level_centroids;  // per output
   // For Explain(): rule index -> (system, block) and the system/variable of each mu.
   std::vector<std::int32_t> rule_block;
   std::vector<std::int32_t> block_system;
@@ -219,6 +244,9 @@ struct ProgramData {
   // of a merged output with at most two pieces per interval: rows can be evaluated kLanes at a
   // time, in lockstep (the same operations per row, so results equal a row-by-row evaluation).
   bool lanes = false;
+  // lanes, and every output has its closed-form centroid (LevelCentroid): Evaluate() runs one
+  // row through one function made for that form (RunPlainRow in eval.cpp).
+  bool plain_row = false;
 
   std::size_t num_slots = 0;
   int max_stack = 1;
