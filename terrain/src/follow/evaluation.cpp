@@ -245,7 +245,7 @@ bool RunFollowEvaluation(const EvaluationOptions& options, std::string* report,
     for (double offset : options.offsets) {
       ReplayRunOptions o;
       o.follower = options.follower;
-      o.noise_seed = 2001 + index++;
+      o.noise_seed = options.offset_seed + index++;
       o.lateral_offset = offset;
       o.heading_offset = std::nan("");
       ReplayRun r;

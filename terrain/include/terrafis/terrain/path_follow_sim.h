@@ -89,6 +89,7 @@ struct EvaluationOptions {
   int replays = 10;
   std::vector<double> offsets{0, 0.5, 1.0, 1.5, 2.0};
   std::string offset_scenario = "follow_paved";
+  std::uint64_t offset_seed = 2001;  // noise seed of the first offset replay (then +1 per offset)
   std::string rough_scenario = "follow_rough";  // with and without roll compensation
   std::string out_dir;       // report.json + report.md, steps/ (per-replay CSV, taught paths)
   FollowerOptions follower;  // for every replay (roll_compensation is set by the study)
