@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -346,6 +347,49 @@ TEST(TeachingTracker, KeepsItsFeaturesThroughALightingChange) {
   EXPECT_GE(kept, detected * 8 / 10) << "detected " << detected;
   // Without normalisation the same change loses more tracks.
   EXPECT_LT(kept_raw, kept) << "without: " << kept_raw << " of " << detected_raw;
+}
+
+}  // namespace
+}  // namespace terrafis::terrain
+
+namespace terrafis::terrain {
+namespace {
+
+// Convergence from a lateral offset on paved ground (Chen & Birchfield 2009, section 6: the
+// error halves within about 20 m): the first 25 m of follow_paved, taught straight, replayed from
+// 1.5 m to the left, facing the background 50 m ahead. The near trees carry what the robot
+// knows about its lateral position; weighting each funnel vote by the feature's taught parallax
+// (FollowerOptions::parallax_weight) lets them outvote the distant background, which mostly
+// pulls the robot parallel to the path.
+TEST(PavedOffset, LateralErrorHalvesWithin20Metres) {
+  Scenario s;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(ResolveScenarioPath("follow_paved"), &s, &error)) << error;
+  TeachRunOptions teach;
+  teach.route = {{-5, 0}};  // from the start (-30, 0): 25 m straight
+  TeachRun run;
+  ASSERT_TRUE(TeachInSimulator(s, teach, &run, &error)) << error;
+  constexpr double kOffset = 1.5;
+  auto halved_after = [&](double parallax_weight) {
+    ReplayRunOptions o;
+    o.noise_seed = 2004;
+    o.lateral_offset = kOffset;
+    o.heading_offset = std::nan("");  // face the point 50 m straight ahead of the taught start
+    o.follower.parallax_weight = parallax_weight;
+    ReplayRun replay;
+    EXPECT_TRUE(ReplayInSimulator(s, run.path, run.truth, o, &replay, &error)) << error;
+    EXPECT_EQ(replay.collisions, 0);
+    for (const auto& p : replay.truth) {
+      double lateral = 0, along = 0;
+      LateralError(run.truth, p.x, p.y, &lateral, &along);
+      if (std::abs(lateral) <= kOffset / 2) return along;
+    }
+    return std::numeric_limits<double>::infinity();
+  };
+  const double weighted = halved_after(FollowerOptions().parallax_weight);
+  const double plain = halved_after(0);
+  EXPECT_LE(weighted, 20) << "the plain mean halved it after " << plain << " m";
+  EXPECT_LT(weighted, plain);
 }
 
 }  // namespace

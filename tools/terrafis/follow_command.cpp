@@ -42,6 +42,8 @@ class FollowCommand : public Command {
     replay_->add_option("--out", out_, "CSV of the per-frame decisions (default: stdout)");
     replay_->add_flag("--no-roll", no_roll_, "do not compensate image roll");
     replay_->add_option("--gamma", follower_.gamma, "pixel-to-radian gain γ");
+    replay_->add_option("--parallax-weight", follower_.parallax_weight,
+                        "weight a funnel vote by 1 + W × the feature's taught parallax (px/m)");
 
     evaluate_ = app.add_subcommand("evaluate",
                                    "the evaluation protocol in the simulator (several minutes)");
@@ -52,6 +54,8 @@ class FollowCommand : public Command {
     evaluate_->add_option("--offsets", eval_.offsets, "lateral start offsets (m)");
     evaluate_->add_flag("--no-offsets", no_offsets_, "skip the lateral-offset replays");
     evaluate_->add_option("--offset-scenario", eval_.offset_scenario, "path for the offsets");
+    evaluate_->add_option("--offset-seed", eval_.offset_seed,
+                          "noise seed of the first offset replay (+1 for each further offset)");
     evaluate_->add_option("--roll-scenario", eval_.rough_scenario,
                           "path for the roll study (with and without compensation)");
     evaluate_->add_flag("--no-roll-study", no_roll_study_, "skip the roll study");
@@ -67,6 +71,8 @@ class FollowCommand : public Command {
         ->expected(2);
     evaluate_->add_option("--match-margin", eval_.follower.min_match_margin,
                           "drop a correspondence whose second NCC peak is this close to the best");
+    evaluate_->add_option("--parallax-weight", eval_.follower.parallax_weight,
+                          "weight a funnel vote by 1 + W × the feature's taught parallax (px/m)");
     evaluate_->add_option("--gamma", eval_.follower.gamma, "pixel-to-radian gain γ");
     evaluate_->add_option("--eta", eval_.follower.eta, "weight η of the visual term (eq. 1)");
     evaluate_->add_option("--added-roll", added_roll_deg_,

@@ -295,12 +295,14 @@ std::unique_ptr<Controller> MakeFollowController(const ControllerOptions& option
       fo.turn_gain = v;
     } else if (key == "speed") {
       fo.speed = v;
+    } else if (key == "parallax_weight") {
+      fo.parallax_weight = v;
     } else if (key == "roll") {
       fo.roll_compensation = v != 0;
     } else {
       if (error)
         *error = "follow: unknown setting '" + key +
-                 "' (known: taught, gamma, eta, turn_gain, speed, roll)";
+                 "' (known: taught, gamma, eta, turn_gain, speed, parallax_weight, roll)";
       return nullptr;
     }
   }

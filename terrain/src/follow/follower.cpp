@@ -42,6 +42,7 @@ bool FollowerOptions::IsValid(std::string* why) const {
     return fail("min_match_score must be in (-1, 1)");
   if (!(min_match_margin >= 0 && min_match_margin < 1))
     return fail("min_match_margin must be in [0, 1)");
+  if (!(parallax_weight >= 0)) return fail("parallax_weight must not be negative");
   if (lk_window < 3 || lk_window % 2 == 0 || lk_levels < 0 || lk_levels > 8)
     return fail("lk_window must be odd and >= 3, lk_levels in [0, 8]");
   if (!(max_forward_backward_error > 0)) return fail("max_forward_backward_error must be positive");
@@ -149,6 +150,8 @@ struct PathFollower::Impl {
   double last_delta = -1, last_delta_previous = -1;
   std::uint64_t frame = 0;
   double mean_speed = 0;
+  // Per segment and feature: the weight of its funnel vote (FollowerOptions::parallax_weight).
+  std::vector<std::vector<double>> weights;
   // statistics
   int switches = 0, forced = 0, steps = 0, final_by_length = 0;
   double feature_sum = 0, roll_sum = 0;
@@ -162,6 +165,31 @@ struct PathFollower::Impl {
     }
     mean_speed = time > 0 ? length / time : 0.3;
     finished = path.segments.empty();
+    for (const auto& seg : path.segments) weights.push_back(VoteWeights(seg, o.parallax_weight));
+  }
+
+  // A feature's image motion over the taught segment, less the segment's median motion (a turn
+  // moves every feature alike), per metre driven: the parallax of a near feature. A lateral offset
+  // moves a feature in the image in proportion to its inverse depth, the same factor, so near
+  // features are the ones that tell where the robot is across the path; distant ones mostly tell
+  // its heading and pull it parallel to the path.
+  static std::vector<double> VoteWeights(const TaughtSegment& seg, double k) {
+    const std::size_t n = seg.features.size();
+    std::vector<double> w(n, 1.0);
+    if (k <= 0 || n == 0 || !(seg.length > 0)) return w;
+    std::vector<double> dx, dy;
+    for (const auto& f : seg.features) {
+      dx.push_back(f.milestone_x - f.first_x);
+      dy.push_back(f.milestone_y - f.first_y);
+    }
+    auto median = [](std::vector<double> v) {
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      return v[v.size() / 2];
+    };
+    const double mx = median(dx), my = median(dy);
+    for (std::size_t i = 0; i < n; ++i)
+      w[i] = 1 + k * std::hypot(dx[i] - mx, dy[i] - my) / seg.length;
+    return w;
   }
 
   void StartSegment(const cv::Mat& gray, const Pose& odometry) {
@@ -264,18 +292,20 @@ struct PathFollower::Impl {
       if (std::abs(roll) > kMaxRoll) roll = 0;
     }
     const double c = std::cos(-roll), sn = std::sin(-roll);
-    double vote = 0, err_milestone = 0, err_before = 0;
+    double vote = 0, weight_sum = 0, err_milestone = 0, err_before = 0;
+    const auto& w = weights[segment];
     for (const auto& a : active) {
       const auto& f = seg.features[a.index];
       // Undo the roll about the image centre; only x is used from here on.
       const double u = c * (a.x - cx) - sn * (a.y - cy);
       const double u_d = f.milestone_x - cx, u_b = f.before_x - cx;
-      vote += detail::FunnelHeading(u, u_d, o.gamma);
+      vote += w[a.index] * detail::FunnelHeading(u, u_d, o.gamma);
+      weight_sum += w[a.index];
       err_milestone += (u - u_d) * (u - u_d);
       err_before += (u - u_b) * (u - u_b);
     }
     const int n = static_cast<int>(active.size());
-    const double theta_visual = n > 0 ? vote / n : 0;
+    const double theta_visual = n > 0 ? vote / weight_sum : 0;
     // θ_o: turn towards the taught relative heading a little ahead (> 0 = right, as θ_d).
     const double speed = o.speed > 0 ? o.speed : (seg.speed > 0.02 ? seg.speed : mean_speed);
     const double ahead = std::max(o.heading_lookahead, speed * o.heading_lookahead_time);

@@ -99,6 +99,15 @@ struct FollowerOptions {
   // taught odometry's heading wander then steered the replay. It is a gain, not a calibration.
   double gamma = 0.01;  // rad per pixel
   double eta = 0.5;     // weight of the visual term against the odometry term (eq. 1)
+  // θ_visual is the weighted mean of the votes, each weighted 1 + parallax_weight × the
+  // feature's image motion over the taught segment per metre driven (px/m, less the segment's
+  // median motion, which is the turn): its parallax, which grows with inverse depth as the shift
+  // a lateral offset causes does. Distant features tell the heading only and, with the plain mean
+  // of the paper (parallax_weight = 0), pulled the robot parallel to the path from a lateral
+  // offset: on follow_paved 1–2 m halved after 22–32 m; weighted by 4, after 10.5–13.3 m on three
+  // noise seeds (README, "Lateral start offsets"). Correspondence is unchanged, so the lighting
+  // change costs no features.
+  double parallax_weight = 4;
   // Turn-rate command (rad/s, CCW > 0 as DriveCommand): ω = −turn_gain · θ_d, clamped to
   // ±max_turn_rate. The sign flips because θ_d > 0 (turn right) is clockwise.
   double turn_gain = 1.0;       // 1/s
@@ -136,7 +145,8 @@ struct FollowerOptions {
   // a match whose second-best peak (one patch size or more away) scores within min_match_margin
   // of the best is dropped; from an offset of one repeat the ground otherwise looks as if on the
   // taught line. Both stay off by default: under a lighting change the margin test drops half
-  // the features indoors (README, "Lateral start offsets").
+  // the features indoors, and weighting the votes by parallax (above) made the offsets converge
+  // without them (README, "Lateral start offsets").
   int search_x = 40, search_y = 30;         // px
   double min_match_score = 0.7;             // normalised cross-correlation to accept a match
   double min_match_margin = 0;              // best minus second-best peak; 0 = no ambiguity test
