@@ -943,6 +943,186 @@ inline double LevelCentroidValue(double origin, double area, double moment) {
   return origin + moment / area;
 }
 
+// ----- the maxima criteria from the highest term's plateau (MaximaPlateau, eval_program.h) -----
+//
+// With min implication and max aggregation, when one term's clip level h is above every other's by
+// more than kPlateauMargin, the walk's points within IsEq() of its highest point are exactly that
+// term's points at level h (its clip points and its knots above h): the other terms' points are
+// at most their own levels, and crossings lie at or below them. So the first and last of them
+// follow from this term's pieces alone, computed with the walk's own expressions. That holds only
+// when no point the walk makes on this term's sides lies within kPlateauBand of h (a knot, or the
+// kink of the one other term sharing its interval): then which points are within 1e-6 of the
+// highest one cannot depend on rounding. Anything else (ties, three terms in one interval, a level
+// near the term's top, NaN, nothing fired) returns false: the walk decides.
+constexpr double kPlateauMargin = 4e-6, kPlateauBand = 3e-6;
+bool ClippedPlateau(const ProgramData& pd, const COutput& co, const MaximaPlateau& mp,
+                    const double* act, int top, double h, double* result);
+
+// The highest term's points (clipped at h or not) where no other term is active in the same
+// interval are made by the walk's one-piece code (IntervalSegments): (x0, min(y0, h)), the clip
+// point (xc, h) where the line crosses h, (x1, min(y1, h)). When every point of the highest term
+// that shares an interval with another term, and every point of the other terms, is below the
+// highest of those one-piece points by more than 1e-6 (with room for rounding), the walk's highest
+// point is that one, exactly, and its points within IsEq() are among them: the walk's scan is then
+// repeated on them alone (a point that shares an interval breaks a run).
+bool AloneMaxima(const ProgramData& pd, const COutput& co, const MaximaPlateau& mp,
+                 const double* act, int top, double h, double second, double* result) {
+  constexpr int kMaxPoints = 128;
+  double px[kMaxPoints], py[kMaxPoints];
+  bool alone[kMaxPoints];
+  int n = 0;
+  double ymax = -1.0, shared_max = -1.0;
+  for (int j = mp.begin[top]; j < mp.end[top]; ++j) {
+    if (n + 4 > kMaxPoints) return false;
+    const CInterval& in = pd.intervals[mp.interval[j]];
+    const CPiece& piece = pd.pieces[mp.piece[j]];
+    const double y0 = piece.alpha, slope = piece.beta;
+    const double y1 = y0 + slope * (in.x1 - in.x0);
+    const CPiece* other = nullptr;
+    for (int p = in.piece_begin; p < in.piece_end; ++p) {
+      if (p == mp.piece[j] || !(act[pd.pieces[p].local_term] > 0.0)) continue;
+      if (other != nullptr) return false;  // three terms: the general interval walk
+      other = &pd.pieces[p];
+    }
+    const double g0 = y0 < h ? y0 : h, g1 = y1 < h ? y1 : h;
+    if (other == nullptr) {
+      px[n] = in.x0;
+      py[n] = g0;
+      alone[n++] = true;
+      if ((y0 - h) * (y1 - h) < 0.0) {
+        const double xc = in.x0 + (h - y0) / slope;
+        if (xc > in.x0 && xc < in.x1) {
+          px[n] = xc;
+          py[n] = h;
+          alone[n++] = true;
+        }
+      }
+      px[n] = in.x1;
+      py[n] = g1;
+      alone[n++] = true;
+      ymax = std::max({ymax, g0, g1, py[n - 2]});
+      continue;
+    }
+    // Shared with one other term: the highest value this term takes at the walk's points here.
+    double g = std::max(g0, g1);
+    if (slope != 0.0) {
+      const double xc = in.x0 + (h - y0) / slope;
+      if (xc > in.x0 && xc < in.x1) {
+        const double m = y0 + slope * (xc - in.x0);
+        g = std::max(g, m < h ? m : h);
+      }
+    }
+    if (other->beta != 0.0) {
+      const double kb = in.x0 + (act[other->local_term] - other->alpha) / other->beta;
+      if (kb > in.x0 && kb < in.x1) {
+        const double m = y0 + slope * (kb - in.x0);
+        g = std::max(g, m < h ? m : h);
+      }
+    }
+    shared_max = std::max(shared_max, g);
+    px[n] = in.x0;
+    py[n] = -1.0;
+    alone[n++] = false;
+  }
+  // The other terms' points (their levels bound them; crossings lie at or below them) and this
+  // term's shared points stay out of the 1e-6 band of ymax, with room for rounding.
+  constexpr double kRoom = 1e-9;
+  if (!(ymax > 0.0) || !(second < ymax - kMachEps - kPlateauMargin) ||
+      !(shared_max < ymax - kMachEps - kRoom))
+    return false;
+  int first = -1, last = -1, end = -1;
+  bool in_run = false;
+  for (int i = 0; i < n; ++i) {
+    if (alone[i] && IsEq(py[i], ymax)) {
+      if (first < 0) {
+        first = i;
+        in_run = true;
+      }
+      if (in_run) end = i;
+      last = i;
+    } else {
+      in_run = false;
+    }
+  }
+  if (first < 0) return false;
+  *result = co.defuzzifier == DefuzzifierType::kSmallestOfMaximum  ? px[first]
+            : co.defuzzifier == DefuzzifierType::kLargestOfMaximum ? px[last]
+                                                                   : 0.5 * (px[first] + px[end]);
+  return true;
+}
+
+bool PlateauMaxima(const ProgramData& pd, const COutput& co, const MaximaPlateau& mp,
+                   const double* act, double* result) {
+  const int terms = co.term_end - co.term_begin;
+  int top = -1;
+  double h = 0.0, second = 0.0;
+  for (int t = 0; t < terms; ++t) {
+    const double a = act[t];
+    if (!(a == a)) return false;
+    if (a > h) {
+      second = h;
+      h = a;
+      top = t;
+    } else if (a > second) {
+      second = a;
+    }
+  }
+  if (top < 0 || !(h > second + kPlateauMargin)) return false;
+  if (!(h < mp.peak[top] - kPlateauMargin) || !ClippedPlateau(pd, co, mp, act, top, h, result))
+    return AloneMaxima(pd, co, mp, act, top, h, second, result);
+  return true;
+}
+
+bool ClippedPlateau(const ProgramData& pd, const COutput& co, const MaximaPlateau& mp,
+                    const double* act, int top, double h, double* result) {
+  double first = 0.0, last = 0.0;
+  bool any = false;
+  const auto mark = [&](double x) {
+    first = any ? std::min(first, x) : x;
+    last = any ? std::max(last, x) : x;
+    any = true;
+  };
+  for (int j = mp.begin[top]; j < mp.end[top]; ++j) {
+    const CInterval& in = pd.intervals[mp.interval[j]];
+    const CPiece& piece = pd.pieces[mp.piece[j]];
+    const double y0 = piece.alpha, slope = piece.beta;
+    const double y1 = y0 + slope * (in.x1 - in.x0);
+    if (std::abs(y0 - h) < kPlateauBand || std::abs(y1 - h) < kPlateauBand) return false;
+    const CPiece* other = nullptr;
+    for (int p = in.piece_begin; p < in.piece_end; ++p) {
+      if (p == mp.piece[j] || !(act[pd.pieces[p].local_term] > 0.0)) continue;
+      if (other != nullptr) return false;  // three terms: the general interval walk
+      other = &pd.pieces[p];
+    }
+    if (y0 >= h) mark(in.x0);
+    // This term's clip point, where the walk puts it (IntervalSegments).
+    const bool crosses = (y0 < h) != (y1 < h);
+    if (slope != 0.0) {
+      const double xc = in.x0 + (h - y0) / slope;
+      if ((xc > in.x0 && xc < in.x1) != crosses) return false;
+      if (crosses) mark(xc);
+    } else if (crosses) {
+      return false;
+    }
+    // The other term's clip point: a point of the walk on this term's line.
+    if (other != nullptr && other->beta != 0.0) {
+      const double kb = in.x0 + (act[other->local_term] - other->alpha) / other->beta;
+      if (kb > in.x0 && kb < in.x1) {
+        const double m = y0 + slope * (kb - in.x0);
+        if (std::abs(m - h) < kPlateauBand) return false;
+        if (m >= h) mark(kb);
+      }
+    }
+    if (y1 >= h) mark(in.x1);
+  }
+  if (!any) return false;
+  // The walk's own formulas (DefuzzifyExact): one unbroken run from first to last.
+  *result = co.defuzzifier == DefuzzifierType::kSmallestOfMaximum  ? first
+            : co.defuzzifier == DefuzzifierType::kLargestOfMaximum ? last
+                                                                   : 0.5 * (first + last);
+  return true;
+}
+
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   const double origin = co.min;  // moments about the range start, for accuracy
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
@@ -976,6 +1156,11 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
       moment6 += w * (xa * (2.0 * ya + yb) + xb * (ya + 2.0 * yb));
     });
     return origin + (moment6 / 6.0) / (0.5 * area2);
+  }
+  if (const std::size_t o = &co - pd.out.data(); o < pd.maxima_plateaus.size()) {
+    const MaximaPlateau& mp = pd.maxima_plateaus[o];
+    double value;
+    if (mp.ok && PlateauMaxima(pd, co, mp, v.act + co.term_begin, &value)) return value;
   }
   // The other defuzzifiers read the set as a polyline of points.
   double* p = v.points;

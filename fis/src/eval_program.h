@@ -163,6 +163,16 @@ struct LevelCentroid {
   std::vector<double> y0, span, w0, w1, m0, m1, m2;
 };
 
+// The maxima criteria (mean, smallest, largest of maximum) of an exact merged min/max output whose
+// terms are each one concave function (MaximaPlateau in eval.cpp): per local term, its pieces in x
+// order (pieces[begin[t]..end[t])) and its highest computed knot value.
+struct MaximaPlateau {
+  bool ok = false;
+  std::vector<std::int32_t> begin, end;  // per local term
+  std::vector<std::int32_t> interval, piece;
+  std::vector<double> peak;  // per local term
+};
+
 struct COutput {
   std::int32_t system = 0;
   std::int32_t slot = 0;
@@ -236,6 +246,7 @@ struct ProgramData {
   std::vector<CSystem> systems;
   std::vector<RowCentroid> row_centroids;      // per output
   std::vector<LevelCentroid> level_centroids;  // per output
+  std::vector<MaximaPlateau> maxima_plateaus;  // per output
   // For Explain(): rule index -> (system, block) and the system/variable of each mu.
   std::vector<std::int32_t> rule_block;
   std::vector<std::int32_t> block_system;

@@ -384,12 +384,58 @@ LevelCentroid BuildLevelCentroid(const ProgramData& pd, const COutput& co) {
   return lc;
 }
 
+// MaximaPlateau (eval_program.h): the same conditions as LevelCentroid but a maxima criterion,
+// and each term one concave function over contiguous intervals.
+bool MaximaPlateauApplies(const COutput& co) {
+  return co.enabled && !co.weighted && co.merged && co.merged_implication == TNorm::kMinimum &&
+         co.resolution == 0 && !co.dynamic_terms && co.aggregation == SNorm::kMaximum &&
+         (co.defuzzifier == DefuzzifierType::kMeanOfMaximum ||
+          co.defuzzifier == DefuzzifierType::kSmallestOfMaximum ||
+          co.defuzzifier == DefuzzifierType::kLargestOfMaximum) &&
+         co.term_end - co.term_begin <= 64;
+}
+
+MaximaPlateau BuildMaximaPlateau(const ProgramData& pd, const COutput& co) {
+  const int terms = co.term_end - co.term_begin;
+  std::vector<std::vector<std::pair<int, int>>> at(terms);  // (interval, piece) per term
+  std::vector<std::vector<LinearPiece>> f(terms);
+  MaximaPlateau mp;
+  mp.peak.assign(terms, 0.0);
+  for (int k = co.interval_begin; k < co.interval_end; ++k) {
+    const CInterval& in = pd.intervals[k];
+    for (int p = in.piece_begin; p < in.piece_end; ++p) {
+      const CPiece& piece = pd.pieces[p];
+      const int t = piece.local_term;
+      if (t < 0 || t >= terms) return MaximaPlateau{};
+      if (!f[t].empty() && f[t].back().x1 != in.x0 - co.min) return MaximaPlateau{};
+      // The knot values as the walk computes them.
+      const double y0 = piece.alpha, y1 = piece.alpha + piece.beta * (in.x1 - in.x0);
+      f[t].push_back({in.x0 - co.min, in.x1 - co.min, y0, y1});
+      at[t].push_back({k, p});
+      mp.peak[t] = std::max({mp.peak[t], y0, y1});
+    }
+  }
+  for (int t = 0; t < terms; ++t) {
+    if (!IsConcave(f[t])) return MaximaPlateau{};
+    mp.begin.push_back(static_cast<std::int32_t>(mp.interval.size()));
+    for (const auto& [k, p] : at[t]) {
+      mp.interval.push_back(k);
+      mp.piece.push_back(p);
+    }
+    mp.end.push_back(static_cast<std::int32_t>(mp.interval.size()));
+  }
+  mp.ok = true;
+  return mp;
+}
+
 // Built by the compiler and refreshed with the intervals (after LanesApply()).
 void BuildLevelCentroids(ProgramData& pd) {
   pd.level_centroids.assign(pd.out.size(), LevelCentroid{});
+  pd.maxima_plateaus.assign(pd.out.size(), MaximaPlateau{});
   pd.plain_row = pd.lanes;
   for (std::size_t o = 0; o < pd.out.size(); ++o) {
     if (LevelCentroidApplies(pd.out[o])) pd.level_centroids[o] = BuildLevelCentroid(pd, pd.out[o]);
+    if (MaximaPlateauApplies(pd.out[o])) pd.maxima_plateaus[o] = BuildMaximaPlateau(pd, pd.out[o]);
     pd.plain_row &= pd.level_centroids[o].ok;
   }
 }

@@ -1,0 +1,255 @@
+// The maxima criteria from the highest term's plateau (PlateauMaxima in fis/src/eval.cpp): on
+// random systems of concave output terms (triangles, trapezoids, shoulders, rectangles, ramps;
+// heights below 1; supports cut by the range; near-vertical and vertical sides; two or three terms
+// overlapping), mean, smallest and largest of maximum must have the bits the general polyline walk
+// gives, on rows with random levels, near-ties (levels a few 1e-6 apart, at and around the path's
+// margin), equal levels (plateaus that touch), one active term, levels at and near a term's height,
+// levels at and near the term's value at a knot of the output, and no rule firing.
+//
+// The walk is reached by the same compiled program with its MaximaPlateau data removed (a copy of
+// the program data, installed in another Program).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../../fis/src/eval_program.h"
+#include "terrafis/fis/program.h"
+#include "terrafis/fis/rules.h"
+
+namespace terrafis::fis {
+namespace {
+
+Term MakeTerm(const std::string& name, TermType type, std::vector<double> params,
+              double height = 1.0) {
+  Term t;
+  t.name = name;
+  t.type = type;
+  t.params = std::move(params);
+  t.height = height;
+  return t;
+}
+
+bool SameBits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+}
+
+// Output terms over supports [q_i, q_{i+span}] of sorted points q: span 2 lets two terms overlap,
+// span 3 three. A random concave shape on each; the range may cut the first and last supports.
+std::vector<Term> RandomTerms(std::mt19937_64& rng, int n, int span, double lo, double hi) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> q(n + span);
+  for (double& x : q) x = lo - 1.0 + (hi - lo + 2.0) * u(rng);
+  std::sort(q.begin(), q.end());
+  std::vector<Term> terms;
+  for (int i = 0; i < n; ++i) {
+    const double a = q[i], d = q[i + span];
+    double b = a + (d - a) * u(rng), c = a + (d - a) * u(rng);
+    if (b > c) std::swap(b, c);
+    const int kind = static_cast<int>(rng() % 9);
+    if (kind == 6) b = a + 1e-5 * (d - a);  // near-vertical rising side
+    if (kind == 7) c = d;                   // vertical falling side
+    const double height = u(rng) < 0.3 ? 0.3 + 0.7 * u(rng) : 1.0;
+    const std::string name = "t" + std::to_string(i);
+    if (i == 0 && u(rng) < 0.4) {
+      terms.push_back(MakeTerm(name, TermType::kLeftShoulder, {c, d}, height));
+    } else if (i == n - 1 && u(rng) < 0.4) {
+      terms.push_back(MakeTerm(name, TermType::kRightShoulder, {a, b}, height));
+    } else if (kind == 0 || kind == 8) {
+      terms.push_back(MakeTerm(name, TermType::kTriangle, {a, b, d}, height));
+    } else if (kind == 1) {
+      terms.push_back(MakeTerm(name, TermType::kRectangle, {a, d}, height));
+    } else if (kind == 2 && i == n - 1) {
+      terms.push_back(MakeTerm(name, TermType::kRamp, {a, b}, height));
+    } else if (kind == 2 && i == 0) {
+      terms.push_back(MakeTerm(name, TermType::kRamp, {d, c}, height));
+    } else {
+      terms.push_back(MakeTerm(name, TermType::kTrapezoid, {a, b, c, d}, height));
+    }
+  }
+  return terms;
+}
+
+// One input per output term, X_i with term "on" = right shoulder 0 1, so that the clip level of
+// output term i is X_i on [0, 1] (when it fires): rows set the levels directly.
+Model LevelModel(const std::vector<Term>& out_terms, double lo, double hi, DefuzzifierType type) {
+  System s;
+  s.name = "levels";
+  Variable out;
+  out.name = "y";
+  out.min = lo;
+  out.max = hi;
+  out.terms = out_terms;
+  out.defuzzifier.type = type;
+  out.defuzzifier.resolution = 0;
+  out.default_value = -7.5;
+  RuleBlock block;
+  block.implication = TNorm::kMinimum;
+  for (std::size_t i = 0; i < out_terms.size(); ++i) {
+    Variable in;
+    in.name = "x" + std::to_string(i);
+    in.min = 0;
+    in.max = 1;
+    in.terms.push_back(MakeTerm("on", TermType::kRightShoulder, {0, 1}));
+    s.inputs.push_back(in);
+    Rule r;
+    r.antecedent.variable.index = static_cast<int>(i);
+    r.antecedent.term = 0;
+    Consequent c;
+    c.output = 0;
+    c.term = static_cast<int>(i);
+    r.consequents.push_back(c);
+    block.rules.push_back(r);
+  }
+  s.outputs.push_back(out);
+  s.blocks.push_back(block);
+  Model m;
+  m.source_name = "levels";
+  m.systems.push_back(s);
+  return m;
+}
+
+// A value of term t at a knot of the output, as the compiled pieces hold it (0 when t has none).
+double KnotValue(std::mt19937_64& rng, const detail::ProgramData& pd, int t) {
+  std::vector<double> values;
+  for (const detail::CInterval& in : pd.intervals) {
+    for (int p = in.piece_begin; p < in.piece_end; ++p) {
+      const detail::CPiece& piece = pd.pieces[p];
+      if (piece.local_term != t) continue;
+      values.push_back(piece.alpha);
+      values.push_back(piece.alpha + piece.beta * (in.x1 - in.x0));
+    }
+  }
+  return values.empty() ? 0.0 : values[rng() % values.size()];
+}
+
+std::vector<double> RowLevels(std::mt19937_64& rng, int row, const std::vector<Term>& terms,
+                              const detail::ProgramData& pd) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::size_t n = terms.size();
+  std::vector<double> h(n, 0.0);
+  const std::size_t top = rng() % n;
+  // Offsets around the path's margin (4e-6) and band (3e-6) and the 1e-6 tolerance.
+  static const double kOffsets[] = {0.0,  1e-7,  -1e-7, 1e-6,  -1e-6,  2.9e-6, -2.9e-6, 3e-6,
+                                    -3e-6, 4e-6, -4e-6, 4.1e-6, -4.1e-6, 1e-5,  -1e-5,  1e-3};
+  const double off = kOffsets[rng() % (sizeof kOffsets / sizeof kOffsets[0])];
+  for (std::size_t i = 0; i < n; ++i) h[i] = u(rng) < 0.3 ? 0.0 : 0.8 * u(rng);
+  switch (row % 8) {
+    case 0:  // no rule fires: the default
+      std::fill(h.begin(), h.end(), 0.0);
+      break;
+    case 1:  // one term alone
+      std::fill(h.begin(), h.end(), 0.0);
+      h[top] = 0.05 + 0.95 * u(rng);
+      break;
+    case 2:  // at or near the term's height
+      h[top] = terms[top].height + off;
+      break;
+    case 3:  // at or near the term's value at a knot
+      h[top] = KnotValue(rng, pd, static_cast<int>(top)) + off;
+      break;
+    case 4: {  // near-ties and equal levels
+      h[top] = 0.2 + 0.8 * u(rng);
+      h[(top + 1) % n] = h[top] - off;
+      break;
+    }
+    case 5:  // a clear highest term
+      h[top] = 0.85 + 0.15 * u(rng);
+      break;
+    default:
+      break;
+  }
+  for (double& x : h) x = std::clamp(x, 0.0, 1.0);
+  return h;
+}
+
+TEST(EvalMaximaPlateau, EqualsTheGeneralWalk) {
+  std::mt19937_64 rng(20261222);
+  const DefuzzifierType kTypes[] = {DefuzzifierType::kMeanOfMaximum,
+                                    DefuzzifierType::kSmallestOfMaximum,
+                                    DefuzzifierType::kLargestOfMaximum};
+  int compared = 0, programs = 0, finite = 0;
+  for (int config = 0; config < 600; ++config) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double lo = -2.0 + 4.0 * u(rng);
+    const double hi = lo + 0.5 + 20.0 * u(rng);
+    const int n = 1 + static_cast<int>(rng() % 6);
+    const int span = config % 4 == 3 ? 3 : 2;
+    const std::vector<Term> terms = RandomTerms(rng, n, span, lo, hi);
+    const DefuzzifierType type = kTypes[config % 3];
+    CompileResult r = Compile(LevelModel(terms, lo, hi, type));
+    ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
+    const Program& fast = r.program;
+    programs += fast.data().maxima_plateaus[0].ok;
+    auto data = std::make_shared<detail::ProgramData>(fast.data());
+    data->maxima_plateaus.clear();
+    Program walk;
+    detail::ProgramData::Install(walk, data);
+    Scratch sf(fast), sw(walk);
+    for (int row = 0; row < 400; ++row) {
+      const std::vector<double> h = RowLevels(rng, row, terms, fast.data());
+      double y_fast = 0, y_walk = 0;
+      Evaluate(fast, h.data(), &y_fast, sf);
+      Evaluate(walk, h.data(), &y_walk, sw);
+      EXPECT_TRUE(SameBits(y_fast, y_walk))
+          << "config " << config << " row " << row << ": " << y_fast << " vs " << y_walk;
+      if (row % 8 == 0) {
+        EXPECT_EQ(y_fast, -7.5);  // nothing fired: the default
+      }
+      finite += std::isfinite(y_walk);
+      ++compared;
+    }
+  }
+  // Most random systems take the path (the others: terms cut into two parts by the range).
+  EXPECT_GT(programs, 500);
+  EXPECT_GT(finite, compared / 2);
+}
+
+// The shipped max-criterion systems take the path, and on random rows (with NaN and out-of-range
+// inputs) give the walk's bits.
+TEST(EvalMaximaPlateau, ShippedSystemsEqualTheWalk) {
+  std::mt19937_64 rng(7);
+  for (const char* file :
+       {"motion_scoring.rules", "motion_steering.rules", "motion_steering_avoid.rules"}) {
+    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
+    ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+    CompileResult r = Compile(f.model());
+    ASSERT_TRUE(r.ok);
+    const Program& fast = r.program;
+    bool any = false;
+    for (const detail::MaximaPlateau& mp : fast.data().maxima_plateaus) any |= mp.ok;
+    EXPECT_TRUE(any) << file;
+    auto data = std::make_shared<detail::ProgramData>(fast.data());
+    data->maxima_plateaus.clear();
+    Program walk;
+    detail::ProgramData::Install(walk, data);
+    const std::size_t ni = fast.num_inputs(), no = fast.num_outputs();
+    Scratch sf(fast), sw(walk);
+    std::vector<double> in(ni), yf(no), yw(no);
+    for (int row = 0; row < 20000; ++row) {
+      for (std::size_t i = 0; i < ni; ++i) {
+        const VariableInfo& v = fast.inputs()[i];
+        const int k = static_cast<int>(rng() % 40);
+        // Inputs on a grid of the terms' breakpoints (ties, one active term) now and then.
+        in[i] = k == 0   ? std::nan("")
+                : k == 1 ? v.max + 1.0
+                : k < 10 ? v.min + (v.max - v.min) * static_cast<double>(rng() % 41) / 40.0
+                         : std::uniform_real_distribution<double>(v.min, v.max)(rng);
+      }
+      Evaluate(fast, in.data(), yf.data(), sf);
+      Evaluate(walk, in.data(), yw.data(), sw);
+      for (std::size_t o = 0; o < no; ++o) {
+        ASSERT_TRUE(SameBits(yf[o], yw[o]))
+            << file << " row " << row << " output " << o << ": " << yf[o] << " vs " << yw[o];
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace terrafis::fis
