@@ -1440,6 +1440,54 @@ __attribute__((target_clones("avx2", "default"))) bool PlainLevels(
   return PlainLevelsLoop(rules, term_begin, t_begin, t_end, mu, act);
 }
 
+// The clip levels of a RuleGrid system (output terms [t_begin, t_end)): what PlainLevels()
+// computes, from the pairs of degrees above zero only. A pair with a degree at or below zero adds
+// min(...) <= 0 to a max that starts at 0, and min and max are exact, so the levels are the same;
+// with a NaN degree (where PlainLevels() and minsd/maxsd order the operands) it returns false and
+// PlainLevels() decides.
+bool GridLevels(const RuleGrid& g, int t_begin, int t_end, const double* __restrict mu,
+                double* __restrict act, bool* any_out) {
+  std::int32_t ia[64], ib[64];
+  double va[64], vb[64];
+  int na = 0, nb = 0;
+  const int wa = static_cast<int>(g.a_mus.size()), wb = static_cast<int>(g.b_mus.size());
+  for (int i = 0; i < wa; ++i) {
+    const double m = mu[g.a_mus[i]];
+    if (IsNaN(m)) return false;
+    if (m > 0.0) {
+      ia[na] = i;
+      va[na++] = m;
+    }
+  }
+  for (int j = 0; j < wb; ++j) {
+    const double m = mu[g.b_mus[j]];
+    if (IsNaN(m)) return false;
+    if (m > 0.0) {
+      ib[nb] = j;
+      vb[nb++] = m;
+    }
+  }
+  for (int t = t_begin; t < t_end; ++t) act[t] = 0.0;
+  for (int i = 0; i < na; ++i) {
+    const double ma = va[i];
+    const std::int32_t* row = g.act.data() + static_cast<std::size_t>(ia[i]) * wb;
+    for (int j = 0; j < nb; ++j) {
+      const double mb = vb[j];
+      const double x = ma < mb ? ma : mb;
+      double& level = act[row[ib[j]]];
+      level = SelectMax(x, level);
+    }
+  }
+  bool any = false;
+  for (int t = t_begin; t < t_end; ++t) {
+    const double level = KeepIfAtLeast(act[t], kMachEps);
+    act[t] = level;
+    any |= level > 0.0;
+  }
+  *any_out = any;
+  return true;
+}
+
 // One row of a ProgramData::plain_row program: what Run() does for it (the same inline steps in
 // the same order, so the same bits, and those of the lanes), in one function, without Run()'s
 // dispatch on rule, term, defuzzifier and output kinds, which such programs never take.
@@ -1541,7 +1589,15 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         v.mu[m] = TermValue(pd, terms[mu.term], v.values[mu.slot], v);
       }
     }
-    if (!Recorder::kRecords && sys.plain_rules) {
+    const std::size_t system_index = &sys - pd.systems.data();
+    bool grid_any = false;
+    if (!Recorder::kRecords && sys.plain_rules && system_index < pd.rule_grids.size() &&
+        pd.rule_grids[system_index].ok &&
+        GridLevels(pd.rule_grids[system_index], pd.out[sys.output_begin].term_begin,
+                   pd.out[sys.output_begin].term_end, v.mu, v.act, &grid_any)) {
+      v.fired[sys.output_begin] = grid_any;
+      v.count[sys.output_begin] = 0;
+    } else if (!Recorder::kRecords && sys.plain_rules) {
       for (int o = sys.output_begin; o < sys.output_end; ++o) {
         const COutput& co = pd.out[o];
         v.fired[o] = PlainLevels(pd.plain_by_term.data(), pd.plain_term_begin.data(), co.term_begin,

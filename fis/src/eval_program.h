@@ -202,6 +202,15 @@ struct COutput {
   std::int32_t polyline_capacity = 0;                 // exact: points of the aggregated set
 };
 
+// A plain_rules system with one output whose rules are min(mu_a, mu_b), weight 1, over every pair
+// of a degree mu_a of one input (the mus a_mus) and a degree mu_b of another (b_mus), each pair
+// once (a rule table): a row reads only the pairs of degrees above zero (GridLevels in eval.cpp).
+// act[i * b_mus.size() + j] is the clip level that pair (a_mus[i], b_mus[j]) raises.
+struct RuleGrid {
+  bool ok = false;
+  std::vector<std::int32_t> a_mus, b_mus, act;
+};
+
 struct CSystem {
   // every membership its rules read is a trapezoid, triangle or shoulder (TrapezoidTable)
   bool trapezoid_mus = false;
@@ -234,6 +243,7 @@ struct ProgramData {
   // term t are plain_by_term[plain_term_begin[t], plain_term_begin[t + 1]).
   std::vector<CPlainRule> plain_by_term;
   std::vector<std::int32_t> plain_term_begin;
+  std::vector<RuleGrid> rule_grids;  // per system
   TrapezoidTable trapezoids;
   std::vector<CBlock> blocks;
   std::vector<COutput> out;

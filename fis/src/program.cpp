@@ -481,6 +481,51 @@ void FillTrapezoidTable(ProgramData& pd) {
   }
 }
 
+// RuleGrid (eval_program.h): the rules as a table over the degrees of two inputs, or not ok.
+RuleGrid BuildRuleGrid(const ProgramData& pd, const CSystem& sys) {
+  RuleGrid g;
+  if (!sys.plain_rules || sys.output_end - sys.output_begin != 1 || sys.rule_end <= sys.rule_begin)
+    return g;
+  const CPlainRule& r0 = pd.plain_rules[sys.rule_begin];
+  if (r0.mu_a == r0.mu_b) return g;
+  const std::int32_t slot_a = pd.mus[r0.mu_a].slot, slot_b = pd.mus[r0.mu_b].slot;
+  if (slot_a == slot_b) return g;
+  std::vector<std::int32_t> as, bs;
+  for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+    const CPlainRule& rule = pd.plain_rules[r];
+    std::int32_t a = rule.mu_a, b = rule.mu_b;
+    if (pd.mus[a].slot == slot_b) std::swap(a, b);
+    if (rule.weight != 1.0 || pd.mus[a].slot != slot_a || pd.mus[b].slot != slot_b) return g;
+    as.push_back(a);
+    bs.push_back(b);
+  }
+  std::sort(as.begin(), as.end());
+  as.erase(std::unique(as.begin(), as.end()), as.end());
+  std::sort(bs.begin(), bs.end());
+  bs.erase(std::unique(bs.begin(), bs.end()), bs.end());
+  const std::size_t na = as.size(), nb = bs.size();
+  if (na > 64 || nb > 64 || na * nb != static_cast<std::size_t>(sys.rule_end - sys.rule_begin))
+    return g;
+  // Below 16 rules the rule-by-rule levels cost less than finding the pairs above zero
+  // (motion_scoring's 3 x 3 table: 1049 instructions per row rule by rule, 1096 as a grid).
+  if (na * nb < 16) return g;
+  g.act.assign(na * nb, -1);
+  for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+    const CPlainRule& rule = pd.plain_rules[r];
+    std::int32_t a = rule.mu_a, b = rule.mu_b;
+    if (pd.mus[a].slot == slot_b) std::swap(a, b);
+    const std::size_t i = std::lower_bound(as.begin(), as.end(), a) - as.begin();
+    const std::size_t j = std::lower_bound(bs.begin(), bs.end(), b) - bs.begin();
+    std::int32_t& cell = g.act[i * nb + j];
+    if (cell >= 0) return RuleGrid{};  // a pair twice
+    cell = rule.act;
+  }
+  g.a_mus = std::move(as);
+  g.b_mus = std::move(bs);
+  g.ok = true;
+  return g;
+}
+
 // The rules of systems whose every rule is a plain min-of-two (or single degree) into a merged
 // max output, in the flat form the evaluator's fast rule loop reads.
 void BuildPlainRules(ProgramData& pd) {
@@ -517,6 +562,10 @@ void BuildPlainRules(ProgramData& pd) {
     for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
       pd.plain_by_term[next[pd.plain_rules[r].act]++] = pd.plain_rules[r];
     }
+  }
+  pd.rule_grids.assign(pd.systems.size(), RuleGrid{});
+  for (std::size_t s = 0; s < pd.systems.size(); ++s) {
+    pd.rule_grids[s] = BuildRuleGrid(pd, pd.systems[s]);
   }
 }
 

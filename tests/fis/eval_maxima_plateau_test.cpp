@@ -135,8 +135,8 @@ std::vector<double> RowLevels(std::mt19937_64& rng, int row, const std::vector<T
   std::vector<double> h(n, 0.0);
   const std::size_t top = rng() % n;
   // Offsets around the path's margin (4e-6) and band (3e-6) and the 1e-6 tolerance.
-  static const double kOffsets[] = {0.0,  1e-7,  -1e-7, 1e-6,  -1e-6,  2.9e-6, -2.9e-6, 3e-6,
-                                    -3e-6, 4e-6, -4e-6, 4.1e-6, -4.1e-6, 1e-5,  -1e-5,  1e-3};
+  static const double kOffsets[] = {0.0,   1e-7, -1e-7, 1e-6,   -1e-6,   2.9e-6, -2.9e-6, 3e-6,
+                                    -3e-6, 4e-6, -4e-6, 4.1e-6, -4.1e-6, 1e-5,   -1e-5,   1e-3};
   const double off = kOffsets[rng() % (sizeof kOffsets / sizeof kOffsets[0])];
   for (std::size_t i = 0; i < n; ++i) h[i] = u(rng) < 0.3 ? 0.0 : 0.8 * u(rng);
   switch (row % 8) {
@@ -249,6 +249,59 @@ TEST(EvalMaximaPlateau, ShippedSystemsEqualTheWalk) {
       }
     }
   }
+}
+
+// Rule tables (RuleGrid in fis/src/eval.cpp): the clip levels from the pairs of degrees above zero
+// give the bits of the rule-by-rule levels (the same program with its RuleGrid data removed), on
+// the shipped 5 x 5 tables, at random inputs, inputs on the terms' breakpoints, out of range and
+// NaN; and a table with a rule missing or a weight is not a grid.
+TEST(EvalRuleGrid, EqualsTheRuleLoop) {
+  std::mt19937_64 rng(11);
+  for (const char* file : {"motion_steering.rules", "motion_steering_avoid.rules"}) {
+    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
+    ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+    CompileResult r = Compile(f.model());
+    ASSERT_TRUE(r.ok);
+    const Program& grid = r.program;
+    ASSERT_EQ(grid.data().rule_grids.size(), 1u);
+    EXPECT_TRUE(grid.data().rule_grids[0].ok) << file;
+    auto data = std::make_shared<detail::ProgramData>(grid.data());
+    data->rule_grids.clear();
+    Program loop;
+    detail::ProgramData::Install(loop, data);
+    const std::size_t ni = grid.num_inputs(), no = grid.num_outputs();
+    Scratch sg(grid), sl(loop);
+    std::vector<double> in(ni), yg(no), yl(no);
+    for (int row = 0; row < 50000; ++row) {
+      for (std::size_t i = 0; i < ni; ++i) {
+        const VariableInfo& v = grid.inputs()[i];
+        const int k = static_cast<int>(rng() % 40);
+        in[i] = k == 0   ? std::nan("")
+                : k == 1 ? v.min - 1.0
+                : k < 12 ? -0.3 + 0.6 * static_cast<double>(rng() % 61) / 60.0
+                         : std::uniform_real_distribution<double>(v.min, v.max)(rng);
+      }
+      Evaluate(grid, in.data(), yg.data(), sg);
+      Evaluate(loop, in.data(), yl.data(), sl);
+      for (std::size_t o = 0; o < no; ++o) {
+        ASSERT_TRUE(SameBits(yg[o], yl[o]))
+            << file << " row " << row << " output " << o << ": " << yg[o] << " vs " << yl[o];
+      }
+    }
+  }
+  const RulesFile f =
+      ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/motion_steering.rules");
+  ASSERT_TRUE(f.ok());
+  Model missing = f.model();
+  missing.systems[0].blocks[0].rules.pop_back();
+  CompileResult rm = Compile(missing);
+  ASSERT_TRUE(rm.ok);
+  EXPECT_FALSE(rm.program.data().rule_grids[0].ok);
+  Model weighted = f.model();
+  weighted.systems[0].blocks[0].rules[3].weight = 0.5;
+  CompileResult rw = Compile(weighted);
+  ASSERT_TRUE(rw.ok);
+  EXPECT_FALSE(rw.program.data().rule_grids[0].ok);
 }
 
 }  // namespace
