@@ -21,108 +21,23 @@
 #include <vector>
 
 #include "../../fis/src/eval_program.h"
+#include "level_models.h"
 #include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
 
 namespace terrafis::fis {
 namespace {
 
-Term MakeTerm(const std::string& name, TermType type, std::vector<double> params,
-              double height = 1.0) {
-  Term t;
-  t.name = name;
-  t.type = type;
-  t.params = std::move(params);
-  t.height = height;
-  return t;
+using test_support::LevelModel;
+using test_support::MakeTerm;
+
+// The two unused output terms over the whole range that send a system to the general walk.
+std::vector<Term> GeneralWalkTerms(double lo, double hi) {
+  return {MakeTerm("unused_a", TermType::kRectangle, {lo - 1, hi + 1}),
+          MakeTerm("unused_b", TermType::kTriangle, {lo - 1, lo, hi + 1})};
 }
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-// Output terms over supports [q_i, q_{i+2}] of sorted points q, so that at most two overlap at any
-// x; a random concave shape on each. The range may cut the first and last supports.
-std::vector<Term> RandomTerms(std::mt19937_64& rng, int n, double lo, double hi) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<double> q(n + 2);
-  for (double& x : q) x = lo - 1.0 + (hi - lo + 2.0) * u(rng);
-  std::sort(q.begin(), q.end());
-  std::vector<Term> terms;
-  for (int i = 0; i < n; ++i) {
-    const double a = q[i], d = q[i + 2];
-    double b = a + (d - a) * u(rng), c = a + (d - a) * u(rng);
-    if (b > c) std::swap(b, c);
-    const int kind = static_cast<int>(rng() % 8);
-    if (kind == 6) b = a + 1e-5 * (d - a);  // near-vertical rising side
-    if (kind == 7) c = d;                   // vertical falling side
-    const double height = u(rng) < 0.3 ? 0.3 + 0.7 * u(rng) : 1.0;
-    const std::string name = "t" + std::to_string(i);
-    if (i == 0 && u(rng) < 0.5) {
-      terms.push_back(MakeTerm(name, TermType::kLeftShoulder, {c, d}, height));
-    } else if (i == n - 1 && u(rng) < 0.5) {
-      terms.push_back(MakeTerm(name, TermType::kRightShoulder, {a, b}, height));
-    } else if (kind == 0) {
-      terms.push_back(MakeTerm(name, TermType::kTriangle, {a, b, d}, height));
-    } else if (kind == 1) {
-      terms.push_back(MakeTerm(name, TermType::kRectangle, {a, d}, height));
-    } else if (kind == 2) {
-      // A ramp rises (or falls) over part of its support and stays at its height beyond: it
-      // stays concave, but its support is open, so only as the last (or first) term.
-      if (i == n - 1) {
-        terms.push_back(MakeTerm(name, TermType::kRamp, {a, b}, height));
-      } else if (i == 0) {
-        terms.push_back(MakeTerm(name, TermType::kRamp, {d, c}, height));
-      } else {
-        terms.push_back(MakeTerm(name, TermType::kTrapezoid, {a, b, c, d}, height));
-      }
-    } else {
-      terms.push_back(MakeTerm(name, TermType::kTrapezoid, {a, b, c, d}, height));
-    }
-  }
-  return terms;
-}
-
-// One input per output term, X_i with term "on" = right shoulder 0 1, so that the clip level of
-// output term i is X_i on [0, 1] (when it fires): rows set the levels directly.
-Model LevelModel(const std::vector<Term>& out_terms, double lo, double hi, bool general) {
-  System s;
-  s.name = "levels";
-  Variable out;
-  out.name = "y";
-  out.min = lo;
-  out.max = hi;
-  out.terms = out_terms;
-  if (general) {
-    out.terms.push_back(MakeTerm("unused_a", TermType::kRectangle, {lo - 1, hi + 1}));
-    out.terms.push_back(MakeTerm("unused_b", TermType::kTriangle, {lo - 1, lo, hi + 1}));
-  }
-  out.defuzzifier.type = DefuzzifierType::kCentroid;
-  out.defuzzifier.resolution = 0;
-  out.default_value = -7.5;
-  RuleBlock block;
-  block.implication = TNorm::kMinimum;
-  for (std::size_t i = 0; i < out_terms.size(); ++i) {
-    Variable in;
-    in.name = "x" + std::to_string(i);
-    in.min = 0;
-    in.max = 1;
-    in.terms.push_back(MakeTerm("on", TermType::kRightShoulder, {0, 1}));
-    s.inputs.push_back(in);
-    Rule r;
-    r.antecedent.variable.index = static_cast<int>(i);
-    r.antecedent.term = 0;
-    Consequent c;
-    c.output = 0;
-    c.term = static_cast<int>(i);
-    r.consequents.push_back(c);
-    block.rules.push_back(r);
-  }
-  s.outputs.push_back(out);
-  s.blocks.push_back(block);
-  Model m;
-  m.source_name = general ? "levels-general" : "levels-closed";
-  m.systems.push_back(s);
-  return m;
-}
 
 // Clip levels of one row: random, some terms off, one term alone, levels at the 1e-6 threshold, at
 // and above a term's height, none firing.
@@ -155,9 +70,10 @@ TEST(EvalClosedCentroid, EqualsTheGeneralIntervalWalk) {
     const double lo = -2.0 + 4.0 * std::uniform_real_distribution<double>(0, 1)(rng);
     const double hi = lo + 0.5 + 20.0 * std::uniform_real_distribution<double>(0, 1)(rng);
     const int n = 1 + static_cast<int>(rng() % 6);
-    const std::vector<Term> terms = RandomTerms(rng, n, lo, hi);
-    CompileResult closed = Compile(LevelModel(terms, lo, hi, false));
-    CompileResult general = Compile(LevelModel(terms, lo, hi, true));
+    const std::vector<Term> terms = test_support::RandomConcaveTerms(rng, n, 2, lo, hi);
+    CompileResult closed = Compile(LevelModel(terms, lo, hi, DefuzzifierType::kCentroid));
+    CompileResult general =
+        Compile(LevelModel(terms, lo, hi, DefuzzifierType::kCentroid, GeneralWalkTerms(lo, hi)));
     ASSERT_TRUE(closed.ok && general.ok) << FormatAll(closed.diagnostics);
     ASSERT_FALSE(general.program.data().level_centroids[0].ok);
     // Every such system takes the closed form, unless the range leaves out every term.
@@ -215,7 +131,7 @@ TEST(EvalClosedCentroid, ThreeOverlappingTermsTakeTheGeneralWalk) {
   const std::vector<Term> terms{MakeTerm("a", TermType::kTriangle, {0, 2, 4}),
                                 MakeTerm("b", TermType::kTriangle, {1, 3, 5}),
                                 MakeTerm("c", TermType::kTriangle, {2, 4, 6})};
-  CompileResult r = Compile(LevelModel(terms, 0, 6, false));
+  CompileResult r = Compile(LevelModel(terms, 0, 6, DefuzzifierType::kCentroid));
   ASSERT_TRUE(r.ok);
   EXPECT_FALSE(r.program.data().level_centroids[0].ok);
   // All at level 1: a and c mirror each other about 3 and b is symmetric about it, so the set is.
@@ -231,7 +147,7 @@ TEST(EvalClosedCentroid, ThreeOverlappingTermsTakeTheGeneralWalk) {
 TEST(EvalClosedCentroid, HandComputedTriangleAndRectangle) {
   const std::vector<Term> terms{MakeTerm("t", TermType::kTriangle, {0, 0, 10}),
                                 MakeTerm("r", TermType::kRectangle, {8, 10})};
-  CompileResult r = Compile(LevelModel(terms, 0, 10, false));
+  CompileResult r = Compile(LevelModel(terms, 0, 10, DefuzzifierType::kCentroid));
   ASSERT_TRUE(r.ok);
   ASSERT_TRUE(r.program.data().level_centroids[0].ok);
   Scratch s(r.program);

@@ -19,99 +19,18 @@
 #include <vector>
 
 #include "../../fis/src/eval_program.h"
+#include "level_models.h"
 #include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
 
 namespace terrafis::fis {
 namespace {
 
-Term MakeTerm(const std::string& name, TermType type, std::vector<double> params,
-              double height = 1.0) {
-  Term t;
-  t.name = name;
-  t.type = type;
-  t.params = std::move(params);
-  t.height = height;
-  return t;
-}
+using test_support::LevelModel;
+using test_support::MakeTerm;
 
 bool SameBits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
-}
-
-// Output terms over supports [q_i, q_{i+span}] of sorted points q: span 2 lets two terms overlap,
-// span 3 three. A random concave shape on each; the range may cut the first and last supports.
-std::vector<Term> RandomTerms(std::mt19937_64& rng, int n, int span, double lo, double hi) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<double> q(n + span);
-  for (double& x : q) x = lo - 1.0 + (hi - lo + 2.0) * u(rng);
-  std::sort(q.begin(), q.end());
-  std::vector<Term> terms;
-  for (int i = 0; i < n; ++i) {
-    const double a = q[i], d = q[i + span];
-    double b = a + (d - a) * u(rng), c = a + (d - a) * u(rng);
-    if (b > c) std::swap(b, c);
-    const int kind = static_cast<int>(rng() % 9);
-    if (kind == 6) b = a + 1e-5 * (d - a);  // near-vertical rising side
-    if (kind == 7) c = d;                   // vertical falling side
-    const double height = u(rng) < 0.3 ? 0.3 + 0.7 * u(rng) : 1.0;
-    const std::string name = "t" + std::to_string(i);
-    if (i == 0 && u(rng) < 0.4) {
-      terms.push_back(MakeTerm(name, TermType::kLeftShoulder, {c, d}, height));
-    } else if (i == n - 1 && u(rng) < 0.4) {
-      terms.push_back(MakeTerm(name, TermType::kRightShoulder, {a, b}, height));
-    } else if (kind == 0 || kind == 8) {
-      terms.push_back(MakeTerm(name, TermType::kTriangle, {a, b, d}, height));
-    } else if (kind == 1) {
-      terms.push_back(MakeTerm(name, TermType::kRectangle, {a, d}, height));
-    } else if (kind == 2 && i == n - 1) {
-      terms.push_back(MakeTerm(name, TermType::kRamp, {a, b}, height));
-    } else if (kind == 2 && i == 0) {
-      terms.push_back(MakeTerm(name, TermType::kRamp, {d, c}, height));
-    } else {
-      terms.push_back(MakeTerm(name, TermType::kTrapezoid, {a, b, c, d}, height));
-    }
-  }
-  return terms;
-}
-
-// One input per output term, X_i with term "on" = right shoulder 0 1, so that the clip level of
-// output term i is X_i on [0, 1] (when it fires): rows set the levels directly.
-Model LevelModel(const std::vector<Term>& out_terms, double lo, double hi, DefuzzifierType type) {
-  System s;
-  s.name = "levels";
-  Variable out;
-  out.name = "y";
-  out.min = lo;
-  out.max = hi;
-  out.terms = out_terms;
-  out.defuzzifier.type = type;
-  out.defuzzifier.resolution = 0;
-  out.default_value = -7.5;
-  RuleBlock block;
-  block.implication = TNorm::kMinimum;
-  for (std::size_t i = 0; i < out_terms.size(); ++i) {
-    Variable in;
-    in.name = "x" + std::to_string(i);
-    in.min = 0;
-    in.max = 1;
-    in.terms.push_back(MakeTerm("on", TermType::kRightShoulder, {0, 1}));
-    s.inputs.push_back(in);
-    Rule r;
-    r.antecedent.variable.index = static_cast<int>(i);
-    r.antecedent.term = 0;
-    Consequent c;
-    c.output = 0;
-    c.term = static_cast<int>(i);
-    r.consequents.push_back(c);
-    block.rules.push_back(r);
-  }
-  s.outputs.push_back(out);
-  s.blocks.push_back(block);
-  Model m;
-  m.source_name = "levels";
-  m.systems.push_back(s);
-  return m;
 }
 
 // A value of term t at a knot of the output, as the compiled pieces hold it (0 when t has none).
@@ -180,7 +99,8 @@ TEST(EvalMaximaPlateau, EqualsTheGeneralWalk) {
     const double hi = lo + 0.5 + 20.0 * u(rng);
     const int n = 1 + static_cast<int>(rng() % 6);
     const int span = config % 4 == 3 ? 3 : 2;
-    const std::vector<Term> terms = RandomTerms(rng, n, span, lo, hi);
+    const std::vector<Term> terms =
+        test_support::RandomConcaveTerms(rng, n, span, lo, hi, {9, 0.4});
     const DefuzzifierType type = kTypes[config % 3];
     CompileResult r = Compile(LevelModel(terms, lo, hi, type));
     ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
