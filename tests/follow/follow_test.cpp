@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "terrafis/terrain/feature_tracker.h"
 #include "terrafis/terrain/path_follow_sim.h"
@@ -32,6 +33,19 @@ TEST(FunnelLane, FollowsThePaperCases) {
   EXPECT_EQ(detail::FunnelHeading(20, 30, g), 0);
   EXPECT_EQ(detail::FunnelHeading(-20, -30, g), 0);
   EXPECT_EQ(detail::FunnelHeading(0, 30, g), 0);
+}
+
+TEST(FollowerOptionsCheck, RejectsANegativeParallaxWeight) {
+  FollowerOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.parallax_weight = 0;  // the paper's plain mean of the votes
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.parallax_weight = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "parallax_weight must not be negative");
+  o.parallax_weight = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(o.IsValid(&why));
 }
 
 TEST(RollRansac, RecoversARotationDespiteOutliers) {
