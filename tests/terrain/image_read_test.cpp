@@ -102,7 +102,8 @@ TEST_F(ImageRead, RefusesTruncatedJpeg) {
       Image8 image;
       std::string error;
       EXPECT_FALSE(ReadImage(path, 3, &image, &error));
-      EXPECT_EQ(error, path + ": truncated or malformed JPEG (no EOI marker)");
+      EXPECT_EQ(error,
+                path + ": truncated or malformed JPEG (no EOI marker, or two frame headers)");
     }
   }
 }
@@ -127,6 +128,14 @@ TEST_F(ImageRead, RefusesWhatIsNotAnImage) {
                                .string();
   EXPECT_FALSE(ReadImage(huge, 3, &image, &error));
   EXPECT_EQ(error, huge + ": image size 100000x100000 is outside 1..8192 pixels a side");
+  // A first frame header of 31264 x 8192 and a second of 32 x 24 (found by fuzz_image): the
+  // decoder sizes its image from the first, so a file with two is refused before decoding.
+  const std::string two_frames = (std::filesystem::path(TERRAFIS_SOURCE_DIR) /
+                                  "tests/fuzz/regressions/image/two_frame_headers_oom.jpg")
+                                     .string();
+  EXPECT_FALSE(ReadImage(two_frames, 3, &image, &error));
+  EXPECT_EQ(error,
+            two_frames + ": truncated or malformed JPEG (no EOI marker, or two frame headers)");
   // Complete in structure, but the compressed data is garbage: the decoder's refusal comes out.
   std::string png = Encode(".png");
   for (std::size_t i = 100; i < 400; ++i) png[i] = static_cast<char>(i * 31);

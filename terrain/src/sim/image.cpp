@@ -68,6 +68,7 @@ bool IsCompletePng(std::string_view b, std::uint32_t* width, std::uint32_t* heig
 bool IsCompleteJpeg(std::string_view b, std::uint32_t* width, std::uint32_t* height) {
   const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(b[i]); };
   std::size_t at = 2;  // after SOI
+  bool seen_frame = false;
   while (true) {
     // Markers may be preceded by any number of 0xFF fill bytes.
     if (at >= b.size() || byte(at) != 0xFF) return false;
@@ -81,7 +82,11 @@ bool IsCompleteJpeg(std::string_view b, std::uint32_t* width, std::uint32_t* hei
     if (length < 2 || length > b.size() - at) return false;
     const bool start_of_frame =
         marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
-    if (start_of_frame && length >= 7) {
+    if (start_of_frame) {
+      // The decoder sizes its image from the first frame header; a second one would let the size
+      // checked here differ from the size it allocates.
+      if (seen_frame || length < 7) return false;
+      seen_frame = true;
       *height = std::uint32_t{byte(at + 3)} << 8 | byte(at + 4);
       *width = std::uint32_t{byte(at + 5)} << 8 | byte(at + 6);
     }
@@ -155,7 +160,7 @@ bool DecodeImage(std::string_view bytes, const std::string& name, int channels, 
       return fail("truncated or malformed PNG (no complete IEND chunk)");
   } else if (bytes.size() >= 3 && bytes.substr(0, 3) == std::string_view("\xFF\xD8\xFF", 3)) {
     if (!IsCompleteJpeg(bytes, &width, &height))
-      return fail("truncated or malformed JPEG (no EOI marker)");
+      return fail("truncated or malformed JPEG (no EOI marker, or two frame headers)");
   } else {
     return fail(bytes.empty() ? "empty file, not an image" : "not a PNG or JPEG image");
   }
