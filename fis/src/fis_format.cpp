@@ -2,6 +2,7 @@
 // and hedge codes (FisImporter/FisExporter), so that a file either program wrote reads the same.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "formats_internal.h"
@@ -535,7 +536,9 @@ class FisReader {
   bool DecodeTerm(double code, const Variable& variable, SourcePos pos, int* term,
                   std::vector<Hedge>* hedges) {
     const double magnitude = std::fabs(code);
-    const int index = static_cast<int>(std::floor(magnitude)) - 1;
+    // Beyond int (or NaN) names no term; the cast itself would be undefined there.
+    const double whole = std::floor(magnitude);
+    const int index = whole < 1e9 ? static_cast<int>(whole) - 1 : std::numeric_limits<int>::max();
     double fraction = std::fmod(magnitude, 1.0);
     if (code < 0) hedges->push_back(Hedge::kNot);
     bool any = false;
