@@ -1068,6 +1068,12 @@ bool PlateauMaxima(const ProgramData& pd, const COutput& co, const MaximaPlateau
     }
   }
   if (top < 0 || !(h > second + kPlateauMargin)) return false;
+  // Alone and unclipped (every row that fires one rule at full degree): AloneMaxima()'s answer,
+  // which then does not depend on h, computed once (MaximaAloneValue()).
+  if (second == 0.0 && h >= mp.peak[top] && !IsNaN(mp.alone[top])) {
+    *result = mp.alone[top];
+    return true;
+  }
   if (!(h < mp.peak[top] - kPlateauMargin) || !ClippedPlateau(pd, co, mp, act, top, h, result))
     return AloneMaxima(pd, co, mp, act, top, h, second, result);
   return true;
@@ -1734,6 +1740,19 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
 }
 
 }  // namespace
+
+// With no other term active, AloneMaxima() reads act[] only as "above zero" and h only through
+// min(y, h) and the crossings of h by the term's pieces; at or above the term's peak every knot
+// value y is at most h, so min(y, h) = y and nothing crosses: the answer is the same for every
+// such h, and this computes it at h = peak.
+double MaximaAloneValue(const ProgramData& pd, const COutput& co, const MaximaPlateau& mp, int t) {
+  const int terms = co.term_end - co.term_begin;
+  std::vector<double> act(static_cast<std::size_t>(terms), 0.0);
+  act[t] = 1.0;
+  double value;
+  if (!AloneMaxima(pd, co, mp, act.data(), t, mp.peak[t], 0.0, &value)) return kNaN;
+  return value;
+}
 
 double AggregatedMembership(const ProgramData& pd, int output, const void* scratch, double x) {
   const View v = MakeView(pd, const_cast<void*>(scratch));

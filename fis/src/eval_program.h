@@ -165,12 +165,15 @@ struct LevelCentroid {
 
 // The maxima criteria (mean, smallest, largest of maximum) of an exact merged min/max output whose
 // terms are each one concave function (MaximaPlateau in eval.cpp): per local term, its pieces in x
-// order (pieces[begin[t]..end[t])) and its highest computed knot value.
+// order (pieces[begin[t]..end[t])) and its highest computed knot value; and per term the criterion
+// when that term alone is active at a level at or above its peak (the walk's answer then depends
+// on nothing else: MaximaAloneValue() in eval.cpp), NaN where the walk decides.
 struct MaximaPlateau {
   bool ok = false;
   std::vector<std::int32_t> begin, end;  // per local term
   std::vector<std::int32_t> interval, piece;
-  std::vector<double> peak;  // per local term
+  std::vector<double> peak;   // per local term
+  std::vector<double> alone;  // per local term
 };
 
 struct COutput {
@@ -292,6 +295,10 @@ struct ProgramData {
     return const_cast<ProgramData&>(*program.data_);
   }
 };
+
+// The maxima criterion of output co when its local term t alone is active, at a level at or above
+// mp.peak[t] (MaximaPlateau::alone), or NaN where the polyline walk must decide.
+double MaximaAloneValue(const ProgramData& pd, const COutput& co, const MaximaPlateau& mp, int t);
 
 // Aggregated membership of an output at x from the current scratch contents (for Explain()).
 double AggregatedMembership(const ProgramData& pd, int output, const void* scratch, double x);

@@ -425,6 +425,7 @@ MaximaPlateau BuildMaximaPlateau(const ProgramData& pd, const COutput& co) {
     mp.end.push_back(static_cast<std::int32_t>(mp.interval.size()));
   }
   mp.ok = true;
+  for (int t = 0; t < terms; ++t) mp.alone.push_back(MaximaAloneValue(pd, co, mp, t));
   return mp;
 }
 
