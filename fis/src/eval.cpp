@@ -1129,6 +1129,10 @@ bool ClippedPlateau(const ProgramData& pd, const COutput& co, const MaximaPlatea
   return true;
 }
 
+// Bisector and the maxima criteria from the aggregated set walked as a polyline (the general exact
+// path, after the closed forms).
+double DefuzzifyPolyline(const ProgramData& pd, const COutput& co, const View& v);
+
 double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
   const double origin = co.min;  // moments about the range start, for accuracy
   if (co.defuzzifier == DefuzzifierType::kCentroid) {
@@ -1168,6 +1172,10 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
     double value;
     if (mp.ok && PlateauMaxima(pd, co, mp, v.act + co.term_begin, &value)) return value;
   }
+  return DefuzzifyPolyline(pd, co, v);
+}
+
+double DefuzzifyPolyline(const ProgramData& pd, const COutput& co, const View& v) {
   // The other defuzzifiers read the set as a polyline of points.
   double* p = v.points;
   int n = 0;
@@ -1557,6 +1565,73 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainRow(const Program
   }
 }
 
+// One row of a ProgramData::plain_maxima_row program: what Run() does for it (the same steps in
+// the same order, so the same bits), without Run()'s dispatch on rule, term and output kinds,
+// which such programs never take.
+__attribute__((target_clones("avx2", "default"))) void RunPlainMaximaRow(
+    const ProgramData& pd, void* scratch, const double* inputs, double* outputs, State* state) {
+  const View v = MakeView(pd, scratch);
+  const std::size_t num_inputs = pd.inputs.size();
+  const std::size_t num_outputs = pd.outputs.size();
+  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    v.values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
+  for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
+  double* previous = state ? state->previous().data() : nullptr;
+  const TrapezoidTable& tt = pd.trapezoids;
+  for (const CSystem& sys : pd.systems) {
+    for (int i = sys.input_begin; i < sys.input_end; ++i) {
+      const CInput& in = pd.system_inputs[i];
+      const double x = v.values[in.source_slot];
+      v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
+    }
+    const int b = sys.mu_begin;
+    TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
+                         tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, v.values,
+                         v.mu + b, sys.mu_end - b);
+    const std::size_t system_index = &sys - pd.systems.data();
+    bool grid_any = false;
+    if (system_index < pd.rule_grids.size() && pd.rule_grids[system_index].ok &&
+        GridLevels(pd.rule_grids[system_index], pd.out[sys.output_begin].term_begin,
+                   pd.out[sys.output_begin].term_end, v.mu, v.act, &grid_any)) {
+      v.fired[sys.output_begin] = grid_any;
+    } else {
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        const COutput& co = pd.out[o];
+        v.fired[o] = PlainLevelsLoop(pd.plain_by_term.data(), pd.plain_term_begin.data(),
+                                     co.term_begin, co.term_end, v.mu, v.act);
+      }
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      v.count[o] = 0;
+      bool nan_input = false;
+      if (any_nan_input || !co.external_deps) {
+        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
+      }
+      double value = kNaN;
+      if (!nan_input) {
+        if (v.fired[o]) {
+          const bool plateau =
+              static_cast<std::size_t>(o) < pd.maxima_plateaus.size() && pd.maxima_plateaus[o].ok &&
+              PlateauMaxima(pd, co, pd.maxima_plateaus[o], v.act + co.term_begin, &value);
+          if (!plateau) value = DefuzzifyPolyline(pd, co, v);
+        }
+        if (IsNaN(value)) {
+          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
+                                                                        : co.default_value;
+        }
+        if (co.clamp) value = FlBound(value, co.min, co.max);
+        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+      }
+      v.values[co.slot] = value;
+      outputs[o] = value;
+    }
+  }
+}
+
 struct NoRecorder {
   static constexpr bool kRecords = false;
   void Rule(int, double) {}
@@ -1784,6 +1859,10 @@ void Evaluate(const Program& program, const double* inputs, double* outputs, Scr
               State* state) noexcept {
   if (program.data().plain_row) {
     detail::RunPlainRow(program.data(), scratch.data(), inputs, outputs, state);
+    return;
+  }
+  if (program.data().plain_maxima_row) {
+    detail::RunPlainMaximaRow(program.data(), scratch.data(), inputs, outputs, state);
     return;
   }
   detail::NoRecorder recorder;

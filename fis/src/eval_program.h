@@ -271,6 +271,9 @@ struct ProgramData {
   // lanes, and every output has its closed-form centroid (LevelCentroid): Evaluate() runs one
   // row through one function made for that form (RunPlainRow in eval.cpp).
   bool plain_row = false;
+  // Every system has trapezoid_mus and plain_rules, and every output has MaximaPlateau data:
+  // Evaluate() runs one row through RunPlainMaximaRow (eval.cpp).
+  bool plain_maxima_row = false;
 
   std::size_t num_slots = 0;
   int max_stack = 1;

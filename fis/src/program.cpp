@@ -434,10 +434,13 @@ void BuildLevelCentroids(ProgramData& pd) {
   pd.level_centroids.assign(pd.out.size(), LevelCentroid{});
   pd.maxima_plateaus.assign(pd.out.size(), MaximaPlateau{});
   pd.plain_row = pd.lanes;
+  pd.plain_maxima_row = !pd.out.empty();
+  for (const CSystem& sys : pd.systems) pd.plain_maxima_row &= sys.trapezoid_mus && sys.plain_rules;
   for (std::size_t o = 0; o < pd.out.size(); ++o) {
     if (LevelCentroidApplies(pd.out[o])) pd.level_centroids[o] = BuildLevelCentroid(pd, pd.out[o]);
     if (MaximaPlateauApplies(pd.out[o])) pd.maxima_plateaus[o] = BuildMaximaPlateau(pd, pd.out[o]);
     pd.plain_row &= pd.level_centroids[o].ok;
+    pd.plain_maxima_row &= pd.maxima_plateaus[o].ok;
   }
 }
 
