@@ -1114,9 +1114,13 @@ bool ClippedPlateau(const ProgramData& pd, const COutput& co, const MaximaPlatea
     if (other != nullptr && other->beta != 0.0) {
       const double kb = in.x0 + (act[other->local_term] - other->alpha) / other->beta;
       if (kb > in.x0 && kb < in.x1) {
+        // The walk's point there is min(m, h) (the other term stays below h by more than the
+        // margin), computed as the walk computes it, and it is a maximum by the walk's own test
+        // against its highest point, which is h: some knot of this term lies above h, and every
+        // point is at most its term's level. Two clipped neighbours whose sides and levels sum to
+        // 1 put the other term's clip point on this one's, one rounding away from h.
         const double m = y0 + slope * (kb - in.x0);
-        if (std::abs(m - h) < kPlateauBand) return false;
-        if (m >= h) mark(kb);
+        if (IsEq(m < h ? m : h, h)) mark(kb);
       }
     }
     if (y1 >= h) mark(in.x1);

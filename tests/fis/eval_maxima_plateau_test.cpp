@@ -130,6 +130,65 @@ TEST(EvalMaximaPlateau, EqualsTheGeneralWalk) {
   EXPECT_GT(finite, compared / 2);
 }
 
+// Neighbouring triangles that sum to 1 (a partition, as most rule files write them) at levels
+// that sum to 1, as one input at full degree and the other between two terms give them: the lower
+// term's clip point then falls on the higher term's side one rounding away from its level. Levels
+// that sum to 1 + off move that point to h - off, across the 1e-6 tolerance of the walk's test
+// (off a little below, at and a little above 1e-6); the path must keep the walk's bits there, with
+// and without a third term active elsewhere.
+TEST(EvalMaximaPlateau, NeighboursThatSumToOneEqualTheWalk) {
+  std::mt19937_64 rng(1222);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const DefuzzifierType kTypes[] = {DefuzzifierType::kMeanOfMaximum,
+                                    DefuzzifierType::kSmallestOfMaximum,
+                                    DefuzzifierType::kLargestOfMaximum};
+  static const double kOffsets[] = {0.0,   1e-7,  -1e-7,     9.99e-7,    -9.99e-7,
+                                    1e-6,  -1e-6, 1.0001e-6, -1.0001e-6, 2e-6,
+                                    -2e-6, 1e-5,  -1e-5,     1e-16,      -1e-16};
+  int compared = 0;
+  for (int config = 0; config < 300; ++config) {
+    const int n = 3 + static_cast<int>(rng() % 4);
+    const double lo = -1.0 - u(rng), hi = 1.0 + 3.0 * u(rng);
+    std::vector<double> q(n);
+    for (double& x : q) x = lo + (hi - lo) * u(rng);
+    std::sort(q.begin(), q.end());
+    std::vector<Term> terms;
+    for (int i = 0; i < n; ++i) {
+      const double a = i == 0 ? q[0] : q[i - 1], d = i == n - 1 ? q[n - 1] : q[i + 1];
+      terms.push_back(MakeTerm("t" + std::to_string(i), TermType::kTriangle, {a, q[i], d}));
+    }
+    CompileResult r = Compile(LevelModel(terms, lo, hi, kTypes[config % 3]));
+    ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
+    const Program& fast = r.program;
+    ASSERT_TRUE(fast.data().maxima_plateaus[0].ok) << "config " << config;
+    auto data = std::make_shared<detail::ProgramData>(fast.data());
+    data->maxima_plateaus.clear();
+    Program walk;
+    detail::ProgramData::Install(walk, data);
+    Scratch sf(fast), sw(walk);
+    for (int row = 0; row < 200; ++row) {
+      std::vector<double> h(n, 0.0);
+      const int t = static_cast<int>(rng() % (n - 1));
+      const int top = t + static_cast<int>(rng() % 2);
+      const double level = 0.5 + 1e-4 + (0.5 - 2e-4) * u(rng);
+      const double off = kOffsets[rng() % (sizeof kOffsets / sizeof kOffsets[0])];
+      h[top] = level;
+      h[top == t ? t + 1 : t] = 1.0 - level + off;
+      if (n > 3 && row % 4 == 0) {  // a third term, away from the pair
+        const int far = top + 2 < n ? n - 1 : 0;
+        if (far != t && far != t + 1) h[far] = 0.1 * u(rng);
+      }
+      double y_fast = 0, y_walk = 0;
+      Evaluate(fast, h.data(), &y_fast, sf);
+      Evaluate(walk, h.data(), &y_walk, sw);
+      ASSERT_TRUE(SameBits(y_fast, y_walk)) << "config " << config << " row " << row << ": "
+                                            << y_fast << " vs " << y_walk << " (off " << off << ")";
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 300 * 200);
+}
+
 // The shipped max-criterion systems take the path, and on random rows (with NaN and out-of-range
 // inputs) give the walk's bits.
 TEST(EvalMaximaPlateau, ShippedSystemsEqualTheWalk) {
