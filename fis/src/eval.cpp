@@ -1895,7 +1895,11 @@ void EvaluateBatch(const Program& program, const double* inputs, std::size_t row
     }
   }
   for (; r < rows; ++r) {
-    detail::Run(pd, v, inputs + r * ni, outputs + r * no, state, recorder);
+    if (pd.plain_maxima_row) {
+      detail::RunPlainMaximaRow(pd, scratch.data(), inputs + r * ni, outputs + r * no, state);
+    } else {
+      detail::Run(pd, v, inputs + r * ni, outputs + r * no, state, recorder);
+    }
   }
 }
 

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -225,6 +226,66 @@ TEST(EvalMaximaPlateau, ShippedSystemsEqualTheWalk) {
       for (std::size_t o = 0; o < no; ++o) {
         ASSERT_TRUE(SameBits(yf[o], yw[o]))
             << file << " row " << row << " output " << o << ": " << yf[o] << " vs " << yw[o];
+      }
+    }
+  }
+}
+
+// Evaluate() and EvaluateBatch() of a plain_maxima_row program (RunPlainMaximaRow) give the bits
+// of the general Run(), which Explain() takes: on the shipped max-criterion files and on a system
+// of two outputs that keeps its previous value, clamps and has a default, at random,
+// out-of-range, infinite and NaN inputs, carrying State.
+TEST(EvalMaximaPlateau, PlainMaximaRowEqualsTheGeneralRun) {
+  const std::string kept =
+      "system s {\n  defuzzifier mom exact\n"
+      "  input a [0, 4] {\n    term lo triangle 0 1 2\n    term hi right_shoulder 1.5 3\n  }\n"
+      "  input b [0, 1] {\n    term on trapezoid 0.2 0.4 0.6 0.8 height 0.9\n  }\n"
+      "  output y [0, 2] {\n    clamp\n    term p rectangle -1 0.8\n"
+      "    term q trapezoid 0.6 1 1.2 2.5 height 0.6\n    default previous or 2.5\n  }\n"
+      "  output z [0, 2] {\n    defuzzifier lom exact\n"
+      "    term r triangle 0 1 2\n    term s triangle 1 2 2\n    default 2.5\n  }\n"
+      "  rules {\n    if a is lo and b is on then y is p\n    if a is hi then y is q\n"
+      "    if b is on then z is r\n    if a is hi and b is on then z is s\n  }\n}\n";
+  std::vector<Model> models;
+  for (const char* file :
+       {"motion_scoring.rules", "motion_steering.rules", "motion_steering_avoid.rules"}) {
+    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
+    ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+    models.push_back(f.model());
+  }
+  const RulesFile f = ParseRules(kept, "kept.rules");
+  ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+  models.push_back(f.model());
+  std::mt19937_64 rng(9);
+  for (const Model& model : models) {
+    CompileResult r = Compile(model);
+    ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
+    const Program& p = r.program;
+    ASSERT_TRUE(p.data().plain_maxima_row) << model.source_name;
+    const std::size_t ni = p.num_inputs(), no = p.num_outputs();
+    constexpr int kRows = 2000;
+    Scratch scratch(p);
+    State fast_state(p), batch_state(p), general_state(p);
+    std::vector<double> in(ni * kRows), out(no), batch(no * kRows);
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const VariableInfo& v = p.inputs()[k % ni];
+      const int kind = static_cast<int>(rng() % 12);
+      in[k] = kind == 0   ? std::nan("")
+              : kind == 1 ? -std::numeric_limits<double>::infinity()
+              : kind == 2 ? v.max + 1.0
+              : kind == 3 ? v.min + (v.max - v.min) * static_cast<double>(rng() % 21) / 20.0
+                          : std::uniform_real_distribution<double>(v.min, v.max)(rng);
+    }
+    EvaluateBatch(p, in.data(), kRows, batch.data(), scratch, &batch_state);
+    for (int row = 0; row < kRows; ++row) {
+      Evaluate(p, in.data() + row * ni, out.data(), scratch, &fast_state);
+      const Explanation e = Explain(p, in.data() + row * ni, &general_state);
+      for (std::size_t o = 0; o < no; ++o) {
+        ASSERT_TRUE(SameBits(out[o], e.outputs[o].value))
+            << model.source_name << " row " << row << " output " << o << ": " << out[o] << " vs "
+            << e.outputs[o].value;
+        ASSERT_TRUE(SameBits(batch[row * no + o], out[o]))
+            << model.source_name << " row " << row << " output " << o << " (batch)";
       }
     }
   }
