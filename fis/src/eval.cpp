@@ -1506,6 +1506,52 @@ bool GridLevels(const RuleGrid& g, int t_begin, int t_end, const double* __restr
   return true;
 }
 
+// Steps of one row that Run() and the row functions share (inline, so each keeps its own code):
+// the row's inputs into their slots, the output slots NaN until computed; returns whether any
+// input is NaN (otherwise no output whose deps are all external inputs is NaN).
+__attribute__((always_inline)) inline bool LoadRowInputs(const ProgramData& pd, double* values,
+                                                         const double* inputs) {
+  const std::size_t num_inputs = pd.inputs.size();
+  const std::size_t num_outputs = pd.outputs.size();
+  bool any_nan_input = false;
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
+  for (std::size_t o = 0; o < num_outputs; ++o) values[num_inputs + o] = kNaN;
+  return any_nan_input;
+}
+// A system's inputs, read from their source slots (an input or an earlier output), clamped.
+__attribute__((always_inline)) inline void LoadSystemInputs(const ProgramData& pd,
+                                                            const CSystem& sys, double* values) {
+  for (int i = sys.input_begin; i < sys.input_end; ++i) {
+    const CInput& in = pd.system_inputs[i];
+    const double x = values[in.source_slot];
+    values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
+  }
+}
+// The NaN rule: NaN in any value output co depends on makes it NaN.
+__attribute__((always_inline)) inline bool HasNaNInput(const ProgramData& pd, const COutput& co,
+                                                       const double* values, bool any_nan_input) {
+  bool nan_input = false;
+  if (any_nan_input || !co.external_deps) {
+    for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(values[pd.deps[d]]);
+  }
+  return nan_input;
+}
+// Output o's value from its defuzzified one: where no rule fired or the set has no value (NaN),
+// what the output declares for that (rules/README.md, `default`); clamped; kept as the previous
+// value where the output locks it.
+__attribute__((always_inline)) inline double FinishOutput(const COutput& co, int o, double value,
+                                                          double* previous) {
+  if (IsNaN(value)) {
+    value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o] : co.default_value;
+  }
+  if (co.clamp) value = FlBound(value, co.min, co.max);
+  if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+  return value;
+}
+
 // One row of a ProgramData::plain_row program: what Run() does for it (the same inline steps in
 // the same order, so the same bits, and those of the lanes), in one function, without Run()'s
 // dispatch on rule, term, defuzzifier and output kinds, which such programs never take.
@@ -1518,22 +1564,11 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainRow(const Program
   double* __restrict mu = reinterpret_cast<double*>(base + pd.off_mu);
   double* __restrict act = reinterpret_cast<double*>(base + pd.off_act);
   std::int32_t* __restrict fired = reinterpret_cast<std::int32_t*>(base + pd.off_fired);
-  const std::size_t num_inputs = pd.inputs.size();
-  const std::size_t num_outputs = pd.outputs.size();
-  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
-  for (std::size_t i = 0; i < num_inputs; ++i) {
-    values[i] = inputs[i];
-    any_nan_input |= IsNaN(inputs[i]);
-  }
-  for (std::size_t o = 0; o < num_outputs; ++o) values[num_inputs + o] = kNaN;
+  const bool any_nan_input = LoadRowInputs(pd, values, inputs);
   double* previous = state ? state->previous().data() : nullptr;
   const TrapezoidTable& tt = pd.trapezoids;
   for (const CSystem& sys : pd.systems) {
-    for (int i = sys.input_begin; i < sys.input_end; ++i) {
-      const CInput& in = pd.system_inputs[i];
-      const double x = values[in.source_slot];
-      values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
-    }
+    LoadSystemInputs(pd, sys, values);
     const int b = sys.mu_begin;
     TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
                          tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, values,
@@ -1545,23 +1580,14 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainRow(const Program
     }
     for (int o = sys.output_begin; o < sys.output_end; ++o) {
       const COutput& co = pd.out[o];
-      bool nan_input = false;
-      if (any_nan_input || !co.external_deps) {
-        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(values[pd.deps[d]]);
-      }
       double value = kNaN;
-      if (!nan_input) {
+      if (!HasNaNInput(pd, co, values, any_nan_input)) {
         if (fired[o]) {
           double area, moment;
           LevelCentroidSums(pd.level_centroids[o], act + co.term_begin, &area, &moment);
           value = LevelCentroidValue(co.min, area, moment);
         }
-        if (IsNaN(value)) {
-          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
-                                                                        : co.default_value;
-        }
-        if (co.clamp) value = FlBound(value, co.min, co.max);
-        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+        value = FinishOutput(co, o, value, previous);
       }
       values[co.slot] = value;
       outputs[o] = value;
@@ -1575,22 +1601,11 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainRow(const Program
 __attribute__((target_clones("avx2", "default"))) void RunPlainMaximaRow(
     const ProgramData& pd, void* scratch, const double* inputs, double* outputs, State* state) {
   const View v = MakeView(pd, scratch);
-  const std::size_t num_inputs = pd.inputs.size();
-  const std::size_t num_outputs = pd.outputs.size();
-  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
-  for (std::size_t i = 0; i < num_inputs; ++i) {
-    v.values[i] = inputs[i];
-    any_nan_input |= IsNaN(inputs[i]);
-  }
-  for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
+  const bool any_nan_input = LoadRowInputs(pd, v.values, inputs);
   double* previous = state ? state->previous().data() : nullptr;
   const TrapezoidTable& tt = pd.trapezoids;
   for (const CSystem& sys : pd.systems) {
-    for (int i = sys.input_begin; i < sys.input_end; ++i) {
-      const CInput& in = pd.system_inputs[i];
-      const double x = v.values[in.source_slot];
-      v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
-    }
+    LoadSystemInputs(pd, sys, v.values);
     const int b = sys.mu_begin;
     TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
                          tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, v.values,
@@ -1611,24 +1626,15 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainMaximaRow(
     for (int o = sys.output_begin; o < sys.output_end; ++o) {
       const COutput& co = pd.out[o];
       v.count[o] = 0;
-      bool nan_input = false;
-      if (any_nan_input || !co.external_deps) {
-        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
-      }
       double value = kNaN;
-      if (!nan_input) {
+      if (!HasNaNInput(pd, co, v.values, any_nan_input)) {
         if (v.fired[o]) {
           const bool plateau =
               static_cast<std::size_t>(o) < pd.maxima_plateaus.size() && pd.maxima_plateaus[o].ok &&
               PlateauMaxima(pd, co, pd.maxima_plateaus[o], v.act + co.term_begin, &value);
           if (!plateau) value = DefuzzifyPolyline(pd, co, v);
         }
-        if (IsNaN(value)) {
-          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
-                                                                        : co.default_value;
-        }
-        if (co.clamp) value = FlBound(value, co.min, co.max);
-        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+        value = FinishOutput(co, o, value, previous);
       }
       v.values[co.slot] = value;
       outputs[o] = value;
