@@ -179,15 +179,9 @@ TEST(EvalClosedCentroid, PlainRowEqualsTheGeneralRun) {
       "  output z [0, 2] {\n    clamp\n    term r triangle 0 1 2\n    default 2.5\n  }\n"
       "  rules {\n    if a is lo and b is on then y is p\n    if a is hi then y is q with 0.8\n"
       "    if b is on then z is r\n  }\n}\n";
-  std::vector<Model> models;
-  for (const char* file : {"traversability_table2.rules", "traversability.rules"}) {
-    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
-    ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
-    models.push_back(f.model());
-  }
-  const RulesFile f = ParseRules(kept, "kept.rules");
-  ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
-  models.push_back(f.model());
+  const std::vector<Model> models =
+      test_support::ShippedModelsAnd({"traversability_table2.rules", "traversability.rules"}, kept);
+  ASSERT_FALSE(HasFailure());
   std::mt19937_64 rng(5);
   for (const Model& model : models) {
     CompileResult r = Compile(model);

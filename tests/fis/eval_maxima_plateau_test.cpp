@@ -246,16 +246,9 @@ TEST(EvalMaximaPlateau, PlainMaximaRowEqualsTheGeneralRun) {
       "    term r triangle 0 1 2\n    term s triangle 1 2 2\n    default 2.5\n  }\n"
       "  rules {\n    if a is lo and b is on then y is p\n    if a is hi then y is q\n"
       "    if b is on then z is r\n    if a is hi and b is on then z is s\n  }\n}\n";
-  std::vector<Model> models;
-  for (const char* file :
-       {"motion_scoring.rules", "motion_steering.rules", "motion_steering_avoid.rules"}) {
-    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
-    ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
-    models.push_back(f.model());
-  }
-  const RulesFile f = ParseRules(kept, "kept.rules");
-  ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
-  models.push_back(f.model());
+  const std::vector<Model> models = test_support::ShippedModelsAnd(
+      {"motion_scoring.rules", "motion_steering.rules", "motion_steering_avoid.rules"}, kept);
+  ASSERT_FALSE(HasFailure());
   std::mt19937_64 rng(9);
   for (const Model& model : models) {
     CompileResult r = Compile(model);

@@ -3,12 +3,16 @@
 // plateau maxima), which compare each fast path with the general walk on the same sets.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "terrafis/fis/model.h"
+#include "terrafis/fis/rules.h"
 
 namespace terrafis::fis::test_support {
 
@@ -109,6 +113,23 @@ inline Model LevelModel(const std::vector<Term>& out_terms, double lo, double hi
   m.source_name = "levels";
   m.systems.push_back(s);
   return m;
+}
+
+// The models of the shipped rules/ files named, then that of the system `text` (as kept.rules):
+// what the row-function tests compare with the general path. A file that does not read is a test
+// failure (and is left out).
+inline std::vector<Model> ShippedModelsAnd(std::initializer_list<const char*> files,
+                                           const std::string& text) {
+  std::vector<Model> models;
+  for (const char* file : files) {
+    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
+    EXPECT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+    if (f.ok()) models.push_back(f.model());
+  }
+  const RulesFile f = ParseRules(text, "kept.rules");
+  EXPECT_TRUE(f.ok()) << FormatAll(f.diagnostics());
+  if (f.ok()) models.push_back(f.model());
+  return models;
 }
 
 }  // namespace terrafis::fis::test_support
