@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -142,7 +143,7 @@ TEST_F(CliTest, EvalAtPrintsCsvOfInputsAndOutputs) {
 }
 
 TEST_F(CliTest, EvalCsvFromFileAndStdin) {
-  // Exactly representable inputs whose y = 10·x is exact too; %.17g prints them as written.
+  // Exactly representable inputs whose y = 10·x is exact too: printed as written.
   const std::string rows = "x\n0\n0.5\n0.75\n1\n";
   const std::string expected = "x,y\n0,0\n0.5,5\n0.75,7.5\n1,10\n";
   WriteFile(Path("rows.csv"), rows);
@@ -154,17 +155,19 @@ TEST_F(CliTest, EvalCsvFromFileAndStdin) {
   EXPECT_EQ(r.out, expected);
 }
 
-TEST_F(CliTest, EvalPrintsSeventeenSignificantDigits) {
-  // 0.1 is not representable: %.17g shows the double that was read, and 10·0.1's weighted average
-  // (0.9·0 + 0.1·10) / (0.9 + 0.1) is the double nearest 1.
+TEST_F(CliTest, EvalPrintsTheShortestTextThatReadsBackExactly) {
+  // 0.1 is not representable: it prints as 0.1, the shortest text that reads back as the double
+  // that was read; 10·0.1's weighted average (0.9·0 + 0.1·10) / (0.9 + 0.1) prints as the
+  // shortest text of that double, which reads back to its every bit.
   const Result r = Run({"eval", Data("tiny_tsk.rules"), "--at", "x=0.1"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  char expected[128];
   const double x = 0.1, low = 1.0 - x, high = x;
-  std::snprintf(expected, sizeof expected, "x,y\n%.17g,%.17g\n", x,
-                (low * 0.0 + high * 10.0) / (low + high));
-  EXPECT_EQ(r.out, expected);
-  EXPECT_EQ(r.out.substr(0, 24), "x,y\n0.10000000000000001,");
+  const double y = (low * 0.0 + high * 10.0) / (low + high);
+  char shortest[64];
+  const auto end = std::to_chars(shortest, shortest + sizeof shortest, y).ptr;
+  EXPECT_EQ(r.out, "x,y\n0.1," + std::string(shortest, end) + "\n");
+  ASSERT_EQ(r.out.substr(0, 8), "x,y\n0.1,");
+  EXPECT_EQ(std::strtod(r.out.c_str() + 8, nullptr), y);
 }
 
 TEST_F(CliTest, EvalCsvWithByteOrderMarkAndCrlf) {

@@ -1,7 +1,8 @@
 // `terrafis eval FILE (--input rows.csv | --at NAME=VALUE…) [--explain]`: evaluates a fuzzy system
-// file on rows of inputs and prints a CSV of the inputs and outputs (%.17g, so that every value
-// reads back exactly), or, with --explain, what happened in one evaluation: each input's
-// membership degrees, each rule's firing degree, each output's aggregated set and crisp value.
+// file on rows of inputs and prints a CSV of the inputs and outputs (each the shortest text that
+// reads back as exactly that double), or, with --explain, what happened in one evaluation: each
+// input's membership degrees, each rule's firing degree, each output's aggregated set and crisp
+// value.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -141,7 +142,8 @@ class EvalCommand : public Command {
   void Setup(CLI::App& app) override {
     app.footer(
         "Evaluate a fuzzy system file. With --input, read a CSV whose header names the inputs "
-        "(any order) and print a CSV of the inputs, then the outputs, with %.17g. With --at, "
+        "(any order) and print a CSV of the inputs, then the outputs (each the shortest number "
+        "that reads back exactly). With --at, "
         "evaluate one row. With --explain, show each input's membership degrees, each rule's "
         "firing degree, each output's aggregated set and its defuzzified value.");
     app.add_option("FILE", file_, "the fuzzy system (" + SupportedExtensions() + ")")->required();
@@ -200,11 +202,11 @@ class EvalCommand : public Command {
     fmt::format_to(std::back_inserter(out), "{}\n", fmt::join(header, ","));
     for (std::size_t r = 0; r < rows; ++r) {
       for (std::size_t i = 0; i < num_inputs; ++i) {
-        fmt::format_to(std::back_inserter(out), "{}{:.17g}", i == 0 ? "" : ",",
+        fmt::format_to(std::back_inserter(out), "{}{}", i == 0 ? "" : ",",
                        inputs[r * num_inputs + i]);
       }
       for (std::size_t o = 0; o < num_outputs; ++o) {
-        fmt::format_to(std::back_inserter(out), "{}{:.17g}", num_inputs + o == 0 ? "" : ",",
+        fmt::format_to(std::back_inserter(out), "{}{}", num_inputs + o == 0 ? "" : ",",
                        outputs[r * num_outputs + o]);
       }
       out.push_back('\n');
