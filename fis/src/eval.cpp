@@ -197,6 +197,23 @@ inline void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const
                      tt.slot.data() + begin, values, mu + begin, end - begin);
 }
 
+// RampShape() at x, NaN for a NaN x (TermValue()), for a ramp of finite ends that are not IsEq():
+// then x == start implies x - start == 0 < 1e-6 (and the same at the end), so each end is one
+// comparison. A falling ramp's differences are the rising form's negated (sign -1), which is
+// exact; the sign of a zero difference (x at the start) is never read, that x being at the start.
+inline double RampDegree(const CRamp& r, double x) {
+  const double from_start = r.sign * (x - r.start), to_end = r.sign * (r.end - x);
+  double m = r.height * from_start / r.span;
+  m = to_end < kMachEps ? r.height : m;    // IsGE(x, end), falling IsLE
+  m = from_start < kMachEps ? r.zero : m;  // IsLE(x, start), falling IsGE
+  return x != x ? kNaN : m;
+}
+// Degrees [begin, end) of a ramp_mus system. A scalar loop over exactly these: systems of ramps
+// have few (hybrid/ObstacleAvoidance: two), fewer than a vector loop's setup would cost.
+inline void RampDegrees(const CRamp* ramps, int begin, int end, const double* values, double* mu) {
+  for (int i = begin; i < end; ++i) mu[i] = RampDegree(ramps[i], values[ramps[i].slot]);
+}
+
 // The vectorisable inner loops of sampled Mamdani aggregation (max of clipped/scaled terms).
 __attribute__((target_clones("avx2", "default"))) void AggregateMaxMin(double* y,
                                                                        const double* table,
@@ -1668,6 +1685,8 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
     }
     if (sys.trapezoid_mus) {
       TrapezoidDegrees(pd.trapezoids, sys.mu_begin, sys.mu_end, v.values, v.mu);
+    } else if (sys.ramp_mus) {
+      RampDegrees(pd.ramps.data(), sys.mu_begin, sys.mu_end, v.values, v.mu);
     } else {
       for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
         const CMu& mu = pd.mus[m];

@@ -94,6 +94,17 @@ struct TrapezoidTable {
 };
 inline constexpr int kTrapezoidPad = 4;
 
+// A membership degree of a CSystem::ramp_mus system: fuzzylite's Ramp start end times the height,
+// at the value of `slot`, with what RampShape() decides from the ends alone fixed here: `sign` 1
+// for a rising ramp (start < end), -1 for a falling one; `span` end - start or start - end, its
+// divisor; `zero` height * 0.0, its value at and beyond the start. Such systems' ramps have finite
+// ends that are not IsEq() (RampShape() is then two comparisons and a division). Derived from
+// ProgramData::params (refreshed with them).
+struct CRamp {
+  double start = 0.0, end = 0.0, height = 0.0, zero = 0.0, sign = 1.0, span = 1.0;
+  std::int32_t slot = 0;
+};
+
 // Rows evaluated side by side by EvaluateBatch() when ProgramData::lanes (see eval.cpp).
 inline constexpr int kLanes = 8;
 
@@ -217,6 +228,9 @@ struct RuleGrid {
 struct CSystem {
   // every membership its rules read is a trapezoid, triangle or shoulder (TrapezoidTable)
   bool trapezoid_mus = false;
+  // every membership its rules read is a ramp of finite, distinct ends (CRamp; depends on
+  // the parameters, decided again when they change)
+  bool ramp_mus = false;
   // Every rule is a single membership degree or the min of two, with one unhedged consequent on
   // a merged max output: the rules run from ProgramData::plain_rules without any dispatch.
   bool plain_rules = false;
@@ -248,6 +262,7 @@ struct ProgramData {
   std::vector<std::int32_t> plain_term_begin;
   std::vector<RuleGrid> rule_grids;  // per system
   TrapezoidTable trapezoids;
+  std::vector<CRamp> ramps;  // indexed like mus; set for the mus of ramp_mus systems
   std::vector<CBlock> blocks;
   std::vector<COutput> out;
   std::vector<std::int32_t> out_terms;  // output-term index -> CTerm index

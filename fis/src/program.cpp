@@ -485,6 +485,39 @@ void FillTrapezoidTable(ProgramData& pd) {
   }
 }
 
+// The ramps of the membership degrees (CRamp, eval_program.h) and which systems read only such
+// ramps, from pd.params: built with the trapezoid table.
+void FillRamps(ProgramData& pd) {
+  pd.ramps.assign(pd.mus.size(), CRamp{});
+  for (CSystem& sys : pd.systems) {
+    sys.ramp_mus = sys.mu_end > sys.mu_begin;
+    for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
+      const CTerm& term = pd.terms[pd.mus[m].term];
+      if (term.type != TermType::kRamp || term.param_count != 2) {
+        sys.ramp_mus = false;
+        continue;
+      }
+      const double start = pd.params[term.param_offset], end = pd.params[term.param_offset + 1];
+      if (!IsFinite(start) || !IsFinite(end) || IsEq(start, end)) sys.ramp_mus = false;
+      const bool rising = start < end;
+      CRamp& r = pd.ramps[m];
+      r.start = start;
+      r.end = end;
+      r.height = term.height;
+      r.zero = term.height * 0.0;
+      r.sign = rising ? 1.0 : -1.0;
+      r.span = rising ? end - start : start - end;
+      r.slot = pd.mus[m].slot;
+    }
+  }
+}
+
+// The trapezoid and ramp tables, from pd.params.
+void FillDegreeTables(ProgramData& pd) {
+  FillTrapezoidTable(pd);
+  FillRamps(pd);
+}
+
 // RuleGrid (eval_program.h): the rules as a table over the degrees of two inputs, or not ok.
 RuleGrid BuildRuleGrid(const ProgramData& pd, const CSystem& sys) {
   RuleGrid g;
@@ -586,7 +619,7 @@ class Compiler {
     for (std::size_t s = 0; s < model_.systems.size() && !has_errors_; ++s) CompileSystem(s);
     CompileResult result;
     if (!has_errors_) {
-      FillTrapezoidTable(*pd_);
+      FillDegreeTables(*pd_);
       BuildPlainRules(*pd_);
       pd_->lanes = LanesApply(*pd_);
       BuildRowCentroids(*pd_);
@@ -1287,7 +1320,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
   if (!detail::SameTermLayout(program.data(), tuned)) return false;
   ProgramData& pd = ProgramData::Mutable(program);
   const bool exact_changed = detail::CopyTermParameters(pd, tuned);
-  detail::FillTrapezoidTable(pd);
+  detail::FillDegreeTables(pd);
   if (exact_changed) {
     std::vector<detail::CInterval> intervals;
     std::vector<detail::CPiece> pieces;
@@ -1305,7 +1338,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     // valid); tuned terms needing a longer polyline than it has room for need a fresh Compile().
     if (needed > pd.scratch_size - pd.off_points) {
       detail::CopyTermParameters(pd, pd.model);
-      detail::FillTrapezoidTable(pd);
+      detail::FillDegreeTables(pd);
       return false;
     }
     pd.intervals = std::move(intervals);

@@ -1,0 +1,277 @@
+// The one-row fast paths that systems like fuzzylite's hybrid/ObstacleAvoidance take (an input of
+// ramps; a Mamdani output of exact centroid; a Takagi-Sugeno output of constant terms): the ramp
+// degrees (CRamp in fis/src/eval_program.h) must give the bits of the general term dispatch, on
+// random systems of rising, falling, flat and nearly flat ramps, infinite ends and heights below
+// 1, some with a second input of other shapes, weights, hedges, two-degree antecedents, chained
+// rules that read an output's activation, `lock-previous` outputs (with a State) and both weighted
+// defuzzifiers; on random, out-of-range, infinite and NaN inputs, inputs at the ramps' ends and
+// 1e-6 around them.
+//
+// The general path is reached by the same compiled program with its fast-path data removed (a
+// copy of the program data, installed in another Program); Explain() (the general rule loop with a
+// recorder) must give the same outputs too.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../../fis/src/eval_program.h"
+#include "terrafis/fis/fll.h"
+#include "terrafis/fis/program.h"
+
+namespace terrafis::fis {
+namespace {
+
+bool SameBits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+}
+
+// The same program without its one-row fast-path data: the general path.
+Program GeneralPath(const Program& fast) {
+  auto data = std::make_shared<detail::ProgramData>(fast.data());
+  for (detail::CSystem& sys : data->systems) sys.ramp_mus = false;
+  data->ramps.clear();
+  Program general;
+  detail::ProgramData::Install(general, data);
+  return general;
+}
+
+std::string Number(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+// A random ramp on [lo, hi] (its ends appended to `ends` where finite): rising or falling, now
+// and then flat, nearly flat (ends within 1e-6), with an infinite end or an end at 0, or with a
+// height below 1.
+std::string RandomRamp(std::mt19937_64& rng, double lo, double hi, std::vector<double>& ends) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double a = lo + (hi - lo) * u(rng), b = lo + (hi - lo) * u(rng);
+  const int kind = static_cast<int>(rng() % 12);
+  if (kind == 0) b = a;
+  if (kind == 1) b = a + 5e-7;
+  if (kind == 2) a = -std::numeric_limits<double>::infinity();
+  if (kind == 3) b = std::numeric_limits<double>::infinity();
+  if (kind == 4) a = lo, b = hi;
+  if (kind == 5) a = hi, b = lo;
+  if (kind == 6) (rng() % 2 ? a : b) = 0.0;  // x - 0 is 1e-6 exactly at x = 1e-6
+  for (const double e : {a, b}) {
+    if (std::isfinite(e)) ends.push_back(e);
+  }
+  std::ostringstream s;
+  s << "Ramp " << Number(a) << " " << Number(b);
+  if (u(rng) < 0.25) s << " " << Number(0.2 + 0.8 * u(rng));
+  return s.str();
+}
+
+struct Hybrid {
+  std::string fll;
+  double lo, hi;
+  std::vector<double> ends;  // the ramps' ends (for inputs at and around them)
+  int inputs;
+};
+
+// A system shaped like hybrid/ObstacleAvoidance, with random variations.
+Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Hybrid h;
+  h.lo = -2.0 + 4.0 * u(rng);
+  h.hi = h.lo + 0.5 + 5.0 * u(rng);
+  const int n_in = 2 + static_cast<int>(rng() % 3);
+  const bool second_input = config % 5 == 4;  // a second input of triangles: not a ramp system
+  std::ostringstream f;
+  f << "Engine: hybrid\n";
+  f << "InputVariable: obstacle\n  enabled: true\n  range: " << Number(h.lo) << " "
+    << Number(h.hi) << "\n  lock-range: " << (config % 3 == 0 ? "true" : "false") << "\n";
+  for (int t = 0; t < n_in; ++t) {
+    f << "  term: i" << t << " " << RandomRamp(rng, h.lo, h.hi, h.ends) << "\n";
+  }
+  h.inputs = 1;
+  if (second_input) {
+    f << "InputVariable: other\n  enabled: true\n  range: 0 1\n  lock-range: false\n"
+      << "  term: low Triangle -1 0 1\n  term: high Ramp 0.2 0.9\n";
+    h.inputs = 2;
+  }
+  const int n_m = 2 + static_cast<int>(rng() % 2);
+  f << "OutputVariable: mSteer\n  enabled: true\n  range: 0 1\n  lock-range: "
+    << (config % 4 == 1 ? "true" : "false") << "\n  aggregation: Maximum\n"
+    << "  defuzzifier: Centroid 100\n  default: " << (config % 2 ? "nan" : "0.25")
+    << "\n  lock-previous: " << (config % 3 == 1 ? "true" : "false") << "\n";
+  for (int t = 0; t < n_m; ++t) {
+    const double c = u(rng);
+    if (t < 2) {
+      f << "  term: m" << t << " Ramp " << (t == 0 ? "1 0" : "0 1") << "\n";
+    } else {
+      f << "  term: m" << t << " Triangle " << Number(c - 0.4) << " " << Number(c) << " "
+        << Number(c + 0.4) << "\n";
+    }
+  }
+  const int n_s = 2 + static_cast<int>(rng() % 3);
+  f << "OutputVariable: tsSteer\n  enabled: true\n  range: 0 1\n  lock-range: "
+    << (config % 4 == 2 ? "true" : "false") << "\n  aggregation: "
+    << (config % 6 == 5 ? "AlgebraicSum" : "Maximum") << "\n  defuzzifier: "
+    << (config % 4 == 3 ? "WeightedSum" : "WeightedAverage") << " Automatic\n  default: "
+    << (config % 2 ? "nan" : "-3") << "\n  lock-previous: " << (config % 3 == 2 ? "true" : "false")
+    << "\n";
+  for (int t = 0; t < n_s; ++t) f << "  term: s" << t << " Constant " << Number(u(rng)) << "\n";
+  const auto antecedent = [&]() {
+    std::string a = "obstacle is i" + std::to_string(rng() % n_in);
+    if (second_input && rng() % 2) a += " and other is " + std::string(rng() % 2 ? "low" : "high");
+    if (rng() % 8 == 0) a = "obstacle is not i" + std::to_string(rng() % n_in);
+    return a;
+  };
+  const auto weight = [&]() {
+    return rng() % 5 == 0 ? " with " + Number(0.1 + 0.9 * u(rng)) : std::string();
+  };
+  f << "RuleBlock: mamdani\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
+    << "  implication: " << (rng() % 2 ? "AlgebraicProduct" : "Minimum")
+    << "\n  activation: General\n";
+  for (int r = 0; r < 2 + static_cast<int>(rng() % 3); ++r) {
+    f << "  rule: if " << antecedent() << " then mSteer is m" << rng() % n_m << weight() << "\n";
+  }
+  f << "RuleBlock: takagiSugeno\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
+    << "  implication: none\n  activation: General\n";
+  for (int r = 0; r < 2 + static_cast<int>(rng() % 4); ++r) {
+    const bool hedge = rng() % 10 == 0;
+    f << "  rule: if " << antecedent() << " then tsSteer is " << (hedge ? "very " : "") << "s"
+      << rng() % n_s << weight() << "\n";
+  }
+  if (config % 7 == 6) {  // a chained rule: reads mSteer's activation
+    f << "  rule: if mSteer is m0 then tsSteer is s0\n";
+  }
+  h.fll = f.str();
+  return h;
+}
+
+double RandomInput(std::mt19937_64& rng, const Hybrid& h) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int k = static_cast<int>(rng() % 40);
+  if (k == 0) return std::nan("");
+  if (k == 1) return std::numeric_limits<double>::infinity();
+  if (k == 2) return -std::numeric_limits<double>::infinity();
+  if (k == 3) return h.lo - 1.0 - u(rng);
+  if (k == 4) return h.hi + 1.0 + u(rng);
+  if (k < 14 && !h.ends.empty()) {  // at a ramp's end, 1e-6 around it, or one ulp beyond that
+    static const double kOffsets[] = {0.0, 1e-6, -1e-6, 5e-7, -5e-7, 2e-6, -2e-6};
+    const double e = h.ends[rng() % h.ends.size()];
+    const double x = e + kOffsets[rng() % (sizeof kOffsets / sizeof kOffsets[0])];
+    return rng() % 3 == 0 ? std::nextafter(x, rng() % 2 ? 1e300 : -1e300) : x;
+  }
+  return h.lo + (h.hi - h.lo) * u(rng);
+}
+
+TEST(EvalHybridRow, EqualsTheGeneralPath) {
+  std::mt19937_64 rng(20261222);
+  int ramp_systems = 0, compared = 0, finite = 0;
+  for (int config = 0; config < 400; ++config) {
+    const Hybrid h = RandomHybrid(rng, config);
+    FllReadResult read = ReadFll(h.fll, "hybrid.fll");
+    ASSERT_TRUE(read.ok) << FormatAll(read.diagnostics) << "\n" << h.fll;
+    for (Variable& out : read.model.systems[0].outputs) out.defuzzifier.resolution = 0;
+    CompileResult r = Compile(read.model);
+    ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics) << "\n" << h.fll;
+    const Program& fast = r.program;
+    ramp_systems += fast.data().systems[0].ramp_mus;
+    const Program general = GeneralPath(fast);
+    Scratch sf(fast), sg(general);
+    State tf(fast), tg(general), te(fast);
+    const std::size_t no = fast.num_outputs();
+    std::vector<double> in(h.inputs), yf(no), yg(no);
+    for (int row = 0; row < 300; ++row) {
+      for (double& x : in) x = RandomInput(rng, h);
+      Evaluate(fast, in.data(), yf.data(), sf, &tf);
+      Evaluate(general, in.data(), yg.data(), sg, &tg);
+      const Explanation e = Explain(fast, in.data(), &te);
+      for (std::size_t o = 0; o < no; ++o) {
+        ASSERT_TRUE(SameBits(yf[o], yg[o]))
+            << "config " << config << " row " << row << " output " << o << " input " << in[0]
+            << ": " << yf[o] << " vs " << yg[o] << "\n"
+            << h.fll;
+        ASSERT_TRUE(SameBits(yf[o], e.outputs[o].value))
+            << "config " << config << " row " << row << " output " << o << ": " << yf[o]
+            << " vs Explain " << e.outputs[o].value;
+        finite += std::isfinite(yf[o]);
+        ++compared;
+      }
+    }
+  }
+  // Most systems read ramps only (the others: a second input, or a flat, nearly flat or infinite
+  // ramp), and most outputs are numbers.
+  EXPECT_GT(ramp_systems, 100);
+  EXPECT_GT(finite, compared / 2);
+}
+
+// fuzzylite's own example takes the fast paths.
+TEST(EvalHybridRow, ObstacleAvoidanceTakesTheFastPaths) {
+  const char* kFll = R"(Engine: ObstacleAvoidance
+InputVariable: obstacle
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  term: left Ramp 1.000 0.000
+  term: right Ramp 0.000 1.000
+OutputVariable: mSteer
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 100
+  default: nan
+  lock-previous: false
+  term: left Ramp 1.000 0.000
+  term: right Ramp 0.000 1.000
+OutputVariable: tsSteer
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: WeightedAverage Automatic
+  default: nan
+  lock-previous: false
+  term: left Constant 0.333
+  term: right Constant 0.666
+RuleBlock: mamdani
+  enabled: true
+  conjunction: none
+  disjunction: none
+  implication: AlgebraicProduct
+  activation: General
+  rule: if obstacle is left then mSteer is right
+  rule: if obstacle is right then mSteer is left
+RuleBlock: takagiSugeno
+  enabled: true
+  conjunction: none
+  disjunction: none
+  implication: none
+  activation: General
+  rule: if obstacle is left then tsSteer is right
+  rule: if obstacle is right then tsSteer is left
+)";
+  FllReadResult read = ReadFll(kFll, "ObstacleAvoidance.fll");
+  ASSERT_TRUE(read.ok) << FormatAll(read.diagnostics);
+  for (Variable& out : read.model.systems[0].outputs) out.defuzzifier.resolution = 0;
+  CompileResult r = Compile(read.model);
+  ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
+  EXPECT_TRUE(r.program.data().systems[0].ramp_mus);
+  const Program general = GeneralPath(r.program);
+  Scratch sf(r.program), sg(general);
+  double yf[2], yg[2];
+  for (int i = -10; i <= 1010; ++i) {
+    const double x = i / 1000.0;
+    Evaluate(r.program, &x, yf, sf);
+    Evaluate(general, &x, yg, sg);
+    for (int o = 0; o < 2; ++o) ASSERT_TRUE(SameBits(yf[o], yg[o])) << "x " << x << " output " << o;
+  }
+}
+
+}  // namespace
+}  // namespace terrafis::fis
