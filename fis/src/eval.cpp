@@ -48,6 +48,7 @@ struct View {
   double* act;
   std::int32_t* fired;
   std::int32_t* count;
+  double* sums;  // [2 o]: Σ w z, [2 o + 1]: Σ w of a direct_sums output o
   Firing* firings;
   double* buffer;
   double* points;
@@ -63,6 +64,7 @@ View MakeView(const ProgramData& pd, void* scratch) {
   v.act = reinterpret_cast<double*>(base + pd.off_act);
   v.fired = reinterpret_cast<std::int32_t*>(base + pd.off_fired);
   v.count = reinterpret_cast<std::int32_t*>(base + pd.off_count);
+  v.sums = reinterpret_cast<double*>(base + pd.off_sums);
   v.firings = reinterpret_cast<Firing*>(base + pd.off_firings);
   v.buffer = reinterpret_cast<double*>(base + pd.off_buffer);
   v.points = reinterpret_cast<double*>(base + pd.off_points);
@@ -1265,6 +1267,11 @@ double DefuzzifyWeighted(const ProgramData& pd, const COutput& co, const View& v
   const int count = v.count[output_index];
   const Firing* firings = v.firings + co.firing_offset;
   double sum = 0.0, weights = 0.0;
+  if (co.direct_sums) {  // added up as the rules fired
+    sum = v.sums[2 * output_index];
+    weights = v.sums[2 * output_index + 1];
+    return co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
+  }
   if (co.constant_terms) {  // the usual Takagi-Sugeno output: z is the constant (as TermValue)
     for (int f = 0; f < count; ++f) {
       const double w = firings[f].degree;
@@ -1715,6 +1722,8 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       for (int o = sys.output_begin; o < sys.output_end; ++o) {
         v.fired[o] = 0;
         v.count[o] = 0;
+        v.sums[2 * o] = 0.0;
+        v.sums[2 * o + 1] = 0.0;
       }
     }
     if (Recorder::kRecords && sys.plain_rules) {
@@ -1782,6 +1791,17 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         continue;
       }
       if (!fires) continue;
+      if (rule.direct_sum) {  // what the consequent loop below does for it
+        const CConsequent& cons = pd.consequents[rule.consequent_begin];
+        const COutput& co = pd.out[cons.output];
+        double& a = v.act[cons.out_term];
+        a = co.aggregation == SNorm::kNone ? a + degree : ApplySNorm(co.aggregation, a, degree);
+        v.fired[cons.output] = 1;
+        double* sums = v.sums + 2 * cons.output;
+        sums[0] += degree * pd.params[cons.constant_param];
+        sums[1] += degree;
+        continue;
+      }
       for (int c = rule.consequent_begin; c < rule.consequent_end; ++c) {
         const CConsequent& cons = pd.consequents[c];
         if (cons.plain_max) {
@@ -1798,7 +1818,11 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         double& a = v.act[cons.out_term];
         a = co.aggregation == SNorm::kNone ? a + d : ApplySNorm(co.aggregation, a, d);
         v.fired[cons.output] = 1;
-        if (!co.merged) {
+        if (co.direct_sums) {
+          double* sums = v.sums + 2 * cons.output;
+          sums[0] += d * pd.params[cons.constant_param];
+          sums[1] += d;
+        } else if (!co.merged) {
           v.firings[co.firing_offset + v.count[cons.output]++] =
               Firing{cons.local_term, cons.implication, d};
         }

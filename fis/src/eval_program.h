@@ -59,6 +59,8 @@ struct CConsequent {
   std::int32_t hedge_begin = 0, hedge_end = 0;  // into ProgramData::hedges, applied last to first
   TNorm implication = TNorm::kMinimum;
   bool plain_max = false;  // no hedges, merged max output: act = max(act, degree) is all it takes
+  // On a COutput::direct_sums output: ProgramData::params index of the term's value, z.
+  std::int32_t constant_param = -1;
 };
 
 struct CRule {
@@ -69,6 +71,9 @@ struct CRule {
   std::int32_t mu_a = 0, mu_b = 0;
   // One unhedged consequent on a merged max output: firing is act[plain_act] max= degree.
   std::int32_t plain_act = -1, plain_output = -1;
+  // One unhedged consequent on a COutput::direct_sums output (consequent_begin): firing adds to
+  // its sums.
+  bool direct_sum = false;
   std::int32_t op_begin = 0, op_end = 0;
   std::int32_t consequent_begin = 0, consequent_end = 0;
   double weight = 1.0;
@@ -200,6 +205,10 @@ struct COutput {
   bool weighted = false;
   bool tsukamoto = false;       // weighted: use Term::tsukamoto rather than the term's value
   bool constant_terms = false;  // weighted, every term a Constant: z is its value
+  // constant_terms: each firing adds w z and w to the output's two sums (scratch off_sums) as its
+  // rule fires, rather than to the firing list that DefuzzifyWeighted() would add up in the same
+  // order: the same additions in the same order, so the same bits.
+  bool direct_sums = false;
   SNorm aggregation = SNorm::kMaximum;
   // Max aggregation with one min/prod implication: the rules of each term merge exactly into one
   // clip level (act[term]), so aggregation needs no per-firing list.
@@ -297,8 +306,8 @@ struct ProgramData {
 
   // Scratch layout, in bytes from the (64-byte aligned) start.
   std::size_t off_values = 0, off_mu = 0, off_stack = 0, off_fstack = 0, off_act = 0, off_fired = 0,
-              off_count = 0, off_firings = 0, off_buffer = 0, off_points = 0, off_lanes = 0,
-              scratch_size = 0;
+              off_count = 0, off_sums = 0, off_firings = 0, off_buffer = 0, off_points = 0,
+              off_lanes = 0, scratch_size = 0;
 
   static void Install(Program& program, std::shared_ptr<const ProgramData> data) {
     program.data_ = std::move(data);

@@ -812,14 +812,17 @@ class Compiler {
       CConsequent& cc = pd_->consequents[c];
       const COutput& co = pd_->out[cc.output];
       cc.plain_max = cc.hedge_begin == cc.hedge_end && co.merged;
+      if (co.direct_sums) cc.constant_param = pd_->terms[pd_->out_terms[cc.out_term]].param_offset;
     }
     for (int r = cs.rule_begin; r < cs.rule_end; ++r) {
       CRule& cr = pd_->rules[r];
-      if (cr.consequent_end - cr.consequent_begin == 1 &&
-          pd_->consequents[cr.consequent_begin].plain_max) {
-        cr.plain_act = pd_->consequents[cr.consequent_begin].out_term;
-        cr.plain_output = pd_->consequents[cr.consequent_begin].output;
+      if (cr.consequent_end - cr.consequent_begin != 1) continue;
+      const CConsequent& cc = pd_->consequents[cr.consequent_begin];
+      if (cc.plain_max) {
+        cr.plain_act = cc.out_term;
+        cr.plain_output = cc.output;
       }
+      cr.direct_sum = cc.hedge_begin == cc.hedge_end && pd_->out[cc.output].direct_sums;
     }
     cs.trapezoid_mus = true;
     for (int m = cs.mu_begin; m < cs.mu_end; ++m) {
@@ -1110,6 +1113,7 @@ class Compiler {
       co.tsukamoto = wt == WeightedType::kTsukamoto;
       co.constant_terms = !var.terms.empty();
       for (const Term& t : var.terms) co.constant_terms &= t.type == TermType::kConstant;
+      co.direct_sums = co.constant_terms;
     } else {
       if (firing_count > 0 && implications.count(TNorm::kNone)) {
         Error(var.pos, "output '" + var.name + "' is defuzzified by " + ToString(type) +
@@ -1192,6 +1196,7 @@ class Compiler {
     pd_->off_act = take(sizeof(double) * pd_->out_terms.size());
     pd_->off_fired = take(sizeof(std::int32_t) * pd_->out.size());
     pd_->off_count = take(sizeof(std::int32_t) * pd_->out.size());
+    pd_->off_sums = take(sizeof(double) * 2 * pd_->out.size());
     pd_->off_firings = take(sizeof(Firing) * static_cast<std::size_t>(firing_total_));
     // Sampled outputs: the aggregated set and one activated term.
     pd_->off_buffer = take(sizeof(double) * 2 * static_cast<std::size_t>(pd_->max_resolution));

@@ -1,6 +1,7 @@
 // The one-row fast paths that systems like fuzzylite's hybrid/ObstacleAvoidance take (an input of
 // ramps; a Mamdani output of exact centroid; a Takagi-Sugeno output of constant terms): the ramp
-// degrees (CRamp in fis/src/eval_program.h) must give the bits of the general term dispatch, on
+// degrees (CRamp in fis/src/eval_program.h) and the weighted sums added up as the rules fire
+// (COutput::direct_sums) must give the bits of the general term dispatch and firing list, on
 // random systems of rising, falling, flat and nearly flat ramps, infinite ends and heights below
 // 1, some with a second input of other shapes, weights, hedges, two-degree antecedents, chained
 // rules that read an output's activation, `lock-previous` outputs (with a State) and both weighted
@@ -37,6 +38,8 @@ Program GeneralPath(const Program& fast) {
   auto data = std::make_shared<detail::ProgramData>(fast.data());
   for (detail::CSystem& sys : data->systems) sys.ramp_mus = false;
   data->ramps.clear();
+  for (detail::COutput& co : data->out) co.direct_sums = false;
+  for (detail::CRule& rule : data->rules) rule.direct_sum = false;
   Program general;
   detail::ProgramData::Install(general, data);
   return general;
@@ -90,8 +93,8 @@ Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
   const bool second_input = config % 5 == 4;  // a second input of triangles: not a ramp system
   std::ostringstream f;
   f << "Engine: hybrid\n";
-  f << "InputVariable: obstacle\n  enabled: true\n  range: " << Number(h.lo) << " "
-    << Number(h.hi) << "\n  lock-range: " << (config % 3 == 0 ? "true" : "false") << "\n";
+  f << "InputVariable: obstacle\n  enabled: true\n  range: " << Number(h.lo) << " " << Number(h.hi)
+    << "\n  lock-range: " << (config % 3 == 0 ? "true" : "false") << "\n";
   for (int t = 0; t < n_in; ++t) {
     f << "  term: i" << t << " " << RandomRamp(rng, h.lo, h.hi, h.ends) << "\n";
   }
@@ -117,11 +120,11 @@ Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
   }
   const int n_s = 2 + static_cast<int>(rng() % 3);
   f << "OutputVariable: tsSteer\n  enabled: true\n  range: 0 1\n  lock-range: "
-    << (config % 4 == 2 ? "true" : "false") << "\n  aggregation: "
-    << (config % 6 == 5 ? "AlgebraicSum" : "Maximum") << "\n  defuzzifier: "
-    << (config % 4 == 3 ? "WeightedSum" : "WeightedAverage") << " Automatic\n  default: "
-    << (config % 2 ? "nan" : "-3") << "\n  lock-previous: " << (config % 3 == 2 ? "true" : "false")
-    << "\n";
+    << (config % 4 == 2 ? "true" : "false")
+    << "\n  aggregation: " << (config % 6 == 5 ? "AlgebraicSum" : "Maximum")
+    << "\n  defuzzifier: " << (config % 4 == 3 ? "WeightedSum" : "WeightedAverage")
+    << " Automatic\n  default: " << (config % 2 ? "nan" : "-3")
+    << "\n  lock-previous: " << (config % 3 == 2 ? "true" : "false") << "\n";
   for (int t = 0; t < n_s; ++t) f << "  term: s" << t << " Constant " << Number(u(rng)) << "\n";
   const auto antecedent = [&]() {
     std::string a = "obstacle is i" + std::to_string(rng() % n_in);
@@ -132,9 +135,9 @@ Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
   const auto weight = [&]() {
     return rng() % 5 == 0 ? " with " + Number(0.1 + 0.9 * u(rng)) : std::string();
   };
+  const std::string implication = rng() % 2 ? "AlgebraicProduct" : "Minimum";
   f << "RuleBlock: mamdani\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
-    << "  implication: " << (rng() % 2 ? "AlgebraicProduct" : "Minimum")
-    << "\n  activation: General\n";
+    << "  implication: " << implication << "\n  activation: General\n";
   for (int r = 0; r < 2 + static_cast<int>(rng() % 3); ++r) {
     f << "  rule: if " << antecedent() << " then mSteer is m" << rng() % n_m << weight() << "\n";
   }
@@ -145,8 +148,11 @@ Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
     f << "  rule: if " << antecedent() << " then tsSteer is " << (hedge ? "very " : "") << "s"
       << rng() % n_s << weight() << "\n";
   }
-  if (config % 7 == 6) {  // a chained rule: reads mSteer's activation
+  if (config % 7 == 6) {  // chained rules: read the outputs' activations
     f << "  rule: if mSteer is m0 then tsSteer is s0\n";
+    f << "RuleBlock: chained\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
+      << "  implication: " << implication << "\n  activation: General\n"
+      << "  rule: if tsSteer is s1 then mSteer is m1\n";
   }
   h.fll = f.str();
   return h;
@@ -262,6 +268,7 @@ RuleBlock: takagiSugeno
   CompileResult r = Compile(read.model);
   ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
   EXPECT_TRUE(r.program.data().systems[0].ramp_mus);
+  EXPECT_TRUE(r.program.data().out[1].direct_sums);
   const Program general = GeneralPath(r.program);
   Scratch sf(r.program), sg(general);
   double yf[2], yg[2];
