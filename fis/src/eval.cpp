@@ -851,6 +851,44 @@ void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v,
   *moment6_out = moment6;
 }
 
+// ScaleCentroid: what MergedCentroidSums<kScale>() adds for the same intervals, with the pieces'
+// values at the interval ends read rather than computed (the same values): SingleSums() and
+// PairSums() with PieceValue() at x0 and x1 = xe (an interval is added only when a piece is on).
+inline void ScaleCentroidSums(const ScaleCentroid& sc, const double* act, double origin,
+                              double* area2_out, double* moment6_out) {
+  double area2 = 0.0, moment6 = 0.0;
+  for (const ScaleInterval& in : sc.intervals) {
+    double a = 0.0, m = 0.0;
+    Accumulate add{a, m};
+    const double ha = act[in.term_a];
+    if (in.term_b < 0) {
+      if (!(ha > 0.0)) continue;
+      add(origin, in.x0, in.a0 * ha, in.x1, in.a1 * ha);
+    } else {
+      const double hb = act[in.term_b];
+      const bool a_on = ha > 0.0, b_on = hb > 0.0;
+      if (!(a_on || b_on)) continue;
+      // A piece that is off is replaced by the other one (PairSegments()).
+      const double da = a_on ? ha : hb, db = b_on ? hb : ha;
+      const double al = (a_on ? in.a0 : in.b0) * da, ar = (a_on ? in.a1 : in.b1) * da;
+      const double bl = (b_on ? in.b0 : in.a0) * db, br = (b_on ? in.b1 : in.a1) * db;
+      const double xl = in.x0, xr = in.x1;
+      const double dl = al - bl, dr = ar - br;
+      const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
+      const bool cross = dl * dr < 0.0;
+      const double t = dl / (dl - dr);
+      const double xm = cross ? xl + t * (xr - xl) : xr;
+      const double ym = cross ? al + t * (ar - al) : gr;
+      add(origin, xl, gl, xm, ym);
+      add(origin, xm, ym, xr, gr);
+    }
+    area2 += a;
+    moment6 += m;
+  }
+  *area2_out = area2;
+  *moment6_out = moment6;
+}
+
 // RowCentroid: the intervals of one row side by side, in one call. Each interval's sums are
 // stored apart, then added up in the order MergedCentroidSums() adds them (intervals with every
 // piece off add zero-width segments, exact zeros), so the sums have the same bits. The arrays are
@@ -1169,7 +1207,12 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
         LevelCentroidSums(lc, v.act + co.term_begin, &area, &moment);
         return LevelCentroidValue(origin, area, moment);
       }
-      const RowCentroid& rc = pd.row_centroids[&co - pd.out.data()];
+      const std::size_t o = &co - pd.out.data();
+      if (o < pd.scale_centroids.size() && pd.scale_centroids[o].ok) {
+        ScaleCentroidSums(pd.scale_centroids[o], v.act + co.term_begin, origin, &area2, &moment6);
+        return origin + (moment6 / 6.0) / (0.5 * area2);
+      }
+      const RowCentroid& rc = pd.row_centroids[o];
       if (rc.ok && co.merged_implication == TNorm::kMinimum)
         RowCentroidClip(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (rc.ok)

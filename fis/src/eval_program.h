@@ -157,6 +157,23 @@ struct RowCentroid {
 inline constexpr int kRowCentroidMax = 64;
 inline constexpr int kRowCentroidPad = 4;
 
+// One row's exact centroid of a merged max output with product implication whose intervals hold at
+// most two pieces each and that RowCentroid does not take (fewer than three intervals), interval
+// by interval as MergedCentroidSums() adds them. With product implication a piece's membership at
+// an interval's ends does not depend on the row (only its scale does), so it is computed here as
+// the walk computes it: for one piece, alpha (a0) and alpha + beta (x1 - x0) (a1); for two, each
+// piece's alpha + beta (x - x0) at x0 (a0, b0) and x1 (a1, b1). Derived from the intervals (rebuilt
+// with them).
+struct ScaleInterval {
+  double x0 = 0.0, x1 = 0.0;
+  std::int32_t term_a = 0, term_b = -1;  // local terms; term_b -1: one piece
+  double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0;
+};
+struct ScaleCentroid {
+  bool ok = false;
+  std::vector<ScaleInterval> intervals;  // those with pieces, in order
+};
+
 // One row's exact centroid of a merged output with min implication and max aggregation in closed
 // form, where every term is concave on its support (trapezoids, triangles, shoulders, rectangles,
 // ramps, clipped to the range) and at most two terms are above zero at any x. Then
@@ -282,6 +299,7 @@ struct ProgramData {
   std::vector<CPiece> pieces;
   std::vector<CSystem> systems;
   std::vector<RowCentroid> row_centroids;      // per output
+  std::vector<ScaleCentroid> scale_centroids;  // per output
   std::vector<LevelCentroid> level_centroids;  // per output
   std::vector<MaximaPlateau> maxima_plateaus;  // per output
   // For Explain(): rule index -> (system, block) and the system/variable of each mu.

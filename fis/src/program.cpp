@@ -232,6 +232,49 @@ void BuildRowCentroids(ProgramData& pd) {
   }
 }
 
+// The exact centroids of merged product-implication outputs that RowCentroid does not take
+// (ScaleCentroid), from the intervals: built by the compiler and refreshed with the intervals.
+void BuildScaleCentroids(ProgramData& pd) {
+  pd.scale_centroids.assign(pd.out.size(), ScaleCentroid{});
+  for (std::size_t o = 0; o < pd.out.size(); ++o) {
+    const COutput& co = pd.out[o];
+    if (!co.enabled || co.weighted || !co.merged || co.resolution != 0 || co.dynamic_terms ||
+        co.defuzzifier != DefuzzifierType::kCentroid || co.aggregation != SNorm::kMaximum ||
+        co.merged_implication != TNorm::kAlgebraicProduct || pd.row_centroids[o].ok)
+      continue;
+    ScaleCentroid sc;
+    sc.ok = true;
+    for (int k = co.interval_begin; k < co.interval_end && sc.ok; ++k) {
+      const CInterval& in = pd.intervals[k];
+      const CPiece* p = pd.pieces.data() + in.piece_begin;
+      ScaleInterval si;
+      si.x0 = in.x0;
+      si.x1 = in.x1;
+      switch (in.piece_end - in.piece_begin) {
+        case 0:
+          continue;  // adds nothing
+        case 1:      // SingleSegments(): y0 and y0 + slope (x1 - x0)
+          si.term_a = p[0].local_term;
+          si.a0 = p[0].alpha;
+          si.a1 = p[0].alpha + p[0].beta * (in.x1 - in.x0);
+          break;
+        case 2:  // PairSegments(): PieceValue() at x0 and x1
+          si.term_a = p[0].local_term;
+          si.term_b = p[1].local_term;
+          si.a0 = p[0].alpha + p[0].beta * (in.x0 - in.x0);
+          si.a1 = p[0].alpha + p[0].beta * (in.x1 - in.x0);
+          si.b0 = p[1].alpha + p[1].beta * (in.x0 - in.x0);
+          si.b1 = p[1].alpha + p[1].beta * (in.x1 - in.x0);
+          break;
+        default:
+          sc.ok = false;
+      }
+      sc.intervals.push_back(si);
+    }
+    if (sc.ok) pd.scale_centroids[o] = std::move(sc);
+  }
+}
+
 // ----- LevelCentroid (eval_program.h): the closed-form exact centroid -----
 
 // A linear piece of a function on [x0, x1] (x from the output's minimum), f0 at x0, f1 at x1.
@@ -623,6 +666,7 @@ class Compiler {
       BuildPlainRules(*pd_);
       pd_->lanes = LanesApply(*pd_);
       BuildRowCentroids(*pd_);
+      BuildScaleCentroids(*pd_);
       BuildLevelCentroids(*pd_);
       Layout();
       ProgramData::Install(result.program, std::move(pd));
@@ -1351,6 +1395,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     pd.out = std::move(out);
     pd.lanes = detail::LanesApply(pd);
     detail::BuildRowCentroids(pd);
+    detail::BuildScaleCentroids(pd);
     detail::BuildLevelCentroids(pd);
   }
   // The program's model records the parameters it now evaluates.

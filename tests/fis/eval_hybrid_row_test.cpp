@@ -1,12 +1,13 @@
 // The one-row fast paths that systems like fuzzylite's hybrid/ObstacleAvoidance take (an input of
 // ramps; a Mamdani output of exact centroid; a Takagi-Sugeno output of constant terms): the ramp
-// degrees (CRamp in fis/src/eval_program.h) and the weighted sums added up as the rules fire
-// (COutput::direct_sums) must give the bits of the general term dispatch and firing list, on
-// random systems of rising, falling, flat and nearly flat ramps, infinite ends and heights below
-// 1, some with a second input of other shapes, weights, hedges, two-degree antecedents, chained
-// rules that read an output's activation, `lock-previous` outputs (with a State) and both weighted
-// defuzzifiers; on random, out-of-range, infinite and NaN inputs, inputs at the ramps' ends and
-// 1e-6 around them.
+// degrees (CRamp in fis/src/eval_program.h), the weighted sums added up as the rules fire
+// (COutput::direct_sums) and the product-implication centroid from the pieces' values at the
+// interval ends (ScaleCentroid) must give the bits of the general term dispatch, firing list and
+// interval walk. On random systems of rising, falling, flat and nearly flat ramps, infinite ends
+// and heights below 1, some with a second input of other shapes, weights, hedges, two-degree
+// antecedents, chained rules that read the outputs' activations, `lock-previous` outputs (with a
+// State) and both weighted defuzzifiers; on random, out-of-range, infinite and NaN inputs, inputs
+// at the ramps' ends and 1e-6 around them.
 //
 // The general path is reached by the same compiled program with its fast-path data removed (a
 // copy of the program data, installed in another Program); Explain() (the general rule loop with a
@@ -40,6 +41,7 @@ Program GeneralPath(const Program& fast) {
   data->ramps.clear();
   for (detail::COutput& co : data->out) co.direct_sums = false;
   for (detail::CRule& rule : data->rules) rule.direct_sum = false;
+  data->scale_centroids.clear();
   Program general;
   detail::ProgramData::Install(general, data);
   return general;
@@ -177,7 +179,7 @@ double RandomInput(std::mt19937_64& rng, const Hybrid& h) {
 
 TEST(EvalHybridRow, EqualsTheGeneralPath) {
   std::mt19937_64 rng(20261222);
-  int ramp_systems = 0, compared = 0, finite = 0;
+  int ramp_systems = 0, scale_centroids = 0, compared = 0, finite = 0;
   for (int config = 0; config < 400; ++config) {
     const Hybrid h = RandomHybrid(rng, config);
     FllReadResult read = ReadFll(h.fll, "hybrid.fll");
@@ -187,6 +189,7 @@ TEST(EvalHybridRow, EqualsTheGeneralPath) {
     ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics) << "\n" << h.fll;
     const Program& fast = r.program;
     ramp_systems += fast.data().systems[0].ramp_mus;
+    scale_centroids += fast.data().scale_centroids[0].ok;
     const Program general = GeneralPath(fast);
     Scratch sf(fast), sg(general);
     State tf(fast), tg(general), te(fast);
@@ -211,8 +214,10 @@ TEST(EvalHybridRow, EqualsTheGeneralPath) {
     }
   }
   // Most systems read ramps only (the others: a second input, or a flat, nearly flat or infinite
-  // ramp), and most outputs are numbers.
+  // ramp); a quarter have a product-implication centroid of two ramps (ScaleCentroid: the others
+  // have min implication or three terms over one interval); most outputs are numbers.
   EXPECT_GT(ramp_systems, 100);
+  EXPECT_GT(scale_centroids, 60);
   EXPECT_GT(finite, compared / 2);
 }
 
@@ -269,6 +274,7 @@ RuleBlock: takagiSugeno
   ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
   EXPECT_TRUE(r.program.data().systems[0].ramp_mus);
   EXPECT_TRUE(r.program.data().out[1].direct_sums);
+  EXPECT_TRUE(r.program.data().scale_centroids[0].ok);
   const Program general = GeneralPath(r.program);
   Scratch sf(r.program), sg(general);
   double yf[2], yg[2];
