@@ -1838,7 +1838,10 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         const CConsequent& cons = pd.consequents[rule.consequent_begin];
         const COutput& co = pd.out[cons.output];
         double& a = v.act[cons.out_term];
-        a = co.aggregation == SNorm::kNone ? a + degree : ApplySNorm(co.aggregation, a, degree);
+        // Max, the usual aggregation, inline: ApplySNorm() is a call here.
+        a = co.aggregation == SNorm::kMaximum ? FlMax(a, degree)
+            : co.aggregation == SNorm::kNone  ? a + degree
+                                              : ApplySNorm(co.aggregation, a, degree);
         v.fired[cons.output] = 1;
         double* sums = v.sums + 2 * cons.output;
         sums[0] += degree * pd.params[cons.constant_param];
