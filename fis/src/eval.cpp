@@ -1703,6 +1703,116 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainMaximaRow(
   }
 }
 
+// One row of a ProgramData::direct_row program: what Run() does for it (the same steps in the same
+// order, so the same bits), without its dispatch on term, rule, consequent and output kinds.
+__attribute__((target_clones("avx2", "default"))) void RunDirectRow(const ProgramData& pd,
+                                                                    void* scratch,
+                                                                    const double* inputs,
+                                                                    double* outputs, State* state) {
+  const View v = MakeView(pd, scratch);
+  const std::size_t num_inputs = pd.inputs.size();
+  const std::size_t num_outputs = pd.outputs.size();
+  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    v.values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
+  for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
+  double* previous = state ? state->previous().data() : nullptr;
+  const TrapezoidTable& tt = pd.trapezoids;
+  for (const CSystem& sys : pd.systems) {
+    for (int i = sys.input_begin; i < sys.input_end; ++i) {
+      const CInput& in = pd.system_inputs[i];
+      const double x = v.values[in.source_slot];
+      v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
+    }
+    if (sys.trapezoid_mus) {
+      const int b = sys.mu_begin;
+      TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
+                           tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b,
+                           v.values, v.mu + b, sys.mu_end - b);
+    } else {
+      RampDegrees(pd.ramps.data(), sys.mu_begin, sys.mu_end, v.values, v.mu);
+    }
+    const std::size_t system_index = &sys - pd.systems.data();
+    bool grid_any = false;
+    if (sys.plain_rules && system_index < pd.rule_grids.size() && pd.rule_grids[system_index].ok &&
+        GridLevels(pd.rule_grids[system_index], pd.out[sys.output_begin].term_begin,
+                   pd.out[sys.output_begin].term_end, v.mu, v.act, &grid_any)) {
+      v.fired[sys.output_begin] = grid_any;
+    } else if (sys.plain_rules) {
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        const COutput& co = pd.out[o];
+        v.fired[o] = PlainLevelsLoop(pd.plain_by_term.data(), pd.plain_term_begin.data(),
+                                     co.term_begin, co.term_end, v.mu, v.act);
+      }
+    } else if (sys.output_end > sys.output_begin) {
+      std::fill(v.act + pd.out[sys.output_begin].term_begin,
+                v.act + pd.out[sys.output_end - 1].term_end, 0.0);
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        v.fired[o] = 0;
+        v.sums[2 * o] = 0.0;
+        v.sums[2 * o + 1] = 0.0;
+      }
+      // Rule by rule, in order, as Run(): the sums depend on the order.
+      for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+        const CDirectRule& rule = pd.direct_rules[r];
+        const double ma = v.mu[rule.mu_a], mb = v.mu[rule.mu_b];
+        const double b_or_a = IsNaN(mb) ? ma : mb;  // FlMin(ma, mb) without a branch
+        const double degree = rule.weight * (ma < b_or_a ? ma : b_or_a);
+        const bool fires = Fires(degree);
+        double& a = v.act[rule.act];
+        if (rule.constant_param < 0) {
+          const double d = degree * static_cast<double>(fires);
+          a = d > a ? d : a;
+          v.fired[rule.output] |= static_cast<std::int32_t>(fires);
+          continue;
+        }
+        if (!fires) continue;
+        a = rule.aggregation == SNorm::kMaximum ? FlMax(a, degree)
+            : rule.aggregation == SNorm::kNone  ? a + degree
+                                                : ApplySNorm(rule.aggregation, a, degree);
+        v.fired[rule.output] = 1;
+        double* sums = v.sums + 2 * rule.output;
+        sums[0] += degree * pd.params[rule.constant_param];
+        sums[1] += degree;
+      }
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      bool nan_input = false;
+      if (any_nan_input || !co.external_deps) {
+        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
+      }
+      double value = kNaN;
+      if (!nan_input) {
+        if (v.fired[o]) {
+          if (co.weighted) {
+            const double sum = v.sums[2 * o], weights = v.sums[2 * o + 1];
+            value = co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
+          } else if (static_cast<std::size_t>(o) < pd.scale_centroids.size() &&
+                     pd.scale_centroids[o].ok) {
+            double area2, moment6;
+            ScaleCentroidSums(pd.scale_centroids[o], v.act + co.term_begin, co.min, &area2,
+                              &moment6);
+            value = co.min + (moment6 / 6.0) / (0.5 * area2);
+          } else {
+            value = DefuzzifyExact(pd, co, v);
+          }
+        }
+        if (IsNaN(value)) {
+          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
+                                                                        : co.default_value;
+        }
+        if (co.clamp) value = FlBound(value, co.min, co.max);
+        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+      }
+      v.values[co.slot] = value;
+      outputs[o] = value;
+    }
+  }
+}
+
 struct NoRecorder {
   static constexpr bool kRecords = false;
   void Rule(int, double) {}
@@ -1956,6 +2066,10 @@ void Evaluate(const Program& program, const double* inputs, double* outputs, Scr
   }
   if (program.data().plain_maxima_row) {
     detail::RunPlainMaximaRow(program.data(), scratch.data(), inputs, outputs, state);
+    return;
+  }
+  if (program.data().direct_row) {
+    detail::RunDirectRow(program.data(), scratch.data(), inputs, outputs, state);
     return;
   }
   detail::NoRecorder recorder;

@@ -86,6 +86,17 @@ struct CPlainRule {
   double weight = 1.0;
 };
 
+// A rule of a ProgramData::direct_row program (indexed like rules): its degree is
+// weight * min(mu[mu_a], mu[mu_b]) (mu_b == mu_a: a single degree), as Run() computes it, and it
+// has one unhedged consequent, output term `act` of output `output`: on a merged max output
+// (constant_param -1) act max= degree when it fires; on a COutput::direct_sums output act is
+// aggregated with `aggregation` and the sums take degree * params[constant_param] and degree.
+struct CDirectRule {
+  std::int32_t mu_a = 0, mu_b = 0, act = 0, output = 0, constant_param = -1;
+  SNorm aggregation = SNorm::kMaximum;
+  double weight = 1.0;
+};
+
 // The membership degrees of CSystem::trapezoid_mus systems as trapezoids a b c d in flat arrays
 // indexed like ProgramData::mus (structure of arrays, so that their loop vectorises), with the
 // value slot each reads. Shoulders are trapezoids with infinite vertices; a triangle a b c is
@@ -286,7 +297,8 @@ struct ProgramData {
   // term t are plain_by_term[plain_term_begin[t], plain_term_begin[t + 1]).
   std::vector<CPlainRule> plain_by_term;
   std::vector<std::int32_t> plain_term_begin;
-  std::vector<RuleGrid> rule_grids;  // per system
+  std::vector<RuleGrid> rule_grids;       // per system
+  std::vector<CDirectRule> direct_rules;  // indexed like rules; used by direct_row programs
   TrapezoidTable trapezoids;
   std::vector<CRamp> ramps;  // indexed like mus; set for the mus of ramp_mus systems
   std::vector<CBlock> blocks;
@@ -316,6 +328,11 @@ struct ProgramData {
   // Every system has trapezoid_mus and plain_rules, and every output has MaximaPlateau data:
   // Evaluate() runs one row through RunPlainMaximaRow (eval.cpp).
   bool plain_maxima_row = false;
+  // Neither of those, every system has trapezoid_mus or ramp_mus, every rule is a CDirectRule,
+  // and every output is an enabled exact centroid of a merged max output or a direct_sums weighted
+  // output: Evaluate() runs one row through RunDirectRow (eval.cpp). Depends on ramp_mus, so it is
+  // decided again when the parameters change.
+  bool direct_row = false;
 
   std::size_t num_slots = 0;
   int max_stack = 1;

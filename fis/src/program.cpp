@@ -649,6 +649,43 @@ void BuildPlainRules(ProgramData& pd) {
   }
 }
 
+// The rules of ProgramData::direct_row programs (CDirectRule) and whether the program is one.
+// After BuildLevelCentroids() (plain_row, plain_maxima_row) and FillDegreeTables() (ramp_mus).
+void BuildDirectRules(ProgramData& pd) {
+  pd.direct_rules.assign(pd.rules.size(), CDirectRule{});
+  bool direct = !pd.systems.empty() && !pd.plain_row && !pd.plain_maxima_row;
+  for (const CSystem& sys : pd.systems) direct &= sys.trapezoid_mus || sys.ramp_mus;
+  for (const COutput& co : pd.out) {
+    direct &= co.enabled && ((co.weighted && co.direct_sums) ||
+                             (co.merged && co.resolution == 0 && !co.dynamic_terms &&
+                              co.defuzzifier == DefuzzifierType::kCentroid));
+  }
+  for (std::size_t r = 0; r < pd.rules.size() && direct; ++r) {
+    const CRule& rule = pd.rules[r];
+    if ((rule.fast != CRule::kSingle && rule.fast != CRule::kMinOfTwo) ||
+        (rule.plain_act < 0 && !rule.direct_sum)) {
+      direct = false;
+      break;
+    }
+    CDirectRule& d = pd.direct_rules[r];
+    d.mu_a = rule.mu_a;
+    d.mu_b = rule.fast == CRule::kSingle ? rule.mu_a : rule.mu_b;
+    d.weight = rule.weight;
+    if (rule.plain_act >= 0) {
+      d.act = rule.plain_act;
+      d.output = rule.plain_output;
+    } else {
+      const CConsequent& cons = pd.consequents[rule.consequent_begin];
+      d.act = cons.out_term;
+      d.output = cons.output;
+      d.constant_param = cons.constant_param;
+      d.aggregation = pd.out[cons.output].aggregation;
+    }
+  }
+  pd.direct_row = direct;
+  if (!direct) pd.direct_rules.clear();
+}
+
 class Compiler {
  public:
   explicit Compiler(const Model& model) : model_(model) {}
@@ -668,6 +705,7 @@ class Compiler {
       BuildRowCentroids(*pd_);
       BuildScaleCentroids(*pd_);
       BuildLevelCentroids(*pd_);
+      BuildDirectRules(*pd_);
       Layout();
       ProgramData::Install(result.program, std::move(pd));
       result.ok = true;
@@ -1398,6 +1436,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     detail::BuildScaleCentroids(pd);
     detail::BuildLevelCentroids(pd);
   }
+  detail::BuildDirectRules(pd);  // ramp_mus may have changed
   // The program's model records the parameters it now evaluates.
   for (std::size_t s = 0; s < tuned.systems.size(); ++s) {
     System& system = pd.model.systems[s];

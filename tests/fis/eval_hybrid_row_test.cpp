@@ -1,13 +1,14 @@
 // The one-row fast paths that systems like fuzzylite's hybrid/ObstacleAvoidance take (an input of
 // ramps; a Mamdani output of exact centroid; a Takagi-Sugeno output of constant terms): the ramp
 // degrees (CRamp in fis/src/eval_program.h), the weighted sums added up as the rules fire
-// (COutput::direct_sums) and the product-implication centroid from the pieces' values at the
-// interval ends (ScaleCentroid) must give the bits of the general term dispatch, firing list and
-// interval walk. On random systems of rising, falling, flat and nearly flat ramps, infinite ends
-// and heights below 1, some with a second input of other shapes, weights, hedges, two-degree
-// antecedents, chained rules that read the outputs' activations, `lock-previous` outputs (with a
-// State) and both weighted defuzzifiers; on random, out-of-range, infinite and NaN inputs, inputs
-// at the ramps' ends and 1e-6 around them.
+// (COutput::direct_sums), the product-implication centroid from the pieces' values at the
+// interval ends (ScaleCentroid), and the one-row function that runs such programs (RunDirectRow,
+// ProgramData::direct_row) must give the bits of Run()'s term dispatch, rule loop, firing list
+// and interval walk. On random systems of rising, falling, flat and nearly flat ramps, infinite
+// ends and heights below 1, some with a second input, weights, hedges, two-degree antecedents,
+// chained rules that read the outputs' activations, `lock-previous` outputs (with a State) and
+// both weighted defuzzifiers; on random, out-of-range, infinite and NaN inputs, inputs at the
+// ramps' ends and 1e-6 around them.
 //
 // The general path is reached by the same compiled program with its fast-path data removed (a
 // copy of the program data, installed in another Program); Explain() (the general rule loop with a
@@ -42,6 +43,8 @@ Program GeneralPath(const Program& fast) {
   for (detail::COutput& co : data->out) co.direct_sums = false;
   for (detail::CRule& rule : data->rules) rule.direct_sum = false;
   data->scale_centroids.clear();
+  data->direct_row = false;
+  data->direct_rules.clear();
   Program general;
   detail::ProgramData::Install(general, data);
   return general;
@@ -58,10 +61,12 @@ std::string Number(double x) {
 // A random ramp on [lo, hi] (its ends appended to `ends` where finite): rising or falling, now
 // and then flat, nearly flat (ends within 1e-6), with an infinite end or an end at 0, or with a
 // height below 1.
-std::string RandomRamp(std::mt19937_64& rng, double lo, double hi, std::vector<double>& ends) {
+// `plain`: none of the kinds that are not CRamp (flat, nearly flat, infinite).
+std::string RandomRamp(std::mt19937_64& rng, double lo, double hi, std::vector<double>& ends,
+                       bool plain) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double a = lo + (hi - lo) * u(rng), b = lo + (hi - lo) * u(rng);
-  const int kind = static_cast<int>(rng() % 12);
+  const int kind = static_cast<int>(plain ? 4 + rng() % 8 : rng() % 12);
   if (kind == 0) b = a;
   if (kind == 1) b = a + 5e-7;
   if (kind == 2) a = -std::numeric_limits<double>::infinity();
@@ -92,18 +97,21 @@ Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
   h.lo = -2.0 + 4.0 * u(rng);
   h.hi = h.lo + 0.5 + 5.0 * u(rng);
   const int n_in = 2 + static_cast<int>(rng() % 3);
-  const bool second_input = config % 5 == 4;  // a second input of triangles: not a ramp system
+  // One system in three is kept to what RunDirectRow takes; the others vary more.
+  const bool plain = rng() % 3 == 0;
+  const bool second_input = config % 5 == 4;
   std::ostringstream f;
   f << "Engine: hybrid\n";
   f << "InputVariable: obstacle\n  enabled: true\n  range: " << Number(h.lo) << " " << Number(h.hi)
     << "\n  lock-range: " << (config % 3 == 0 ? "true" : "false") << "\n";
   for (int t = 0; t < n_in; ++t) {
-    f << "  term: i" << t << " " << RandomRamp(rng, h.lo, h.hi, h.ends) << "\n";
+    f << "  term: i" << t << " " << RandomRamp(rng, h.lo, h.hi, h.ends, plain) << "\n";
   }
   h.inputs = 1;
   if (second_input) {
     f << "InputVariable: other\n  enabled: true\n  range: 0 1\n  lock-range: false\n"
-      << "  term: low Triangle -1 0 1\n  term: high Ramp 0.2 0.9\n";
+      << "  term: low " << (plain ? "Ramp 0.8 0.1" : "Triangle -1 0 1")
+      << "\n  term: high Ramp 0.2 0.9\n";
     h.inputs = 2;
   }
   const int n_m = 2 + static_cast<int>(rng() % 2);
@@ -131,7 +139,7 @@ Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
   const auto antecedent = [&]() {
     std::string a = "obstacle is i" + std::to_string(rng() % n_in);
     if (second_input && rng() % 2) a += " and other is " + std::string(rng() % 2 ? "low" : "high");
-    if (rng() % 8 == 0) a = "obstacle is not i" + std::to_string(rng() % n_in);
+    if (!plain && rng() % 8 == 0) a = "obstacle is not i" + std::to_string(rng() % n_in);
     return a;
   };
   const auto weight = [&]() {
@@ -146,11 +154,11 @@ Hybrid RandomHybrid(std::mt19937_64& rng, int config) {
   f << "RuleBlock: takagiSugeno\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
     << "  implication: none\n  activation: General\n";
   for (int r = 0; r < 2 + static_cast<int>(rng() % 4); ++r) {
-    const bool hedge = rng() % 10 == 0;
+    const bool hedge = !plain && rng() % 10 == 0;
     f << "  rule: if " << antecedent() << " then tsSteer is " << (hedge ? "very " : "") << "s"
       << rng() % n_s << weight() << "\n";
   }
-  if (config % 7 == 6) {  // chained rules: read the outputs' activations
+  if (!plain && config % 7 == 6) {  // chained rules: read the outputs' activations
     f << "  rule: if mSteer is m0 then tsSteer is s0\n";
     f << "RuleBlock: chained\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
       << "  implication: " << implication << "\n  activation: General\n"
@@ -179,7 +187,7 @@ double RandomInput(std::mt19937_64& rng, const Hybrid& h) {
 
 TEST(EvalHybridRow, EqualsTheGeneralPath) {
   std::mt19937_64 rng(20261222);
-  int ramp_systems = 0, scale_centroids = 0, compared = 0, finite = 0;
+  int ramp_systems = 0, scale_centroids = 0, direct_rows = 0, compared = 0, finite = 0;
   for (int config = 0; config < 400; ++config) {
     const Hybrid h = RandomHybrid(rng, config);
     FllReadResult read = ReadFll(h.fll, "hybrid.fll");
@@ -190,6 +198,7 @@ TEST(EvalHybridRow, EqualsTheGeneralPath) {
     const Program& fast = r.program;
     ramp_systems += fast.data().systems[0].ramp_mus;
     scale_centroids += fast.data().scale_centroids[0].ok;
+    direct_rows += fast.data().direct_row;
     const Program general = GeneralPath(fast);
     Scratch sf(fast), sg(general);
     State tf(fast), tg(general), te(fast);
@@ -215,15 +224,17 @@ TEST(EvalHybridRow, EqualsTheGeneralPath) {
   }
   // Most systems read ramps only (the others: a second input, or a flat, nearly flat or infinite
   // ramp); a quarter have a product-implication centroid of two ramps (ScaleCentroid: the others
-  // have min implication or three terms over one interval); most outputs are numbers.
+  // have min implication or three terms over one interval); many run through RunDirectRow (the
+  // others: ramps that are not CRamp, a triangle on the second input, a negated antecedent, a
+  // hedge, a chained rule); most outputs are numbers.
   EXPECT_GT(ramp_systems, 100);
   EXPECT_GT(scale_centroids, 60);
+  EXPECT_GT(direct_rows, 100);
   EXPECT_GT(finite, compared / 2);
 }
 
-// fuzzylite's own example takes the fast paths.
-TEST(EvalHybridRow, ObstacleAvoidanceTakesTheFastPaths) {
-  const char* kFll = R"(Engine: ObstacleAvoidance
+// fuzzylite's hybrid/ObstacleAvoidance.fll.
+constexpr const char* kObstacleAvoidance = R"(Engine: ObstacleAvoidance
 InputVariable: obstacle
   enabled: true
   range: 0.000 1.000
@@ -267,14 +278,22 @@ RuleBlock: takagiSugeno
   rule: if obstacle is left then tsSteer is right
   rule: if obstacle is right then tsSteer is left
 )";
-  FllReadResult read = ReadFll(kFll, "ObstacleAvoidance.fll");
-  ASSERT_TRUE(read.ok) << FormatAll(read.diagnostics);
+
+Model ObstacleAvoidance() {
+  FllReadResult read = ReadFll(kObstacleAvoidance, "ObstacleAvoidance.fll");
+  EXPECT_TRUE(read.ok) << FormatAll(read.diagnostics);
   for (Variable& out : read.model.systems[0].outputs) out.defuzzifier.resolution = 0;
-  CompileResult r = Compile(read.model);
+  return read.model;
+}
+
+// fuzzylite's own example takes the fast paths.
+TEST(EvalHybridRow, ObstacleAvoidanceTakesTheFastPaths) {
+  CompileResult r = Compile(ObstacleAvoidance());
   ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
   EXPECT_TRUE(r.program.data().systems[0].ramp_mus);
   EXPECT_TRUE(r.program.data().out[1].direct_sums);
   EXPECT_TRUE(r.program.data().scale_centroids[0].ok);
+  EXPECT_TRUE(r.program.data().direct_row);
   const Program general = GeneralPath(r.program);
   Scratch sf(r.program), sg(general);
   double yf[2], yg[2];
@@ -283,6 +302,43 @@ RuleBlock: takagiSugeno
     Evaluate(r.program, &x, yf, sf);
     Evaluate(general, &x, yg, sg);
     for (int o = 0; o < 2; ++o) ASSERT_TRUE(SameBits(yf[o], yg[o])) << "x " << x << " output " << o;
+  }
+}
+
+// Whether a system's ramps are CRamp (and the program runs through RunDirectRow) depends on the
+// parameters: UpdateTermParameters() decides it again, and the updated program gives the bits of
+// one compiled from the tuned model, for ramps that move, become flat and come back.
+TEST(EvalHybridRow, UpdatedRampsEqualAFreshCompile) {
+  const Model base = ObstacleAvoidance();
+  CompileResult r = Compile(base);
+  ASSERT_TRUE(r.ok);
+  Program program = r.program;
+  const auto with_left = [&](double a, double b) {
+    Model m = base;
+    m.systems[0].inputs[0].terms[0].params = {a, b};
+    return m;
+  };
+  const struct {
+    double a, b;
+    bool ramps;
+  } kSteps[] = {{0.9, 0.1, true}, {0.5, 0.5, false}, {0.5, 0.5 + 5e-7, false}, {1.0, 0.0, true}};
+  for (const auto& step : kSteps) {
+    const Model tuned = with_left(step.a, step.b);
+    ASSERT_TRUE(UpdateTermParameters(program, tuned));
+    EXPECT_EQ(program.data().systems[0].ramp_mus, step.ramps) << step.a << " " << step.b;
+    EXPECT_EQ(program.data().direct_row, step.ramps) << step.a << " " << step.b;
+    CompileResult fresh = Compile(tuned);
+    ASSERT_TRUE(fresh.ok);
+    Scratch su(program), sf(fresh.program);
+    double yu[2], yf[2];
+    for (int i = -10; i <= 1010; ++i) {
+      const double x = i / 1000.0;
+      Evaluate(program, &x, yu, su);
+      Evaluate(fresh.program, &x, yf, sf);
+      for (int o = 0; o < 2; ++o) {
+        ASSERT_TRUE(SameBits(yu[o], yf[o])) << step.a << " " << step.b << " x " << x;
+      }
+    }
   }
 }
 
