@@ -1208,10 +1208,6 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
         return LevelCentroidValue(origin, area, moment);
       }
       const std::size_t o = &co - pd.out.data();
-      if (o < pd.scale_centroids.size() && pd.scale_centroids[o].ok) {
-        ScaleCentroidSums(pd.scale_centroids[o], v.act + co.term_begin, origin, &area2, &moment6);
-        return origin + (moment6 / 6.0) / (0.5 * area2);
-      }
       const RowCentroid& rc = pd.row_centroids[o];
       if (rc.ok && co.merged_implication == TNorm::kMinimum)
         RowCentroidClip(rc, v.act + co.term_begin, origin, &area2, &moment6);
@@ -1219,6 +1215,8 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
         RowCentroidScale(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (co.merged_implication == TNorm::kMinimum)
         MergedCentroidSums<kClip>(pd, co, v, origin, &area2, &moment6);
+      else if (o < pd.scale_centroids.size() && pd.scale_centroids[o].ok)  // product, no rc
+        ScaleCentroidSums(pd.scale_centroids[o], v.act + co.term_begin, origin, &area2, &moment6);
       else
         MergedCentroidSums<kScale>(pd, co, v, origin, &area2, &moment6);
       return origin + (moment6 / 6.0) / (0.5 * area2);
@@ -1875,8 +1873,10 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       for (int o = sys.output_begin; o < sys.output_end; ++o) {
         v.fired[o] = 0;
         v.count[o] = 0;
-        v.sums[2 * o] = 0.0;
-        v.sums[2 * o + 1] = 0.0;
+        if (pd.out[o].direct_sums) {
+          v.sums[2 * o] = 0.0;
+          v.sums[2 * o + 1] = 0.0;
+        }
       }
     }
     if (Recorder::kRecords && sys.plain_rules) {
