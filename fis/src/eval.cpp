@@ -854,8 +854,11 @@ void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v,
 // ScaleCentroid: what MergedCentroidSums<kScale>() adds for the same intervals, with the pieces'
 // values at the interval ends read rather than computed (the same values): SingleSums() and
 // PairSums() with PieceValue() at x0 and x1 = xe (an interval is added only when a piece is on).
-inline void ScaleCentroidSums(const ScaleCentroid& sc, const double* act, double origin,
-                              double* area2_out, double* moment6_out) {
+// Inlined: a call here cost RunDirectRow 46 instructions per row (hybrid/ObstacleAvoidance).
+__attribute__((always_inline)) inline void ScaleCentroidSums(const ScaleCentroid& sc,
+                                                             const double* act, double origin,
+                                                             double* area2_out,
+                                                             double* moment6_out) {
   double area2 = 0.0, moment6 = 0.0;
   for (const ScaleInterval& in : sc.intervals) {
     double a = 0.0, m = 0.0;
