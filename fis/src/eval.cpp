@@ -2100,6 +2100,11 @@ void EvaluateBatch(const Program& program, const double* inputs, std::size_t row
       detail::RunLanes(pd, l, inputs + r * ni, static_cast<int>(L), outputs + r * no, state);
     }
   }
+  if (pd.direct_row) {  // what Evaluate() runs for each row (the same bits as Run())
+    for (; r < rows; ++r) {
+      detail::RunDirectRow(pd, scratch.data(), inputs + r * ni, outputs + r * no, state);
+    }
+  }
   for (; r < rows; ++r) {
     detail::Run(pd, v, inputs + r * ni, outputs + r * no, state, recorder);
   }

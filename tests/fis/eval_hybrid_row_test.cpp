@@ -12,7 +12,7 @@
 //
 // The general path is reached by the same compiled program with its fast-path data removed (a
 // copy of the program data, installed in another Program); Explain() (the general rule loop with a
-// recorder) must give the same outputs too.
+// recorder) and EvaluateBatch() must give the same outputs too.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -204,9 +204,13 @@ TEST(EvalHybridRow, EqualsTheGeneralPath) {
     State tf(fast), tg(general), te(fast);
     const std::size_t no = fast.num_outputs();
     std::vector<double> in(h.inputs), yf(no), yg(no);
-    for (int row = 0; row < 300; ++row) {
+    constexpr int kRows = 300;
+    std::vector<double> rows_in, rows_out;  // for EvaluateBatch()
+    for (int row = 0; row < kRows; ++row) {
       for (double& x : in) x = RandomInput(rng, h);
+      rows_in.insert(rows_in.end(), in.begin(), in.end());
       Evaluate(fast, in.data(), yf.data(), sf, &tf);
+      rows_out.insert(rows_out.end(), yf.begin(), yf.end());
       Evaluate(general, in.data(), yg.data(), sg, &tg);
       const Explanation e = Explain(fast, in.data(), &te);
       for (std::size_t o = 0; o < no; ++o) {
@@ -220,6 +224,15 @@ TEST(EvalHybridRow, EqualsTheGeneralPath) {
         finite += std::isfinite(yf[o]);
         ++compared;
       }
+    }
+    // EvaluateBatch() gives the rows' bits too, its State carried from row to row.
+    std::vector<double> batch(rows_out.size());
+    Scratch sb(fast);
+    State tb(fast);
+    EvaluateBatch(fast, rows_in.data(), kRows, batch.data(), sb, &tb);
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      ASSERT_TRUE(SameBits(batch[i], rows_out[i]))
+          << "config " << config << " row " << i / no << " output " << i % no;
     }
   }
   // Most systems read ramps only (the others: a second input, or a flat, nearly flat or infinite
