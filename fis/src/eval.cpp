@@ -48,11 +48,17 @@ struct View {
   double* act;
   std::int32_t* fired;
   std::int32_t* count;
-  double* sums;  // [2 o]: Σ w z, [2 o + 1]: Σ w of a direct_sums output o
   Firing* firings;
   double* buffer;
   double* points;
 };
+
+// The two sums of direct_sums output o, Σ w z and Σ w: after the value slots, in their region
+// (ProgramData::off_values), found from them where needed rather than kept in the View, which
+// every evaluation builds.
+inline double* Sums(const ProgramData& pd, double* values, int o) {
+  return values + pd.num_slots + 2 * o;
+}
 
 View MakeView(const ProgramData& pd, void* scratch) {
   char* base = static_cast<char*>(scratch);
@@ -64,7 +70,6 @@ View MakeView(const ProgramData& pd, void* scratch) {
   v.act = reinterpret_cast<double*>(base + pd.off_act);
   v.fired = reinterpret_cast<std::int32_t*>(base + pd.off_fired);
   v.count = reinterpret_cast<std::int32_t*>(base + pd.off_count);
-  v.sums = reinterpret_cast<double*>(base + pd.off_sums);
   v.firings = reinterpret_cast<Firing*>(base + pd.off_firings);
   v.buffer = reinterpret_cast<double*>(base + pd.off_buffer);
   v.points = reinterpret_cast<double*>(base + pd.off_points);
@@ -1312,8 +1317,8 @@ double DefuzzifyWeighted(const ProgramData& pd, const COutput& co, const View& v
   const Firing* firings = v.firings + co.firing_offset;
   double sum = 0.0, weights = 0.0;
   if (co.direct_sums) {  // added up as the rules fired
-    sum = v.sums[2 * output_index];
-    weights = v.sums[2 * output_index + 1];
+    sum = Sums(pd, v.values, output_index)[0];
+    weights = Sums(pd, v.values, output_index)[1];
     return co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
   }
   if (co.constant_terms) {  // the usual Takagi-Sugeno output: z is the constant (as TermValue)
@@ -1752,8 +1757,8 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
                 v.act + pd.out[sys.output_end - 1].term_end, 0.0);
       for (int o = sys.output_begin; o < sys.output_end; ++o) {
         v.fired[o] = 0;
-        v.sums[2 * o] = 0.0;
-        v.sums[2 * o + 1] = 0.0;
+        Sums(pd, v.values, o)[0] = 0.0;
+        Sums(pd, v.values, o)[1] = 0.0;
       }
       // Rule by rule, in order, as Run(): the sums depend on the order.
       for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
@@ -1774,7 +1779,7 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
             : rule.aggregation == SNorm::kNone  ? a + degree
                                                 : ApplySNorm(rule.aggregation, a, degree);
         v.fired[rule.output] = 1;
-        double* sums = v.sums + 2 * rule.output;
+        double* sums = Sums(pd, v.values, rule.output);
         sums[0] += degree * pd.params[rule.constant_param];
         sums[1] += degree;
       }
@@ -1789,7 +1794,7 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
       if (!nan_input) {
         if (v.fired[o]) {
           if (co.weighted) {
-            const double sum = v.sums[2 * o], weights = v.sums[2 * o + 1];
+            const double sum = Sums(pd, v.values, o)[0], weights = Sums(pd, v.values, o)[1];
             value = co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
           } else if (static_cast<std::size_t>(o) < pd.scale_centroids.size() &&
                      pd.scale_centroids[o].ok) {
@@ -1877,8 +1882,8 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         v.fired[o] = 0;
         v.count[o] = 0;
         if (pd.out[o].direct_sums) {
-          v.sums[2 * o] = 0.0;
-          v.sums[2 * o + 1] = 0.0;
+          Sums(pd, v.values, o)[0] = 0.0;
+          Sums(pd, v.values, o)[1] = 0.0;
         }
       }
     }
@@ -1956,7 +1961,7 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
             : co.aggregation == SNorm::kNone  ? a + degree
                                               : ApplySNorm(co.aggregation, a, degree);
         v.fired[cons.output] = 1;
-        double* sums = v.sums + 2 * cons.output;
+        double* sums = Sums(pd, v.values, cons.output);
         sums[0] += degree * pd.params[cons.constant_param];
         sums[1] += degree;
         continue;
@@ -1978,7 +1983,7 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         a = co.aggregation == SNorm::kNone ? a + d : ApplySNorm(co.aggregation, a, d);
         v.fired[cons.output] = 1;
         if (co.direct_sums) {
-          double* sums = v.sums + 2 * cons.output;
+          double* sums = Sums(pd, v.values, cons.output);
           sums[0] += d * pd.params[cons.constant_param];
           sums[1] += d;
         } else if (!co.merged) {

@@ -233,9 +233,9 @@ struct COutput {
   bool weighted = false;
   bool tsukamoto = false;       // weighted: use Term::tsukamoto rather than the term's value
   bool constant_terms = false;  // weighted, every term a Constant: z is its value
-  // constant_terms: each firing adds w z and w to the output's two sums (scratch off_sums) as its
-  // rule fires, rather than to the firing list that DefuzzifyWeighted() would add up in the same
-  // order: the same additions in the same order, so the same bits.
+  // constant_terms: each firing adds w z and w to the output's two sums (scratch, after the value
+  // slots) as its rule fires, rather than to the firing list that DefuzzifyWeighted() would add up
+  // in the same order: the same additions in the same order, so the same bits.
   bool direct_sums = false;
   SNorm aggregation = SNorm::kMaximum;
   // Max aggregation with one min/prod implication: the rules of each term merge exactly into one
@@ -341,8 +341,8 @@ struct ProgramData {
 
   // Scratch layout, in bytes from the (64-byte aligned) start.
   std::size_t off_values = 0, off_mu = 0, off_stack = 0, off_fstack = 0, off_act = 0, off_fired = 0,
-              off_count = 0, off_sums = 0, off_firings = 0, off_buffer = 0, off_points = 0,
-              off_lanes = 0, scratch_size = 0;
+              off_count = 0, off_firings = 0, off_buffer = 0, off_points = 0, off_lanes = 0,
+              scratch_size = 0;
 
   static void Install(Program& program, std::shared_ptr<const ProgramData> data) {
     program.data_ = std::move(data);

@@ -1271,14 +1271,14 @@ class Compiler {
       off = AlignUp(off + std::max<std::size_t>(bytes, 8));
       return at;
     };
-    pd_->off_values = take(sizeof(double) * pd_->num_slots);
+    // The value slots, then two sums per output (Sums() in eval.cpp).
+    pd_->off_values = take(sizeof(double) * (pd_->num_slots + 2 * pd_->out.size()));
     pd_->off_mu = take(sizeof(double) * (pd_->mus.size() + kTrapezoidPad));
     pd_->off_stack = take(sizeof(double) * (pd_->max_stack + 1));
     pd_->off_fstack = take(sizeof(double) * (pd_->max_formula_stack + 1));
     pd_->off_act = take(sizeof(double) * pd_->out_terms.size());
     pd_->off_fired = take(sizeof(std::int32_t) * pd_->out.size());
     pd_->off_count = take(sizeof(std::int32_t) * pd_->out.size());
-    pd_->off_sums = take(sizeof(double) * 2 * pd_->out.size());
     pd_->off_firings = take(sizeof(Firing) * static_cast<std::size_t>(firing_total_));
     // Sampled outputs: the aggregated set and one activated term.
     pd_->off_buffer = take(sizeof(double) * 2 * static_cast<std::size_t>(pd_->max_resolution));
