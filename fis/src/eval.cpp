@@ -53,6 +53,13 @@ struct View {
   double* points;
 };
 
+// The two sums of direct_sums output o, Σ w z and Σ w: after the value slots, in their region
+// (ProgramData::off_values), found from them where needed rather than kept in the View, which
+// every evaluation builds.
+inline double* Sums(const ProgramData& pd, double* values, int o) {
+  return values + pd.num_slots + 2 * o;
+}
+
 View MakeView(const ProgramData& pd, void* scratch) {
   char* base = static_cast<char*>(scratch);
   View v;
@@ -195,6 +202,23 @@ inline void TrapezoidDegrees(const TrapezoidTable& tt, int begin, int end, const
   TrapezoidDegreesOf(tt.a.data() + begin, tt.b.data() + begin, tt.c.data() + begin,
                      tt.d.data() + begin, tt.height.data() + begin, tt.triangle.data() + begin,
                      tt.slot.data() + begin, values, mu + begin, end - begin);
+}
+
+// RampShape() at x, NaN for a NaN x (TermValue()), for a ramp of finite ends that are not IsEq():
+// then x == start implies x - start == 0 < 1e-6 (and the same at the end), so each end is one
+// comparison. A falling ramp's differences are the rising form's negated (sign -1), which is
+// exact; the sign of a zero difference (x at the start) is never read, that x being at the start.
+inline double RampDegree(const CRamp& r, double x) {
+  const double from_start = r.sign * (x - r.start), to_end = r.sign * (r.end - x);
+  double m = r.height * from_start / r.span;
+  m = to_end < kMachEps ? r.height : m;    // IsGE(x, end), falling IsLE
+  m = from_start < kMachEps ? r.zero : m;  // IsLE(x, start), falling IsGE
+  return x != x ? kNaN : m;
+}
+// Degrees [begin, end) of a ramp_mus system. A scalar loop over exactly these: systems of ramps
+// have few (hybrid/ObstacleAvoidance: two), fewer than a vector loop's setup would cost.
+inline void RampDegrees(const CRamp* ramps, int begin, int end, const double* values, double* mu) {
+  for (int i = begin; i < end; ++i) mu[i] = RampDegree(ramps[i], values[ramps[i].slot]);
 }
 
 // The vectorisable inner loops of sampled Mamdani aggregation (max of clipped/scaled terms).
@@ -832,6 +856,47 @@ void MergedCentroidSums(const ProgramData& pd, const COutput& co, const View& v,
   *moment6_out = moment6;
 }
 
+// ScaleCentroid: what MergedCentroidSums<kScale>() adds for the same intervals, with the pieces'
+// values at the interval ends read rather than computed (the same values): SingleSums() and
+// PairSums() with PieceValue() at x0 and x1 = xe (an interval is added only when a piece is on).
+// Inlined: a call here cost RunDirectRow 46 instructions per row (hybrid/ObstacleAvoidance).
+__attribute__((always_inline)) inline void ScaleCentroidSums(const ScaleCentroid& sc,
+                                                             const double* act, double origin,
+                                                             double* area2_out,
+                                                             double* moment6_out) {
+  double area2 = 0.0, moment6 = 0.0;
+  for (const ScaleInterval& in : sc.intervals) {
+    double a = 0.0, m = 0.0;
+    Accumulate add{a, m};
+    const double ha = act[in.term_a];
+    if (in.term_b < 0) {
+      if (!(ha > 0.0)) continue;
+      add(origin, in.x0, in.a0 * ha, in.x1, in.a1 * ha);
+    } else {
+      const double hb = act[in.term_b];
+      const bool a_on = ha > 0.0, b_on = hb > 0.0;
+      if (!(a_on || b_on)) continue;
+      // A piece that is off is replaced by the other one (PairSegments()).
+      const double da = a_on ? ha : hb, db = b_on ? hb : ha;
+      const double al = (a_on ? in.a0 : in.b0) * da, ar = (a_on ? in.a1 : in.b1) * da;
+      const double bl = (b_on ? in.b0 : in.a0) * db, br = (b_on ? in.b1 : in.a1) * db;
+      const double xl = in.x0, xr = in.x1;
+      const double dl = al - bl, dr = ar - br;
+      const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
+      const bool cross = dl * dr < 0.0;
+      const double t = dl / (dl - dr);
+      const double xm = cross ? xl + t * (xr - xl) : xr;
+      const double ym = cross ? al + t * (ar - al) : gr;
+      add(origin, xl, gl, xm, ym);
+      add(origin, xm, ym, xr, gr);
+    }
+    area2 += a;
+    moment6 += m;
+  }
+  *area2_out = area2;
+  *moment6_out = moment6;
+}
+
 // RowCentroid: the intervals of one row side by side, in one call. Each interval's sums are
 // stored apart, then added up in the order MergedCentroidSums() adds them (intervals with every
 // piece off add zero-width segments, exact zeros), so the sums have the same bits. The arrays are
@@ -1150,13 +1215,16 @@ double DefuzzifyExact(const ProgramData& pd, const COutput& co, const View& v) {
         LevelCentroidSums(lc, v.act + co.term_begin, &area, &moment);
         return LevelCentroidValue(origin, area, moment);
       }
-      const RowCentroid& rc = pd.row_centroids[&co - pd.out.data()];
+      const std::size_t o = &co - pd.out.data();
+      const RowCentroid& rc = pd.row_centroids[o];
       if (rc.ok && co.merged_implication == TNorm::kMinimum)
         RowCentroidClip(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (rc.ok)
         RowCentroidScale(rc, v.act + co.term_begin, origin, &area2, &moment6);
       else if (co.merged_implication == TNorm::kMinimum)
         MergedCentroidSums<kClip>(pd, co, v, origin, &area2, &moment6);
+      else if (o < pd.scale_centroids.size() && pd.scale_centroids[o].ok)  // product, no rc
+        ScaleCentroidSums(pd.scale_centroids[o], v.act + co.term_begin, origin, &area2, &moment6);
       else
         MergedCentroidSums<kScale>(pd, co, v, origin, &area2, &moment6);
       return origin + (moment6 / 6.0) / (0.5 * area2);
@@ -1248,6 +1316,11 @@ double DefuzzifyWeighted(const ProgramData& pd, const COutput& co, const View& v
   const int count = v.count[output_index];
   const Firing* firings = v.firings + co.firing_offset;
   double sum = 0.0, weights = 0.0;
+  if (co.direct_sums) {  // added up as the rules fired
+    sum = Sums(pd, v.values, output_index)[0];
+    weights = Sums(pd, v.values, output_index)[1];
+    return co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
+  }
   if (co.constant_terms) {  // the usual Takagi-Sugeno output: z is the constant (as TermValue)
     for (int f = 0; f < count; ++f) {
       const double w = firings[f].degree;
@@ -1642,6 +1715,116 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainMaximaRow(
   }
 }
 
+// One row of a ProgramData::direct_row program: what Run() does for it (the same steps in the same
+// order, so the same bits), without its dispatch on term, rule, consequent and output kinds.
+__attribute__((target_clones("avx2", "default"))) void RunDirectRow(const ProgramData& pd,
+                                                                    void* scratch,
+                                                                    const double* inputs,
+                                                                    double* outputs, State* state) {
+  const View v = MakeView(pd, scratch);
+  const std::size_t num_inputs = pd.inputs.size();
+  const std::size_t num_outputs = pd.outputs.size();
+  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
+  for (std::size_t i = 0; i < num_inputs; ++i) {
+    v.values[i] = inputs[i];
+    any_nan_input |= IsNaN(inputs[i]);
+  }
+  for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
+  double* previous = state ? state->previous().data() : nullptr;
+  const TrapezoidTable& tt = pd.trapezoids;
+  for (const CSystem& sys : pd.systems) {
+    for (int i = sys.input_begin; i < sys.input_end; ++i) {
+      const CInput& in = pd.system_inputs[i];
+      const double x = v.values[in.source_slot];
+      v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
+    }
+    if (sys.trapezoid_mus) {
+      const int b = sys.mu_begin;
+      TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
+                           tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b,
+                           v.values, v.mu + b, sys.mu_end - b);
+    } else {
+      RampDegrees(pd.ramps.data(), sys.mu_begin, sys.mu_end, v.values, v.mu);
+    }
+    const std::size_t system_index = &sys - pd.systems.data();
+    bool grid_any = false;
+    if (sys.plain_rules && system_index < pd.rule_grids.size() && pd.rule_grids[system_index].ok &&
+        GridLevels(pd.rule_grids[system_index], pd.out[sys.output_begin].term_begin,
+                   pd.out[sys.output_begin].term_end, v.mu, v.act, &grid_any)) {
+      v.fired[sys.output_begin] = grid_any;
+    } else if (sys.plain_rules) {
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        const COutput& co = pd.out[o];
+        v.fired[o] = PlainLevelsLoop(pd.plain_by_term.data(), pd.plain_term_begin.data(),
+                                     co.term_begin, co.term_end, v.mu, v.act);
+      }
+    } else if (sys.output_end > sys.output_begin) {
+      std::fill(v.act + pd.out[sys.output_begin].term_begin,
+                v.act + pd.out[sys.output_end - 1].term_end, 0.0);
+      for (int o = sys.output_begin; o < sys.output_end; ++o) {
+        v.fired[o] = 0;
+        Sums(pd, v.values, o)[0] = 0.0;
+        Sums(pd, v.values, o)[1] = 0.0;
+      }
+      // Rule by rule, in order, as Run(): the sums depend on the order.
+      for (int r = sys.rule_begin; r < sys.rule_end; ++r) {
+        const CDirectRule& rule = pd.direct_rules[r];
+        const double ma = v.mu[rule.mu_a], mb = v.mu[rule.mu_b];
+        const double b_or_a = IsNaN(mb) ? ma : mb;  // FlMin(ma, mb) without a branch
+        const double degree = rule.weight * (ma < b_or_a ? ma : b_or_a);
+        const bool fires = Fires(degree);
+        double& a = v.act[rule.act];
+        if (rule.constant_param < 0) {
+          const double d = degree * static_cast<double>(fires);
+          a = d > a ? d : a;
+          v.fired[rule.output] |= static_cast<std::int32_t>(fires);
+          continue;
+        }
+        if (!fires) continue;
+        a = rule.aggregation == SNorm::kMaximum ? FlMax(a, degree)
+            : rule.aggregation == SNorm::kNone  ? a + degree
+                                                : ApplySNorm(rule.aggregation, a, degree);
+        v.fired[rule.output] = 1;
+        double* sums = Sums(pd, v.values, rule.output);
+        sums[0] += degree * pd.params[rule.constant_param];
+        sums[1] += degree;
+      }
+    }
+    for (int o = sys.output_begin; o < sys.output_end; ++o) {
+      const COutput& co = pd.out[o];
+      bool nan_input = false;
+      if (any_nan_input || !co.external_deps) {
+        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
+      }
+      double value = kNaN;
+      if (!nan_input) {
+        if (v.fired[o]) {
+          if (co.weighted) {
+            const double sum = Sums(pd, v.values, o)[0], weights = Sums(pd, v.values, o)[1];
+            value = co.defuzzifier == DefuzzifierType::kWeightedAverage ? sum / weights : sum;
+          } else if (static_cast<std::size_t>(o) < pd.scale_centroids.size() &&
+                     pd.scale_centroids[o].ok) {
+            double area2, moment6;
+            ScaleCentroidSums(pd.scale_centroids[o], v.act + co.term_begin, co.min, &area2,
+                              &moment6);
+            value = co.min + (moment6 / 6.0) / (0.5 * area2);
+          } else {
+            value = DefuzzifyExact(pd, co, v);
+          }
+        }
+        if (IsNaN(value)) {
+          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
+                                                                        : co.default_value;
+        }
+        if (co.clamp) value = FlBound(value, co.min, co.max);
+        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+      }
+      v.values[co.slot] = value;
+      outputs[o] = value;
+    }
+  }
+}
+
 struct NoRecorder {
   static constexpr bool kRecords = false;
   void Rule(int, double) {}
@@ -1674,6 +1857,8 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
     }
     if (sys.trapezoid_mus) {
       TrapezoidDegrees(pd.trapezoids, sys.mu_begin, sys.mu_end, v.values, v.mu);
+    } else if (sys.ramp_mus) {
+      RampDegrees(pd.ramps.data(), sys.mu_begin, sys.mu_end, v.values, v.mu);
     } else {
       for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
         const CMu& mu = pd.mus[m];
@@ -1702,6 +1887,10 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       for (int o = sys.output_begin; o < sys.output_end; ++o) {
         v.fired[o] = 0;
         v.count[o] = 0;
+        if (pd.out[o].direct_sums) {
+          Sums(pd, v.values, o)[0] = 0.0;
+          Sums(pd, v.values, o)[1] = 0.0;
+        }
       }
     }
     if (Recorder::kRecords && sys.plain_rules) {
@@ -1769,6 +1958,20 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         continue;
       }
       if (!fires) continue;
+      if (rule.direct_sum) {  // what the consequent loop below does for it
+        const CConsequent& cons = pd.consequents[rule.consequent_begin];
+        const COutput& co = pd.out[cons.output];
+        double& a = v.act[cons.out_term];
+        // Max, the usual aggregation, inline: ApplySNorm() is a call here.
+        a = co.aggregation == SNorm::kMaximum ? FlMax(a, degree)
+            : co.aggregation == SNorm::kNone  ? a + degree
+                                              : ApplySNorm(co.aggregation, a, degree);
+        v.fired[cons.output] = 1;
+        double* sums = Sums(pd, v.values, cons.output);
+        sums[0] += degree * pd.params[cons.constant_param];
+        sums[1] += degree;
+        continue;
+      }
       for (int c = rule.consequent_begin; c < rule.consequent_end; ++c) {
         const CConsequent& cons = pd.consequents[c];
         if (cons.plain_max) {
@@ -1785,7 +1988,11 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
         double& a = v.act[cons.out_term];
         a = co.aggregation == SNorm::kNone ? a + d : ApplySNorm(co.aggregation, a, d);
         v.fired[cons.output] = 1;
-        if (!co.merged) {
+        if (co.direct_sums) {
+          double* sums = Sums(pd, v.values, cons.output);
+          sums[0] += d * pd.params[cons.constant_param];
+          sums[1] += d;
+        } else if (!co.merged) {
           v.firings[co.firing_offset + v.count[cons.output]++] =
               Firing{cons.local_term, cons.implication, d};
         }
@@ -1875,6 +2082,10 @@ void Evaluate(const Program& program, const double* inputs, double* outputs, Scr
     detail::RunPlainMaximaRow(program.data(), scratch.data(), inputs, outputs, state);
     return;
   }
+  if (program.data().direct_row) {
+    detail::RunDirectRow(program.data(), scratch.data(), inputs, outputs, state);
+    return;
+  }
   detail::NoRecorder recorder;
   const detail::View v = detail::MakeView(program.data(), scratch.data());
   detail::Run(program.data(), v, inputs, outputs, state, recorder);
@@ -1898,6 +2109,11 @@ void EvaluateBatch(const Program& program, const double* inputs, std::size_t row
     l.result = l.fired + L * pd.out.size();
     for (; r + L <= rows; r += L) {
       detail::RunLanes(pd, l, inputs + r * ni, static_cast<int>(L), outputs + r * no, state);
+    }
+  }
+  if (pd.direct_row) {  // what Evaluate() runs for each row (the same bits as Run())
+    for (; r < rows; ++r) {
+      detail::RunDirectRow(pd, scratch.data(), inputs + r * ni, outputs + r * no, state);
     }
   }
   for (; r < rows; ++r) {

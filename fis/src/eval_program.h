@@ -59,6 +59,8 @@ struct CConsequent {
   std::int32_t hedge_begin = 0, hedge_end = 0;  // into ProgramData::hedges, applied last to first
   TNorm implication = TNorm::kMinimum;
   bool plain_max = false;  // no hedges, merged max output: act = max(act, degree) is all it takes
+  // On a COutput::direct_sums output: ProgramData::params index of the term's value, z.
+  std::int32_t constant_param = -1;
 };
 
 struct CRule {
@@ -69,6 +71,9 @@ struct CRule {
   std::int32_t mu_a = 0, mu_b = 0;
   // One unhedged consequent on a merged max output: firing is act[plain_act] max= degree.
   std::int32_t plain_act = -1, plain_output = -1;
+  // One unhedged consequent on a COutput::direct_sums output (consequent_begin): firing adds to
+  // its sums.
+  bool direct_sum = false;
   std::int32_t op_begin = 0, op_end = 0;
   std::int32_t consequent_begin = 0, consequent_end = 0;
   double weight = 1.0;
@@ -78,6 +83,17 @@ struct CRule {
 // that fires (a single membership degree has mu_b == mu_a), and output `output` has fired.
 struct CPlainRule {
   std::int32_t mu_a = 0, mu_b = 0, act = 0, output = 0;
+  double weight = 1.0;
+};
+
+// A rule of a ProgramData::direct_row program (indexed like rules): its degree is
+// weight * min(mu[mu_a], mu[mu_b]) (mu_b == mu_a: a single degree), as Run() computes it, and it
+// has one unhedged consequent, output term `act` of output `output`: on a merged max output
+// (constant_param -1) act max= degree when it fires; on a COutput::direct_sums output act is
+// aggregated with `aggregation` and the sums take degree * params[constant_param] and degree.
+struct CDirectRule {
+  std::int32_t mu_a = 0, mu_b = 0, act = 0, output = 0, constant_param = -1;
+  SNorm aggregation = SNorm::kMaximum;
   double weight = 1.0;
 };
 
@@ -93,6 +109,17 @@ struct TrapezoidTable {
   std::vector<std::int32_t> slot;
 };
 inline constexpr int kTrapezoidPad = 4;
+
+// A membership degree of a CSystem::ramp_mus system: fuzzylite's Ramp start end times the height,
+// at the value of `slot`, with what RampShape() decides from the ends alone fixed here: `sign` 1
+// for a rising ramp (start < end), -1 for a falling one; `span` end - start or start - end, its
+// divisor; `zero` height * 0.0, its value at and beyond the start. Such systems' ramps have finite
+// ends that are not IsEq() (RampShape() is then two comparisons and a division). Derived from
+// ProgramData::params (refreshed with them).
+struct CRamp {
+  double start = 0.0, end = 0.0, height = 0.0, zero = 0.0, sign = 1.0, span = 1.0;
+  std::int32_t slot = 0;
+};
 
 // Rows evaluated side by side by EvaluateBatch() when ProgramData::lanes (see eval.cpp).
 inline constexpr int kLanes = 8;
@@ -140,6 +167,23 @@ struct RowCentroid {
 // arrays are padded to a multiple of kRowCentroidPad.
 inline constexpr int kRowCentroidMax = 64;
 inline constexpr int kRowCentroidPad = 4;
+
+// One row's exact centroid of a merged max output with product implication whose intervals hold at
+// most two pieces each and that RowCentroid does not take (fewer than three intervals), interval
+// by interval as MergedCentroidSums() adds them. With product implication a piece's membership at
+// an interval's ends does not depend on the row (only its scale does), so it is computed here as
+// the walk computes it: for one piece, alpha (a0) and alpha + beta (x1 - x0) (a1); for two, each
+// piece's alpha + beta (x - x0) at x0 (a0, b0) and x1 (a1, b1). Derived from the intervals (rebuilt
+// with them).
+struct ScaleInterval {
+  double x0 = 0.0, x1 = 0.0;
+  std::int32_t term_a = 0, term_b = -1;  // local terms; term_b -1: one piece
+  double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0;
+};
+struct ScaleCentroid {
+  bool ok = false;
+  std::vector<ScaleInterval> intervals;  // those with pieces, in order
+};
 
 // One row's exact centroid of a merged output with min implication and max aggregation in closed
 // form, where every term is concave on its support (trapezoids, triangles, shoulders, rectangles,
@@ -189,6 +233,10 @@ struct COutput {
   bool weighted = false;
   bool tsukamoto = false;       // weighted: use Term::tsukamoto rather than the term's value
   bool constant_terms = false;  // weighted, every term a Constant: z is its value
+  // constant_terms: each firing adds w z and w to the output's two sums (scratch, after the value
+  // slots) as its rule fires, rather than to the firing list that DefuzzifyWeighted() would add up
+  // in the same order: the same additions in the same order, so the same bits.
+  bool direct_sums = false;
   SNorm aggregation = SNorm::kMaximum;
   // Max aggregation with one min/prod implication: the rules of each term merge exactly into one
   // clip level (act[term]), so aggregation needs no per-firing list.
@@ -217,6 +265,9 @@ struct RuleGrid {
 struct CSystem {
   // every membership its rules read is a trapezoid, triangle or shoulder (TrapezoidTable)
   bool trapezoid_mus = false;
+  // every membership its rules read is a ramp of finite, distinct ends (CRamp; depends on
+  // the parameters, decided again when they change)
+  bool ramp_mus = false;
   // Every rule is a single membership degree or the min of two, with one unhedged consequent on
   // a merged max output: the rules run from ProgramData::plain_rules without any dispatch.
   bool plain_rules = false;
@@ -246,8 +297,10 @@ struct ProgramData {
   // term t are plain_by_term[plain_term_begin[t], plain_term_begin[t + 1]).
   std::vector<CPlainRule> plain_by_term;
   std::vector<std::int32_t> plain_term_begin;
-  std::vector<RuleGrid> rule_grids;  // per system
+  std::vector<RuleGrid> rule_grids;       // per system
+  std::vector<CDirectRule> direct_rules;  // indexed like rules; used by direct_row programs
   TrapezoidTable trapezoids;
+  std::vector<CRamp> ramps;  // indexed like mus; set for the mus of ramp_mus systems
   std::vector<CBlock> blocks;
   std::vector<COutput> out;
   std::vector<std::int32_t> out_terms;  // output-term index -> CTerm index
@@ -258,6 +311,7 @@ struct ProgramData {
   std::vector<CPiece> pieces;
   std::vector<CSystem> systems;
   std::vector<RowCentroid> row_centroids;      // per output
+  std::vector<ScaleCentroid> scale_centroids;  // per output
   std::vector<LevelCentroid> level_centroids;  // per output
   std::vector<MaximaPlateau> maxima_plateaus;  // per output
   // For Explain(): rule index -> (system, block) and the system/variable of each mu.
@@ -274,6 +328,11 @@ struct ProgramData {
   // Every system has trapezoid_mus and plain_rules, and every output has MaximaPlateau data:
   // Evaluate() runs one row through RunPlainMaximaRow (eval.cpp).
   bool plain_maxima_row = false;
+  // Neither of those, every system has trapezoid_mus or ramp_mus, every rule is a CDirectRule,
+  // and every output is an enabled exact centroid of a merged max output or a direct_sums weighted
+  // output: Evaluate() runs one row through RunDirectRow (eval.cpp). Depends on ramp_mus, so it is
+  // decided again when the parameters change.
+  bool direct_row = false;
 
   std::size_t num_slots = 0;
   int max_stack = 1;

@@ -232,6 +232,49 @@ void BuildRowCentroids(ProgramData& pd) {
   }
 }
 
+// The exact centroids of merged product-implication outputs that RowCentroid does not take
+// (ScaleCentroid), from the intervals: built by the compiler and refreshed with the intervals.
+void BuildScaleCentroids(ProgramData& pd) {
+  pd.scale_centroids.assign(pd.out.size(), ScaleCentroid{});
+  for (std::size_t o = 0; o < pd.out.size(); ++o) {
+    const COutput& co = pd.out[o];
+    if (!co.enabled || co.weighted || !co.merged || co.resolution != 0 || co.dynamic_terms ||
+        co.defuzzifier != DefuzzifierType::kCentroid || co.aggregation != SNorm::kMaximum ||
+        co.merged_implication != TNorm::kAlgebraicProduct || pd.row_centroids[o].ok)
+      continue;
+    ScaleCentroid sc;
+    sc.ok = true;
+    for (int k = co.interval_begin; k < co.interval_end && sc.ok; ++k) {
+      const CInterval& in = pd.intervals[k];
+      const CPiece* p = pd.pieces.data() + in.piece_begin;
+      ScaleInterval si;
+      si.x0 = in.x0;
+      si.x1 = in.x1;
+      switch (in.piece_end - in.piece_begin) {
+        case 0:
+          continue;  // adds nothing
+        case 1:      // SingleSegments(): y0 and y0 + slope (x1 - x0)
+          si.term_a = p[0].local_term;
+          si.a0 = p[0].alpha;
+          si.a1 = p[0].alpha + p[0].beta * (in.x1 - in.x0);
+          break;
+        case 2:  // PairSegments(): PieceValue() at x0 and x1
+          si.term_a = p[0].local_term;
+          si.term_b = p[1].local_term;
+          si.a0 = p[0].alpha + p[0].beta * (in.x0 - in.x0);
+          si.a1 = p[0].alpha + p[0].beta * (in.x1 - in.x0);
+          si.b0 = p[1].alpha + p[1].beta * (in.x0 - in.x0);
+          si.b1 = p[1].alpha + p[1].beta * (in.x1 - in.x0);
+          break;
+        default:
+          sc.ok = false;
+      }
+      sc.intervals.push_back(si);
+    }
+    if (sc.ok) pd.scale_centroids[o] = std::move(sc);
+  }
+}
+
 // ----- LevelCentroid (eval_program.h): the closed-form exact centroid -----
 
 // A linear piece of a function on [x0, x1] (x from the output's minimum), f0 at x0, f1 at x1.
@@ -485,6 +528,39 @@ void FillTrapezoidTable(ProgramData& pd) {
   }
 }
 
+// The ramps of the membership degrees (CRamp, eval_program.h) and which systems read only such
+// ramps, from pd.params: built with the trapezoid table.
+void FillRamps(ProgramData& pd) {
+  pd.ramps.assign(pd.mus.size(), CRamp{});
+  for (CSystem& sys : pd.systems) {
+    sys.ramp_mus = sys.mu_end > sys.mu_begin;
+    for (int m = sys.mu_begin; m < sys.mu_end; ++m) {
+      const CTerm& term = pd.terms[pd.mus[m].term];
+      if (term.type != TermType::kRamp || term.param_count != 2) {
+        sys.ramp_mus = false;
+        continue;
+      }
+      const double start = pd.params[term.param_offset], end = pd.params[term.param_offset + 1];
+      if (!IsFinite(start) || !IsFinite(end) || IsEq(start, end)) sys.ramp_mus = false;
+      const bool rising = start < end;
+      CRamp& r = pd.ramps[m];
+      r.start = start;
+      r.end = end;
+      r.height = term.height;
+      r.zero = term.height * 0.0;
+      r.sign = rising ? 1.0 : -1.0;
+      r.span = rising ? end - start : start - end;
+      r.slot = pd.mus[m].slot;
+    }
+  }
+}
+
+// The trapezoid and ramp tables, from pd.params.
+void FillDegreeTables(ProgramData& pd) {
+  FillTrapezoidTable(pd);
+  FillRamps(pd);
+}
+
 // RuleGrid (eval_program.h): the rules as a table over the degrees of two inputs, or not ok.
 RuleGrid BuildRuleGrid(const ProgramData& pd, const CSystem& sys) {
   RuleGrid g;
@@ -573,6 +649,43 @@ void BuildPlainRules(ProgramData& pd) {
   }
 }
 
+// The rules of ProgramData::direct_row programs (CDirectRule) and whether the program is one.
+// After BuildLevelCentroids() (plain_row, plain_maxima_row) and FillDegreeTables() (ramp_mus).
+void BuildDirectRules(ProgramData& pd) {
+  pd.direct_rules.assign(pd.rules.size(), CDirectRule{});
+  bool direct = !pd.systems.empty() && !pd.plain_row && !pd.plain_maxima_row;
+  for (const CSystem& sys : pd.systems) direct &= sys.trapezoid_mus || sys.ramp_mus;
+  for (const COutput& co : pd.out) {
+    direct &= co.enabled && ((co.weighted && co.direct_sums) ||
+                             (co.merged && co.resolution == 0 && !co.dynamic_terms &&
+                              co.defuzzifier == DefuzzifierType::kCentroid));
+  }
+  for (std::size_t r = 0; r < pd.rules.size() && direct; ++r) {
+    const CRule& rule = pd.rules[r];
+    if ((rule.fast != CRule::kSingle && rule.fast != CRule::kMinOfTwo) ||
+        (rule.plain_act < 0 && !rule.direct_sum)) {
+      direct = false;
+      break;
+    }
+    CDirectRule& d = pd.direct_rules[r];
+    d.mu_a = rule.mu_a;
+    d.mu_b = rule.fast == CRule::kSingle ? rule.mu_a : rule.mu_b;
+    d.weight = rule.weight;
+    if (rule.plain_act >= 0) {
+      d.act = rule.plain_act;
+      d.output = rule.plain_output;
+    } else {
+      const CConsequent& cons = pd.consequents[rule.consequent_begin];
+      d.act = cons.out_term;
+      d.output = cons.output;
+      d.constant_param = cons.constant_param;
+      d.aggregation = pd.out[cons.output].aggregation;
+    }
+  }
+  pd.direct_row = direct;
+  if (!direct) pd.direct_rules.clear();
+}
+
 class Compiler {
  public:
   explicit Compiler(const Model& model) : model_(model) {}
@@ -586,11 +699,13 @@ class Compiler {
     for (std::size_t s = 0; s < model_.systems.size() && !has_errors_; ++s) CompileSystem(s);
     CompileResult result;
     if (!has_errors_) {
-      FillTrapezoidTable(*pd_);
+      FillDegreeTables(*pd_);
       BuildPlainRules(*pd_);
       pd_->lanes = LanesApply(*pd_);
       BuildRowCentroids(*pd_);
+      BuildScaleCentroids(*pd_);
       BuildLevelCentroids(*pd_);
+      BuildDirectRules(*pd_);
       Layout();
       ProgramData::Install(result.program, std::move(pd));
       result.ok = true;
@@ -779,14 +894,17 @@ class Compiler {
       CConsequent& cc = pd_->consequents[c];
       const COutput& co = pd_->out[cc.output];
       cc.plain_max = cc.hedge_begin == cc.hedge_end && co.merged;
+      if (co.direct_sums) cc.constant_param = pd_->terms[pd_->out_terms[cc.out_term]].param_offset;
     }
     for (int r = cs.rule_begin; r < cs.rule_end; ++r) {
       CRule& cr = pd_->rules[r];
-      if (cr.consequent_end - cr.consequent_begin == 1 &&
-          pd_->consequents[cr.consequent_begin].plain_max) {
-        cr.plain_act = pd_->consequents[cr.consequent_begin].out_term;
-        cr.plain_output = pd_->consequents[cr.consequent_begin].output;
+      if (cr.consequent_end - cr.consequent_begin != 1) continue;
+      const CConsequent& cc = pd_->consequents[cr.consequent_begin];
+      if (cc.plain_max) {
+        cr.plain_act = cc.out_term;
+        cr.plain_output = cc.output;
       }
+      cr.direct_sum = cc.hedge_begin == cc.hedge_end && pd_->out[cc.output].direct_sums;
     }
     cs.trapezoid_mus = true;
     for (int m = cs.mu_begin; m < cs.mu_end; ++m) {
@@ -1077,6 +1195,7 @@ class Compiler {
       co.tsukamoto = wt == WeightedType::kTsukamoto;
       co.constant_terms = !var.terms.empty();
       for (const Term& t : var.terms) co.constant_terms &= t.type == TermType::kConstant;
+      co.direct_sums = co.constant_terms;
     } else {
       if (firing_count > 0 && implications.count(TNorm::kNone)) {
         Error(var.pos, "output '" + var.name + "' is defuzzified by " + ToString(type) +
@@ -1152,7 +1271,8 @@ class Compiler {
       off = AlignUp(off + std::max<std::size_t>(bytes, 8));
       return at;
     };
-    pd_->off_values = take(sizeof(double) * pd_->num_slots);
+    // The value slots, then two sums per output (Sums() in eval.cpp).
+    pd_->off_values = take(sizeof(double) * (pd_->num_slots + 2 * pd_->out.size()));
     pd_->off_mu = take(sizeof(double) * (pd_->mus.size() + kTrapezoidPad));
     pd_->off_stack = take(sizeof(double) * (pd_->max_stack + 1));
     pd_->off_fstack = take(sizeof(double) * (pd_->max_formula_stack + 1));
@@ -1287,7 +1407,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
   if (!detail::SameTermLayout(program.data(), tuned)) return false;
   ProgramData& pd = ProgramData::Mutable(program);
   const bool exact_changed = detail::CopyTermParameters(pd, tuned);
-  detail::FillTrapezoidTable(pd);
+  detail::FillDegreeTables(pd);
   if (exact_changed) {
     std::vector<detail::CInterval> intervals;
     std::vector<detail::CPiece> pieces;
@@ -1305,7 +1425,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     // valid); tuned terms needing a longer polyline than it has room for need a fresh Compile().
     if (needed > pd.scratch_size - pd.off_points) {
       detail::CopyTermParameters(pd, pd.model);
-      detail::FillTrapezoidTable(pd);
+      detail::FillDegreeTables(pd);
       return false;
     }
     pd.intervals = std::move(intervals);
@@ -1313,8 +1433,10 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     pd.out = std::move(out);
     pd.lanes = detail::LanesApply(pd);
     detail::BuildRowCentroids(pd);
+    detail::BuildScaleCentroids(pd);
     detail::BuildLevelCentroids(pd);
   }
+  detail::BuildDirectRules(pd);  // ramp_mus may have changed
   // The program's model records the parameters it now evaluates.
   for (std::size_t s = 0; s < tuned.systems.size(); ++s) {
     System& system = pd.model.systems[s];
