@@ -1722,22 +1722,11 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
                                                                     const double* inputs,
                                                                     double* outputs, State* state) {
   const View v = MakeView(pd, scratch);
-  const std::size_t num_inputs = pd.inputs.size();
-  const std::size_t num_outputs = pd.outputs.size();
-  bool any_nan_input = false;  // then no output whose deps are all external inputs is NaN
-  for (std::size_t i = 0; i < num_inputs; ++i) {
-    v.values[i] = inputs[i];
-    any_nan_input |= IsNaN(inputs[i]);
-  }
-  for (std::size_t o = 0; o < num_outputs; ++o) v.values[num_inputs + o] = kNaN;
+  const bool any_nan_input = LoadRowInputs(pd, v.values, inputs);
   double* previous = state ? state->previous().data() : nullptr;
   const TrapezoidTable& tt = pd.trapezoids;
   for (const CSystem& sys : pd.systems) {
-    for (int i = sys.input_begin; i < sys.input_end; ++i) {
-      const CInput& in = pd.system_inputs[i];
-      const double x = v.values[in.source_slot];
-      v.values[in.local_slot] = in.clamp ? FlBound(x, in.min, in.max) : x;
-    }
+    LoadSystemInputs(pd, sys, v.values);
     if (sys.trapezoid_mus) {
       const int b = sys.mu_begin;
       TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
@@ -1792,12 +1781,8 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
     }
     for (int o = sys.output_begin; o < sys.output_end; ++o) {
       const COutput& co = pd.out[o];
-      bool nan_input = false;
-      if (any_nan_input || !co.external_deps) {
-        for (int d = co.dep_begin; d < co.dep_end; ++d) nan_input |= IsNaN(v.values[pd.deps[d]]);
-      }
       double value = kNaN;
-      if (!nan_input) {
+      if (!HasNaNInput(pd, co, v.values, any_nan_input)) {
         if (v.fired[o]) {
           if (co.weighted) {
             const double sum = Sums(pd, v.values, o)[0], weights = Sums(pd, v.values, o)[1];
@@ -1812,12 +1797,7 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
             value = DefuzzifyExact(pd, co, v);
           }
         }
-        if (IsNaN(value)) {
-          value = (co.lock_previous && previous && !IsNaN(previous[o])) ? previous[o]
-                                                                        : co.default_value;
-        }
-        if (co.clamp) value = FlBound(value, co.min, co.max);
-        if (co.lock_previous && previous && IsFinite(value)) previous[o] = value;
+        value = FinishOutput(co, o, value, previous);
       }
       v.values[co.slot] = value;
       outputs[o] = value;
@@ -2070,33 +2050,29 @@ double AggregatedMembership(const ProgramData& pd, int output, const void* scrat
   return y;
 }
 
+// One row, through the function made for the program's form (ProgramData's plain_row,
+// plain_maxima_row, direct_row), or the general Run().
+__attribute__((always_inline)) inline void RunRow(const ProgramData& pd, void* scratch,
+                                                  const double* inputs, double* outputs,
+                                                  State* state) noexcept {
+  if (pd.plain_row) return RunPlainRow(pd, scratch, inputs, outputs, state);
+  if (pd.plain_maxima_row) return RunPlainMaximaRow(pd, scratch, inputs, outputs, state);
+  if (pd.direct_row) return RunDirectRow(pd, scratch, inputs, outputs, state);
+  NoRecorder recorder;
+  Run(pd, MakeView(pd, scratch), inputs, outputs, state, recorder);
+}
+
 }  // namespace detail
 
 void Evaluate(const Program& program, const double* inputs, double* outputs, Scratch& scratch,
               State* state) noexcept {
-  if (program.data().plain_row) {
-    detail::RunPlainRow(program.data(), scratch.data(), inputs, outputs, state);
-    return;
-  }
-  if (program.data().plain_maxima_row) {
-    detail::RunPlainMaximaRow(program.data(), scratch.data(), inputs, outputs, state);
-    return;
-  }
-  if (program.data().direct_row) {
-    detail::RunDirectRow(program.data(), scratch.data(), inputs, outputs, state);
-    return;
-  }
-  detail::NoRecorder recorder;
-  const detail::View v = detail::MakeView(program.data(), scratch.data());
-  detail::Run(program.data(), v, inputs, outputs, state, recorder);
+  detail::RunRow(program.data(), scratch.data(), inputs, outputs, state);
 }
 
 void EvaluateBatch(const Program& program, const double* inputs, std::size_t rows, double* outputs,
                    Scratch& scratch, State* state) noexcept {
   const detail::ProgramData& pd = program.data();
   const std::size_t ni = pd.inputs.size(), no = pd.outputs.size();
-  detail::NoRecorder recorder;
-  const detail::View v = detail::MakeView(pd, scratch.data());
   std::size_t r = 0;
   if (pd.lanes) {
     double* base = reinterpret_cast<double*>(static_cast<char*>(scratch.data()) + pd.off_lanes);
@@ -2111,17 +2087,9 @@ void EvaluateBatch(const Program& program, const double* inputs, std::size_t row
       detail::RunLanes(pd, l, inputs + r * ni, static_cast<int>(L), outputs + r * no, state);
     }
   }
-  if (pd.direct_row) {  // what Evaluate() runs for each row (the same bits as Run())
-    for (; r < rows; ++r) {
-      detail::RunDirectRow(pd, scratch.data(), inputs + r * ni, outputs + r * no, state);
-    }
-  }
+  // The rest as Evaluate() runs them (the same bits as the lanes and as Run()).
   for (; r < rows; ++r) {
-    if (pd.plain_maxima_row) {
-      detail::RunPlainMaximaRow(pd, scratch.data(), inputs + r * ni, outputs + r * no, state);
-    } else {
-      detail::Run(pd, v, inputs + r * ni, outputs + r * no, state, recorder);
-    }
+    detail::RunRow(pd, scratch.data(), inputs + r * ni, outputs + r * no, state);
   }
 }
 
