@@ -727,6 +727,22 @@ struct Accumulate {
   }
 };
 
+// The max of two lines from (xl; al, bl) to (xr; ar, br) as segments: one, or two split where
+// they cross (selects, no branches: a zero-width second segment adds exactly zero).
+template <typename Sink>
+__attribute__((always_inline)) inline void MaxOfTwoLines(double origin, double xl, double al,
+                                                         double bl, double xr, double ar, double br,
+                                                         Sink&& add) {
+  const double dl = al - bl, dr = ar - br;
+  const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
+  const bool cross = dl * dr < 0.0;
+  const double t = dl / (dl - dr);
+  const double xm = cross ? xl + t * (xr - xl) : xr;
+  const double ym = cross ? al + t * (ar - al) : gr;
+  add(origin, xl, gl, xm, ym);
+  add(origin, xm, ym, xr, gr);
+}
+
 // One piece y = y0 + slope (x - x0) on [x0, x1] at clip level (scale) h; nothing when h <= 0.
 template <int kImpl, typename Sink>
 inline void SingleSegments(double origin, double x0, double x1, double y0, double slope, double h,
@@ -785,14 +801,7 @@ inline void PairSegments(double origin, double x0, double x1, double alpha_a, do
   for (int c = kImpl == kClip ? 1 : 3; c < 4; ++c) {
     const double xr = ks[c];
     const double ar = PieceValue<kImpl>(a, xr, x0), br = PieceValue<kImpl>(b, xr, x0);
-    const double dl = al - bl, dr = ar - br;
-    const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
-    const bool cross = dl * dr < 0.0;
-    const double t = dl / (dl - dr);
-    const double xm = cross ? xl + t * (xr - xl) : xr;
-    const double ym = cross ? al + t * (ar - al) : gr;
-    add(origin, xl, gl, xm, ym);
-    add(origin, xm, ym, xr, gr);
+    MaxOfTwoLines(origin, xl, al, bl, xr, ar, br, add);
     xl = xr;
     al = ar;
     bl = br;
@@ -880,15 +889,7 @@ __attribute__((always_inline)) inline void ScaleCentroidSums(const ScaleCentroid
       const double da = a_on ? ha : hb, db = b_on ? hb : ha;
       const double al = (a_on ? in.a0 : in.b0) * da, ar = (a_on ? in.a1 : in.b1) * da;
       const double bl = (b_on ? in.b0 : in.a0) * db, br = (b_on ? in.b1 : in.a1) * db;
-      const double xl = in.x0, xr = in.x1;
-      const double dl = al - bl, dr = ar - br;
-      const double gl = al > bl ? al : bl, gr = ar > br ? ar : br;
-      const bool cross = dl * dr < 0.0;
-      const double t = dl / (dl - dr);
-      const double xm = cross ? xl + t * (xr - xl) : xr;
-      const double ym = cross ? al + t * (ar - al) : gr;
-      add(origin, xl, gl, xm, ym);
-      add(origin, xm, ym, xr, gr);
+      MaxOfTwoLines(origin, in.x0, al, bl, in.x1, ar, br, add);
     }
     area2 += a;
     moment6 += m;
