@@ -1,7 +1,8 @@
 // Teach-and-replay path following (Chen & Birchfield 2009): the funnel-lane law against hand
 // computation, RANSAC roll recovery on synthetic points, the .tfpath format and its errors, and a
 // closed-loop teach → replay on the short indoor-like simulated path (with odometry noise, a
-// lateral start offset and a lighting change between teaching and replay).
+// lateral start offset and a lighting change between teaching and replay), on paved ground from a
+// lateral offset, and on rough terrain with the camera rolled.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -65,6 +66,58 @@ TEST(RollRansac, RecoversARotationDespiteOutliers) {
   }
   const double estimate = detail::EstimateRoll(cur, ref, 200, 0.01, 7);
   EXPECT_NEAR(estimate, roll, 0.2 * std::numbers::pi / 180);
+}
+
+TEST(RollRansac, RowsAlsoRecoverThePureRotation) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> ux(-150, 150), uy(-110, 110), noise(-0.3, 0.3);
+  const double roll = 3 * std::numbers::pi / 180;
+  std::vector<std::array<double, 2>> cur, ref;
+  for (int i = 0; i < 60; ++i) {
+    const double x = ux(rng), y = uy(rng);
+    ref.push_back({x + 159.5, y + 119.5});
+    if (i % 4 == 0) {
+      cur.push_back({ux(rng) + 159.5, uy(rng) + 119.5});
+    } else {
+      cur.push_back({std::cos(roll) * x - std::sin(roll) * y + 159.5 + noise(rng),
+                     std::sin(roll) * x + std::cos(roll) * y + 119.5 + noise(rng)});
+    }
+  }
+  EXPECT_NEAR(detail::EstimateRollFromRows(cur, ref, 159.5, 80, 1.0, 7), roll,
+              0.2 * std::numbers::pi / 180);
+}
+
+// The frames of a sharp turn over short segments (the end of follow_rough): a third of the
+// features are distant and rolled by 3°, but their horizontal positions are off by 5–15 px each
+// (a yaw behind the taught one, parallax); the rest are near ground, matched or tracked wrongly
+// in both directions. The distant features' vertical shifts still lie on one line, which the row
+// form finds; pair directions mix in the horizontal errors and reach no consensus (the
+// pair-angle form returns 0, i.e. leaves the roll in).
+TEST(RollRansac, RowsFindTheRollWhereHorizontalShiftsDisagree) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> across(-140, 140), shift(5, 15), noise(-0.3, 0.3);
+  std::uniform_real_distribution<double> row_far(-70, -30), row_near(60, 110);
+  std::uniform_real_distribution<double> junk_u(-60, 40), junk_v(-40, 30);
+  const double roll = 3 * std::numbers::pi / 180;
+  const double cx = 159.5, cy = 119.5;
+  std::vector<std::array<double, 2>> cur, ref;
+  for (int i = 0; i < 24; ++i) {
+    if (i % 3 == 0) {
+      // Spread across the image, as the distant trees on both sides of the turn are.
+      const double x = -140 + 280 * (i / 3) / 7.0 + noise(rng);
+      const double y = row_far(rng);
+      ref.push_back({x + cx, y + cy});
+      cur.push_back({std::cos(roll) * x - std::sin(roll) * y + cx + shift(rng) + noise(rng),
+                     std::sin(roll) * x + std::cos(roll) * y + cy + noise(rng)});
+    } else {
+      const double x = across(rng), y = row_near(rng);
+      ref.push_back({x + cx, y + cy});
+      cur.push_back({x + cx + junk_u(rng), y + cy + junk_v(rng)});
+    }
+  }
+  EXPECT_NEAR(detail::EstimateRollFromRows(cur, ref, cx, 80, 1.0, 7), roll,
+              0.2 * std::numbers::pi / 180);
+  EXPECT_EQ(detail::EstimateRoll(cur, ref, 80, 0.01, 7), 0);
 }
 
 TaughtPath SmallPath() {
@@ -404,6 +457,62 @@ TEST(PavedOffset, LateralErrorHalvesWithin20Metres) {
   const double plain = halved_after(0);
   EXPECT_LE(weighted, 20) << "the plain mean halved it after " << plain << " m";
   EXPECT_LT(weighted, plain);
+}
+
+// Roll on rough terrain (Chen & Birchfield 2009, section 5): follow_rough replayed with the
+// camera rolled a further ±3° (a 4 m sinusoid). The final error is made in the last 4 m, a 90°
+// turn over 0.25 m segments, where the features' horizontal shifts disagree by tens of pixels.
+// Estimating the roll from the vertical shifts (FollowerOptions::roll_from_rows, off by default
+// for the lateral offsets' sake; see its comment) still finds it
+// there; the pairs' change of direction mostly finds no consensus and leaves the roll in, and the
+// parallax-weighted votes then end the replays further from the taught end. Three noise seeds of
+// the ten of the report (README, "Roll compensation").
+TEST(RoughRoll, RollFromRowsIsFoundInTheFinalTurnAndEndsCloser) {
+  Scenario s;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(ResolveScenarioPath("follow_rough"), &s, &error)) << error;
+  TeachRun run;
+  ASSERT_TRUE(TeachInSimulator(s, TeachRunOptions(), &run, &error)) << error;
+  double taught_length = 0;
+  for (std::size_t i = 1; i < run.truth.size(); ++i)
+    taught_length +=
+        std::hypot(run.truth[i].x - run.truth[i - 1].x, run.truth[i].y - run.truth[i - 1].y);
+  const Pose& end = run.truth.back();
+  struct Result {
+    double final_error = 0;    // mean over the seeds (m)
+    double found_in_turn = 0;  // share of the last 4 m's frames with a roll estimate
+  };
+  auto replay = [&](bool rows) {
+    Result r;
+    int turn_frames = 0, found = 0;
+    constexpr int kSeeds = 3;
+    for (int k = 0; k < kSeeds; ++k) {
+      ReplayRunOptions o;
+      o.noise_seed = 1001 + k;
+      o.added_roll = 3 * std::numbers::pi / 180;
+      o.follower.roll_from_rows = rows;
+      ReplayRun replay;
+      EXPECT_TRUE(ReplayInSimulator(s, run.path, run.truth, o, &replay, &error)) << error;
+      EXPECT_TRUE(replay.finished);
+      r.final_error +=
+          std::hypot(replay.final_pose.x - end.x, replay.final_pose.y - end.y) / kSeeds;
+      for (std::size_t i = 0; i < replay.steps.size() && i < replay.truth.size(); ++i) {
+        double lateral = 0, along = 0;
+        LateralError(run.truth, replay.truth[i].x, replay.truth[i].y, &lateral, &along);
+        if (along < taught_length - 4) continue;
+        ++turn_frames;
+        found += replay.steps[i].roll != 0;
+      }
+    }
+    r.found_in_turn = turn_frames > 0 ? static_cast<double>(found) / turn_frames : 0;
+    return r;
+  };
+  const Result rows = replay(true), angles = replay(false);
+  EXPECT_GT(rows.found_in_turn, 0.2);
+  EXPECT_GT(rows.found_in_turn, 2 * angles.found_in_turn)
+      << "pair angles found it in " << angles.found_in_turn;
+  EXPECT_LT(rows.final_error, angles.final_error)
+      << "rows " << rows.final_error << " m, pair angles " << angles.final_error << " m";
 }
 
 }  // namespace

@@ -59,6 +59,9 @@ class FollowCommand : public Command {
     evaluate_->add_option("--roll-scenario", eval_.rough_scenario,
                           "path for the roll study (with and without compensation)");
     evaluate_->add_flag("--no-roll-study", no_roll_study_, "skip the roll study");
+    evaluate_->add_flag("--roll-from-rows", roll_from_rows_,
+                        "estimate roll from the features' vertical shifts (a line against x) "
+                        "instead of from the pairs' change of direction");
     evaluate_->add_option("--distance-sigma", eval_.follower.distance_sigma_fraction,
                           "σ_d of eq. 4 as a fraction of the taught segment length");
     evaluate_->add_option("--max-overrun", eval_.follower.max_overrun_fraction,
@@ -98,6 +101,7 @@ class FollowCommand : public Command {
         eval_.follower.search_y = search_[1];
       }
       if (no_roll_study_) eval_.rough_scenario.clear();
+      if (roll_from_rows_) eval_.follower.roll_from_rows = true;
       ok = terrain::RunFollowEvaluation(eval_, &report, &error);
       if (ok) std::printf("%s", report.c_str());
     }
@@ -201,7 +205,7 @@ class FollowCommand : public Command {
   CLI::App* evaluate_ = nullptr;
   std::string frames_, odometry_, out_, taught_;
   int features_ = 0;
-  bool no_roll_ = false, no_offsets_ = false, no_roll_study_ = false;
+  bool no_roll_ = false, no_offsets_ = false, no_roll_study_ = false, roll_from_rows_ = false;
   std::vector<int> search_;
   double added_roll_deg_ = 3;
   terrain::FollowerOptions follower_;

@@ -299,10 +299,13 @@ std::unique_ptr<Controller> MakeFollowController(const ControllerOptions& option
       fo.parallax_weight = v;
     } else if (key == "roll") {
       fo.roll_compensation = v != 0;
+    } else if (key == "roll_rows") {
+      fo.roll_from_rows = v != 0;
     } else {
       if (error)
-        *error = "follow: unknown setting '" + key +
-                 "' (known: taught, gamma, eta, turn_gain, speed, parallax_weight, roll)";
+        *error =
+            "follow: unknown setting '" + key +
+            "' (known: taught, gamma, eta, turn_gain, speed, parallax_weight, roll, roll_rows)";
       return nullptr;
     }
   }

@@ -35,8 +35,8 @@ bool FollowerOptions::IsValid(std::string* why) const {
     return fail("min_switch_fraction must be in [0, 1]");
   if (!(max_overrun_fraction > 0) || max_overrun_frames < 0)
     return fail("max_overrun_fraction must be positive, max_overrun_frames not negative");
-  if (ransac_pairs < 1 || !(ransac_inlier_angle > 0))
-    return fail("ransac_pairs and ransac_inlier_angle must be positive");
+  if (ransac_pairs < 1 || !(ransac_inlier_angle > 0) || !(ransac_inlier_px > 0))
+    return fail("ransac_pairs, ransac_inlier_angle and ransac_inlier_px must be positive");
   if (search_x < 1 || search_y < 1) return fail("search_x and search_y must be at least 1");
   if (!(min_match_score > -1 && min_match_score < 1))
     return fail("min_match_score must be in (-1, 1)");
@@ -98,6 +98,62 @@ double EstimateRoll(const std::vector<std::array<double, 2>>& current,
   // Without a clear consensus the pairs disagree (mismatches, parallax): assume no roll.
   if (3 * best_count < hypotheses.size()) return 0;
   return best;
+}
+
+double EstimateRollFromRows(const std::vector<std::array<double, 2>>& current,
+                            const std::vector<std::array<double, 2>>& reference, double centre_x,
+                            int pairs, double inlier_px, std::uint64_t seed) {
+  const int n = static_cast<int>(std::min(current.size(), reference.size()));
+  if (n < 2) return 0;
+  // Roll about the image centre moves a feature down by sin(roll) × its x from the centre; pitch
+  // and a bump move every feature alike. So dv = c + sin(roll)·x, a line fitted to the features.
+  std::vector<double> x(n), dv(n);
+  for (int k = 0; k < n; ++k) {
+    x[k] = reference[k][0] - centre_x;
+    dv[k] = current[k][1] - reference[k][1];
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  // Features closer than this across the image give a noisy slope.
+  constexpr double kMinSeparation = 40;
+  int best_count = 0;
+  std::vector<char> best_inliers, inliers(n);
+  for (int k = 0, tries = 0; k < pairs && tries < 4 * pairs; ++tries) {
+    const int i = pick(rng), j = pick(rng);
+    if (std::abs(x[j] - x[i]) < kMinSeparation) continue;
+    ++k;
+    const double slope = (dv[j] - dv[i]) / (x[j] - x[i]);
+    const double offset = dv[i] - slope * x[i];
+    int count = 0;
+    for (int q = 0; q < n; ++q) {
+      inliers[q] = std::abs(dv[q] - offset - slope * x[q]) < inlier_px;
+      count += inliers[q];
+    }
+    if (count > best_count) {
+      best_count = count;
+      best_inliers = inliers;
+    }
+  }
+  // Without a third of the features on one line they disagree (mismatches): assume no roll.
+  if (best_count < 4 || 3 * best_count < n) return 0;
+  // Refined by least squares on the consensus set.
+  double m = 0, mean_x = 0, mean_dv = 0;
+  for (int q = 0; q < n; ++q) {
+    if (!best_inliers[q]) continue;
+    m += 1;
+    mean_x += x[q];
+    mean_dv += dv[q];
+  }
+  mean_x /= m;
+  mean_dv /= m;
+  double sxy = 0, sxx = 0;
+  for (int q = 0; q < n; ++q) {
+    if (!best_inliers[q]) continue;
+    sxy += (x[q] - mean_x) * (dv[q] - mean_dv);
+    sxx += (x[q] - mean_x) * (x[q] - mean_x);
+  }
+  if (!(sxx > 0)) return 0;
+  return std::asin(std::clamp(sxy / sxx, -1.0, 1.0));
 }
 
 }  // namespace detail
@@ -287,7 +343,10 @@ struct PathFollower::Impl {
         ref.push_back(
             {(1 - s) * f.first_x + s * f.milestone_x, (1 - s) * f.first_y + s * f.milestone_y});
       }
-      roll = detail::EstimateRoll(cur, ref, o.ransac_pairs, o.ransac_inlier_angle, frame);
+      roll = o.roll_from_rows
+                 ? detail::EstimateRollFromRows(cur, ref, cx, o.ransac_pairs, o.ransac_inlier_px,
+                                                frame)
+                 : detail::EstimateRoll(cur, ref, o.ransac_pairs, o.ransac_inlier_angle, frame);
       // A larger estimate comes from a consensus of mismatches, not from the terrain.
       if (std::abs(roll) > kMaxRoll) roll = 0;
     }

@@ -134,9 +134,22 @@ struct FollowerOptions {
   // eq. 4 only fires a frame or two after the milestone has been passed and no later segment
   // makes up for it (indoors that overshot the taught end by 0.17 m in every replay).
   bool stop_at_final_length = true;
-  bool roll_compensation = true;      // RANSAC roll removal over feature pairs
-  int ransac_pairs = 80;              // random pairs drawn
-  double ransac_inlier_angle = 0.01;  // rad: pairs agreeing with a hypothesis
+  bool roll_compensation = true;  // RANSAC roll removal over feature pairs
+  int ransac_pairs = 80;          // random pairs drawn
+  // Which displacement the pairs' hypotheses are read from. Pair angles (false, the default):
+  // each pair's change of direction, scored by the pairs within ransac_inlier_angle. Rows (true):
+  // the line through a pair's vertical shifts against x, dv = c + sin(roll)·x, scored by the
+  // features within ransac_inlier_px of it. In the sharp turn at the end of follow_rough the
+  // horizontal shifts differ by 5–60 px between features (a yaw behind the taught one, near ground
+  // passing by, mismatches at the 0.25 m segments' starts) while the distant features' vertical
+  // shifts agree within a pixel; a pair's angle mixes both. With the camera rolled ±3° more, rows
+  // gave 0.53 / 0.14 m on follow_rough against 0.69 / 0.26 m, and 0.35 / 0.07 against 0.42 / 0.12
+  // without the added roll, but the lateral offsets on noise seeds 3001– then took 28.6 m (1 m)
+  // and 19.4 m (1.5 m) to halve against 12.7 and 10.5 m, and paved accuracy 0.11 against 0.09 m;
+  // so it stays off by default (README, "Roll compensation").
+  bool roll_from_rows = false;
+  double ransac_inlier_px = 1.0;      // px: features on a row hypothesis
+  double ransac_inlier_angle = 0.01;  // rad: pairs agreeing with a pair-angle hypothesis
   // Correspondence at a segment start: normalised cross-correlation within ±search_x, ±search_y
   // of the taught spot. From a lateral offset of 1–2 m the nearer features (trees 4–15 m away)
   // sit 40–100 px from where they were taught, so a ±40 px window keeps mostly the distant ones,
@@ -211,10 +224,16 @@ namespace detail {
 // The funnel-lane vote of one feature (Chen & Birchfield 2009, section 2.2), u relative to the
 // image centre, in pixels times γ.
 double FunnelHeading(double u_current, double u_destination, double gamma);
-// Roll (rad) of the current coordinates against the reference, by RANSAC over random pairs.
+// Roll (rad) of the current coordinates against the reference, by RANSAC over random pairs: from
+// the change of each pair's direction (EstimateRoll), or from the vertical shifts alone, a line
+// dv = c + sin(roll)·(x − centre_x) through a pair scored by the features near it
+// (EstimateRollFromRows). 0 without a consensus.
 double EstimateRoll(const std::vector<std::array<double, 2>>& current,
                     const std::vector<std::array<double, 2>>& reference, int pairs,
                     double inlier_angle, std::uint64_t seed);
+double EstimateRollFromRows(const std::vector<std::array<double, 2>>& current,
+                            const std::vector<std::array<double, 2>>& reference, double centre_x,
+                            int pairs, double inlier_px, std::uint64_t seed);
 }  // namespace detail
 
 }  // namespace terrafis::terrain
