@@ -60,6 +60,21 @@ inline double* Sums(const ProgramData& pd, double* values, int o) {
   return values + pd.num_slots + 2 * o;
 }
 
+// A rule that fires into a weighted output of constant terms (ProgramData's sums): the clip level
+// of its term aggregated as Run()'s consequent loop does (max, the usual one, inline: ApplySNorm()
+// is a call), and w·z and w added to the output's two sums, in rule order.
+__attribute__((always_inline)) inline void AddConstantFiring(const ProgramData& pd, double* values,
+                                                             double& level, SNorm aggregation,
+                                                             int output, int constant_param,
+                                                             double degree) {
+  level = aggregation == SNorm::kMaximum ? FlMax(level, degree)
+          : aggregation == SNorm::kNone  ? level + degree
+                                         : ApplySNorm(aggregation, level, degree);
+  double* sums = Sums(pd, values, output);
+  sums[0] += degree * pd.params[constant_param];
+  sums[1] += degree;
+}
+
 View MakeView(const ProgramData& pd, void* scratch) {
   char* base = static_cast<char*>(scratch);
   View v;
@@ -1771,13 +1786,9 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
           continue;
         }
         if (!fires) continue;
-        a = rule.aggregation == SNorm::kMaximum ? FlMax(a, degree)
-            : rule.aggregation == SNorm::kNone  ? a + degree
-                                                : ApplySNorm(rule.aggregation, a, degree);
+        AddConstantFiring(pd, v.values, a, rule.aggregation, rule.output, rule.constant_param,
+                          degree);
         v.fired[rule.output] = 1;
-        double* sums = Sums(pd, v.values, rule.output);
-        sums[0] += degree * pd.params[rule.constant_param];
-        sums[1] += degree;
       }
     }
     for (int o = sys.output_begin; o < sys.output_end; ++o) {
@@ -1941,16 +1952,9 @@ void Run(const ProgramData& pd, const View& v, const double* inputs, double* out
       if (!fires) continue;
       if (rule.direct_sum) {  // what the consequent loop below does for it
         const CConsequent& cons = pd.consequents[rule.consequent_begin];
-        const COutput& co = pd.out[cons.output];
-        double& a = v.act[cons.out_term];
-        // Max, the usual aggregation, inline: ApplySNorm() is a call here.
-        a = co.aggregation == SNorm::kMaximum ? FlMax(a, degree)
-            : co.aggregation == SNorm::kNone  ? a + degree
-                                              : ApplySNorm(co.aggregation, a, degree);
+        AddConstantFiring(pd, v.values, v.act[cons.out_term], pd.out[cons.output].aggregation,
+                          cons.output, cons.constant_param, degree);
         v.fired[cons.output] = 1;
-        double* sums = Sums(pd, v.values, cons.output);
-        sums[0] += degree * pd.params[cons.constant_param];
-        sums[1] += degree;
         continue;
       }
       for (int c = rule.consequent_begin; c < rule.consequent_end; ++c) {

@@ -49,40 +49,36 @@ TEST(FollowerOptionsCheck, RejectsANegativeParallaxWeight) {
   EXPECT_FALSE(o.IsValid(&why));
 }
 
-TEST(RollRansac, RecoversARotationDespiteOutliers) {
+// 60 features rotated by `roll` about the image point (cx, cy), a quarter of them mismatched
+// anywhere in the image.
+void RotatedFrame(double roll, double cx, double cy, std::vector<std::array<double, 2>>* cur,
+                  std::vector<std::array<double, 2>>* ref) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> ux(-150, 150), uy(-110, 110), noise(-0.3, 0.3);
-  const double roll = 3 * std::numbers::pi / 180;
-  std::vector<std::array<double, 2>> cur, ref;
   for (int i = 0; i < 60; ++i) {
     const double x = ux(rng), y = uy(rng);
-    ref.push_back({x + 160, y + 120});
-    if (i % 4 == 0) {  // a quarter are mismatches anywhere in the image
-      cur.push_back({ux(rng) + 160, uy(rng) + 120});
+    ref->push_back({x + cx, y + cy});
+    if (i % 4 == 0) {
+      cur->push_back({ux(rng) + cx, uy(rng) + cy});
     } else {
-      cur.push_back({std::cos(roll) * x - std::sin(roll) * y + 160 + noise(rng),
-                     std::sin(roll) * x + std::cos(roll) * y + 120 + noise(rng)});
+      cur->push_back({std::cos(roll) * x - std::sin(roll) * y + cx + noise(rng),
+                      std::sin(roll) * x + std::cos(roll) * y + cy + noise(rng)});
     }
   }
+}
+
+TEST(RollRansac, RecoversARotationDespiteOutliers) {
+  const double roll = 3 * std::numbers::pi / 180;
+  std::vector<std::array<double, 2>> cur, ref;
+  RotatedFrame(roll, 160, 120, &cur, &ref);
   const double estimate = detail::EstimateRoll(cur, ref, 200, 0.01, 7);
   EXPECT_NEAR(estimate, roll, 0.2 * std::numbers::pi / 180);
 }
 
 TEST(RollRansac, RowsAlsoRecoverThePureRotation) {
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> ux(-150, 150), uy(-110, 110), noise(-0.3, 0.3);
   const double roll = 3 * std::numbers::pi / 180;
   std::vector<std::array<double, 2>> cur, ref;
-  for (int i = 0; i < 60; ++i) {
-    const double x = ux(rng), y = uy(rng);
-    ref.push_back({x + 159.5, y + 119.5});
-    if (i % 4 == 0) {
-      cur.push_back({ux(rng) + 159.5, uy(rng) + 119.5});
-    } else {
-      cur.push_back({std::cos(roll) * x - std::sin(roll) * y + 159.5 + noise(rng),
-                     std::sin(roll) * x + std::cos(roll) * y + 119.5 + noise(rng)});
-    }
-  }
+  RotatedFrame(roll, 159.5, 119.5, &cur, &ref);
   EXPECT_NEAR(detail::EstimateRollFromRows(cur, ref, 159.5, 80, 1.0, 7), roll,
               0.2 * std::numbers::pi / 180);
 }
