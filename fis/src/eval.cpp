@@ -1595,6 +1595,18 @@ bool GridLevels(const RuleGrid& g, int t_begin, int t_end, const double* __restr
   return true;
 }
 
+// A system's trapezoid-family degrees, inline (in the row functions, which are compiled per CPU
+// target, the loop takes that target's vectors).
+__attribute__((always_inline)) inline void SystemTrapezoidDegrees(const TrapezoidTable& tt,
+                                                                  const CSystem& sys,
+                                                                  const double* values,
+                                                                  double* mu) {
+  const int b = sys.mu_begin;
+  TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
+                       tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, values,
+                       mu + b, sys.mu_end - b);
+}
+
 // Steps of one row that Run() and the row functions share (inline, so each keeps its own code):
 // the row's inputs into their slots, the output slots NaN until computed; returns whether any
 // input is NaN (otherwise no output whose deps are all external inputs is NaN).
@@ -1658,10 +1670,7 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainRow(const Program
   const TrapezoidTable& tt = pd.trapezoids;
   for (const CSystem& sys : pd.systems) {
     LoadSystemInputs(pd, sys, values);
-    const int b = sys.mu_begin;
-    TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
-                         tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, values,
-                         mu + b, sys.mu_end - b);
+    SystemTrapezoidDegrees(tt, sys, values, mu);
     for (int o = sys.output_begin; o < sys.output_end; ++o) {
       const COutput& co = pd.out[o];
       fired[o] = PlainLevelsLoop(pd.plain_by_term.data(), pd.plain_term_begin.data(), co.term_begin,
@@ -1695,10 +1704,7 @@ __attribute__((target_clones("avx2", "default"))) void RunPlainMaximaRow(
   const TrapezoidTable& tt = pd.trapezoids;
   for (const CSystem& sys : pd.systems) {
     LoadSystemInputs(pd, sys, v.values);
-    const int b = sys.mu_begin;
-    TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
-                         tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b, v.values,
-                         v.mu + b, sys.mu_end - b);
+    SystemTrapezoidDegrees(tt, sys, v.values, v.mu);
     const std::size_t system_index = &sys - pd.systems.data();
     bool grid_any = false;
     if (system_index < pd.rule_grids.size() && pd.rule_grids[system_index].ok &&
@@ -1744,10 +1750,7 @@ __attribute__((target_clones("avx2", "default"))) void RunDirectRow(const Progra
   for (const CSystem& sys : pd.systems) {
     LoadSystemInputs(pd, sys, v.values);
     if (sys.trapezoid_mus) {
-      const int b = sys.mu_begin;
-      TrapezoidDegreesLoop(tt.a.data() + b, tt.b.data() + b, tt.c.data() + b, tt.d.data() + b,
-                           tt.height.data() + b, tt.triangle.data() + b, tt.slot.data() + b,
-                           v.values, v.mu + b, sys.mu_end - b);
+      SystemTrapezoidDegrees(tt, sys, v.values, v.mu);
     } else {
       RampDegrees(pd.ramps.data(), sys.mu_begin, sys.mu_end, v.values, v.mu);
     }
