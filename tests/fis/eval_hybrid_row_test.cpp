@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "../../fis/src/eval_program.h"
+#include "level_models.h"
 #include "terrafis/fis/fll.h"
 #include "terrafis/fis/program.h"
 
@@ -37,17 +38,15 @@ bool SameBits(double a, double b) {
 
 // The same program without its one-row fast-path data: the general path.
 Program GeneralPath(const Program& fast) {
-  auto data = std::make_shared<detail::ProgramData>(fast.data());
-  for (detail::CSystem& sys : data->systems) sys.ramp_mus = false;
-  data->ramps.clear();
-  for (detail::COutput& co : data->out) co.direct_sums = false;
-  for (detail::CRule& rule : data->rules) rule.direct_sum = false;
-  data->scale_centroids.clear();
-  data->direct_row = false;
-  data->direct_rules.clear();
-  Program general;
-  detail::ProgramData::Install(general, data);
-  return general;
+  return test_support::EditedCopy(fast, [](detail::ProgramData& d) {
+    for (detail::CSystem& sys : d.systems) sys.ramp_mus = false;
+    d.ramps.clear();
+    for (detail::COutput& co : d.out) co.direct_sums = false;
+    for (detail::CRule& rule : d.rules) rule.direct_sum = false;
+    d.scale_centroids.clear();
+    d.direct_row = false;
+    d.direct_rules.clear();
+  });
 }
 
 std::string Number(double x) {

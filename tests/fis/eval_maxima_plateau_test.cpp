@@ -107,10 +107,8 @@ TEST(EvalMaximaPlateau, EqualsTheGeneralWalk) {
     ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
     const Program& fast = r.program;
     programs += fast.data().maxima_plateaus[0].ok;
-    auto data = std::make_shared<detail::ProgramData>(fast.data());
-    data->maxima_plateaus.clear();
-    Program walk;
-    detail::ProgramData::Install(walk, data);
+    const Program walk =
+        test_support::EditedCopy(fast, [](detail::ProgramData& d) { d.maxima_plateaus.clear(); });
     Scratch sf(fast), sw(walk);
     for (int row = 0; row < 400; ++row) {
       const std::vector<double> h = RowLevels(rng, row, terms, fast.data());
@@ -162,10 +160,8 @@ TEST(EvalMaximaPlateau, NeighboursThatSumToOneEqualTheWalk) {
     ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
     const Program& fast = r.program;
     ASSERT_TRUE(fast.data().maxima_plateaus[0].ok) << "config " << config;
-    auto data = std::make_shared<detail::ProgramData>(fast.data());
-    data->maxima_plateaus.clear();
-    Program walk;
-    detail::ProgramData::Install(walk, data);
+    const Program walk =
+        test_support::EditedCopy(fast, [](detail::ProgramData& d) { d.maxima_plateaus.clear(); });
     Scratch sf(fast), sw(walk);
     for (int row = 0; row < 200; ++row) {
       std::vector<double> h(n, 0.0);
@@ -204,10 +200,8 @@ TEST(EvalMaximaPlateau, ShippedSystemsEqualTheWalk) {
     bool any = false;
     for (const detail::MaximaPlateau& mp : fast.data().maxima_plateaus) any |= mp.ok;
     EXPECT_TRUE(any) << file;
-    auto data = std::make_shared<detail::ProgramData>(fast.data());
-    data->maxima_plateaus.clear();
-    Program walk;
-    detail::ProgramData::Install(walk, data);
+    const Program walk =
+        test_support::EditedCopy(fast, [](detail::ProgramData& d) { d.maxima_plateaus.clear(); });
     const std::size_t ni = fast.num_inputs(), no = fast.num_outputs();
     Scratch sf(fast), sw(walk);
     std::vector<double> in(ni), yf(no), yw(no);
@@ -298,10 +292,8 @@ TEST(EvalRuleGrid, EqualsTheRuleLoop) {
     const Program& grid = r.program;
     ASSERT_EQ(grid.data().rule_grids.size(), 1u);
     EXPECT_TRUE(grid.data().rule_grids[0].ok) << file;
-    auto data = std::make_shared<detail::ProgramData>(grid.data());
-    data->rule_grids.clear();
-    Program loop;
-    detail::ProgramData::Install(loop, data);
+    const Program loop =
+        test_support::EditedCopy(grid, [](detail::ProgramData& d) { d.rule_grids.clear(); });
     const std::size_t ni = grid.num_inputs(), no = grid.num_outputs();
     Scratch sg(grid), sl(loop);
     std::vector<double> in(ni), yg(no), yl(no);

@@ -7,11 +7,14 @@
 
 #include <algorithm>
 #include <initializer_list>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "../../fis/src/eval_program.h"
 #include "terrafis/fis/model.h"
+#include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
 
 namespace terrafis::fis::test_support {
@@ -130,6 +133,17 @@ inline std::vector<Model> ShippedModelsAnd(std::initializer_list<const char*> fi
   EXPECT_TRUE(f.ok()) << FormatAll(f.diagnostics());
   if (f.ok()) models.push_back(f.model());
   return models;
+}
+
+// A copy of `program` whose data `edit` changes (a fast path's data removed, so that it evaluates
+// by the general path it stands for): what the fast-path tests compare with.
+template <typename Edit>
+Program EditedCopy(const Program& program, Edit&& edit) {
+  auto data = std::make_shared<detail::ProgramData>(program.data());
+  edit(*data);
+  Program copy;
+  detail::ProgramData::Install(copy, std::move(data));
+  return copy;
 }
 
 }  // namespace terrafis::fis::test_support
