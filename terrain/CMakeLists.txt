@@ -48,8 +48,9 @@ target_include_directories(terrafis_terrain PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(terrafis_terrain PUBLIC cxx_std_20)
 # Eigen is the only third-party library visible in the public headers (header-only).
-target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
-  PRIVATE terrafis::fis ${OpenCV_LIBS} ${PCL_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json
+# fis is public: TerrainAssessor::program() hands out the compiled rules.
+target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen terrafis::fis
+  PRIVATE ${OpenCV_LIBS} ${PCL_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json
   OpenSSL::Crypto ${OSMESA_LINK_LIBRARIES})
 target_include_directories(terrafis_terrain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo
   ${CMAKE_CURRENT_SOURCE_DIR}/src/motion)

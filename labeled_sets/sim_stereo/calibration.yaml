@@ -89,3 +89,8 @@ body_from_camera: !!opencv-matrix
        2.0000000000000001e-01, -1., 0., 0., 1.0000000000000001e-01, 0.,
        -9.8480775301220802e-01, -1.7364817766693033e-01, 1., 0., 0., 0.,
        1. ]
+rover:
+   clearance: 0.2
+   wheel_diameter: 0.2
+   width: 0.5
+   rated_slope_deg: 25

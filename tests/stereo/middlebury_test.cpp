@@ -101,7 +101,11 @@ TEST(Middlebury, ProjectSettingsNoWorseThanOpenCvSampleDefaultsOnMotorcycle) {
       << error;
   ASSERT_EQ(left.width, width);
   std::vector<float> ours;
-  ASSERT_TRUE(ComputeDisparity(left, right, DisparitySettings(), &ours, &error)) << error;
+  // The project's settings with the pair's search range (no calibration to take it from): 128
+  // covers the motorcycle's disparities.
+  DisparitySettings settings;
+  settings.num_disparities = 128;
+  ASSERT_TRUE(ComputeDisparity(left, right, settings, &ours, &error)) << error;
 
   const cv::Mat l = cv::imread((kSkimageData / "motorcycle_left.png").string(), cv::IMREAD_COLOR);
   const cv::Mat r = cv::imread((kSkimageData / "motorcycle_right.png").string(), cv::IMREAD_COLOR);

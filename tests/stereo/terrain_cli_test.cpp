@@ -212,18 +212,19 @@ TEST_F(TerrainCliTest, ViewWithoutGroundIsUnknown) {
   EXPECT_EQ(r.out,
             "region  ground_m2  small  large c_small c_large     sep  slope°   slope   rough    "
             "trav\n"
-            "view            -  unknown (too little visible ground: 0 points)\n"
-            "left            -  unknown (too little visible ground: 0 points)\n"
-            "front           -  unknown (too little visible ground: 0 points)\n"
-            "right           -  unknown (too little visible ground: 0 points)\n"
+            "view            -  unknown (0 ground points seen, need 300)\n"
+            "left            -  unknown (0 ground points seen, need 300)\n"
+            "front           -  unknown (0 ground points seen, need 300)\n"
+            "right           -  unknown (0 ground points seen, need 300)\n"
             "horizon row at the centre: unknown\n");
   const Result j = Run({"terrain", "grey_l.png", "grey_r.png", "--calib", "calib.yaml", "--json"});
   EXPECT_EQ(j.exit_code, 0);
   const std::string unknown =
-      "{\"known\": false, \"ground_points\": 0, \"ground_area_m2\": null, \"small_count\": 0, "
-      "\"large_count\": 0, \"small_rocks\": null, \"large_rocks\": null, \"separation_m\": null, "
-      "\"separation\": null, \"slope_deg\": null, \"slope\": null, \"roughness\": null, "
-      "\"traversability\": null}";
+      "{\"known\": false, \"unknown_reason\": \"0 ground points seen, need 300\", "
+      "\"ground_points\": 0, \"ground_area_m2\": null, \"small_count\": 0, \"large_count\": 0, "
+      "\"small_cover\": null, \"large_cover\": null, \"small_rocks\": null, \"large_rocks\": "
+      "null, \"separation_m\": null, \"separation\": null, \"slope_deg\": null, \"slope\": null, "
+      "\"roughness\": null, \"traversability\": null}";
   EXPECT_EQ(j.out.substr(0, j.out.find(", \"ms\"")),
             "{\"sectors_from\": \"thirds\", \"view\": " + unknown +
                 ", \"sectors\": {\"left\": " + unknown + ", \"front\": " + unknown +
@@ -248,15 +249,18 @@ TEST_F(TerrainCliTest, RenderedPairGivesVerdictsAndDebugPictures) {
   ASSERT_TRUE(ReadImage((dir_ / "debug" / "overlay.png").string(), 3, &overlay, &error)) << error;
   ASSERT_TRUE(ReadImage((dir_ / "debug" / "disparity.png").string(), 3, &disparity, &error))
       << error;
+  Image8 height;
+  ASSERT_TRUE(ReadImage((dir_ / "debug" / "height.png").string(), 3, &height, &error)) << error;
   EXPECT_EQ(overlay.width, 640);
   EXPECT_EQ(disparity.height, 480);
+  EXPECT_EQ(height.width, 640);
   // Atomic writes leave no temporaries behind.
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "debug")) {
     (void)e;
     ++files;
   }
-  EXPECT_EQ(files, 2);
+  EXPECT_EQ(files, 3);
 }
 
 // Three rendered pairs, one per rig: each sector of the `--rig` run is exactly the whole-view

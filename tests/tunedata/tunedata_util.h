@@ -108,9 +108,10 @@ inline Judged JudgeSet(const fs::path& dir, const std::string& rules) {
   tuner::LabeledSet set;
   std::vector<fis::Diagnostic> diagnostics;
   EXPECT_TRUE(tuner::ReadLabeledSet(dir.string(), {}, &set, &diagnostics));
-  terrain::CameraRig rig;
+  terrain::StereoCalibration rig;
   std::string error;
-  EXPECT_TRUE(terrain::ReadCalibration((dir / "calibration.yaml").string(), &rig, &error)) << error;
+  EXPECT_TRUE(terrain::ReadStereoCalibration((dir / "calibration.yaml").string(), &rig, &error))
+      << error;
   for (const tuner::Sample& s : set.samples) {
     terrain::TerrainAssessmentOptions options;
     options.body_pitch = s.pitch_deg * M_PI / 180.0;

@@ -12,11 +12,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 #include <vector>
 
 #include "command.h"
+#include "explain_text.h"
 #include "terrafis/terrain/image.h"
 #include "terrafis/terrain/terrain_assessment.h"
 #include "terrain_binary.h"
@@ -81,14 +84,73 @@ std::string JsonNumber(double v) { return std::isfinite(v) ? fmt::format("{:.6g}
 
 std::string VerdictJson(const terrain::TerrainVerdict& v) {
   return fmt::format(
-      "{{\"known\": {}, \"ground_points\": {}, \"ground_area_m2\": {}, \"small_count\": {}, "
-      "\"large_count\": {}, \"small_rocks\": {}, \"large_rocks\": {}, \"separation_m\": {}, "
-      "\"separation\": {}, \"slope_deg\": {}, \"slope\": {}, \"roughness\": {}, "
-      "\"traversability\": {}}}",
-      v.known ? "true" : "false", v.ground_points, JsonNumber(v.ground_area_m2), v.small_count,
-      v.large_count, JsonNumber(v.small_rocks), JsonNumber(v.large_rocks),
-      JsonNumber(v.separation_m), JsonNumber(v.separation), JsonNumber(v.slope_deg),
-      JsonNumber(v.slope), JsonNumber(v.roughness), JsonNumber(v.traversability));
+      "{{\"known\": {}, {}\"ground_points\": {}, \"ground_area_m2\": {}, \"small_count\": {}, "
+      "\"large_count\": {}, \"small_cover\": {}, \"large_cover\": {}, \"small_rocks\": {}, "
+      "\"large_rocks\": {}, \"separation_m\": {}, \"separation\": {}, \"slope_deg\": {}, "
+      "\"slope\": {}, \"roughness\": {}, \"traversability\": {}}}",
+      v.known ? "true" : "false",
+      v.known ? std::string()
+              : "\"unknown_reason\": " + nlohmann::json(v.unknown_reason).dump() + ", ",
+      v.ground_points, JsonNumber(v.ground_area_m2), v.small_count, v.large_count,
+      JsonNumber(v.small_cover), JsonNumber(v.large_cover), JsonNumber(v.small_rocks),
+      JsonNumber(v.large_rocks), JsonNumber(v.separation_m), JsonNumber(v.separation),
+      JsonNumber(v.slope_deg), JsonNumber(v.slope), JsonNumber(v.roughness),
+      JsonNumber(v.traversability));
+}
+
+const char* SourceName(const terrain::DetectedRock& r) {
+  return r.source == terrain::DetectedRock::Source::kStereo ? "stereo" : "appearance";
+}
+
+// What drove one region's verdict: the rocks counted, the measures and their normalisation, and
+// the rule base's own explanation of that evaluation (both systems).
+std::string ExplainRegion(const char* name, const terrain::TerrainVerdict& v,
+                          const std::vector<const terrain::DetectedRock*>& rocks,
+                          const terrain::TerrainAssessor& assessor) {
+  if (!v.known) return fmt::format("region {}: unknown ({})\n", name, v.unknown_reason);
+  const terrain::RoverProfile& rover = assessor.rover();
+  const terrain::TerrainAssessmentOptions& o = assessor.options();
+  std::string out =
+      fmt::format("region {}: traversability {}\n", name, Number(v.traversability, 2));
+  out += fmt::format("  seen ground {} m² ({} points, blind band excluded)\n",
+                     Number(v.ground_area_m2, 1), v.ground_points);
+  out += fmt::format(
+      "  rocks counted: {} small, {} large (large = at least {} m tall, the "
+      "clearance; counted from {} m)\n",
+      v.small_count, v.large_count, Number(rover.HazardHeight(), 2),
+      Number(rover.SmallRockHeight(), 3));
+  for (const terrain::DetectedRock* r : rocks)
+    out += fmt::format(
+        "    {:<5}  {:<10}  distance {} m  height {} m  width {} m  box {},{}..{},{}\n",
+        r->large ? "large" : "small", SourceName(*r), Number(r->distance, 2), Number(r->height, 3),
+        Number(r->width, 3), r->bbox[0], r->bbox[1], r->bbox[2], r->bbox[3]);
+  out += fmt::format("  small_rocks = cover {:.2f} % / {:.0f} % = {}\n", 100 * v.small_cover,
+                     100 * o.small_cover_full, Number(v.small_rocks));
+  out += fmt::format("  large_rocks = cover {:.2f} % / {:.0f} % = {}\n", 100 * v.large_cover,
+                     100 * o.large_cover_full, Number(v.large_rocks));
+  out += fmt::format("  separation  = {} m / {} m (six rover widths) = {}\n",
+                     Number(v.separation_m, 2), rover.OpenSeparation(), Number(v.separation));
+  out += fmt::format("  slope       = {}° / {}° (rated) = {}\n", Number(v.slope_deg, 1),
+                     rover.rated_slope_deg, Number(v.slope));
+  const fis::Program& program = assessor.program();
+  std::vector<double> in(program.num_inputs(), std::numeric_limits<double>::quiet_NaN());
+  for (const auto& [input, value] : {std::pair{"small_rocks", v.small_rocks},
+                                     {"large_rocks", v.large_rocks},
+                                     {"separation", v.separation},
+                                     {"slope", v.slope}}) {
+    const int i = program.FindInput(input);
+    if (i >= 0) in[i] = value;
+  }
+  std::string fuzzy = FormatExplanation(program, fis::Explain(program, in.data()));
+  std::string indented;
+  for (std::size_t start = 0; start < fuzzy.size();) {
+    const std::size_t end = fuzzy.find('\n', start);
+    const std::string line = fuzzy.substr(start, end - start);
+    indented += line.empty() ? "\n" : "  " + line + "\n";
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out + indented;
 }
 
 class TerrainCommand : public Command {
@@ -119,6 +181,13 @@ class TerrainCommand : public Command {
                    "small vs large rocks: 'metric' (height from depth, the default) or 'pixels' "
                    "(the paper's pixel count)")
         ->check(CLI::IsMember({"pixels", "metric"}));
+    app.add_option("--rover", rover_,
+                   "rover profile (YAML with a 'rover' map: clearance, wheel_diameter, width, "
+                   "rated_slope_deg); default: the calibration's 'rover' map, else a 0.5 m wide "
+                   "rover with 0.15 m clearance, 0.2 m wheels, rated for 25°");
+    app.add_flag("--explain", explain_,
+                 "print per region what drove the verdict: the rocks counted, the measures and "
+                 "their normalisation, and the rule base's explanation of both systems");
   }
 
   // One stereo pair with its calibration, read and checked; errors name the file.
@@ -200,7 +269,9 @@ class TerrainCommand : public Command {
                            &error) ||
         !terrain::WritePng(debug.disparity,
                            (fs::path(debug_out_) / ("disparity" + suffix + ".png")).string(),
-                           &error))
+                           &error) ||
+        !terrain::WritePng(debug.height,
+                           (fs::path(debug_out_) / ("height" + suffix + ".png")).string(), &error))
       throw InputError(error);
   }
 
@@ -217,12 +288,21 @@ class TerrainCommand : public Command {
     options.body_roll = body_roll_deg_ * std::numbers::pi / 180.0;
     options.size_rule = size_rule_ == "metric" ? terrain::RockSizeRule::kMetricSize
                                                : terrain::RockSizeRule::kPixelCount;
+    if (!rover_.empty()) {
+      terrain::RoverProfile rover;
+      if (!terrain::ReadRoverProfile(rover_, &rover, &error)) throw InputError(error);
+      options.rover = rover;
+    }
+    if (explain_ && json_) throw UsageError("--explain and --json cannot be combined");
     if (!debug_out_.empty()) {
       std::error_code ec;
       fs::create_directories(debug_out_, ec);
       if (ec) throw InputError(debug_out_ + ": cannot create directory: " + ec.message());
     }
     terrain::TerrainAssessment result;
+    std::unique_ptr<terrain::TerrainAssessor> single;
+    // The assessor of each region's verdict (for --explain): one, or one per rig.
+    std::array<const terrain::TerrainAssessor*, terrain::kSectorCount + 1> judged_by{};
     if (three_rigs) {
       std::array<Pair, terrain::kSectorCount> pairs = ParseRigs();
       std::array<std::unique_ptr<terrain::TerrainAssessor>, terrain::kSectorCount> owned;
@@ -242,20 +322,22 @@ class TerrainCommand : public Command {
       // Sizes were checked per file above; what is left fails naming the rig.
       if (!terrain::AssessRigs(assessors, images, &result, &error, debug_out))
         throw InputError(error);
+      judged_by = {assessors[0], assessors[1], assessors[2], assessors[1]};
       static const char* const kSuffix[] = {"_left", "_front", "_right"};
       if (!debug_out_.empty())
         for (int s = 0; s < terrain::kSectorCount; ++s) WriteDebug(debug[s], kSuffix[s]);
     } else {
       Pair pair{left_, right_, calib_, {}, {}, {}};
       ReadPair(&pair);
-      std::unique_ptr<terrain::TerrainAssessor> assessor =
-          terrain::TerrainAssessor::Create(pair.calibration, options, rules_, &error);
+      single = terrain::TerrainAssessor::Create(pair.calibration, options, rules_, &error);
+      terrain::TerrainAssessor* assessor = single.get();
       if (!assessor) throw InputError(error);
       terrain::TerrainDebugImages debug;
       if (!assessor->Assess(pair.left, pair.right, &result, debug_out_.empty() ? nullptr : &debug,
                             &error))
         throw InputError(left_ + ": " + error);
       if (!debug_out_.empty()) WriteDebug(debug, "");
+      judged_by.fill(assessor);
     }
     const char* names[] = {"left", "front", "right"};
     if (json_) {
@@ -264,10 +346,10 @@ class TerrainCommand : public Command {
         if (!rocks.empty()) rocks += ", ";
         rocks += fmt::format(
             "{{\"pixels\": {}, \"bbox\": [{}, {}, {}, {}], \"distance_m\": {}, \"height_m\": {}, "
-            "\"width_m\": {}, \"large\": {}, \"sector\": \"{}\"}}",
+            "\"width_m\": {}, \"large\": {}, \"sector\": \"{}\", \"source\": \"{}\"}}",
             r.pixels, r.bbox[0], r.bbox[1], r.bbox[2], r.bbox[3], JsonNumber(r.distance),
             JsonNumber(r.height), JsonNumber(r.width), r.large ? "true" : "false",
-            names[static_cast<int>(r.sector)]);
+            names[static_cast<int>(r.sector)], SourceName(r));
       }
       std::fputs(fmt::format("{{\"sectors_from\": \"{}\", \"view\": {}, \"sectors\": {{\"left\": "
                              "{}, \"front\": {}, "
@@ -282,13 +364,28 @@ class TerrainCommand : public Command {
                  stdout);
       return kExitOk;
     }
+    if (explain_) {
+      std::string out;
+      auto rocks_of = [&](int sector) {  // -1: every rock (the view)
+        std::vector<const terrain::DetectedRock*> list;
+        for (const terrain::DetectedRock& r : result.rocks)
+          if (sector < 0 ? (!three_rigs || r.sector == terrain::Sector::kFront)
+                         : static_cast<int>(r.sector) == sector)
+            list.push_back(&r);
+        return list;
+      };
+      out += ExplainRegion("view", result.view, rocks_of(-1), *judged_by[terrain::kSectorCount]);
+      for (int s = 0; s < terrain::kSectorCount; ++s)
+        out += "\n" + ExplainRegion(names[s], result.sectors[s], rocks_of(s), *judged_by[s]);
+      std::fputs(out.c_str(), stdout);
+      return kExitOk;
+    }
     std::string out = fmt::format("{:<7}{:>10}{:>7}{:>7}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}\n",
                                   "region", "ground_m2", "small", "large", "c_small", "c_large",
                                   "sep", "slope°", "slope", "rough", "trav");
     auto row = [&](const char* name, const terrain::TerrainVerdict& v) {
       if (!v.known) {
-        out += fmt::format("{:<7}{:>10}  unknown (too little visible ground: {} points)\n", name,
-                           "-", v.ground_points);
+        out += fmt::format("{:<7}{:>10}  unknown ({})\n", name, "-", v.unknown_reason);
         return;
       }
       out += fmt::format("{:<7}{:>10}{:>7}{:>7}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}\n", name,
@@ -307,9 +404,9 @@ class TerrainCommand : public Command {
   }
 
  private:
-  std::string left_, right_, calib_, rules_, debug_out_, size_rule_ = "metric";
+  std::string left_, right_, calib_, rules_, debug_out_, rover_, size_rule_ = "metric";
   std::vector<std::string> rigs_;
-  bool json_ = false;
+  bool json_ = false, explain_ = false;
   double body_pitch_deg_ = 0, body_roll_deg_ = 0;
 };
 

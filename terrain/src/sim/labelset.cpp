@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "files.h"
+#include "terrafis/terrain/rover_profile.h"
 
 namespace terrafis::terrain {
 namespace {
@@ -139,6 +140,23 @@ std::string Fmt(double v, int digits = 4) {
   return o.str();
 }
 
+// The rig's calibration with the rover the labels are for (the `rover` map of rover_profile.h),
+// so that the stereo assessment of the set classes and normalises as the labels do.
+bool WriteSetCalibration(const CameraRig& rig, const LabelLimits& lim, const std::string& path,
+                         std::string* error) {
+  if (!rig.WriteCalibration(path, error)) return false;
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  const RoverProfile defaults;
+  char rover[256];
+  std::snprintf(rover, sizeof rover,
+                "rover:\n   clearance: %.17g\n   wheel_diameter: %.17g\n   width: %.17g\n"
+                "   rated_slope_deg: %.17g\n",
+                lim.ground_clearance, defaults.wheel_diameter, lim.robot_width, lim.max_slope_deg);
+  return detail::WriteTextAtomically(path, text.str() + rover, error);
+}
+
 }  // namespace
 
 double TraversabilityLabel(const TerrainFacts& f, const LabelLimits& lim) {
@@ -235,7 +253,7 @@ bool RunLabelSetJob(const LabelSetOptions& o, std::string* summary, std::string*
                       right = std::string("images/") + id + "_right.png";
     if (!WritePng(frame.views[0].color, (dir / left).string(), error)) return false;
     if (!WritePng(frame.views[1].color, (dir / right).string(), error)) return false;
-    if (i == 0 && !sim->rig().WriteCalibration((dir / "calibration.yaml").string(), error))
+    if (i == 0 && !WriteSetCalibration(sim->rig(), lim, (dir / "calibration.yaml").string(), error))
       return false;
     const TerrainFacts raw =
         RawFacts(sim->world(), frame.truth.pose, sim->rig().camera.HorizontalFovDeg(), lim);

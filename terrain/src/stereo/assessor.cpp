@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
@@ -40,11 +41,13 @@ double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::ti
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-TerrainVerdict UnknownVerdict(int ground_points) {
+TerrainVerdict UnknownVerdict(int ground_points, const std::string& reason) {
   TerrainVerdict v;
   v.known = false;
+  v.unknown_reason = reason;
   v.small_rocks = v.large_rocks = v.separation = v.slope = kNaN;
   v.slope_deg = v.roughness = v.traversability = v.ground_area_m2 = v.separation_m = kNaN;
+  v.small_cover = v.large_cover = kNaN;
   v.small_count = v.large_count = 0;
   v.ground_points = ground_points;
   return v;
@@ -53,6 +56,24 @@ TerrainVerdict UnknownVerdict(int ground_points) {
 cv::Mat ViewOf(const Image8& im) {
   return cv::Mat(im.height, im.width, im.channels == 3 ? CV_8UC3 : CV_8UC1,
                  const_cast<std::uint8_t*>(im.pixels.data()));
+}
+
+// The disparity search range the rig needs: the disparity of the nearest level ground it sees
+// (the lowest image row, at its ends and middle; `min_range` ahead when that row looks above the
+// ground), a tenth more for rocks standing in front of it, in steps of 16 (StereoSGBM's unit).
+int NeededDisparities(const PinholeCamera& camera, double baseline,
+                      const Eigen::Matrix3d& body_from_camera, double mount_height,
+                      double min_range) {
+  double nearest = std::numeric_limits<double>::infinity();  // depth along the optical axis
+  const double y = camera.height - 1;
+  for (const double x : {0.0, camera.cx, camera.width - 1.0}) {
+    const Eigen::Vector3d ray((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1);
+    const double down = -(body_from_camera * ray).z();
+    if (down > 1e-6) nearest = std::min(nearest, mount_height / down);
+  }
+  if (!std::isfinite(nearest)) nearest = std::max(0.1, min_range);
+  const double d = 1.1 * camera.fx * baseline / nearest;
+  return std::clamp(16 * static_cast<int>(std::ceil(d / 16)), 16, 512);
 }
 
 Image8 ImageFrom(const cv::Mat& rgb) {
@@ -209,16 +230,16 @@ bool TerrainAssessmentOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!disparity.IsValid(why)) return false;
+  if (rover && !rover->IsValid(why)) return false;
   if (large_rock_pixels < 1 || min_rock_pixels < 1) return fail("rock pixel counts must be >= 1");
-  if (!(large_rock_height > 0) || !(min_rock_height > 0)) return fail("rock heights must be > 0");
   if (!(min_range >= 0) || !(max_range > min_range) || max_range > 100)
     return fail("ranges must satisfy 0 <= min_range < max_range <= 100");
   if (!std::isfinite(body_pitch) || !std::isfinite(body_roll) || std::abs(body_pitch) > 1.5 ||
       std::abs(body_roll) > 1.5)
     return fail("body_pitch and body_roll must be finite and within ±1.5 rad");
-  if (!(small_rocks_full > 0) || !(large_rocks_full > 0) || !(separation_full > 0) ||
-      !(max_slope_deg > 0) || max_slope_deg > 90)
-    return fail("normalisation constants must be > 0 (max_slope_deg <= 90)");
+  if (!(small_cover_full > 0) || !(large_cover_full > 0) || small_cover_full > 1 ||
+      large_cover_full > 1)
+    return fail("small_cover_full and large_cover_full must lie within (0, 1]");
   if (min_ground_points < 3 || !(min_ground_area_m2 >= 0))
     return fail("min_ground_points must be >= 3 and min_ground_area_m2 >= 0");
   return true;
@@ -230,7 +251,10 @@ const char* EmbeddedTraversabilityRulesText() { return detail::kTraversabilityRu
 struct TerrainAssessor::Impl {
   StereoCalibration calibration;
   TerrainAssessmentOptions options;
-  PinholeCamera camera;  // of the rectified left image
+  RoverProfile rover;          // options' profile, else the calibration's, else the default
+  DisparitySettings matcher;   // options' settings with the search range resolved
+  double min_rock_height = 0;  // m: the smallest rock counted (rover.SmallRockHeight())
+  PinholeCamera camera;        // of the rectified left image
   double baseline = 0;
   bool remap = false;
   cv::Mat map_left[2], map_right[2];
@@ -255,6 +279,9 @@ struct TerrainAssessor::Impl {
 TerrainAssessor::TerrainAssessor() : impl_(std::make_unique<Impl>()) {}
 TerrainAssessor::~TerrainAssessor() = default;
 const TerrainAssessmentOptions& TerrainAssessor::options() const { return impl_->options; }
+const RoverProfile& TerrainAssessor::rover() const { return impl_->rover; }
+const DisparitySettings& TerrainAssessor::disparity() const { return impl_->matcher; }
+const fis::Program& TerrainAssessor::program() const { return impl_->program; }
 void TerrainAssessor::SetBodyAttitude(double pitch, double roll) {
   impl_->options.body_pitch = pitch;
   impl_->options.body_roll = roll;
@@ -330,6 +357,13 @@ std::unique_ptr<TerrainAssessor> TerrainAssessor::Create(const StereoCalibration
     }
   }
   m.body_from_rectified = calibration.rig.BodyFromCamera(0).linear() * rect_from_left.transpose();
+  m.rover =
+      options.rover ? *options.rover : (calibration.has_rover ? calibration.rover : RoverProfile());
+  m.min_rock_height = m.rover.SmallRockHeight();
+  m.matcher = options.disparity;
+  if (m.matcher.num_disparities == 0)
+    m.matcher.num_disparities = NeededDisparities(m.camera, m.baseline, m.body_from_rectified,
+                                                  calibration.rig.mount_height, options.min_range);
 
   fis::ImportResult imported =
       rules_path.empty() ? fis::ParseModel(detail::kTraversabilityRulesText,
@@ -380,18 +414,38 @@ TerrainVerdict TerrainAssessor::Impl::Judge(const detail::GroundPlane& plane, in
                                             double area,
                                             const std::vector<const DetectedRock*>& rocks,
                                             const std::vector<Eigen::Vector2d>& rock_xy) {
-  if (!plane.ok || ground_points < options.min_ground_points || area < options.min_ground_area_m2 ||
-      !(area > 0))
-    return UnknownVerdict(ground_points);
+  char reason[160];
+  if (ground_points < options.min_ground_points) {
+    std::snprintf(reason, sizeof reason, "%d ground points seen, need %d", ground_points,
+                  options.min_ground_points);
+    return UnknownVerdict(ground_points, reason);
+  }
+  if (!(area >= options.min_ground_area_m2) || !(area > 0)) {
+    std::snprintf(reason, sizeof reason, "%.2f m² of ground seen, need %.2f", area,
+                  options.min_ground_area_m2);
+    return UnknownVerdict(ground_points, reason);
+  }
+  if (!plane.ok) return UnknownVerdict(ground_points, "no ground plane fits the seen points");
   TerrainVerdict v;
   v.known = true;
   v.ground_points = ground_points;
   v.ground_area_m2 = area;
-  for (const DetectedRock* r : rocks) (r->large ? v.large_count : v.small_count)++;
-  v.small_rocks = std::min(1.0, v.small_count / area / options.small_rocks_full);
-  v.large_rocks = std::min(1.0, v.large_count / area / options.large_rocks_full);
+  // Cover per size class: each rock's footprint as a disc as wide as the rock, over the seen
+  // ground. Unlike a count per m² this grades: three pebbles in a gravel sector cover almost
+  // nothing, a pile of slabs much of it.
+  double small_footprint = 0, large_footprint = 0;
+  for (const DetectedRock* r : rocks) {
+    const double w = std::isfinite(r->width) ? r->width : 0;
+    (r->large ? v.large_count : v.small_count)++;
+    (r->large ? large_footprint : small_footprint) += 0.25 * std::numbers::pi * w * w;
+  }
+  v.small_cover = std::min(1.0, small_footprint / area);
+  v.large_cover = std::min(1.0, large_footprint / area);
+  v.small_rocks = std::min(1.0, v.small_cover / options.small_cover_full);
+  v.large_rocks = std::min(1.0, v.large_cover / options.large_cover_full);
   // Mean gap to the nearest neighbour (edge to edge on the ground); fewer than two rocks leave the
   // whole view free, which normalises to 1 (FAR).
+  const double open = rover.OpenSeparation();
   if (rocks.size() >= 2) {
     double sum = 0;
     for (std::size_t i = 0; i < rocks.size(); ++i) {
@@ -407,11 +461,11 @@ TerrainVerdict TerrainAssessor::Impl::Judge(const detail::GroundPlane& plane, in
     }
     v.separation_m = sum / static_cast<double>(rocks.size());
   } else {
-    v.separation_m = options.separation_full;
+    v.separation_m = open;
   }
-  v.separation = std::min(1.0, v.separation_m / options.separation_full);
+  v.separation = std::min(1.0, v.separation_m / open);
   v.slope_deg = plane.SlopeDeg();
-  v.slope = std::min(1.0, v.slope_deg / options.max_slope_deg);
+  v.slope = std::min(1.0, v.slope_deg / rover.rated_slope_deg);
 
   std::vector<double> in(program.num_inputs(), kNaN), out(program.num_outputs(), kNaN);
   in[in_small] = v.small_rocks;
@@ -516,18 +570,17 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
     if (!foot_of(left + 0.5f * w, static_cast<float>(top + h - 1), &foot)) continue;
     const double range = std::hypot(foot.x(), foot.y());
     if (range < options.min_range || range > options.max_range) continue;
-    const bool in_band = 2 * a.in_band >= a.pixels;
+    // In and next to the blind band there is no depth to confirm the target: appearance alone
+    // makes no rock (gravel and shadow patches there look as unlike the ground as rocks do).
+    if (2 * a.in_band >= a.pixels) continue;
     if (range < kAppearanceReach) continue;
     const double width = w * range / camera.fx;
     if (width > kMaxWidth) continue;
-    double stereo_height = kNaN;
-    if (!in_band) {
-      if (a.height.empty()) continue;
-      std::nth_element(a.height.begin(), a.height.begin() + (a.height.size() - 1) * 9 / 10,
-                       a.height.end());
-      stereo_height = a.height[(a.height.size() - 1) * 9 / 10];
-      if (!(stereo_height >= kConfirmHeight)) continue;
-    }
+    if (a.height.empty()) continue;
+    std::nth_element(a.height.begin(), a.height.begin() + (a.height.size() - 1) * 9 / 10,
+                     a.height.end());
+    const double stereo_height = a.height[(a.height.size() - 1) * 9 / 10];
+    if (!(stereo_height >= kConfirmHeight)) continue;
     DetectedRock rock;
     rock.pixels = a.pixels;
     rock.bbox[0] = left;
@@ -536,12 +589,9 @@ void TerrainAssessor::Impl::FindRocksByAppearance(
     rock.bbox[3] = top + h - 1;
     rock.distance = range;
     // Metric height for small vs large: the depth's (the 90th percentile above the local ground,
-    // smoothed low at range, so such a rock is seldom called large); in the blind band, where
-    // there is none, the silhouette's rows at the foot's range, which overstates it a little (the
-    // rock's top and shadow are in the silhouette). With the silhouette's height everywhere, far
-    // targets turned large and the nominal PI on labeled_sets/sim_stereo rose from 75 to 82 (raw
-    // labels), on a plateau the tuner did not leave.
-    rock.height = in_band ? h * range / camera.fy : stereo_height;
+    // smoothed low at range, so such a rock is seldom called large).
+    rock.height = stereo_height;
+    rock.source = DetectedRock::Source::kAppearance;
     rock.width = width;
     rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * (left + 0.5 * w) / W)));
     rock_of[k] = static_cast<int>(res->rocks.size());
@@ -604,7 +654,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     else
       left_rgb = ViewOf(left);
   }
-  const cv::Mat disparity = detail::ComputeDisparityMat(left_gray, right_gray, options.disparity);
+  const cv::Mat disparity = detail::ComputeDisparityMat(left_gray, right_gray, matcher);
   const auto t1 = std::chrono::steady_clock::now();
   res.ms_disparity = Ms(t0, t1);
 
@@ -731,7 +781,35 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     cell_ground[i] = v[v.size() / 2];
     cell_known[i] = 1;
   }
-  // Bilinear interpolation between cell centres; unknown cells fall back to the plane (0).
+  // A cell with too few points (at the edge of the view, behind a rock) takes the mean of its
+  // known neighbours, two rings out; beyond that the local ground is unknown and no pixel there
+  // can be called raised. Falling back to the plane instead made rising ground at the view's edge
+  // a "rock" bounded by a cell's border.
+  for (int ring = 0; ring < 2; ++ring) {
+    std::vector<std::uint8_t> known = cell_known;
+    std::vector<float> ground = cell_ground;
+    for (int ix = 0; ix < gx_n; ++ix)
+      for (int iy = 0; iy < gy_n; ++iy) {
+        const std::size_t i = static_cast<std::size_t>(ix) * gy_n + iy;
+        if (cell_known[i]) continue;
+        float sum = 0;
+        int count = 0;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy) {
+            const int jx = ix + dx, jy = iy + dy;
+            if (jx < 0 || jx >= gx_n || jy < 0 || jy >= gy_n) continue;
+            const std::size_t j = static_cast<std::size_t>(jx) * gy_n + jy;
+            if (cell_known[j]) sum += cell_ground[j], ++count;
+          }
+        if (count > 0) {
+          ground[i] = sum / static_cast<float>(count);
+          known[i] = 1;
+        }
+      }
+    cell_known.swap(known);
+    cell_ground.swap(ground);
+  }
+  // Bilinear interpolation between cell centres; NaN where no cell around is known.
   auto local_ground = [&](float px, float py) {
     const float gx = px / static_cast<float>(kGroundCell) - 0.5f;
     const float gy = py / static_cast<float>(kGroundCell) + gx_n - 0.5f;
@@ -748,9 +826,9 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
         sum += w * cell_ground[i];
         weight += w;
       }
-    return weight > 1e-3f ? sum / weight : 0.0f;
+    return weight > 1e-3f ? sum / weight : std::numeric_limits<float>::quiet_NaN();
   };
-  const float seed_height = static_cast<float>(options.min_rock_height);
+  const float seed_height = static_cast<float>(min_rock_height);
   // The blind band on the left: where the ground's match would lie left of the right image
   // (x < d), the matcher only saw the replicated padding and its depth is a guess. Pixels there
   // may join a rock but never start one. The band's width per row is the ground plane's disparity
@@ -766,7 +844,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       const float along = n.dot(ray);
       if (along >= 0) continue;  // the row's left end looks above the ground's horizon
       const float z = offset / along;
-      if (z > 0) blind[y] = static_cast<int>(std::ceil(fb / z)) + options.disparity.block_size;
+      if (z > 0) blind[y] = static_cast<int>(std::ceil(fb / z)) + matcher.block_size;
     }
   }
   // The ground's appearance signature (Howard et al. 2001, Section 2.1): the robust spread of
@@ -806,7 +884,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       const float* h = height_above.ptr<float>(y);
       for (int x = std::max(0, 2 * blind[y]); x < W; x += kPointStep) {
         if (!std::isfinite(h[x])) continue;
-        if (std::abs(h[x] - local_ground(p[x][0], p[x][1])) > 0.02f) continue;
+        if (!(std::abs(h[x] - local_ground(p[x][0], p[x][1])) <= 0.02f)) continue;
         float f[3];
         features(x, y, f);
         auto& t = samples[static_cast<std::size_t>(y / kTile) * tx_n + x / kTile];
@@ -873,6 +951,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     for (int x = 0; x < W; ++x) {
       if (!std::isfinite(h[x])) continue;
       h[x] -= local_ground(p[x][0], p[x][1]);
+      if (!std::isfinite(h[x])) continue;
       if (h[x] > 0.75f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
       if (h[x] > seed_height && x >= blind[y]) seeds.at<std::uint8_t>(y, x) = 1;
     }
@@ -943,7 +1022,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   // ground is an edge wherever it stands).
   constexpr int kSmearReach = 3;
   constexpr double kBandSilhouette = 0.15;
-  std::vector<int> near_band(n, 0), outline(n, 0), outline_on_edge(n, 0);
+  std::vector<int> near_band(n, 0), in_band(n, 0), outline(n, 0), outline_on_edge(n, 0);
   for (int y = 1; y < H - 1; ++y) {
     const int* l = labels.ptr<int>(y);
     const int* up = labels.ptr<int>(y - 1);
@@ -953,6 +1032,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       const int k = l[x];
       if (k <= 0) continue;
       if (x < kSmearReach * blind[y]) ++near_band[k];
+      if (x < 2 * blind[y]) ++in_band[k];
       if (l[x - 1] != k || l[x + 1] != k || up[x] != k || down[x] != k) {
         ++outline[k];
         outline_on_edge[k] += e[x] != 0;
@@ -987,6 +1067,10 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     // pixels (a long thin strip of barely raised ground is undulation, not a rock).
     if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
     if (2 * near_band[k] >= pixels && outline_on_edge[k] < kBandSilhouette * outline[k]) continue;
+    // No target from the blind band alone: most of it must lie where the right camera saw the
+    // ground too (beyond twice the band's width, where the band's guessed disparities no longer
+    // smear).
+    if (2 * in_band[k] >= pixels) continue;
     // A component cut free of its tail was too wide for one rock as grown: it needs the silhouette
     // the appearance path asks of a rock (the raised patches of undulating ground that trimming
     // also shapes into a dome have none).
@@ -1008,7 +1092,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     // The top tenth of a real rock stands clear of the seed threshold; a blob whose top barely
     // reaches it is disparity noise on the ground. The margin is small (10 %) so that rocks only
     // 5-7 cm tall, whose top is a few centimetres above the seeds, still count.
-    if (rock.height < 1.1 * options.min_rock_height) continue;
+    if (rock.height < 1.1 * min_rock_height) continue;
     // Rocks are about as tall as they are wide in the image (height/diameter ~ 0.6 and their top is
     // in view); a blob under a third as tall as wide is a band of ground where the disparity
     // ripples (often along the foot of a rock), not a target.
@@ -1016,7 +1100,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     rock.width = stats.at<int>(k, cv::CC_STAT_WIDTH) * distance / camera.fx;
     rock.large = options.size_rule == RockSizeRule::kPixelCount
                      ? pixels >= options.large_rock_pixels
-                     : rock.height >= options.large_rock_height;
+                     : rock.height >= rover.HazardHeight();
     const double centre = 0.5 * (rock.bbox[0] + rock.bbox[2]);
     rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * centre / W)));
     rock_of[k] = static_cast<int>(res.rocks.size());
@@ -1073,7 +1157,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   for (DetectedRock& rock : res.rocks)
     rock.large = options.size_rule == RockSizeRule::kPixelCount
                      ? rock.pixels >= options.large_rock_pixels
-                     : rock.height >= options.large_rock_height;
+                     : rock.height >= rover.HazardHeight();
   const auto t3 = std::chrono::steady_clock::now();
   res.ms_rocks = Ms(t2, t3);
 
@@ -1089,6 +1173,8 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     for (int x = 0; x < W; x += kPointStep) {
       if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
       if (res.rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) continue;
+      // The blind band is not seen ground: the right camera did not see it.
+      if (x < blind[y]) continue;
       const float r = range_of(p[x]);
       if (r < min_r || r > max_r) continue;
       const int s = std::min(2, 3 * x / W);
@@ -1116,12 +1202,8 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
 
   std::vector<const DetectedRock*> all_rocks;
   for (const DetectedRock& r : res.rocks) all_rocks.push_back(&r);
-  if (ground_points[kSectorCount] < options.min_ground_points) {
-    res.view = UnknownVerdict(ground_points[kSectorCount]);
-  } else {
-    res.view =
-        Judge(view_plane, ground_points[kSectorCount], area_of(kSectorCount), all_rocks, rock_xy);
-  }
+  res.view =
+      Judge(view_plane, ground_points[kSectorCount], area_of(kSectorCount), all_rocks, rock_xy);
   for (int s = 0; s < kSectorCount; ++s) {
     std::vector<const DetectedRock*> in_sector;
     std::vector<Eigen::Vector2d> xy;
@@ -1177,7 +1259,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
                cv::Scalar(255, 255, 255), 1);
     debug->overlay = ImageFrom(overlay);
     cv::Mat scaled(H, W, CV_8U, cv::Scalar(0)), colour;
-    const float scale = 255.0f / static_cast<float>(options.disparity.num_disparities);
+    const float scale = 255.0f / static_cast<float>(matcher.num_disparities);
     cv::Mat invalid(H, W, CV_8U, cv::Scalar(0));
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
@@ -1191,6 +1273,22 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     cv::cvtColor(colour, colour, cv::COLOR_BGR2RGB);
     colour.setTo(cv::Scalar(0, 0, 0), invalid);
     debug->disparity = ImageFrom(colour);
+    cv::Mat height_scaled(H, W, CV_8U, cv::Scalar(0)), height_colour;
+    cv::Mat no_height(H, W, CV_8U, cv::Scalar(0));
+    const float per_metre = 255.0f / static_cast<float>(rover.HazardHeight());
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const float h = height_above.at<float>(y, x);
+        if (std::isfinite(h))
+          height_scaled.at<std::uint8_t>(y, x) =
+              cv::saturate_cast<std::uint8_t>(std::max(0.0f, h) * per_metre);
+        else
+          no_height.at<std::uint8_t>(y, x) = 1;
+      }
+    cv::applyColorMap(height_scaled, height_colour, cv::COLORMAP_JET);
+    cv::cvtColor(height_colour, height_colour, cv::COLOR_BGR2RGB);
+    height_colour.setTo(cv::Scalar(0, 0, 0), no_height);
+    debug->height = ImageFrom(height_colour);
   }
   return true;
 }

@@ -91,7 +91,109 @@ bool IntrinsicsFrom(const cv::Mat& K, const cv::Mat& D, const char* key, int wid
   return true;
 }
 
+// The `rover` map: every field required, each a positive number in a plausible range.
+bool ReadRoverNode(const cv::FileNode& node, RoverProfile* rover, std::string* why) {
+  if (!node.isMap()) {
+    *why = "'rover' is not a map (clearance, wheel_diameter, width, rated_slope_deg)";
+    return false;
+  }
+  struct FieldSpec {
+    const char* key;
+    double* value;
+    double max;
+    const char* unit;
+  };
+  const FieldSpec fields[] = {{"clearance", &rover->clearance, 5, " m"},
+                              {"wheel_diameter", &rover->wheel_diameter, 5, " m"},
+                              {"width", &rover->width, 10, " m"},
+                              {"rated_slope_deg", &rover->rated_slope_deg, 90, " degrees"}};
+  for (const FieldSpec& f : fields) {
+    const cv::FileNode v = node[f.key];
+    if (v.empty()) {
+      *why = std::string("'rover' lacks '") + f.key + "'";
+      return false;
+    }
+    if (!v.isReal() && !v.isInt()) {
+      *why = std::string("'rover.") + f.key + "' is not a number";
+      return false;
+    }
+    *f.value = static_cast<double>(v);
+    if (!std::isfinite(*f.value) || !(*f.value > 0) || *f.value > f.max) {
+      *why = std::string("'rover.") + f.key + "' must lie within (0, " +
+             std::to_string(int(f.max)) + "]" + f.unit;
+      return false;
+    }
+  }
+  return rover->IsValid(why);
+}
+
+// The file's text after the checks every FileStorage file gets here: readable, not empty, text,
+// and YAML, XML or JSON by its first bytes (anything else is refused rather than left to OpenCV's
+// parser's internal messages).
+bool ReadStorageText(const std::string& path, const char* what, std::string* text,
+                     std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *why = std::string("cannot read ") + what;
+    return false;
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  *text = buffer.str();
+  if (text->empty()) {
+    *why = std::string(what) + " file is empty";
+    return false;
+  }
+  if (text->find('\0') != std::string::npos) {
+    *why = std::string("malformed ") + what + ": not a text file";
+    return false;
+  }
+  const std::size_t first = text->find_first_not_of(" \t\r\n");
+  const bool yaml = text->rfind("%YAML", 0) == 0, xml = text->rfind("<?xml", 0) == 0,
+             json = first != std::string::npos && (*text)[first] == '{';
+  if (!yaml && !xml && !json) {
+    *why = std::string("malformed ") + what +
+           ": expected OpenCV FileStorage YAML (starting with %YAML)";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+bool RoverProfile::IsValid(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  for (const double v : {clearance, wheel_diameter, width, rated_slope_deg})
+    if (!std::isfinite(v) || !(v > 0)) return fail("rover profile values must be finite and > 0");
+  if (rated_slope_deg >= 90) return fail("rover rated_slope_deg must be < 90");
+  return true;
+}
+
+bool ReadRoverProfile(const std::string& path, RoverProfile* rover, std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = path + ": " + why;
+    return false;
+  };
+  std::string text, why;
+  if (!ReadStorageText(path, "rover profile", &text, &why)) return fail(why);
+  try {
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    if (!fs.isOpened()) return fail("malformed rover profile: cannot parse");
+    if (fs["rover"].empty())
+      return fail(
+          "no 'rover' map (clearance, wheel_diameter, width, "
+          "rated_slope_deg)");
+    RoverProfile r;
+    if (!ReadRoverNode(fs["rover"], &r, &why)) return fail(why);
+    *rover = r;
+  } catch (const cv::Exception&) {
+    return fail("malformed rover profile: cannot parse");
+  }
+  return true;
+}
 
 StereoCalibration StereoCalibration::FromRig(const CameraRig& rig) {
   StereoCalibration c;
@@ -136,20 +238,8 @@ bool ReadStereoCalibration(const std::string& path, StereoCalibration* calibrati
     if (error) *error = path + ": " + why;
     return false;
   };
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot read calibration");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-  if (text.empty()) return fail("calibration file is empty");
-  if (text.find('\0') != std::string::npos) return fail("malformed calibration: not a text file");
-  // OpenCV FileStorage picks its parser from the first bytes; anything else is refused here rather
-  // than left to its parser's internal messages.
-  const bool yaml = text.rfind("%YAML", 0) == 0, xml = text.rfind("<?xml", 0) == 0,
-             json = text.find_first_not_of(" \t\r\n") != std::string::npos &&
-                    text[text.find_first_not_of(" \t\r\n")] == '{';
-  if (!yaml && !xml && !json)
-    return fail("malformed calibration: expected OpenCV FileStorage YAML (starting with %YAML)");
+  std::string text, read_why;
+  if (!ReadStorageText(path, "calibration", &text, &read_why)) return fail(read_why);
 
   StereoCalibration c;
   try {
@@ -231,6 +321,10 @@ bool ReadStereoCalibration(const std::string& path, StereoCalibration* calibrati
     if (!why.empty()) return fail(why);
     c.rig.tilt_deg = tilt;
     c.rig.mount_height = camera_height;
+    if (!fs["rover"].empty()) {
+      if (!ReadRoverNode(fs["rover"], &c.rover, &why)) return fail(why);
+      c.has_rover = true;
+    }
   } catch (const cv::Exception&) {
     return fail("malformed calibration: cannot parse");
   }

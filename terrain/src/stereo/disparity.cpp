@@ -15,8 +15,11 @@ bool DisparitySettings::IsValid(std::string* why) const {
     if (why) *why = w;
     return false;
   };
-  if (num_disparities < 16 || num_disparities > 512 || num_disparities % 16 != 0)
-    return fail("num_disparities must be a multiple of 16 within 16..512");
+  if (num_disparities != 0 &&
+      (num_disparities < 16 || num_disparities > 512 || num_disparities % 16 != 0))
+    return fail(
+        "num_disparities must be 0 (from the calibration) or a multiple of 16 within "
+        "16..512");
   if (block_size < 1 || block_size > 31 || block_size % 2 == 0)
     return fail("block_size must be odd within 1..31");
   if (min_disparity < -256 || min_disparity > 256)
@@ -70,6 +73,10 @@ bool ComputeDisparity(const Image8& left, const Image8& right, const DisparitySe
   std::string why;
   if (!settings.IsValid(&why)) {
     if (error) *error = why;
+    return false;
+  }
+  if (settings.num_disparities == 0) {
+    if (error) *error = "num_disparities 0 takes the range from a calibration: give a number here";
     return false;
   }
   if (left.Empty() || right.Empty() || left.width != right.width || left.height != right.height ||

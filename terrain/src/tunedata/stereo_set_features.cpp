@@ -131,15 +131,18 @@ std::string OptionsText(const TerrainAssessmentOptions& o, double pitch_deg, dou
                 d.disp12_max_diff, d.pre_filter_cap, d.uniqueness_ratio, d.speckle_window,
                 d.speckle_range, d.three_way ? 1 : 0);
   std::snprintf(rest, sizeof rest,
-                " size_rule=%d large_rock_pixels=%d large_rock_height=%.17g min_rock_pixels=%d "
-                "min_rock_height=%.17g min_range=%.17g max_range=%.17g small_full=%.17g "
-                "large_full=%.17g separation_full=%.17g max_slope_deg=%.17g "
+                " size_rule=%d large_rock_pixels=%d min_rock_pixels=%d min_range=%.17g "
+                "max_range=%.17g small_cover_full=%.17g large_cover_full=%.17g "
                 "min_ground_points=%d min_ground_area=%.17g pitch_deg=%.17g roll_deg=%.17g",
-                static_cast<int>(o.size_rule), o.large_rock_pixels, o.large_rock_height,
-                o.min_rock_pixels, o.min_rock_height, o.min_range, o.max_range, o.small_rocks_full,
-                o.large_rocks_full, o.separation_full, o.max_slope_deg, o.min_ground_points,
+                static_cast<int>(o.size_rule), o.large_rock_pixels, o.min_rock_pixels, o.min_range,
+                o.max_range, o.small_cover_full, o.large_cover_full, o.min_ground_points,
                 o.min_ground_area_m2, pitch_deg, roll_deg);
-  return std::string(disparity) + rest;
+  // The calibration's rover map is hashed with the calibration file's bytes.
+  char rover[256] = " rover=calibration";
+  if (o.rover)
+    std::snprintf(rover, sizeof rover, " rover=%.17g,%.17g,%.17g,%.17g", o.rover->clearance,
+                  o.rover->wheel_diameter, o.rover->width, o.rover->rated_slope_deg);
+  return std::string(disparity) + rest + rover;
 }
 
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }

@@ -9,11 +9,14 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "terrafis/fis/program.h"
 #include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/image.h"
+#include "terrafis/terrain/rover_profile.h"
 
 namespace terrafis::terrain {
 
@@ -35,24 +38,31 @@ struct StereoCalibration {
   double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   double T[3] = {0, 0, 0};
   bool rectified = true;
+  // The rover the rig is on, when the file has a `rover` map (rover_profile.h).
+  bool has_rover = false;
+  RoverProfile rover;
   // The calibration of a rectified rig (the simulator's): R = I, T = (-baseline, 0, 0).
   static StereoCalibration FromRig(const CameraRig& rig);
   bool IsValid(std::string* why) const;
 };
 
 // Reads a stereo calibration (OpenCV FileStorage YAML as CameraRig::WriteCalibration writes it, or
-// any file with M1 D1 M2 D2 R T and image_width/image_height). The text is checked field by field
-// before OpenCV computes anything with it; errors name the file and the field.
+// any file with M1 D1 M2 D2 R T and image_width/image_height), and its optional `rover` map. The
+// text is checked field by field before OpenCV computes anything with it; errors name the file and
+// the field.
 bool ReadStereoCalibration(const std::string& path, StereoCalibration* calibration,
                            std::string* error);
 
 // StereoSGBM settings (OpenCV). The defaults are the project's, justified in terrain/README.md.
 struct DisparitySettings {
   int min_disparity = 0;
-  int num_disparities = 128;  // multiple of 16
-  int block_size = 5;         // odd
-  int p1_per_pixel = 8;       // P1 = p1_per_pixel * channels * block_size^2
-  int p2_per_pixel = 32;      // P2 = p2_per_pixel * channels * block_size^2
+  // Multiple of 16, or 0: from the calibration, enough for the nearest ground the rig sees (its
+  // lowest image row on level ground, from the mounting height and tilt) with a tenth to spare
+  // for rocks standing in front of it, so the search fits any image size, baseline and height.
+  int num_disparities = 0;
+  int block_size = 5;     // odd
+  int p1_per_pixel = 8;   // P1 = p1_per_pixel * channels * block_size^2
+  int p2_per_pixel = 32;  // P2 = p2_per_pixel * channels * block_size^2
   int disp12_max_diff = 1;
   int pre_filter_cap = 31;
   int uniqueness_ratio = 10;
@@ -69,23 +79,26 @@ bool ComputeDisparity(const Image8& left, const Image8& right, const DisparitySe
 
 struct TerrainAssessmentOptions {
   DisparitySettings disparity;
+  // The rover the verdict is for; empty = the calibration's `rover` map, or RoverProfile's
+  // defaults when it has none. Its clearance divides small from large rocks, a fifth of its wheel
+  // diameter is the smallest rock counted, and its width and rated slope normalise separation
+  // and slope.
+  std::optional<RoverProfile> rover;
   // Rocks.
-  // Metric by default: the traversability labels call a rock large when it is taller than the
-  // rover's clearance, and a pixel count confounds size with range (terrain/README.md).
+  // Metric by default: a rock is large when it is at least the rover's clearance tall (a hazard
+  // for the belly); a pixel count confounds size with range (terrain/README.md).
   RockSizeRule size_rule = RockSizeRule::kMetricSize;
-  int large_rock_pixels = 400;      // kPixelCount: at least this many pixels = large
-  double large_rock_height = 0.15;  // kMetricSize: at least this tall above the ground (m) = large
-  int min_rock_pixels = 100;        // smaller blobs are not rocks (noise)
-  double min_rock_height = 0.04;    // a target stands at least this far above the local ground (m)
+  int large_rock_pixels = 400;  // kPixelCount: at least this many pixels = large
+  int min_rock_pixels = 100;    // smaller blobs are not rocks (noise)
   // Ground considered (m ahead of the camera).
   double min_range = 1.0, max_range = 8.0;
   // Body attitude from the IMU (rad), removed from the plane fit's incline; 0 = level body.
   double body_pitch = 0, body_roll = 0;
-  // Normalisations (terrain/README.md): what maps to 1.0 on each input of the rule base.
-  double small_rocks_full = 0.15;  // detected small rocks per m² of visible ground
-  double large_rocks_full = 0.2;   // large rocks per m² of visible ground
-  double separation_full = 3.0;    // mean nearest-neighbour gap between rocks (m)
-  double max_slope_deg = 30;       // the steepest incline the rover is rated for
+  // Normalisations (terrain/README.md): what maps to 1.0 on the rock inputs of the rule base.
+  // Each is a share of the region's seen ground covered by the rocks of one size class (a rock's
+  // footprint is taken as a disc as wide as the rock).
+  double small_cover_full = 0.01;  // small rocks (under the clearance)
+  double large_cover_full = 0.05;  // large rocks (hazards)
   // Too little ground → unknown: fewer 3-D ground points than this (in a view or sector), or less
   // ground area than min_ground_area_m2.
   int min_ground_points = 300;
@@ -101,20 +114,25 @@ struct DetectedRock {
   double width = 0;            // across the view (m), NaN when no depth
   bool large = false;
   Sector sector = Sector::kFront;
+  // Which evidence found it: height above the ground from stereo, or the ground's appearance
+  // signature (far rocks the matcher smooths away), confirmed by depth.
+  enum class Source { kStereo, kAppearance } source = Source::kStereo;
 };
 
 // Features and the fuzzy system's verdict for one view or sector. `known` is false when the view
 // shows too little ground to judge; every number is then NaN (never a guess).
 struct TerrainVerdict {
   bool known = false;
+  std::string unknown_reason;  // why, when not known (e.g. "0.3 m² of ground seen, need 0.5")
   // Normalised inputs of rules/traversability.rules (each 0..1; normalisations in
   // terrain/README.md).
   double small_rocks = 0, large_rocks = 0, separation = 0, slope = 0;
   double slope_deg = 0;       // incline relative to gravity
   double roughness = 0;       // Table 1 output
   double traversability = 0;  // Table 2 output, 0..10
-  double ground_area_m2 = 0;  // visible ground assessed
+  double ground_area_m2 = 0;  // seen ground assessed (the stereo blind band excluded)
   int small_count = 0, large_count = 0;
+  double small_cover = 0, large_cover = 0;  // share of the seen ground covered, per size class
   double separation_m = 0;  // mean nearest-neighbour gap between rocks before normalisation
   int ground_points = 0;    // 3-D ground points the slope was fitted to
 };
@@ -135,10 +153,15 @@ struct TerrainAssessment {
 };
 
 // Debug pictures (the paper's Fig. 1 processed image): horizon line and rocks over the left image,
-// small and large in two colours, and the disparity as a false-colour image.
+// small and large in two colours (stereo-found with a solid box, appearance-found with a dashed
+// one), the stereo blind band hatched, the sector borders and each sector's verdict or the word
+// "unknown"; the disparity and the height above the local ground as false-colour images.
 struct TerrainDebugImages {
   Image8 overlay;
   Image8 disparity;
+  // Height above the local ground in false colour, 0 (blue) to the rover's clearance (red) and
+  // above; black where there is no depth or no local ground.
+  Image8 height;
 };
 
 class TerrainAssessor {
@@ -159,6 +182,13 @@ class TerrainAssessor {
   // Body attitude for the next Assess calls (from the IMU), in rad.
   void SetBodyAttitude(double pitch, double roll);
   const TerrainAssessmentOptions& options() const;
+  // The rover profile in force (options' or the calibration's) and the disparity settings with
+  // the search range resolved.
+  const RoverProfile& rover() const;
+  const DisparitySettings& disparity() const;
+  // The compiled traversability rules the verdicts come from (for fis::Explain of a verdict's
+  // inputs, by input name).
+  const fis::Program& program() const;
 
  private:
   TerrainAssessor();
