@@ -39,7 +39,28 @@ terrafis_terrain_embed_rules(motion_steering.rules embedded_motion_rules.h
   kMotionSteeringRules)
 terrafis_terrain_embed_rules(motion_steering_avoid.rules embedded_motion_rules.h
   kMotionSteeringAvoidRules)
-add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES} ${TERRAFIS_TERRAIN_EMBEDDED_SOURCES})
+# The stereo pipeline's fingerprint (stereo_pair.h, StereoPipelineFingerprint): SHA-256 of the code
+# that turns a pair's files into features, hashed as a build step whenever one of these files
+# changes, so that feature caches notice any change of that code.
+file(GLOB TERRAFIS_STEREO_PIPELINE_FILES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo/*.h)
+list(APPEND TERRAFIS_STEREO_PIPELINE_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/terrafis/terrain/terrain_assessment.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/terrafis/terrain/stereo_pair.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/image.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/tunedata/stereo_set_features.cpp)
+string(REPLACE ";" "|" terrafis_stereo_pipeline_list "${TERRAFIS_STEREO_PIPELINE_FILES}")
+set(TERRAFIS_STEREO_FINGERPRINT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/stereo_pipeline_fingerprint.h)
+add_custom_command(OUTPUT ${TERRAFIS_STEREO_FINGERPRINT_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${TERRAFIS_STEREO_FINGERPRINT_HEADER}
+    -DBASE=${CMAKE_CURRENT_SOURCE_DIR} "-DFILES=${terrafis_stereo_pipeline_list}"
+    "-DNAMESPACE=terrafis::terrain::detail" -DCONSTANT=kStereoPipelineFingerprint
+    -P ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisFingerprint.cmake
+  DEPENDS ${TERRAFIS_STEREO_PIPELINE_FILES} ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisFingerprint.cmake
+  COMMENT "Fingerprinting the stereo pipeline's sources"
+  VERBATIM)
+add_library(terrafis_terrain ${TERRAFIS_TERRAIN_SOURCES} ${TERRAFIS_TERRAIN_EMBEDDED_SOURCES}
+  ${TERRAFIS_STEREO_FINGERPRINT_HEADER})
 add_library(terrafis::terrain ALIAS terrafis_terrain)
 set_target_properties(terrafis_terrain PROPERTIES EXPORT_NAME terrain OUTPUT_NAME terrafis_terrain
   POSITION_INDEPENDENT_CODE ON)
@@ -52,7 +73,7 @@ target_link_libraries(terrafis_terrain PUBLIC Eigen3::Eigen
   PRIVATE terrafis::fis ${OpenCV_LIBS} ${PCL_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json
   OpenSSL::Crypto ${OSMESA_LINK_LIBRARIES})
 target_include_directories(terrafis_terrain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/motion)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/motion ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(terrafis_terrain SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(terrafis_terrain PRIVATE ${PCL_DEFINITIONS})
 # OSMesa by full path (not an imported target), so the installed package needs no pkg-config.
