@@ -3,8 +3,11 @@
 // or edited cache is ignored with a warning and rewritten; bad images fail naming the file.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <set>
 
+#include "terrafis/terrain/stereo_pair.h"
 #include "terrafis/terrain/stereo_set_features.h"
 #include "tunedata_util.h"
 
@@ -201,6 +204,90 @@ TEST_F(FeatureCacheTest, MissingImageFailsNamingTheFile) {
   EXPECT_FALSE(terrain::ExtractStereoSetFeatures(samples_, options_, &r, &error));
   EXPECT_EQ(error, right.string() + ": no such file");
   EXPECT_FALSE(fs::exists(CachePath()));
+}
+
+TEST_F(FeatureCacheTest, CacheRecordsThePipelineFingerprint) {
+  Run(options_);
+  const nlohmann::json j = nlohmann::json::parse(ReadAll(CachePath()));
+  const std::string& fingerprint = terrain::StereoPipelineFingerprint();
+  EXPECT_EQ(j["extractor"], fingerprint);
+  ASSERT_EQ(fingerprint.size(), 64u);
+  EXPECT_EQ(fingerprint.find_first_not_of("0123456789abcdef"), std::string::npos) << fingerprint;
+}
+
+// The fingerprint is made at build time by tools/cmake/TerrafisFingerprint.cmake; here the script
+// runs on scratch files: any edit changes it, another checkout of the same files does not.
+TEST(PipelineFingerprint, ScriptSeesAnyEditButNotWhereTheFilesAre) {
+  const fs::path dir = FreshDir("fingerprint");
+  auto fingerprint = [&](const fs::path& base) {
+    const fs::path header = dir / "out.h";
+    const std::string command =
+        std::string(TERRAFIS_CMAKE) + " -DOUTPUT=" + header.string() + " -DBASE=" + base.string() +
+        " \"-DFILES=" + (base / "a.cpp").string() + "|" + (base / "sub" / "b.h").string() +
+        "\" -DNAMESPACE=ns -DCONSTANT=kPrint -P " + TERRAFIS_SOURCE_DIR +
+        "/tools/cmake/TerrafisFingerprint.cmake";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    const std::string text = ReadAll(header);
+    const std::size_t at = text.find("kPrint[] = \"");
+    EXPECT_NE(at, std::string::npos) << text;
+    return at == std::string::npos ? std::string() : text.substr(at + 12, 64);
+  };
+  fs::create_directories(dir / "one" / "sub");
+  WriteAll(dir / "one" / "a.cpp", "int a = 1;\n");
+  WriteAll(dir / "one" / "sub" / "b.h", "#pragma once\n");
+  const std::string first = fingerprint(dir / "one");
+  EXPECT_EQ(first.find_first_not_of("0123456789abcdef"), std::string::npos) << first;
+  EXPECT_EQ(fingerprint(dir / "one"), first);
+  fs::copy(dir / "one", dir / "two", fs::copy_options::recursive);
+  EXPECT_EQ(fingerprint(dir / "two"), first);
+  WriteAll(dir / "two" / "sub" / "b.h", "#pragma once \n");  // one byte more
+  EXPECT_NE(fingerprint(dir / "two"), first);
+  // Contents moved from one file to the other are a change too.
+  WriteAll(dir / "two" / "a.cpp", "");
+  WriteAll(dir / "two" / "sub" / "b.h", "int a = 1;\n#pragma once\n");
+  const std::string moved = fingerprint(dir / "two");
+  EXPECT_NE(moved, first);
+  fs::remove_all(dir);
+}
+
+TEST(PipelineFingerprint, OptionsFingerprintTellsEveryFieldApart) {
+  using Options = terrain::TerrainAssessmentOptions;
+  const std::vector<std::function<void(Options&)>> changes = {
+      [](Options& o) { o.disparity.min_disparity += 1; },
+      [](Options& o) { o.disparity.num_disparities += 16; },
+      [](Options& o) { o.disparity.block_size += 2; },
+      [](Options& o) { o.disparity.p1_per_pixel += 1; },
+      [](Options& o) { o.disparity.p2_per_pixel += 1; },
+      [](Options& o) { o.disparity.disp12_max_diff += 1; },
+      [](Options& o) { o.disparity.pre_filter_cap += 1; },
+      [](Options& o) { o.disparity.uniqueness_ratio += 1; },
+      [](Options& o) { o.disparity.speckle_window += 1; },
+      [](Options& o) { o.disparity.speckle_range += 1; },
+      [](Options& o) { o.disparity.three_way = !o.disparity.three_way; },
+      [](Options& o) { o.size_rule = terrain::RockSizeRule::kPixelCount; },
+      [](Options& o) { o.large_rock_pixels += 1; },
+      [](Options& o) { o.large_rock_height = std::nextafter(o.large_rock_height, 1.0); },
+      [](Options& o) { o.min_rock_pixels += 1; },
+      [](Options& o) { o.min_rock_height = std::nextafter(o.min_rock_height, 1.0); },
+      [](Options& o) { o.min_range += 0.5; },
+      [](Options& o) { o.max_range += 0.5; },
+      [](Options& o) { o.body_pitch = 1e-17; },
+      [](Options& o) { o.body_roll = 1e-17; },
+      [](Options& o) { o.small_rocks_full *= 2; },
+      [](Options& o) { o.large_rocks_full *= 2; },
+      [](Options& o) { o.separation_full *= 2; },
+      [](Options& o) { o.max_slope_deg += 1; },
+      [](Options& o) { o.min_ground_points += 1; },
+      [](Options& o) { o.min_ground_area_m2 += 0.25; },
+  };
+  std::set<std::string> texts = {terrain::AssessmentOptionsFingerprint(Options{})};
+  for (std::size_t i = 0; i < changes.size(); ++i) {
+    Options o;
+    changes[i](o);
+    EXPECT_TRUE(texts.insert(terrain::AssessmentOptionsFingerprint(o)).second) << "change " << i;
+  }
+  EXPECT_EQ(terrain::AssessmentOptionsFingerprint(Options{}),
+            terrain::AssessmentOptionsFingerprint(Options{}));
 }
 
 }  // namespace

@@ -12,6 +12,8 @@ gtest_discover_tests(tunedata_report_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS report TIMEOUT 1800)
 target_compile_definitions(tunedata_report_tests PRIVATE
   TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
+# The fingerprint script's test runs CMake itself.
+target_compile_definitions(tunedata_tests PRIVATE TERRAFIS_CMAKE="${CMAKE_COMMAND}")
 foreach(target tunedata_tests tunedata_report_tests)
   target_compile_definitions(${target} PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(${target} terrafis)

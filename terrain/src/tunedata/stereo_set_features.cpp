@@ -7,19 +7,18 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
 #include <utility>
 
 #include "../sim/files.h"
-#include "terrafis/terrain/camera.h"
+#include "terrafis/terrain/stereo_pair.h"
 
 namespace terrafis::terrain {
 namespace {
@@ -73,73 +72,6 @@ std::string Sha256Hex(const std::string& bytes) {
     hex += kHex[digest[i] & 15];
   }
   return hex;
-}
-
-// OpenCV decodes some truncated files without complaint (a JPEG cut short comes back grey at the
-// bottom), so PNG and JPEG must end the way their formats say a file ends.
-bool CheckComplete(const std::string& bytes, const std::string& path, std::string* error) {
-  auto starts = [&](std::string_view magic) { return bytes.compare(0, magic.size(), magic) == 0; };
-  if (starts("\x89PNG\r\n\x1a\n")) {
-    // The last chunk is IEND: length 0, type, CRC (12 bytes).
-    if (bytes.size() < 20 || bytes.compare(bytes.size() - 8, 4, "IEND") != 0) {
-      *error = path + ": truncated PNG (no IEND chunk at the end)";
-      return false;
-    }
-  } else if (starts("\xff\xd8")) {
-    std::size_t end = bytes.size();
-    while (end > 2 && bytes[end - 1] == '\0') --end;  // some writers pad with zeros
-    if (end < 4 || static_cast<unsigned char>(bytes[end - 2]) != 0xFF ||
-        static_cast<unsigned char>(bytes[end - 1]) != 0xD9) {
-      *error = path + ": truncated JPEG (no end-of-image marker)";
-      return false;
-    }
-  }
-  return true;
-}
-
-bool DecodeRgb(const std::string& bytes, const std::string& path, Image8* image,
-               std::string* error) {
-  if (!CheckComplete(bytes, path, error)) return false;
-  cv::Mat mat;
-  try {
-    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-    mat = cv::imdecode(raw, cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-    mat.release();
-  }
-  if (mat.empty()) {
-    *error = path + ": cannot decode the image (not a PNG/JPEG OpenCV reads, or corrupt)";
-    return false;
-  }
-  cv::cvtColor(mat, mat, cv::COLOR_BGR2RGB);
-  image->width = mat.cols;
-  image->height = mat.rows;
-  image->channels = 3;
-  image->pixels.assign(mat.data, mat.data + mat.total() * mat.elemSize());
-  return true;
-}
-
-// Every option that changes the extracted numbers, in a fixed textual form ("%.17g" keeps every
-// double exactly). A field added to the options must be added here, or caches would not see it.
-std::string OptionsText(const TerrainAssessmentOptions& o, double pitch_deg, double roll_deg) {
-  const DisparitySettings& d = o.disparity;
-  char disparity[512], rest[1024];
-  std::snprintf(disparity, sizeof disparity,
-                "min_disparity=%d num_disparities=%d block_size=%d p1=%d p2=%d disp12=%d "
-                "prefilter=%d uniqueness=%d speckle_window=%d speckle_range=%d three_way=%d",
-                d.min_disparity, d.num_disparities, d.block_size, d.p1_per_pixel, d.p2_per_pixel,
-                d.disp12_max_diff, d.pre_filter_cap, d.uniqueness_ratio, d.speckle_window,
-                d.speckle_range, d.three_way ? 1 : 0);
-  std::snprintf(rest, sizeof rest,
-                " size_rule=%d large_rock_pixels=%d large_rock_height=%.17g min_rock_pixels=%d "
-                "min_rock_height=%.17g min_range=%.17g max_range=%.17g small_full=%.17g "
-                "large_full=%.17g separation_full=%.17g max_slope_deg=%.17g "
-                "min_ground_points=%d min_ground_area=%.17g pitch_deg=%.17g roll_deg=%.17g",
-                static_cast<int>(o.size_rule), o.large_rock_pixels, o.large_rock_height,
-                o.min_rock_pixels, o.min_rock_height, o.min_range, o.max_range, o.small_rocks_full,
-                o.large_rocks_full, o.separation_full, o.max_slope_deg, o.min_ground_points,
-                o.min_ground_area_m2, pitch_deg, roll_deg);
-  return std::string(disparity) + rest;
 }
 
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
@@ -230,7 +162,7 @@ std::string CacheText(const std::vector<std::pair<std::string, std::string>>& id
   nlohmann::json names = StereoFeatureNames();
   nlohmann::json j = {{"format", kCacheFormat},
                       {"format_version", kCacheFormatVersion},
-                      {"extractor", StereoFeatureExtractorVersion()},
+                      {"extractor", StereoPipelineFingerprint()},
                       {"features", names},
                       {"checksum", Sha256Hex(entries.dump())},
                       {"entries", entries}};
@@ -261,12 +193,6 @@ const std::vector<std::string>& StereoFeatureNames() {
   return names;
 }
 
-const std::string& StereoFeatureExtractorVersion() {
-  // Bump the suffix whenever the stereo pipeline's numbers change.
-  static const std::string version = "terrain-assessment-6";
-  return version;
-}
-
 bool StereoSetOptions::IsValid(std::string* why) const {
   std::string reason;
   if (!assessment.IsValid(&reason)) {
@@ -294,34 +220,33 @@ bool ExtractStereoSetFeatures(const std::vector<StereoSetSample>& samples,
                                      : options.cache_path;
   std::string calibration_bytes;
   if (!ReadBytes(calibration_path, &calibration_bytes, error)) return false;
-  CameraRig rig;
-  std::string calib_error;
-  if (!ReadCalibration(calibration_path, &rig, &calib_error)) {
-    *error = calib_error.rfind(calibration_path, 0) == 0 ? calib_error
-                                                         : calibration_path + ": " + calib_error;
-    return false;
-  }
+  // The one assessment every caller shares (stereo_pair.h), with the set's options.
+  std::unique_ptr<StereoPairAssessor> assessor =
+      StereoPairAssessor::Create(calibration_path, options.assessment, "", error);
+  if (!assessor) return false;
   const std::string calibration_hash = Sha256Hex(calibration_bytes);
+  const std::string options_text = AssessmentOptionsFingerprint(options.assessment);
 
   bool rewrite = false;
   std::map<std::string, StereoSetFeatures> cache;
   if (options.use_cache) cache = ReadCache(cache_path, &result->warnings, &rewrite);
 
-  // One assessor per body attitude (its options are fixed at creation); sets are taken from few.
-  std::map<std::pair<double, double>, std::unique_ptr<TerrainAssessor>> assessors;
   std::vector<std::pair<std::string, std::string>> id_keys;
   double extract_seconds = 0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const StereoSetSample& s = samples[i];
     const std::string left_path = Resolve(options.set_dir, s.left);
     const std::string right_path = Resolve(options.set_dir, s.right);
+    // Read once: the bytes hashed for the key are the bytes decoded.
     std::string left_bytes, right_bytes;
-    if (!ReadBytes(left_path, &left_bytes, error)) return false;
-    if (!ReadBytes(right_path, &right_bytes, error)) return false;
-    const std::string key =
-        Sha256Hex(StereoFeatureExtractorVersion() + "\n" + Sha256Hex(left_bytes) + "\n" +
-                  Sha256Hex(right_bytes) + "\n" + calibration_hash + "\n" +
-                  OptionsText(options.assessment, s.pitch_deg, s.roll_deg));
+    if (!ReadStereoImageBytes(left_path, &left_bytes, error)) return false;
+    if (!ReadStereoImageBytes(right_path, &right_bytes, error)) return false;
+    char attitude[96];
+    std::snprintf(attitude, sizeof attitude, " pitch_deg=%.17g roll_deg=%.17g", s.pitch_deg,
+                  s.roll_deg);
+    const std::string key = Sha256Hex(StereoPipelineFingerprint() + "\n" + Sha256Hex(left_bytes) +
+                                      "\n" + Sha256Hex(right_bytes) + "\n" + calibration_hash +
+                                      "\n" + options_text + attitude);
     id_keys.emplace_back(s.id, key);
 
     if (auto it = cache.find(key); it != cache.end()) {
@@ -332,26 +257,12 @@ bool ExtractStereoSetFeatures(const std::vector<StereoSetSample>& samples,
     } else {
       const Clock::time_point t0 = Clock::now();
       Image8 left, right;
-      if (!DecodeRgb(left_bytes, left_path, &left, error)) return false;
-      if (!DecodeRgb(right_bytes, right_path, &right, error)) return false;
-      std::unique_ptr<TerrainAssessor>& assessor = assessors[{s.pitch_deg, s.roll_deg}];
-      if (!assessor) {
-        TerrainAssessmentOptions o = options.assessment;
-        o.body_pitch = s.pitch_deg * M_PI / 180.0;
-        o.body_roll = s.roll_deg * M_PI / 180.0;
-        std::string create_error;
-        assessor = TerrainAssessor::Create(rig, o, "", &create_error);
-        if (!assessor) {
-          *error = calibration_path + ": " + create_error;
-          return false;
-        }
-      }
+      if (!DecodeStereoImage(left_bytes, left_path, &left, error)) return false;
+      if (!DecodeStereoImage(right_bytes, right_path, &right, error)) return false;
       TerrainAssessment assessment;
-      std::string assess_error;
-      if (!assessor->Assess(left, right, &assessment, nullptr, &assess_error)) {
-        *error = left_path + ", " + right_path + ": " + assess_error;
+      if (!assessor->Assess(left, left_path, right, right_path, s.pitch_deg, s.roll_deg,
+                            &assessment, nullptr, error))
         return false;
-      }
       result->features.push_back(FromVerdict(assessment.view));
       ++result->extracted;
       rewrite = true;

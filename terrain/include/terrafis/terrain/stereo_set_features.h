@@ -5,9 +5,10 @@
 //
 // The cache is one JSON file in the set's folder (features.cache.json), written atomically. An
 // entry is used only when its key matches: SHA-256 over the bytes of both images, of the
-// calibration file, the extraction options, the sample's body attitude and the extractor's
-// version. A stale entry is recomputed; a corrupt or foreign file is ignored (with a warning) and
-// rewritten.
+// calibration file, the extraction options, the sample's body attitude and the fingerprint of the
+// stereo pipeline's code (StereoPipelineFingerprint, stereo_pair.h). A stale entry is recomputed;
+// a corrupt or foreign file is ignored (with a warning) and rewritten. The pairs are assessed
+// through StereoPairAssessor (stereo_pair.h), as `terrafis terrain` and `terrafis label` do.
 #pragma once
 
 #include <functional>
@@ -69,9 +70,5 @@ struct StereoSetResult {
 bool ExtractStereoSetFeatures(const std::vector<StereoSetSample>& samples,
                               const StereoSetOptions& options, StereoSetResult* result,
                               std::string* error);
-
-// The version of the extraction the cache keys include; changing the stereo pipeline's output
-// must change it, so that old caches are recomputed.
-const std::string& StereoFeatureExtractorVersion();
 
 }  // namespace terrafis::terrain
