@@ -10,14 +10,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <numbers>
 #include <string>
 #include <vector>
 
 #include "command.h"
 #include "terrafis/terrain/image.h"
+#include "terrafis/terrain/stereo_pair.h"
 #include "terrafis/terrain/terrain_assessment.h"
 #include "terrain_binary.h"
 
@@ -25,53 +23,6 @@ namespace terrafis::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Checks an image file before decoding it: OpenCV decodes some truncated files without complaint
-// (a JPEG cut short decodes to a picture grey at the bottom), so the container must be complete.
-bool CheckImageFile(const std::string& path, std::string* error) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) {
-    *error = path + ": no such file";
-    return false;
-  }
-  if (fs::is_directory(path, ec)) {
-    *error = path + ": is a directory, not an image";
-    return false;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot read image";
-    return false;
-  }
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) {
-    *error = path + ": empty file, not an image";
-    return false;
-  }
-  const std::string png_magic = "\x89PNG\r\n\x1a\n";
-  if (bytes.rfind(png_magic, 0) == 0) {
-    // The last chunk of a complete PNG is IEND: length 0, type, CRC AE 42 60 82.
-    const std::string iend("IEND\xae\x42\x60\x82", 8);
-    if (bytes.size() < png_magic.size() + 12 || bytes.compare(bytes.size() - 8, 8, iend) != 0) {
-      *error = path + ": truncated PNG (no IEND chunk at the end)";
-      return false;
-    }
-    return true;
-  }
-  if (bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
-      static_cast<unsigned char>(bytes[1]) == 0xD8 &&
-      static_cast<unsigned char>(bytes[2]) == 0xFF) {
-    // A complete JPEG ends with the EOI marker FF D9 (some writers pad after it).
-    const std::size_t eoi = bytes.rfind("\xff\xd9");
-    if (eoi == std::string::npos || eoi + 2 + 16 < bytes.size() || eoi < 3) {
-      *error = path + ": truncated JPEG (no end-of-image marker)";
-      return false;
-    }
-    return true;
-  }
-  *error = path + ": not a PNG or JPEG image";
-  return false;
-}
 
 std::string Number(double v, int decimals = 3) {
   return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : std::string("unknown");
@@ -121,31 +72,24 @@ class TerrainCommand : public Command {
         ->check(CLI::IsMember({"pixels", "metric"}));
   }
 
-  // One stereo pair with its calibration, read and checked; errors name the file.
+  // One rig of --rig: its files and, once read, its assessor and images.
   struct Pair {
     std::string left_path, right_path, calib_path;
-    terrain::StereoCalibration calibration;
+    std::unique_ptr<terrain::StereoPairAssessor> assessor;
     terrain::Image8 left, right;
   };
 
-  static void ReadPair(Pair* p) {
+  // Reads a rig's calibration and images through the assessment every caller shares
+  // (stereo_pair.h) and checks them against each other; errors name the file.
+  void ReadPair(const terrain::TerrainAssessmentOptions& options, Pair* p) const {
     std::string error;
-    if (!terrain::ReadStereoCalibration(p->calib_path, &p->calibration, &error))
+    p->assessor = terrain::StereoPairAssessor::Create(p->calib_path, options, rules_, &error);
+    if (!p->assessor) throw InputError(error);
+    if (!terrain::ReadStereoImage(p->left_path, &p->left, &error) ||
+        !terrain::ReadStereoImage(p->right_path, &p->right, &error) ||
+        !p->assessor->CheckPair(p->left, p->left_path, p->right, p->right_path, &error) ||
+        !p->assessor->SetBodyAttitudeDeg(body_pitch_deg_, body_roll_deg_, &error))
       throw InputError(error);
-    for (const auto& [path, image] :
-         {std::pair{&p->left_path, &p->left}, {&p->right_path, &p->right}}) {
-      if (!CheckImageFile(*path, &error)) throw InputError(error);
-      if (!terrain::ReadImage(*path, 3, image, &error)) throw InputError(error);
-    }
-    if (p->left.width != p->right.width || p->left.height != p->right.height)
-      throw InputError(fmt::format("{}: image is {}x{} but {} is {}x{}", p->right_path,
-                                   p->right.width, p->right.height, p->left_path, p->left.width,
-                                   p->left.height));
-    const terrain::PinholeCamera& camera = p->calibration.rig.camera;
-    if (p->left.width != camera.width || p->left.height != camera.height)
-      throw InputError(fmt::format("{}: image is {}x{} but calibration {} is for {}x{}",
-                                   p->left_path, p->left.width, p->left.height, p->calib_path,
-                                   camera.width, camera.height));
   }
 
   // The three pairs of --rig, in sector order (left, front, right).
@@ -212,9 +156,8 @@ class TerrainCommand : public Command {
     if (!three_rigs && (left_.empty() || right_.empty()))
       throw UsageError("LEFT and RIGHT are required (or three --rig options)");
     if (!three_rigs && calib_.empty()) throw UsageError("--calib is required");
+    // The body attitude is applied per pair, in degrees, as the tuner applies a sample's.
     terrain::TerrainAssessmentOptions options;
-    options.body_pitch = body_pitch_deg_ * std::numbers::pi / 180.0;
-    options.body_roll = body_roll_deg_ * std::numbers::pi / 180.0;
     options.size_rule = size_rule_ == "metric" ? terrain::RockSizeRule::kMetricSize
                                                : terrain::RockSizeRule::kPixelCount;
     if (!debug_out_.empty()) {
@@ -225,16 +168,13 @@ class TerrainCommand : public Command {
     terrain::TerrainAssessment result;
     if (three_rigs) {
       std::array<Pair, terrain::kSectorCount> pairs = ParseRigs();
-      std::array<std::unique_ptr<terrain::TerrainAssessor>, terrain::kSectorCount> owned;
       std::array<terrain::TerrainAssessor*, terrain::kSectorCount> assessors{};
       std::array<const terrain::Image8*, 2 * terrain::kSectorCount> images{};
       std::array<terrain::TerrainDebugImages, terrain::kSectorCount> debug;
       std::array<terrain::TerrainDebugImages*, terrain::kSectorCount> debug_out{};
       for (int s = 0; s < terrain::kSectorCount; ++s) {
-        ReadPair(&pairs[s]);
-        owned[s] = terrain::TerrainAssessor::Create(pairs[s].calibration, options, rules_, &error);
-        if (!owned[s]) throw InputError(pairs[s].calib_path + ": " + error);
-        assessors[s] = owned[s].get();
+        ReadPair(options, &pairs[s]);
+        assessors[s] = &pairs[s].assessor->assessor();
         images[2 * s] = &pairs[s].left;
         images[2 * s + 1] = &pairs[s].right;
         if (!debug_out_.empty()) debug_out[s] = &debug[s];
@@ -246,15 +186,13 @@ class TerrainCommand : public Command {
       if (!debug_out_.empty())
         for (int s = 0; s < terrain::kSectorCount; ++s) WriteDebug(debug[s], kSuffix[s]);
     } else {
-      Pair pair{left_, right_, calib_, {}, {}, {}};
-      ReadPair(&pair);
-      std::unique_ptr<terrain::TerrainAssessor> assessor =
-          terrain::TerrainAssessor::Create(pair.calibration, options, rules_, &error);
+      std::unique_ptr<terrain::StereoPairAssessor> assessor =
+          terrain::StereoPairAssessor::Create(calib_, options, rules_, &error);
       if (!assessor) throw InputError(error);
       terrain::TerrainDebugImages debug;
-      if (!assessor->Assess(pair.left, pair.right, &result, debug_out_.empty() ? nullptr : &debug,
-                            &error))
-        throw InputError(left_ + ": " + error);
+      if (!assessor->AssessFiles(left_, right_, body_pitch_deg_, body_roll_deg_, &result,
+                                 debug_out_.empty() ? nullptr : &debug, &error))
+        throw InputError(error);
       if (!debug_out_.empty()) WriteDebug(debug, "");
     }
     const char* names[] = {"left", "front", "right"};
