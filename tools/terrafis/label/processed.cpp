@@ -1,16 +1,21 @@
-// Processed images by the stereo terrain assessment (terrain/terrain_assessment.h), cached.
+// Processed images by the stereo terrain assessment, cached. The pairs go through the assessment
+// the tuner's extraction uses (terrafis/terrain/stereo_pair.h) with the tuner's default options
+// and each sample's IMU attitude, so the features shown are the features the system is tuned on.
 #include "processed.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
 #include "label_server.h"
 #include "manifest.h"
-#include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/image.h"
-#include "terrafis/terrain/terrain_assessment.h"
+#include "terrafis/terrain/stereo_pair.h"
+#include "terrafis/terrain/stereo_set_features.h"
 #include "terrafis/tuner/output.h"
 
 namespace terrafis::label {
@@ -33,6 +38,37 @@ bool UpToDate(const fs::path& out, const std::vector<fs::path>& inputs) {
     if (ec || t > out_time) return false;
   }
   return true;
+}
+
+// The IMU attitude of a sample in degrees: an empty field is level (0), as the tuner reads it.
+bool ReadAngle(const std::string& text, const std::string& column, double* deg, std::string* why) {
+  *deg = 0;
+  if (text.empty()) return true;
+  const char* begin = text.data() + (text[0] == '+' ? 1 : 0);
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(begin, end, *deg);
+  if (ec != std::errc() || ptr != end || !std::isfinite(*deg) || *deg < -90 || *deg > 90) {
+    *why = "'" + text + "' in column '" + column + "' is not an angle in -90..90 degrees";
+    return false;
+  }
+  return true;
+}
+
+// What a processed JSON was made by: the pipeline's code and every assessment option (the
+// attitude included). A JSON made otherwise is made again.
+std::string Extraction(const terrain::TerrainAssessmentOptions& options, double pitch_deg,
+                       double roll_deg) {
+  char attitude[96];
+  std::snprintf(attitude, sizeof attitude, " pitch_deg=%.17g roll_deg=%.17g", pitch_deg, roll_deg);
+  return terrain::StereoPipelineFingerprint() + " " +
+         terrain::AssessmentOptionsFingerprint(options) + attitude;
+}
+
+bool MadeBy(const fs::path& json_path, const std::string& extraction) {
+  std::ifstream in(json_path, std::ios::binary);
+  if (!in) return false;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains("extraction") && j["extraction"] == extraction;
 }
 
 nlohmann::json VerdictJson(const terrain::TerrainVerdict& v) {
@@ -69,7 +105,10 @@ bool MakeProcessedImages(const std::string& set_path, const std::string& rules_p
     return false;
   }
   const fs::path calibration = fs::path(dir) / "calibration.yaml";
-  std::unique_ptr<terrain::TerrainAssessor> assessor;  // made only when a sample needs it
+  const int pitch_col = table.Find("imu_pitch_deg"), roll_col = table.Find("imu_roll_deg");
+  // The options `terrafis tune` extracts with by default: one options set for both.
+  const terrain::TerrainAssessmentOptions options = terrain::StereoSetOptions{}.assessment;
+  std::unique_ptr<terrain::StereoPairAssessor> assessor;  // made only when a sample needs it
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "processed", ec);
   if (ec) {
@@ -88,36 +127,32 @@ bool MakeProcessedImages(const std::string& set_path, const std::string& rules_p
       }
       continue;
     }
+    std::string why;
+    double pitch_deg = 0, roll_deg = 0;
+    if ((pitch_col >= 0 && !ReadAngle(row[pitch_col], "imu_pitch_deg", &pitch_deg, &why)) ||
+        (roll_col >= 0 && !ReadAngle(row[roll_col], "imu_roll_deg", &roll_deg, &why))) {
+      summary->failed.push_back(id + ": " + why);
+      continue;
+    }
+    const std::string extraction = Extraction(options, pitch_deg, roll_deg);
     const fs::path left = Resolve(dir, row[left_col]), right = Resolve(dir, row[right_col]);
-    if (UpToDate(png, {left, right, calibration}) && fs::is_regular_file(json_path, ec)) {
+    if (UpToDate(png, {left, right, calibration}) && MadeBy(json_path, extraction)) {
       ++summary->cached;
       if (progress) progress(id);
       continue;
     }
     if (!assessor) {
-      terrain::CameraRig rig;
-      std::string why;
-      if (!terrain::ReadCalibration(calibration.string(), &rig, &why)) {
-        *error = calibration.string() + ": " + why;
-        return false;
-      }
-      assessor = terrain::TerrainAssessor::Create(rig, terrain::TerrainAssessmentOptions{},
-                                                  rules_path, &why);
+      assessor =
+          terrain::StereoPairAssessor::Create(calibration.string(), options, rules_path, &why);
       if (!assessor) {
         *error = "cannot make the stereo assessment: " + why;
         return false;
       }
     }
-    terrain::Image8 left_image, right_image;
-    std::string why;
-    if (!terrain::ReadImage(left.string(), 1, &left_image, &why) ||
-        !terrain::ReadImage(right.string(), 1, &right_image, &why)) {
-      summary->failed.push_back(id + ": " + why);
-      continue;
-    }
     terrain::TerrainAssessment assessment;
     terrain::TerrainDebugImages debug;
-    if (!assessor->Assess(left_image, right_image, &assessment, &debug, &why)) {
+    if (!assessor->AssessFiles(left.string(), right.string(), pitch_deg, roll_deg, &assessment,
+                               &debug, &why)) {
       summary->failed.push_back(id + ": " + why);
       continue;
     }
@@ -127,6 +162,7 @@ bool MakeProcessedImages(const std::string& set_path, const std::string& rules_p
                               ? nlohmann::json(assessment.horizon_row)
                               : nlohmann::json(nullptr);
     json["rocks"] = static_cast<int>(assessment.rocks.size());
+    json["extraction"] = extraction;
     // The JSON first: a PNG newer than its JSON marks the pair complete.
     if (!tuner::WriteFileAtomically(json_path.string(), json.dump(1) + "\n", &why) ||
         !terrain::WritePng(debug.overlay, png.string(), &why)) {

@@ -14,8 +14,11 @@ struct ProcessedSummary {
   std::vector<std::string> failed;  // "ID: reason"
 };
 
-// Makes the processed image of every sample that has none newer than its stereo pair, using
-// SET/calibration.yaml and the rules at `rules_path` ("" = the shipped traversability rules).
+// Makes the processed image of every sample that has none newer than its stereo pair (or whose
+// JSON was made by other code or options), using SET/calibration.yaml and the rules at
+// `rules_path` ("" = the shipped traversability rules). The pairs are assessed as `terrafis tune`
+// extracts their features (terrafis/terrain/stereo_pair.h, its default options, the sample's
+// imu_pitch_deg/imu_roll_deg), so ID.json holds the features the tuner sees.
 // Each file is written to a temporary name and renamed. `progress` (may be empty) is called after
 // each sample. False with `error` when the set cannot be processed at all (no calibration, no
 // stereo columns); samples that fail are listed in `summary->failed`.
