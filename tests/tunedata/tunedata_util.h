@@ -18,6 +18,7 @@
 #include "run_cli.h"
 #include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/labelset.h"
+#include "terrafis/terrain/stereo_pair.h"
 #include "terrafis/terrain/terrain_assessment.h"
 #include "terrafis/tuner/labeled_set.h"
 #include "terrafis/tuner/statistics.h"
@@ -108,22 +109,17 @@ inline Judged JudgeSet(const fs::path& dir, const std::string& rules) {
   tuner::LabeledSet set;
   std::vector<fis::Diagnostic> diagnostics;
   EXPECT_TRUE(tuner::ReadLabeledSet(dir.string(), {}, &set, &diagnostics));
-  terrain::StereoCalibration rig;
   std::string error;
-  EXPECT_TRUE(terrain::ReadStereoCalibration((dir / "calibration.yaml").string(), &rig, &error))
-      << error;
+  // The one extraction every caller uses (stereo_pair.h): the tuner's, the label page's.
+  auto assessor = terrain::StereoPairAssessor::Create(
+      (dir / "calibration.yaml").string(), terrain::TerrainAssessmentOptions{}, rules, &error);
+  EXPECT_NE(assessor, nullptr) << error;
+  if (!assessor) return j;
   for (const tuner::Sample& s : set.samples) {
-    terrain::TerrainAssessmentOptions options;
-    options.body_pitch = s.pitch_deg * M_PI / 180.0;
-    options.body_roll = s.roll_deg * M_PI / 180.0;
-    auto assessor = terrain::TerrainAssessor::Create(rig, options, rules, &error);
-    EXPECT_NE(assessor, nullptr) << error;
-    if (!assessor) return j;
-    terrain::Image8 left, right;
-    EXPECT_TRUE(terrain::ReadImage((dir / s.left).string(), 3, &left, &error)) << error;
-    EXPECT_TRUE(terrain::ReadImage((dir / s.right).string(), 3, &right, &error)) << error;
     terrain::TerrainAssessment a;
-    EXPECT_TRUE(assessor->Assess(left, right, &a, nullptr, &error)) << error;
+    EXPECT_TRUE(assessor->AssessFiles((dir / s.left).string(), (dir / s.right).string(),
+                                      s.pitch_deg, s.roll_deg, &a, nullptr, &error))
+        << error;
     const double t = a.view.known ? a.view.traversability : NAN;
     j.unknown += std::isfinite(t) ? 0 : 1;
     j.traversability.push_back(t);
