@@ -24,21 +24,13 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// 3-D points are taken on every second pixel in both directions for the plane fits and the local
-// ground grid: a quarter of the work, and still thousands of points per sector.
-constexpr int kPointStep = 2;
-constexpr double kVoxel = 0.05;           // m, the plane fit's voxel grid
-constexpr double kInlierDistance = 0.05;  // m, RANSAC inlier band around the ground plane
-constexpr double kGroundCell = 1.0;       // m, the local-ground grid that follows gentle undulation
-constexpr double kAreaCell = 0.25;        // m, cells counted for the visible ground area
-// The share of a region's outline on a Canny edge that makes it a rock's silhouette in the image
-// (the appearance path's targets, and stereo targets cut free of a tail).
-constexpr double kMinSilhouette = 0.35;
-constexpr float kDepthStep = 2.0f;  // px of disparity between neighbours that separates targets
 
 double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
+
+// Range of a level-frame point: its distance along the ground from below the camera.
+float RangeOf(const cv::Vec3f& p) { return std::hypot(p[0], p[1]); }
 
 TerrainVerdict UnknownVerdict(int ground_points) {
   TerrainVerdict v;
@@ -221,8 +213,135 @@ bool TerrainAssessmentOptions::IsValid(std::string* why) const {
     return fail("normalisation constants must be > 0 (max_slope_deg <= 90)");
   if (min_ground_points < 3 || !(min_ground_area_m2 >= 0))
     return fail("min_ground_points must be >= 3 and min_ground_area_m2 >= 0");
+  auto within = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+  const GroundSettings& g = ground;
+  if (!within(g.point_step, 1, 16)) return fail("ground.point_step must lie within 1..16");
+  if (!within(g.voxel, 1e-3, 1) || !within(g.inlier_distance, 1e-3, 1))
+    return fail("ground.voxel and ground.inlier_distance must lie within 0.001..1 m");
+  if (!within(g.ransac_iterations, 1, 100000))
+    return fail("ground.ransac_iterations must lie within 1..100000");
+  if (!(g.max_tilt_deg > 0) || g.max_tilt_deg >= 90)
+    return fail("ground.max_tilt_deg must lie within 0..90 (exclusive)");
+  if (!within(g.area_cell, 0.01, 10)) return fail("ground.area_cell must lie within 0.01..10 m");
+  if (!within(g.horizon_band, 0, 10) || !within(g.horizon_band_per_m, 0, 1) ||
+      !(g.horizon_max_range > 0))
+    return fail(
+        "ground.horizon_band must lie within 0..10 m, horizon_band_per_m within 0..1 and "
+        "horizon_max_range > 0");
+  if (g.horizon_window < 1 || !within(g.horizon_need, 1, g.horizon_window) ||
+      g.horizon_median_half < 0)
+    return fail(
+        "ground.horizon_window must be >= 1, horizon_need within 1..horizon_window and "
+        "horizon_median_half >= 0");
+  const RockDetectionSettings& r = rocks;
+  if (!within(r.ground_cell, 0.05, 10) || !within(r.ground_margin, 0, 10) ||
+      r.ground_cell_points < 1)
+    return fail(
+        "rocks.ground_cell must lie within 0.05..10 m, ground_margin within 0..10 m and "
+        "ground_cell_points >= 1");
+  if (!(r.grow_factor > 0) || r.grow_factor > 1)
+    return fail("rocks.grow_factor must lie within 0..1 (0 exclusive)");
+  if (r.min_seed_pixels < 1 || !within(r.min_seed_share, 0, 1))
+    return fail("rocks.min_seed_pixels must be >= 1 and min_seed_share within 0..1");
+  if (!within(r.height_percentile, 0, 1) || !within(r.top_margin, 0, 10))
+    return fail("rocks.height_percentile must lie within 0..1 and top_margin within 0..10");
+  if (!(r.depth_step > 0)) return fail("rocks.depth_step must be > 0");
+  if (!(r.canny_low >= 0) || !(r.canny_high >= r.canny_low))
+    return fail("rocks.canny_low must be >= 0 and canny_high >= canny_low");
+  if (!within(r.min_silhouette, 0, 1) || !within(r.band_silhouette, 0, 1))
+    return fail("rocks.min_silhouette and rocks.band_silhouette must lie within 0..1");
+  if (!within(r.flank_passes, 0, 100) || !(r.flank_height >= 0))
+    return fail("rocks.flank_passes must lie within 0..100 and flank_height >= 0");
+  if (!within(r.band_widths, 1, 10) || !within(r.smear_reach, 0, 20))
+    return fail("rocks.band_widths must lie within 1..10 and smear_reach within 0..20");
+  if (!within(r.tile, 4, 1024) || !within(r.blur, 1, 31) || !within(r.unlike_close, 1, 31))
+    return fail("rocks.tile must lie within 4..1024, blur and unlike_close within 1..31");
+  if (!(r.sample_tolerance > 0) || r.tile_min_samples < 1)
+    return fail("rocks.sample_tolerance must be > 0 and tile_min_samples >= 1");
+  if (!(r.min_chroma_spread > 0) || !(r.min_intensity_spread > 0) || !(r.unlike_ground > 0))
+    return fail("rocks.min_chroma_spread, min_intensity_spread and unlike_ground must be > 0");
+  if (!(r.appearance_reach >= 0) || !(r.confirm_height >= 0) || !within(r.min_fill, 0, 1) ||
+      !(r.max_width > 0) || !within(r.max_overlap, 0, 1))
+    return fail(
+        "rocks.appearance_reach and confirm_height must be >= 0, min_fill and max_overlap "
+        "within 0..1 and max_width > 0");
+  if (r.below_horizon < 0 || !(r.row_reach > 0))
+    return fail("rocks.below_horizon must be >= 0 and row_reach > 0");
   return true;
 }
+
+namespace detail {
+
+// The local ground (Howard et al. 2001: the ground signature follows the terrain): the median
+// height above the view plane per cell of a level-frame grid, which follows gentle undulation (a
+// single plane would call the crest of a hill a rock).
+struct LocalGround {
+  double cell = 1.0;                // m
+  int gx_n = 0, gy_n = 0;           // cells ahead (x) and across (y, centred on the camera)
+  std::vector<float> ground;        // median height per cell
+  std::vector<std::uint8_t> known;  // cell has enough points
+  // The cell of a level-frame point; false outside the grid.
+  bool CellOf(float px, float py, int* ix, int* iy) const {
+    *ix = static_cast<int>(std::floor(px / cell));
+    *iy = static_cast<int>(std::floor(py / cell)) + gx_n;
+    return *ix >= 0 && *ix < gx_n && *iy >= 0 && *iy < gy_n;
+  }
+  // Bilinear interpolation between cell centres; unknown cells fall back to the plane (0).
+  float At(float px, float py) const {
+    const float gx = px / static_cast<float>(cell) - 0.5f;
+    const float gy = py / static_cast<float>(cell) + gx_n - 0.5f;
+    const int x0 = static_cast<int>(std::floor(gx)), y0 = static_cast<int>(std::floor(gy));
+    const float fxw = gx - x0, fyw = gy - y0;
+    float sum = 0, weight = 0;
+    for (int dx = 0; dx < 2; ++dx)
+      for (int dy = 0; dy < 2; ++dy) {
+        const int ix = x0 + dx, iy = y0 + dy;
+        if (ix < 0 || ix >= gx_n || iy < 0 || iy >= gy_n) continue;
+        const std::size_t i = static_cast<std::size_t>(ix) * gy_n + iy;
+        if (!known[i]) continue;
+        const float w = (dx ? fxw : 1 - fxw) * (dy ? fyw : 1 - fyw);
+        sum += w * ground[i];
+        weight += w;
+      }
+    return weight > 1e-3f ? sum / weight : 0.0f;
+  }
+};
+
+// What one stage of TerrainAssessor::Impl::Run() hands to the next, in the order it is made. The
+// result's own fields (horizon, rocks, rock_labels, verdicts) are written into the
+// TerrainAssessment directly.
+struct Intermediates {
+  int W = 0, H = 0;
+  // Rectified left and right in grey, and the left in colour (empty for grey input).
+  cv::Mat left_gray, right_gray, left_rgb;
+  cv::Mat disparity;  // CV_32F, px; NaN where no match
+  // Camera rays → the level frame (x forward, y left, z up against gravity); the rectified
+  // camera's intrinsics and focal length × baseline as floats.
+  Eigen::Matrix3f level_from_camera = Eigen::Matrix3f::Identity();
+  float fx = 0, fy = 0, cx = 0, cy = 0, fb = 0;
+  cv::Mat points;          // CV_32FC3, level frame; NaN without depth
+  GroundPlane view_plane;  // the whole view's ground
+  LocalGround local_ground;
+  // CV_32F, m above the view plane (after the local ground stage) then above the local ground
+  // (after the seeds stage); NaN above the horizon, beyond range or without depth.
+  cv::Mat height_above;
+  std::vector<int> blind;  // per row, the width of the blind band at the left border (px)
+  cv::Mat unlike_ground;   // CV_8U, 1 where the left image does not look like the local ground
+  cv::Mat seeds, grow;     // CV_8U: seed pixels of targets, pixels a target may grow over
+  cv::Mat silhouettes;     // CV_8U, the dilated Canny edges of the left image
+  cv::Mat grow_cut;        // CV_8U, `grow` cut along edges and depth steps
+  cv::Mat labels, stats;   // connected targets (CV_32S) after the cuts at necks and tails
+  int n = 0;               // label count
+  std::vector<std::uint8_t> trimmed;     // per label: a tail was cut off
+  std::vector<Eigen::Vector2d> rock_xy;  // per rock, its foot or centre on the level ground
+  // Ground points per sector, counts and areas per sector and for the whole view (last).
+  std::array<std::vector<Eigen::Vector3f>, kSectorCount> sector_points;
+  std::array<int, kSectorCount + 1> ground_points{0, 0, 0, 0};
+  std::array<double, kSectorCount + 1> ground_area{0, 0, 0, 0};
+  std::array<GroundPlane, kSectorCount> sector_planes;
+};
+
+}  // namespace detail
 
 const char* EmbeddedTraversabilityRulesName() { return detail::kTraversabilityRulesName; }
 const char* EmbeddedTraversabilityRulesText() { return detail::kTraversabilityRulesText; }
@@ -245,11 +364,35 @@ struct TerrainAssessor::Impl {
   TerrainVerdict Judge(const detail::GroundPlane& plane, int ground_points, double area,
                        const std::vector<const DetectedRock*>& rocks,
                        const std::vector<Eigen::Vector2d>& rock_xy);
-  void FindRocksByAppearance(const cv::Mat& unlike_ground, const cv::Mat& silhouettes,
-                             const cv::Mat& height_above, const std::vector<int>& blind,
-                             const Eigen::Matrix3f& level_from_camera,
-                             const detail::GroundPlane& plane, TerrainAssessment* res,
-                             std::vector<Eigen::Vector2d>* rock_xy) const;
+
+  // The stages of Run(), in the order of the data flow; each reads what the earlier ones left in
+  // `d` (and in `res`) and adds its own part.
+  void RectifyImages(const Image8& left, const Image8& right, detail::Intermediates* d) const;
+  // The plane fit with the options' ground settings.
+  detail::GroundPlane FitPlane(const std::vector<Eigen::Vector3f>& points) const {
+    const TerrainAssessmentOptions::GroundSettings& g = options.ground;
+    return detail::FitGroundPlane(points, g.voxel, g.inlier_distance, g.ransac_iterations,
+                                  g.max_tilt_deg);
+  }
+  void MatchDisparity(detail::Intermediates* d) const;
+  void TriangulatePoints(detail::Intermediates* d) const;
+  void FitViewPlane(detail::Intermediates* d) const;
+  void FindHorizon(const detail::Intermediates& d, TerrainAssessment* res) const;
+  void FitLocalGround(const TerrainAssessment& res, detail::Intermediates* d) const;
+  void FindBlindBand(detail::Intermediates* d) const;
+  void SignGroundAppearance(detail::Intermediates* d) const;
+  void MarkSeeds(const TerrainAssessment& res, detail::Intermediates* d) const;
+  void CutGrowth(detail::Intermediates* d) const;
+  void LabelTargets(detail::Intermediates* d) const;
+  void AcceptStereoTargets(detail::Intermediates* d, TerrainAssessment* res) const;
+  void GrowFlanks(const detail::Intermediates& d, TerrainAssessment* res) const;
+  void FindRocksByAppearance(detail::Intermediates* d, TerrainAssessment* res) const;
+  void FinishRocks(TerrainAssessment* res) const;
+  void GatherSectorGround(const TerrainAssessment& res, detail::Intermediates* d) const;
+  void FitSectorPlanes(detail::Intermediates* d) const;
+  void JudgeViews(const detail::Intermediates& d, TerrainAssessment* res);
+  void DrawDebugImages(const Image8& left, const detail::Intermediates& d,
+                       const TerrainAssessment& res, TerrainDebugImages* debug) const;
 };
 
 TerrainAssessor::TerrainAssessor() : impl_(std::make_unique<Impl>()) {}
@@ -424,139 +567,6 @@ TerrainVerdict TerrainAssessor::Impl::Judge(const detail::GroundPlane& plane, in
   return v;
 }
 
-// The appearance path (Howard et al. 2001, Section 2.1: targets are what differs from the ground
-// signature, bounded by edges). Stereo height finds rocks near the rig; beyond about 3.5 m a 5-15
-// cm rock is a few pixels tall, the matcher's block smooths it into the ground and its height is
-// within the depth noise, and in the blind band at the left border there is no depth at all. Both
-// rocks still differ from the ground in the left image: regions unlike the local ground signature
-// become targets when their outline is an intensity edge (a rock's silhouette; ground-cover
-// patches and shadows fade or cut across edges), they are compact, and, where there is depth,
-// they stand at least a little above the local ground (confirmation only). Their range comes from
-// the ground plane at their foot, so their metric size does not depend on their own disparity.
-void TerrainAssessor::Impl::FindRocksByAppearance(
-    const cv::Mat& unlike_ground, const cv::Mat& silhouettes, const cv::Mat& height_above,
-    const std::vector<int>& blind, const Eigen::Matrix3f& level_from_camera,
-    const detail::GroundPlane& plane, TerrainAssessment* res,
-    std::vector<Eigen::Vector2d>* rock_xy) const {
-  if (!plane.ok) return;
-  // Only targets beyond kAppearanceReach: nearer, close-up grass and gravel texture is too varied
-  // (its patches look unlike the ground and have outlines). Between that and 3.5 m stereo height
-  // resolves rocks 5 cm tall only partly: their top is within a centimetre of the seed height, so
-  // the stereo path misses the lower ones, while their outline is clean and their depth confirms
-  // them (of the nine 5-9 cm rocks missed at 2.3-3.6 m on the six rock sets, three are found this
-  // way and one false alarm is added; the path had started at 3.5 m outside the blind band).
-  constexpr double kAppearanceReach = 2.5;           // m
-  constexpr double kConfirmHeight = 0.02;            // m above the local ground (90th percentile)
-  constexpr double kMinFill = 0.5;                   // pixels / box area: compact, not a streak
-  constexpr double kMaxWidth = 2.0;                  // m across: larger regions are ground patches
-  constexpr double kMaxOverlap = 0.1;                // share already on a stereo target
-  constexpr int kBelowHorizon = 2;                   // rows
-  const double row_reach = 1.5 * options.max_range;  // a far rock's top, seen above its foot
-  const int W = res->width, H = res->height;
-  const Eigen::Vector3f normal = plane.normal.cast<float>();
-  const float offset = static_cast<float>(plane.offset);
-  auto foot_of = [&](float x, float y, Eigen::Vector3f* foot) {
-    const Eigen::Vector3f ray = level_from_camera * Eigen::Vector3f((x - camera.cx) / camera.fx,
-                                                                    (y - camera.cy) / camera.fy, 1);
-    const float along = normal.dot(ray);
-    if (along >= 0) return false;  // above the ground's horizon
-    const float t = offset / along;
-    if (!(t > 0)) return false;
-    *foot = t * ray;
-    return true;
-  };
-  cv::Mat candidate(H, W, CV_8U, cv::Scalar(0));
-  for (int y = 0; y < H; ++y) {
-    Eigen::Vector3f f;
-    if (!foot_of(0.5f * W, y, &f) || std::hypot(f.x(), f.y()) > row_reach) continue;
-    const std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
-    std::uint8_t* c = candidate.ptr<std::uint8_t>(y);
-    for (int x = 0; x < W; ++x)
-      c[x] = u[x] && res->horizon[x] >= 0 && y >= res->horizon[x] + kBelowHorizon;
-  }
-  cv::morphologyEx(candidate, candidate, cv::MORPH_OPEN,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
-  cv::Mat labels, stats, centroids;
-  const int components =
-      cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S);
-  const int n =
-      detail::SplitAtNecks(silhouettes, &labels, &stats, components, options.min_rock_pixels);
-  struct Acc {
-    int pixels = 0, on_rock = 0, in_band = 0, outline = 0, outline_on_edge = 0;
-    std::vector<float> height;
-  };
-  std::vector<Acc> acc(n);
-  for (int y = 0; y < H; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const float* h = height_above.ptr<float>(y);
-    for (int x = 0; x < W; ++x) {
-      if (l[x] <= 0) continue;
-      Acc& a = acc[l[x]];
-      ++a.pixels;
-      if (res->rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) ++a.on_rock;
-      if (x < 2 * blind[y]) ++a.in_band;
-      if (std::isfinite(h[x])) a.height.push_back(h[x]);
-      if (x == 0 || x == W - 1 || y == 0 || y == H - 1 || l[x - 1] != l[x] || l[x + 1] != l[x] ||
-          labels.at<int>(y - 1, x) != l[x] || labels.at<int>(y + 1, x) != l[x]) {
-        ++a.outline;
-        if (silhouettes.at<std::uint8_t>(y, x)) ++a.outline_on_edge;
-      }
-    }
-  }
-  std::vector<int> rock_of(n, -1);
-  for (int k = 1; k < n; ++k) {
-    Acc& a = acc[k];
-    const int left = stats.at<int>(k, cv::CC_STAT_LEFT), top = stats.at<int>(k, cv::CC_STAT_TOP);
-    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
-    if (a.pixels < options.min_rock_pixels || a.on_rock > kMaxOverlap * a.pixels) continue;
-    // As for stereo targets: a blob under a third as tall as wide is a band of ground.
-    if (3 * h < w || a.pixels < kMinFill * w * h) continue;
-    if (a.outline_on_edge < kMinSilhouette * a.outline) continue;
-    Eigen::Vector3f foot;
-    if (!foot_of(left + 0.5f * w, static_cast<float>(top + h - 1), &foot)) continue;
-    const double range = std::hypot(foot.x(), foot.y());
-    if (range < options.min_range || range > options.max_range) continue;
-    const bool in_band = 2 * a.in_band >= a.pixels;
-    if (range < kAppearanceReach) continue;
-    const double width = w * range / camera.fx;
-    if (width > kMaxWidth) continue;
-    double stereo_height = kNaN;
-    if (!in_band) {
-      if (a.height.empty()) continue;
-      std::nth_element(a.height.begin(), a.height.begin() + (a.height.size() - 1) * 9 / 10,
-                       a.height.end());
-      stereo_height = a.height[(a.height.size() - 1) * 9 / 10];
-      if (!(stereo_height >= kConfirmHeight)) continue;
-    }
-    DetectedRock rock;
-    rock.pixels = a.pixels;
-    rock.bbox[0] = left;
-    rock.bbox[1] = top;
-    rock.bbox[2] = left + w - 1;
-    rock.bbox[3] = top + h - 1;
-    rock.distance = range;
-    // Metric height for small vs large: the depth's (the 90th percentile above the local ground,
-    // smoothed low at range, so such a rock is seldom called large); in the blind band, where
-    // there is none, the silhouette's rows at the foot's range, which overstates it a little (the
-    // rock's top and shadow are in the silhouette). With the silhouette's height everywhere, far
-    // targets turned large and the nominal PI on labeled_sets/sim_stereo rose from 75 to 82 (raw
-    // labels), on a plateau the tuner did not leave.
-    rock.height = in_band ? h * range / camera.fy : stereo_height;
-    rock.width = width;
-    rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * (left + 0.5 * w) / W)));
-    rock_of[k] = static_cast<int>(res->rocks.size());
-    res->rocks.push_back(rock);
-    rock_xy->emplace_back(foot.x(), foot.y());
-  }
-  for (int y = 0; y < H; ++y) {
-    const int* l = labels.ptr<int>(y);
-    for (int x = 0; x < W; ++x) {
-      std::int32_t& r = res->rock_labels[static_cast<std::size_t>(y) * W + x];
-      if (l[x] > 0 && rock_of[l[x]] >= 0 && r < 0) r = rock_of[l[x]];
-    }
-  }
-}
-
 bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, TerrainAssessment* result,
                                 TerrainDebugImages* debug, std::string* error) {
   auto fail = [&](const std::string& why) {
@@ -581,212 +591,258 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   res = TerrainAssessment();
   res.width = W;
   res.height = H;
+  detail::Intermediates d;
+  d.W = W;
+  d.H = H;
   const auto t0 = std::chrono::steady_clock::now();
+  RectifyImages(left, right, &d);
+  MatchDisparity(&d);
+  const auto t1 = std::chrono::steady_clock::now();
+  res.ms_disparity = Ms(t0, t1);
 
-  // --- Disparity -------------------------------------------------------------------------------
-  cv::Mat left_gray, right_gray, left_rgb;
+  TriangulatePoints(&d);
+  FitViewPlane(&d);
+  const auto t2 = std::chrono::steady_clock::now();
+  res.ms_plane = Ms(t1, t2);
+
+  FindHorizon(d, &res);
+  // Rocks: the local ground, the blind band and the ground's appearance, then region growing from
+  // seeds standing above the local ground, the accepted targets' flanks, and the appearance path.
+  FitLocalGround(res, &d);
+  FindBlindBand(&d);
+  SignGroundAppearance(&d);
+  MarkSeeds(res, &d);
+  CutGrowth(&d);
+  LabelTargets(&d);
+  AcceptStereoTargets(&d, &res);
+  GrowFlanks(d, &res);
+  FindRocksByAppearance(&d, &res);
+  FinishRocks(&res);
+  const auto t3 = std::chrono::steady_clock::now();
+  res.ms_rocks = Ms(t2, t3);
+
+  GatherSectorGround(res, &d);
+  FitSectorPlanes(&d);
+  const auto t4 = std::chrono::steady_clock::now();
+  res.ms_plane += Ms(t3, t4);
+
+  JudgeViews(d, &res);
+  const auto t5 = std::chrono::steady_clock::now();
+  res.ms_fuzzy = Ms(t4, t5);
+
+  if (debug) DrawDebugImages(left, d, res, debug);
+  return true;
+}
+
+// --- Disparity ---------------------------------------------------------------------------------
+void TerrainAssessor::Impl::RectifyImages(const Image8& left, const Image8& right,
+                                          detail::Intermediates* d) const {
   auto to_gray = [](const Image8& im, cv::Mat* g) {
     if (im.channels == 3)
       cv::cvtColor(ViewOf(im), *g, cv::COLOR_RGB2GRAY);
     else
       *g = ViewOf(im).clone();
   };
-  to_gray(left, &left_gray);
-  to_gray(right, &right_gray);
+  to_gray(left, &d->left_gray);
+  to_gray(right, &d->right_gray);
   if (remap) {
-    cv::remap(left_gray, left_gray, map_left[0], map_left[1], cv::INTER_LINEAR);
-    cv::remap(right_gray, right_gray, map_right[0], map_right[1], cv::INTER_LINEAR);
+    cv::remap(d->left_gray, d->left_gray, map_left[0], map_left[1], cv::INTER_LINEAR);
+    cv::remap(d->right_gray, d->right_gray, map_right[0], map_right[1], cv::INTER_LINEAR);
   }
   // The left image's colour, for the ground's appearance signature (grey images: intensity only).
   if (left.channels == 3) {
     if (remap)
-      cv::remap(ViewOf(left), left_rgb, map_left[0], map_left[1], cv::INTER_LINEAR);
+      cv::remap(ViewOf(left), d->left_rgb, map_left[0], map_left[1], cv::INTER_LINEAR);
     else
-      left_rgb = ViewOf(left);
+      d->left_rgb = ViewOf(left);
   }
-  const cv::Mat disparity = detail::ComputeDisparityMat(left_gray, right_gray, options.disparity);
-  const auto t1 = std::chrono::steady_clock::now();
-  res.ms_disparity = Ms(t0, t1);
+}
 
-  // --- 3-D points in the level frame (x forward, y left, z up against gravity) -----------------
-  // The camera's mounting tilt (calibration) and the body's pitch and roll (IMU) rotate camera
-  // rays into the gravity-aligned frame, so that the plane's incline is relative to gravity.
+void TerrainAssessor::Impl::MatchDisparity(detail::Intermediates* d) const {
+  d->disparity = detail::ComputeDisparityMat(d->left_gray, d->right_gray, options.disparity);
+}
+
+// --- 3-D points in the level frame (x forward, y left, z up against gravity) -------------------
+// The camera's mounting tilt (calibration) and the body's pitch and roll (IMU) rotate camera rays
+// into the gravity-aligned frame, so that the plane's incline is relative to gravity.
+void TerrainAssessor::Impl::TriangulatePoints(detail::Intermediates* d) const {
   const Eigen::Matrix3d level_from_body =
       (Eigen::AngleAxisd(-options.body_pitch, Eigen::Vector3d::UnitY()) *
        Eigen::AngleAxisd(options.body_roll, Eigen::Vector3d::UnitX()))
           .toRotationMatrix();
-  const Eigen::Matrix3f level_from_camera = (level_from_body * body_from_rectified).cast<float>();
-  const float fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
-  const float cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
-  const float fb = static_cast<float>(camera.fx * baseline);
-  cv::Mat points(H, W, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
+  d->level_from_camera = (level_from_body * body_from_rectified).cast<float>();
+  d->fx = static_cast<float>(camera.fx);
+  d->fy = static_cast<float>(camera.fy);
+  d->cx = static_cast<float>(camera.cx);
+  d->cy = static_cast<float>(camera.cy);
+  d->fb = static_cast<float>(camera.fx * baseline);
+  const int W = d->W, H = d->H;
+  const float fx = d->fx, fy = d->fy, cx = d->cx, cy = d->cy, fb = d->fb;
+  const Eigen::Matrix3f& level_from_camera = d->level_from_camera;
+  d->points = cv::Mat(H, W, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
   for (int y = 0; y < H; ++y) {
-    const float* d = disparity.ptr<float>(y);
-    cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    const float* disparity = d->disparity.ptr<float>(y);
+    cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
     for (int x = 0; x < W; ++x) {
-      if (!(d[x] > 0.25f)) continue;  // NaN or at infinity
-      const float z = fb / d[x];
+      if (!(disparity[x] > 0.25f)) continue;  // NaN or at infinity
+      const float z = fb / disparity[x];
       const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
       const Eigen::Vector3f l = level_from_camera * c;
       p[x] = cv::Vec3f(l.x(), l.y(), l.z());
     }
   }
-  auto range_of = [](const cv::Vec3f& p) { return std::hypot(p[0], p[1]); };
+}
+
+// --- Ground plane (PCL) over the whole view -----------------------------------------------------
+void TerrainAssessor::Impl::FitViewPlane(detail::Intermediates* d) const {
+  const int W = d->W, H = d->H, step = options.ground.point_step;
   const float min_r = static_cast<float>(options.min_range),
               max_r = static_cast<float>(options.max_range);
-
-  // --- Ground plane (PCL) over the whole view -------------------------------------------------
   std::vector<Eigen::Vector3f> candidates;
-  candidates.reserve(static_cast<std::size_t>(W) * H / (kPointStep * kPointStep));
-  for (int y = 0; y < H; y += kPointStep) {
-    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
-    for (int x = 0; x < W; x += kPointStep) {
+  candidates.reserve(static_cast<std::size_t>(W) * H / (step * step));
+  for (int y = 0; y < H; y += step) {
+    const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; x += step) {
       if (!std::isfinite(p[x][0])) continue;
-      const float r = range_of(p[x]);
+      const float r = RangeOf(p[x]);
       if (r >= min_r && r <= max_r) candidates.emplace_back(p[x][0], p[x][1], p[x][2]);
     }
   }
-  const detail::GroundPlane view_plane =
-      detail::FitGroundPlane(candidates, kVoxel, kInlierDistance);
-  const auto t2 = std::chrono::steady_clock::now();
-  res.ms_plane = Ms(t1, t2);
+  d->view_plane = FitPlane(candidates);
+}
 
-  // --- Horizon line: per column, the top of the run of pixels lying on the ground -------------
-  // A pixel is on the ground when its point lies near the fitted plane (a band that widens with
-  // range, as stereo depth error grows); the horizon is where that stops (backdrop, sky, trees).
-  res.horizon.assign(W, -1);
-  cv::Mat on_ground(H, W, CV_8U, cv::Scalar(0));
-  if (view_plane.ok) {
+// --- Horizon line: per column, the top of the run of pixels lying on the ground -----------------
+// A pixel is on the ground when its point lies near the fitted plane (a band that widens with
+// range, as stereo depth error grows); the horizon is where that stops (backdrop, sky, trees).
+void TerrainAssessor::Impl::FindHorizon(const detail::Intermediates& d,
+                                        TerrainAssessment* res) const {
+  const int W = d.W, H = d.H;
+  const TerrainAssessmentOptions::GroundSettings& g = options.ground;
+  res->horizon.assign(W, -1);
+  if (d.view_plane.ok) {
+    cv::Mat on_ground(H, W, CV_8U, cv::Scalar(0));
     for (int y = 0; y < H; ++y) {
-      const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
-      std::uint8_t* g = on_ground.ptr<std::uint8_t>(y);
+      const cv::Vec3f* p = d.points.ptr<cv::Vec3f>(y);
+      std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
       for (int x = 0; x < W; ++x) {
         if (!std::isfinite(p[x][0])) continue;
-        const double r = range_of(p[x]);
-        if (r > 80) continue;
-        const double h = view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
-        if (std::abs(h) < 0.3 + 0.03 * r) g[x] = 1;
+        const double r = RangeOf(p[x]);
+        if (r > g.horizon_max_range) continue;
+        const double h = d.view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
+        if (std::abs(h) < g.horizon_band + g.horizon_band_per_m * r) o[x] = 1;
       }
     }
-    // The topmost row whose 12 rows below hold at least 8 ground pixels.
-    constexpr int kWindow = 12, kNeed = 8;
+    // The topmost row whose horizon_window rows below hold at least horizon_need ground pixels.
     std::vector<int> raw(W, -1);
     for (int x = 0; x < W; ++x) {
       int count = 0;
       for (int y = H - 1; y >= 0; --y) {
         count += on_ground.at<std::uint8_t>(y, x);
-        if (y + kWindow < H) count -= on_ground.at<std::uint8_t>(y + kWindow, x);
-        if (count >= kNeed) raw[x] = y;
+        if (y + g.horizon_window < H) count -= on_ground.at<std::uint8_t>(y + g.horizon_window, x);
+        if (count >= g.horizon_need) raw[x] = y;
       }
     }
     // A median across neighbouring columns removes single-column spikes (a tree trunk's edge).
-    constexpr int kHalf = 7;
+    const int half = g.horizon_median_half;
     for (int x = 0; x < W; ++x) {
       std::vector<int> window;
-      for (int k = std::max(0, x - kHalf); k <= std::min(W - 1, x + kHalf); ++k)
+      for (int k = std::max(0, x - half); k <= std::min(W - 1, x + half); ++k)
         if (raw[k] >= 0) window.push_back(raw[k]);
       if (window.size() * 2 <=
-          static_cast<std::size_t>(std::min(W - 1, x + kHalf) - std::max(0, x - kHalf) + 1))
+          static_cast<std::size_t>(std::min(W - 1, x + half) - std::max(0, x - half) + 1))
         continue;
       std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
-      res.horizon[x] = window[window.size() / 2];
+      res->horizon[x] = window[window.size() / 2];
     }
   }
-  res.horizon_row = res.horizon[W / 2] >= 0 ? res.horizon[W / 2] : kNaN;
+  res->horizon_row = res->horizon[W / 2] >= 0 ? res->horizon[W / 2] : kNaN;
+}
 
-  // --- Rocks: local ground signature, then region growing from seeds standing above it ---------
-  // Ground signature: the median height above the plane on a 1 m grid of the level frame, which
-  // follows gentle undulation (a single plane would call the crest of a hill a rock).
-  const int gx_n = static_cast<int>(std::ceil((options.max_range + 1) / kGroundCell));
-  const int gy_n = 2 * gx_n;
-  std::vector<std::vector<float>> cell_heights(static_cast<std::size_t>(gx_n) * gy_n);
-  auto cell_of = [&](float px, float py, int* ix, int* iy) {
-    *ix = static_cast<int>(std::floor(px / kGroundCell));
-    *iy = static_cast<int>(std::floor(py / kGroundCell)) + gx_n;
-    return *ix >= 0 && *ix < gx_n && *iy >= 0 && *iy < gy_n;
-  };
-  cv::Mat height_above(H, W, CV_32F, cv::Scalar(kNaN));
-  if (view_plane.ok) {
+// --- Rocks: the local ground ---------------------------------------------------------------------
+// Heights above the view plane below the horizon, and their median per cell of the local-ground
+// grid (see detail::LocalGround).
+void TerrainAssessor::Impl::FitLocalGround(const TerrainAssessment& res,
+                                           detail::Intermediates* d) const {
+  const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
+  const int W = d->W, H = d->H, step = options.ground.point_step;
+  detail::LocalGround& grid = d->local_ground;
+  grid.cell = rs.ground_cell;
+  grid.gx_n = static_cast<int>(std::ceil((options.max_range + rs.ground_margin) / grid.cell));
+  grid.gy_n = 2 * grid.gx_n;
+  std::vector<std::vector<float>> cell_heights(static_cast<std::size_t>(grid.gx_n) * grid.gy_n);
+  const float reach = static_cast<float>(options.max_range) + static_cast<float>(rs.ground_margin);
+  d->height_above = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
+  if (d->view_plane.ok) {
     for (int y = 0; y < H; ++y) {
-      const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
-      float* h = height_above.ptr<float>(y);
+      const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      float* h = d->height_above.ptr<float>(y);
       for (int x = 0; x < W; ++x) {
         if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
-        const float r = range_of(p[x]);
-        if (r > max_r + 1) continue;
-        h[x] =
-            static_cast<float>(view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2])));
+        const float r = RangeOf(p[x]);
+        if (r > reach) continue;
+        h[x] = static_cast<float>(
+            d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2])));
         int ix, iy;
-        if (y % kPointStep == 0 && x % kPointStep == 0 && cell_of(p[x][0], p[x][1], &ix, &iy))
-          cell_heights[static_cast<std::size_t>(ix) * gy_n + iy].push_back(h[x]);
+        if (y % step == 0 && x % step == 0 && grid.CellOf(p[x][0], p[x][1], &ix, &iy))
+          cell_heights[static_cast<std::size_t>(ix) * grid.gy_n + iy].push_back(h[x]);
       }
     }
   }
-  std::vector<float> cell_ground(cell_heights.size(), 0.0f);
-  std::vector<std::uint8_t> cell_known(cell_heights.size(), 0);
+  grid.ground.assign(cell_heights.size(), 0.0f);
+  grid.known.assign(cell_heights.size(), 0);
   for (std::size_t i = 0; i < cell_heights.size(); ++i) {
     std::vector<float>& v = cell_heights[i];
-    if (v.size() < 8) continue;
+    if (v.size() < static_cast<std::size_t>(rs.ground_cell_points)) continue;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    cell_ground[i] = v[v.size() / 2];
-    cell_known[i] = 1;
+    grid.ground[i] = v[v.size() / 2];
+    grid.known[i] = 1;
   }
-  // Bilinear interpolation between cell centres; unknown cells fall back to the plane (0).
-  auto local_ground = [&](float px, float py) {
-    const float gx = px / static_cast<float>(kGroundCell) - 0.5f;
-    const float gy = py / static_cast<float>(kGroundCell) + gx_n - 0.5f;
-    const int x0 = static_cast<int>(std::floor(gx)), y0 = static_cast<int>(std::floor(gy));
-    const float fxw = gx - x0, fyw = gy - y0;
-    float sum = 0, weight = 0;
-    for (int dx = 0; dx < 2; ++dx)
-      for (int dy = 0; dy < 2; ++dy) {
-        const int ix = x0 + dx, iy = y0 + dy;
-        if (ix < 0 || ix >= gx_n || iy < 0 || iy >= gy_n) continue;
-        const std::size_t i = static_cast<std::size_t>(ix) * gy_n + iy;
-        if (!cell_known[i]) continue;
-        const float w = (dx ? fxw : 1 - fxw) * (dy ? fyw : 1 - fyw);
-        sum += w * cell_ground[i];
-        weight += w;
-      }
-    return weight > 1e-3f ? sum / weight : 0.0f;
-  };
-  const float seed_height = static_cast<float>(options.min_rock_height);
-  // The blind band on the left: where the ground's match would lie left of the right image
-  // (x < d), the matcher only saw the replicated padding and its depth is a guess. Pixels there
-  // may join a rock but never start one. The band's width per row is the ground plane's disparity
-  // at the row's left end (rocks stand on the ground, so they are at least that near) plus the
-  // matching block.
-  std::vector<int> blind(H, 0);
-  if (view_plane.ok) {
-    const Eigen::Vector3f n = view_plane.normal.cast<float>();
-    const float offset = static_cast<float>(view_plane.offset);
-    for (int y = 0; y < H; ++y) {
-      const Eigen::Vector3f ray =
-          level_from_camera * Eigen::Vector3f((0 - cx) / fx, (y - cy) / fy, 1);
-      const float along = n.dot(ray);
-      if (along >= 0) continue;  // the row's left end looks above the ground's horizon
-      const float z = offset / along;
-      if (z > 0) blind[y] = static_cast<int>(std::ceil(fb / z)) + options.disparity.block_size;
-    }
+}
+
+// --- Rocks: the blind band on the left
+// ------------------------------------------------------------ Where the ground's match would lie
+// left of the right image (x < d), the matcher only saw the replicated padding and its depth is a
+// guess. Pixels there may join a rock but never start one. The band's width per row is the ground
+// plane's disparity at the row's left end (rocks stand on the ground, so they are at least that
+// near) plus the matching block.
+void TerrainAssessor::Impl::FindBlindBand(detail::Intermediates* d) const {
+  const int H = d->H;
+  d->blind.assign(H, 0);
+  if (!d->view_plane.ok) return;
+  const Eigen::Vector3f n = d->view_plane.normal.cast<float>();
+  const float offset = static_cast<float>(d->view_plane.offset);
+  for (int y = 0; y < H; ++y) {
+    const Eigen::Vector3f ray =
+        d->level_from_camera * Eigen::Vector3f((0 - d->cx) / d->fx, (y - d->cy) / d->fy, 1);
+    const float along = n.dot(ray);
+    if (along >= 0) continue;  // the row's left end looks above the ground's horizon
+    const float z = offset / along;
+    if (z > 0) d->blind[y] = static_cast<int>(std::ceil(d->fb / z)) + options.disparity.block_size;
   }
-  // The ground's appearance signature (Howard et al. 2001, Section 2.1): the robust spread of
-  // chromaticity and intensity over pixels that the depth puts on the local ground, away from the
-  // blind band. A pixel more than kUnlikeGround robust deviations from it does not look like
-  // ground. Where the depth cannot be trusted (in and next to the blind band, where wrong
-  // disparities smear out of it) appearance decides: ground-looking pixels are not rock, and a
-  // rock cut by the image border grows into the band over pixels that do not look like ground.
-  cv::Mat unlike_ground(H, W, CV_8U, cv::Scalar(0));
-  if (view_plane.ok) {
+}
+
+// --- Rocks: the ground's appearance signature
+// ----------------------------------------------------- Howard et al. 2001, Section 2.1: the robust
+// spread of chromaticity and intensity over pixels that the depth puts on the local ground, away
+// from the blind band. A pixel more than rocks.unlike_ground robust deviations from it does not
+// look like ground. Where the depth cannot be trusted (in and next to the blind band, where wrong
+// disparities smear out of it) appearance decides: ground-looking pixels are not rock, and a rock
+// cut by the image border grows into the band over pixels that do not look like ground.
+void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const {
+  const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
+  const int W = d->W, H = d->H, step = options.ground.point_step;
+  d->unlike_ground = cv::Mat(H, W, CV_8U, cv::Scalar(0));
+  if (d->view_plane.ok) {
     // Lighting differs over the view (shadowed and lit ground), so the signature is local: tiles
-    // of kTile × kTile pixels; a tile without enough trusted ground (the band, rocks) borrows the
-    // nearest one of its row of tiles (the ground right of the band, at the same range). A light
-    // blur first, so that gravel texture is not taken for rock.
-    constexpr int kTile = 32;
+    // of rocks.tile × rocks.tile pixels; a tile without enough trusted ground (the band, rocks)
+    // borrows the nearest one of its row of tiles (the ground right of the band, at the same
+    // range). A light blur first, so that gravel texture is not taken for rock.
+    const int tile = rs.tile;
     cv::Mat smooth;
-    if (left_rgb.empty())
-      cv::blur(left_gray, smooth, cv::Size(5, 5));
+    if (d->left_rgb.empty())
+      cv::blur(d->left_gray, smooth, cv::Size(rs.blur, rs.blur));
     else
-      cv::blur(left_rgb, smooth, cv::Size(5, 5));
+      cv::blur(d->left_rgb, smooth, cv::Size(rs.blur, rs.blur));
     auto features = [&](int x, int y, float f[3]) {
       if (smooth.channels() == 1) {
         f[0] = f[1] = 0;
@@ -799,30 +855,31 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       f[1] = c[1] / sum;
       f[2] = sum / 3.0f;
     };
-    const int tx_n = (W + kTile - 1) / kTile, ty_n = (H + kTile - 1) / kTile;
+    const int tx_n = (W + tile - 1) / tile, ty_n = (H + tile - 1) / tile;
     std::vector<std::array<std::vector<float>, 3>> samples(static_cast<std::size_t>(tx_n) * ty_n);
-    for (int y = 0; y < H; y += kPointStep) {
-      const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
-      const float* h = height_above.ptr<float>(y);
-      for (int x = std::max(0, 2 * blind[y]); x < W; x += kPointStep) {
+    for (int y = 0; y < H; y += step) {
+      const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      const float* h = d->height_above.ptr<float>(y);
+      for (int x = std::max(0, rs.band_widths * d->blind[y]); x < W; x += step) {
         if (!std::isfinite(h[x])) continue;
-        if (std::abs(h[x] - local_ground(p[x][0], p[x][1])) > 0.02f) continue;
+        if (std::abs(h[x] - d->local_ground.At(p[x][0], p[x][1])) > rs.sample_tolerance) continue;
         float f[3];
         features(x, y, f);
-        auto& t = samples[static_cast<std::size_t>(y / kTile) * tx_n + x / kTile];
+        auto& t = samples[static_cast<std::size_t>(y / tile) * tx_n + x / tile];
         for (int k = 0; k < 3; ++k) t[k].push_back(f[k]);
       }
     }
     // Floors on the spread: a perfectly uniform ground must not make every pixel "unlike".
-    constexpr float kMinSpread[3] = {0.004f, 0.004f, 3.0f};
-    constexpr std::size_t kMinSamples = 40;
+    const float min_spread[3] = {rs.min_chroma_spread, rs.min_chroma_spread,
+                                 rs.min_intensity_spread};
+    const std::size_t min_samples = static_cast<std::size_t>(rs.tile_min_samples);
     struct Signature {
       bool ok = false;
       float centre[3], spread[3];
     };
     std::vector<Signature> tiles(samples.size());
     for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (samples[i][2].size() < kMinSamples) continue;
+      if (samples[i][2].size() < min_samples) continue;
       Signature& sig = tiles[i];
       sig.ok = true;
       for (int k = 0; k < 3; ++k) {
@@ -831,25 +888,25 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
         sig.centre[k] = v[v.size() / 2];
         for (float& e : v) e = std::abs(e - sig.centre[k]);
         std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        sig.spread[k] = std::max(kMinSpread[k], 1.4826f * v[v.size() / 2]);
+        sig.spread[k] = std::max(min_spread[k], 1.4826f * v[v.size() / 2]);
       }
     }
     std::vector<int> use(tiles.size(), -1);
     for (int ty = 0; ty < ty_n; ++ty)
       for (int tx = 0; tx < tx_n; ++tx)
-        for (int step = 0; step < tx_n && use[ty * tx_n + tx] < 0; ++step)
-          for (const int cand : {tx + step, tx - step})
+        for (int s = 0; s < tx_n && use[ty * tx_n + tx] < 0; ++s)
+          for (const int cand : {tx + s, tx - s})
             if (cand >= 0 && cand < tx_n && tiles[ty * tx_n + cand].ok) {
               use[ty * tx_n + tx] = ty * tx_n + cand;
               break;
             }
-    constexpr float kUnlikeGround = 3.0f;
+    const float unlike2 = rs.unlike_ground * rs.unlike_ground;
     for (int y = 0; y < H; ++y) {
-      std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
+      std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
       // Over the whole row: next to the band it bounds the growth, everywhere it proposes
-      // targets for the appearance path below.
+      // targets for the appearance path.
       for (int x = 0; x < W; ++x) {
-        const int t = use[(y / kTile) * tx_n + x / kTile];
+        const int t = use[(y / tile) * tx_n + x / tile];
         if (t < 0) continue;
         const Signature& sig = tiles[t];
         float f[3], d2 = 0;
@@ -858,30 +915,42 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
           const float z = (f[k] - sig.centre[k]) / sig.spread[k];
           d2 += z * z;
         }
-        u[x] = d2 > kUnlikeGround * kUnlikeGround;
+        u[x] = d2 > unlike2;
       }
     }
   }
   // A rock's shading often matches the ground in its middle and differs along its outline and
   // shadow: closing fills such rings.
-  cv::morphologyEx(unlike_ground, unlike_ground, cv::MORPH_CLOSE,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
-  cv::Mat seeds(H, W, CV_8U, cv::Scalar(0)), grow(H, W, CV_8U, cv::Scalar(0));
+  cv::morphologyEx(
+      d->unlike_ground, d->unlike_ground, cv::MORPH_CLOSE,
+      cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(rs.unlike_close, rs.unlike_close)));
+}
+
+// --- Rocks: seeds standing above the local ground, and the pixels a target may grow over --------
+// Turns height_above into the height above the local ground.
+void TerrainAssessor::Impl::MarkSeeds(const TerrainAssessment& res,
+                                      detail::Intermediates* d) const {
+  const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
+  const int W = d->W, H = d->H;
+  const float seed_height = static_cast<float>(options.min_rock_height);
+  const float grow_height = static_cast<float>(rs.grow_factor) * seed_height;
+  d->seeds = cv::Mat(H, W, CV_8U, cv::Scalar(0));
+  d->grow = cv::Mat(H, W, CV_8U, cv::Scalar(0));
   for (int y = 0; y < H; ++y) {
-    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
-    float* h = height_above.ptr<float>(y);
+    const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    float* h = d->height_above.ptr<float>(y);
+    std::uint8_t* g = d->grow.ptr<std::uint8_t>(y);
+    std::uint8_t* sd = d->seeds.ptr<std::uint8_t>(y);
     for (int x = 0; x < W; ++x) {
       if (!std::isfinite(h[x])) continue;
-      h[x] -= local_ground(p[x][0], p[x][1]);
-      if (h[x] > 0.75f * seed_height) grow.at<std::uint8_t>(y, x) = 1;
-      if (h[x] > seed_height && x >= blind[y]) seeds.at<std::uint8_t>(y, x) = 1;
+      h[x] -= d->local_ground.At(p[x][0], p[x][1]);
+      if (h[x] > grow_height) g[x] = 1;
+      if (h[x] > seed_height && x >= d->blind[y]) sd[x] = 1;
     }
     // Near the band the depth is suspect: appearance overrides it.
-    const int horizon_row = res.horizon[std::min(W - 1, blind[y])];
-    std::uint8_t* g = grow.ptr<std::uint8_t>(y);
-    std::uint8_t* sd = seeds.ptr<std::uint8_t>(y);
-    const std::uint8_t* u = unlike_ground.ptr<std::uint8_t>(y);
-    for (int x = 0; x < std::min(W, 2 * blind[y]); ++x) {
+    const int horizon_row = res.horizon[std::min(W - 1, d->blind[y])];
+    const std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
+    for (int x = 0; x < std::min(W, rs.band_widths * d->blind[y]); ++x) {
       if (!u[x]) {
         g[x] = sd[x] = 0;
       } else if (horizon_row >= 0 && y >= horizon_row) {
@@ -889,70 +958,89 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       }
     }
   }
-  // Edges of the left image (Canny) bound the growth: a rock's silhouette against the ground is
-  // an intensity edge, and cutting along it keeps neighbouring rocks apart.
+}
+
+// --- Rocks: the growth cut along edges and depth steps -------------------------------------------
+// Edges of the left image (Canny) bound the growth: a rock's silhouette against the ground is an
+// intensity edge, and cutting along it keeps neighbouring rocks apart.
+void TerrainAssessor::Impl::CutGrowth(detail::Intermediates* d) const {
+  const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
+  const int W = d->W, H = d->H;
   cv::Mat edges;
-  cv::Canny(left_gray, edges, 60, 150);
+  cv::Canny(d->left_gray, edges, rs.canny_low, rs.canny_high);
   cv::dilate(edges, edges, cv::Mat());
-  const cv::Mat silhouettes = edges.clone();
+  d->silhouettes = edges.clone();
   // Next to the band appearance bounds the growth instead (a rock's outline is both an edge and
   // unlike the ground there).
   for (int y = 0; y < H; ++y)
-    std::fill_n(edges.ptr<std::uint8_t>(y), std::min(W, 2 * blind[y]), std::uint8_t{0});
-  cv::Mat grow_cut = grow.clone();
-  grow_cut.setTo(0, edges & (seeds == 0));
+    std::fill_n(edges.ptr<std::uint8_t>(y), std::min(W, rs.band_widths * d->blind[y]),
+                std::uint8_t{0});
+  d->grow_cut = d->grow.clone();
+  d->grow_cut.setTo(0, edges & (d->seeds == 0));
   // Depth steps cut too, seeds included: a rock standing in front of another is connected to it
   // in the image but not in 3-D, and its silhouette is a jump in disparity.
   for (int y = 1; y < H - 1; ++y) {
-    const float* d = disparity.ptr<float>(y);
-    const float* up = disparity.ptr<float>(y - 1);
-    const float* down = disparity.ptr<float>(y + 1);
-    std::uint8_t* g = grow_cut.ptr<std::uint8_t>(y);
+    const float* dp = d->disparity.ptr<float>(y);
+    const float* up = d->disparity.ptr<float>(y - 1);
+    const float* down = d->disparity.ptr<float>(y + 1);
+    std::uint8_t* g = d->grow_cut.ptr<std::uint8_t>(y);
     // In the blind band the disparity is a guess: its steps say nothing.
-    for (int x = std::max(1, 2 * blind[y]); x < W - 1; ++x) {
+    for (int x = std::max(1, rs.band_widths * d->blind[y]); x < W - 1; ++x) {
       if (!g[x]) continue;
-      for (const float n : {d[x - 1], d[x + 1], up[x], down[x]})
-        if (std::abs(n - d[x]) > kDepthStep) {  // NaN neighbours (no match) do not cut
+      for (const float n : {dp[x - 1], dp[x + 1], up[x], down[x]})
+        if (std::abs(n - dp[x]) > rs.depth_step) {  // NaN neighbours (no match) do not cut
           g[x] = 0;
           break;
         }
     }
   }
-  cv::morphologyEx(grow_cut, grow_cut, cv::MORPH_OPEN,
+  cv::morphologyEx(d->grow_cut, d->grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
-  cv::Mat labels, stats, centroids;
+}
+
+// --- Rocks: connected targets, cut at necks (rows of rocks) and tails ----------------------------
+void TerrainAssessor::Impl::LabelTargets(detail::Intermediates* d) const {
+  cv::Mat centroids;
   const int components =
-      cv::connectedComponentsWithStats(grow_cut, labels, stats, centroids, 8, CV_32S);
-  const int n =
-      detail::SplitAtNecks(silhouettes, &labels, &stats, components, options.min_rock_pixels);
-  const std::vector<std::uint8_t> trimmed = detail::TrimThinEnds(&labels, &stats, n);
+      cv::connectedComponentsWithStats(d->grow_cut, d->labels, d->stats, centroids, 8, CV_32S);
+  d->n = detail::SplitAtNecks(d->silhouettes, &d->labels, &d->stats, components,
+                              options.min_rock_pixels);
+  d->trimmed = detail::TrimThinEnds(&d->labels, &d->stats, d->n);
+}
+
+// --- Rocks: the stereo targets accepted as rocks -------------------------------------------------
+// Fills res->rocks, d->rock_xy (each rock's centre on the level ground) and res->rock_labels.
+void TerrainAssessor::Impl::AcceptStereoTargets(detail::Intermediates* d,
+                                                TerrainAssessment* res) const {
+  const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
+  const int W = d->W, H = d->H, n = d->n;
+  const cv::Mat& labels = d->labels;
+  const cv::Mat& stats = d->stats;
   std::vector<int> seed_count(n, 0);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
-    const std::uint8_t* s = seeds.ptr<std::uint8_t>(y);
+    const std::uint8_t* s = d->seeds.ptr<std::uint8_t>(y);
     for (int x = 0; x < W; ++x) {
       if (l[x] > 0 && s[x]) ++seed_count[l[x]];
     }
   }
-  // Within kSmearReach band widths of the left border, SGBM's horizontal paths carry the band's
-  // guessed disparities rightwards over ground whose texture is ambiguous along the rows (far
-  // grass and gravel, foreshortened into horizontal streaks): raised blobs of bare ground at 4.5-7
-  // m with no outline in the image. There a target needs image evidence too, a silhouette: at
-  // least kBandSilhouette of its outline on a Canny edge. On the five development sets' final
-  // masks those blobs had 0-6 %, the rocks found there 21-68 % (a rock's outline against the
+  // Within rocks.smear_reach band widths of the left border, SGBM's horizontal paths carry the
+  // band's guessed disparities rightwards over ground whose texture is ambiguous along the rows
+  // (far grass and gravel, foreshortened into horizontal streaks): raised blobs of bare ground at
+  // 4.5-7 m with no outline in the image. There a target needs image evidence too, a silhouette:
+  // at least rocks.band_silhouette of its outline on a Canny edge. On the five development sets'
+  // final masks those blobs had 0-6 %, the rocks found there 21-68 % (a rock's outline against the
   // ground is an edge wherever it stands).
-  constexpr int kSmearReach = 3;
-  constexpr double kBandSilhouette = 0.15;
   std::vector<int> near_band(n, 0), outline(n, 0), outline_on_edge(n, 0);
   for (int y = 1; y < H - 1; ++y) {
     const int* l = labels.ptr<int>(y);
     const int* up = labels.ptr<int>(y - 1);
     const int* down = labels.ptr<int>(y + 1);
-    const std::uint8_t* e = silhouettes.ptr<std::uint8_t>(y);
+    const std::uint8_t* e = d->silhouettes.ptr<std::uint8_t>(y);
     for (int x = 1; x < W - 1; ++x) {
       const int k = l[x];
       if (k <= 0) continue;
-      if (x < kSmearReach * blind[y]) ++near_band[k];
+      if (x < rs.smear_reach * d->blind[y]) ++near_band[k];
       if (l[x - 1] != k || l[x + 1] != k || up[x] != k || down[x] != k) {
         ++outline[k];
         outline_on_edge[k] += e[x] != 0;
@@ -960,7 +1048,6 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     }
   }
   std::vector<int> rock_of(n, -1);
-  std::vector<Eigen::Vector2d> rock_xy;
   struct Acc {
     std::vector<float> range, height;
     double sx = 0, sy = 0;
@@ -969,12 +1056,12 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   std::vector<Acc> acc(n);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
-    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
-    const float* h = height_above.ptr<float>(y);
+    const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    const float* h = d->height_above.ptr<float>(y);
     for (int x = 0; x < W; ++x) {
       if (l[x] <= 0 || !std::isfinite(h[x])) continue;
       Acc& a = acc[l[x]];
-      a.range.push_back(range_of(p[x]));
+      a.range.push_back(RangeOf(p[x]));
       a.height.push_back(h[x]);
       a.sx += p[x][0];
       a.sy += p[x][1];
@@ -985,12 +1072,15 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     const int pixels = stats.at<int>(k, cv::CC_STAT_AREA);
     // A target needs a seed well above the ground, enough pixels, and a minimum share of seed
     // pixels (a long thin strip of barely raised ground is undulation, not a rock).
-    if (pixels < options.min_rock_pixels || seed_count[k] < std::max(3, pixels / 10)) continue;
-    if (2 * near_band[k] >= pixels && outline_on_edge[k] < kBandSilhouette * outline[k]) continue;
+    if (pixels < options.min_rock_pixels ||
+        seed_count[k] < std::max(rs.min_seed_pixels, static_cast<int>(pixels * rs.min_seed_share)))
+      continue;
+    if (2 * near_band[k] >= pixels && outline_on_edge[k] < rs.band_silhouette * outline[k])
+      continue;
     // A component cut free of its tail was too wide for one rock as grown: it needs the silhouette
     // the appearance path asks of a rock (the raised patches of undulating ground that trimming
     // also shapes into a dome have none).
-    if (trimmed[k] && outline_on_edge[k] < kMinSilhouette * outline[k]) continue;
+    if (d->trimmed[k] && outline_on_edge[k] < rs.min_silhouette * outline[k]) continue;
     Acc& a = acc[k];
     if (a.points < 3) continue;
     std::nth_element(a.range.begin(), a.range.begin() + a.range.size() / 2, a.range.end());
@@ -1004,11 +1094,11 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
     rock.bbox[2] = rock.bbox[0] + stats.at<int>(k, cv::CC_STAT_WIDTH) - 1;
     rock.bbox[3] = rock.bbox[1] + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
     rock.distance = distance;
-    rock.height = a.height[static_cast<std::size_t>(0.9 * (a.height.size() - 1))];
+    rock.height = a.height[static_cast<std::size_t>(rs.height_percentile * (a.height.size() - 1))];
     // The top tenth of a real rock stands clear of the seed threshold; a blob whose top barely
     // reaches it is disparity noise on the ground. The margin is small (10 %) so that rocks only
     // 5-7 cm tall, whose top is a few centimetres above the seeds, still count.
-    if (rock.height < 1.1 * options.min_rock_height) continue;
+    if (rock.height < rs.top_margin * options.min_rock_height) continue;
     // Rocks are about as tall as they are wide in the image (height/diameter ~ 0.6 and their top is
     // in view); a blob under a third as tall as wide is a band of ground where the disparity
     // ripples (often along the foot of a rock), not a target.
@@ -1019,84 +1109,226 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
                      : rock.height >= options.large_rock_height;
     const double centre = 0.5 * (rock.bbox[0] + rock.bbox[2]);
     rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * centre / W)));
-    rock_of[k] = static_cast<int>(res.rocks.size());
-    res.rocks.push_back(rock);
-    rock_xy.emplace_back(a.sx / a.points, a.sy / a.points);
+    rock_of[k] = static_cast<int>(res->rocks.size());
+    res->rocks.push_back(rock);
+    d->rock_xy.emplace_back(a.sx / a.points, a.sy / a.points);
   }
-  res.rock_labels.assign(static_cast<std::size_t>(W) * H, -1);
+  res->rock_labels.assign(static_cast<std::size_t>(W) * H, -1);
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
     for (int x = 0; x < W; ++x)
-      if (l[x] > 0) res.rock_labels[static_cast<std::size_t>(y) * W + x] = rock_of[l[x]];
+      if (l[x] > 0) res->rock_labels[static_cast<std::size_t>(y) * W + x] = rock_of[l[x]];
   }
-  // The seeds find the part of a rock standing clear of the ground; its flanks near the foot
-  // rise less than the threshold. Each target grows into adjacent pixels raised at least 1 cm,
-  // a few pixels per pass, so that its mask covers the whole rock.
-  constexpr int kFlankPasses = 6;
-  constexpr float kFlankHeight = 0.01f;
-  for (int pass = 0; pass < kFlankPasses; ++pass) {
-    std::vector<std::int32_t> next = res.rock_labels;
+}
+
+// --- Rocks: the flanks ---------------------------------------------------------------------------
+// The seeds find the part of a rock standing clear of the ground; its flanks near the foot rise
+// less than the threshold. Each target grows into adjacent pixels raised at least
+// rocks.flank_height, a few pixels per pass, so that its mask covers the whole rock.
+void TerrainAssessor::Impl::GrowFlanks(const detail::Intermediates& d,
+                                       TerrainAssessment* res) const {
+  const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
+  const int W = d.W, H = d.H;
+  for (int pass = 0; pass < rs.flank_passes; ++pass) {
+    std::vector<std::int32_t> next = res->rock_labels;
     for (int y = 1; y < H - 1; ++y) {
-      const float* h = height_above.ptr<float>(y);
+      const float* h = d.height_above.ptr<float>(y);
       for (int x = 1; x < W - 1; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * W + x;
-        if (res.rock_labels[i] >= 0 || !(h[x] > kFlankHeight)) continue;
+        if (res->rock_labels[i] >= 0 || !(h[x] > rs.flank_height)) continue;
         // Only over continuous depth: a flank does not climb onto a rock behind (a depth step).
-        const float di = disparity.at<float>(y, x);
+        const float di = d.disparity.at<float>(y, x);
         for (const std::size_t j : {i - 1, i + 1, i - W, i + W})
-          if (res.rock_labels[j] >= 0 &&
-              !(std::abs(disparity.at<float>(static_cast<int>(j / W), static_cast<int>(j % W)) -
-                         di) > kDepthStep)) {
-            next[i] = res.rock_labels[j];
+          if (res->rock_labels[j] >= 0 &&
+              !(std::abs(d.disparity.at<float>(static_cast<int>(j / W), static_cast<int>(j % W)) -
+                         di) > rs.depth_step)) {
+            next[i] = res->rock_labels[j];
             break;
           }
       }
     }
-    res.rock_labels.swap(next);
+    res->rock_labels.swap(next);
   }
-  FindRocksByAppearance(unlike_ground, silhouettes, height_above, blind, level_from_camera,
-                        view_plane, &res, &rock_xy);
-  std::vector<int> grown(res.rocks.size(), 0);
-  for (std::int32_t k : res.rock_labels)
+}
+
+// --- Rocks: the appearance path -----------------------------------------------------------------
+// Howard et al. 2001, Section 2.1: targets are what differs from the ground signature, bounded by
+// edges. Stereo height finds rocks near the rig; beyond about 3.5 m a 5-15 cm rock is a few pixels
+// tall, the matcher's block smooths it into the ground and its height is within the depth noise,
+// and in the blind band at the left border there is no depth at all. Both rocks still differ from
+// the ground in the left image: regions unlike the local ground signature become targets when
+// their outline is an intensity edge (a rock's silhouette; ground-cover patches and shadows fade
+// or cut across edges), they are compact, and, where there is depth, they stand at least a little
+// above the local ground (confirmation only). Their range comes from the ground plane at their
+// foot, so their metric size does not depend on their own disparity.
+void TerrainAssessor::Impl::FindRocksByAppearance(detail::Intermediates* d,
+                                                  TerrainAssessment* res) const {
+  const detail::GroundPlane& plane = d->view_plane;
+  if (!plane.ok) return;
+  const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
+  // Only targets beyond rocks.appearance_reach: nearer, close-up grass and gravel texture is too
+  // varied (its patches look unlike the ground and have outlines). Between that and 3.5 m stereo
+  // height resolves rocks 5 cm tall only partly: their top is within a centimetre of the seed
+  // height, so the stereo path misses the lower ones, while their outline is clean and their depth
+  // confirms them (of the nine 5-9 cm rocks missed at 2.3-3.6 m on the six rock sets, three are
+  // found this way and one false alarm is added; the path had started at 3.5 m outside the blind
+  // band).
+  const double row_reach = rs.row_reach * options.max_range;  // a far rock's top, above its foot
+  const int W = res->width, H = res->height;
+  const cv::Mat& silhouettes = d->silhouettes;
+  const Eigen::Matrix3f& level_from_camera = d->level_from_camera;
+  const Eigen::Vector3f normal = plane.normal.cast<float>();
+  const float offset = static_cast<float>(plane.offset);
+  auto foot_of = [&](float x, float y, Eigen::Vector3f* foot) {
+    const Eigen::Vector3f ray = level_from_camera * Eigen::Vector3f((x - camera.cx) / camera.fx,
+                                                                    (y - camera.cy) / camera.fy, 1);
+    const float along = normal.dot(ray);
+    if (along >= 0) return false;  // above the ground's horizon
+    const float t = offset / along;
+    if (!(t > 0)) return false;
+    *foot = t * ray;
+    return true;
+  };
+  cv::Mat candidate(H, W, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < H; ++y) {
+    Eigen::Vector3f f;
+    if (!foot_of(0.5f * W, y, &f) || std::hypot(f.x(), f.y()) > row_reach) continue;
+    const std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
+    std::uint8_t* c = candidate.ptr<std::uint8_t>(y);
+    for (int x = 0; x < W; ++x)
+      c[x] = u[x] && res->horizon[x] >= 0 && y >= res->horizon[x] + rs.below_horizon;
+  }
+  cv::morphologyEx(candidate, candidate, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  cv::Mat labels, stats, centroids;
+  const int components =
+      cv::connectedComponentsWithStats(candidate, labels, stats, centroids, 8, CV_32S);
+  const int n =
+      detail::SplitAtNecks(silhouettes, &labels, &stats, components, options.min_rock_pixels);
+  struct Acc {
+    int pixels = 0, on_rock = 0, in_band = 0, outline = 0, outline_on_edge = 0;
+    std::vector<float> height;
+  };
+  std::vector<Acc> acc(n);
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const float* h = d->height_above.ptr<float>(y);
+    for (int x = 0; x < W; ++x) {
+      if (l[x] <= 0) continue;
+      Acc& a = acc[l[x]];
+      ++a.pixels;
+      if (res->rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) ++a.on_rock;
+      if (x < rs.band_widths * d->blind[y]) ++a.in_band;
+      if (std::isfinite(h[x])) a.height.push_back(h[x]);
+      if (x == 0 || x == W - 1 || y == 0 || y == H - 1 || l[x - 1] != l[x] || l[x + 1] != l[x] ||
+          labels.at<int>(y - 1, x) != l[x] || labels.at<int>(y + 1, x) != l[x]) {
+        ++a.outline;
+        if (silhouettes.at<std::uint8_t>(y, x)) ++a.outline_on_edge;
+      }
+    }
+  }
+  std::vector<int> rock_of(n, -1);
+  for (int k = 1; k < n; ++k) {
+    Acc& a = acc[k];
+    const int left = stats.at<int>(k, cv::CC_STAT_LEFT), top = stats.at<int>(k, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    if (a.pixels < options.min_rock_pixels || a.on_rock > rs.max_overlap * a.pixels) continue;
+    // As for stereo targets: a blob under a third as tall as wide is a band of ground.
+    if (3 * h < w || a.pixels < rs.min_fill * w * h) continue;
+    if (a.outline_on_edge < rs.min_silhouette * a.outline) continue;
+    Eigen::Vector3f foot;
+    if (!foot_of(left + 0.5f * w, static_cast<float>(top + h - 1), &foot)) continue;
+    const double range = std::hypot(foot.x(), foot.y());
+    if (range < options.min_range || range > options.max_range) continue;
+    const bool in_band = 2 * a.in_band >= a.pixels;
+    if (range < rs.appearance_reach) continue;
+    const double width = w * range / camera.fx;
+    if (width > rs.max_width) continue;
+    double stereo_height = kNaN;
+    if (!in_band) {
+      if (a.height.empty()) continue;
+      const std::size_t at = static_cast<std::size_t>(rs.height_percentile * (a.height.size() - 1));
+      std::nth_element(a.height.begin(), a.height.begin() + at, a.height.end());
+      stereo_height = a.height[at];
+      if (!(stereo_height >= rs.confirm_height)) continue;
+    }
+    DetectedRock rock;
+    rock.pixels = a.pixels;
+    rock.bbox[0] = left;
+    rock.bbox[1] = top;
+    rock.bbox[2] = left + w - 1;
+    rock.bbox[3] = top + h - 1;
+    rock.distance = range;
+    // Metric height for small vs large: the depth's (the 90th percentile above the local ground,
+    // smoothed low at range, so such a rock is seldom called large); in the blind band, where
+    // there is none, the silhouette's rows at the foot's range, which overstates it a little (the
+    // rock's top and shadow are in the silhouette). With the silhouette's height everywhere, far
+    // targets turned large and the nominal PI on labeled_sets/sim_stereo rose from 75 to 82 (raw
+    // labels), on a plateau the tuner did not leave.
+    rock.height = in_band ? h * range / camera.fy : stereo_height;
+    rock.width = width;
+    rock.sector = static_cast<Sector>(std::min(2, static_cast<int>(3 * (left + 0.5 * w) / W)));
+    rock_of[k] = static_cast<int>(res->rocks.size());
+    res->rocks.push_back(rock);
+    d->rock_xy.emplace_back(foot.x(), foot.y());
+  }
+  for (int y = 0; y < H; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < W; ++x) {
+      std::int32_t& r = res->rock_labels[static_cast<std::size_t>(y) * W + x];
+      if (l[x] > 0 && rock_of[l[x]] >= 0 && r < 0) r = rock_of[l[x]];
+    }
+  }
+}
+
+// --- Rocks: each rock's final mask, box and size class -------------------------------------------
+void TerrainAssessor::Impl::FinishRocks(TerrainAssessment* res) const {
+  const int W = res->width, H = res->height;
+  std::vector<int> grown(res->rocks.size(), 0);
+  for (std::int32_t k : res->rock_labels)
     if (k >= 0) ++grown[k];
-  for (std::size_t k = 0; k < res.rocks.size(); ++k) res.rocks[k].pixels = grown[k];
+  for (std::size_t k = 0; k < res->rocks.size(); ++k) res->rocks[k].pixels = grown[k];
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      const std::int32_t k = res.rock_labels[static_cast<std::size_t>(y) * W + x];
+      const std::int32_t k = res->rock_labels[static_cast<std::size_t>(y) * W + x];
       if (k < 0) continue;
-      int* b = res.rocks[k].bbox;
+      int* b = res->rocks[k].bbox;
       b[0] = std::min(b[0], x);
       b[1] = std::min(b[1], y);
       b[2] = std::max(b[2], x);
       b[3] = std::max(b[3], y);
     }
-  for (DetectedRock& rock : res.rocks)
+  for (DetectedRock& rock : res->rocks)
     rock.large = options.size_rule == RockSizeRule::kPixelCount
                      ? rock.pixels >= options.large_rock_pixels
                      : rock.height >= options.large_rock_height;
-  const auto t3 = std::chrono::steady_clock::now();
-  res.ms_rocks = Ms(t2, t3);
+}
 
-  // --- Per-sector planes, ground area and the fuzzy verdicts ----------------------------------
-  // Ground points: within range, below the horizon, not on a rock.
-  std::array<std::vector<Eigen::Vector3f>, kSectorCount> sector_points;
-  const int area_n = static_cast<int>(std::ceil(options.max_range / kAreaCell));
+// --- Per-sector ground points and area ----------------------------------------------------------
+// Ground points: within range, below the horizon, not on a rock.
+void TerrainAssessor::Impl::GatherSectorGround(const TerrainAssessment& res,
+                                               detail::Intermediates* d) const {
+  const TerrainAssessmentOptions::GroundSettings& g = options.ground;
+  const int W = d->W, H = d->H, step = g.point_step;
+  const float min_r = static_cast<float>(options.min_range),
+              max_r = static_cast<float>(options.max_range);
+  const double cell = g.area_cell;
+  const int area_n = static_cast<int>(std::ceil(options.max_range / cell));
   std::array<std::vector<std::uint8_t>, kSectorCount + 1> area_cells;
   for (auto& c : area_cells) c.assign(static_cast<std::size_t>(area_n) * 2 * area_n, 0);
-  std::array<int, kSectorCount + 1> ground_points{0, 0, 0, 0};
-  for (int y = 0; y < H; y += kPointStep) {
-    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
-    for (int x = 0; x < W; x += kPointStep) {
+  for (int y = 0; y < H; y += step) {
+    const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; x += step) {
       if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
       if (res.rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) continue;
-      const float r = range_of(p[x]);
+      const float r = RangeOf(p[x]);
       if (r < min_r || r > max_r) continue;
       const int s = std::min(2, 3 * x / W);
-      sector_points[s].emplace_back(p[x][0], p[x][1], p[x][2]);
-      ++ground_points[s];
-      ++ground_points[kSectorCount];
-      const int ix = static_cast<int>(p[x][0] / kAreaCell);
-      const int iy = static_cast<int>(std::floor(p[x][1] / kAreaCell)) + area_n;
+      d->sector_points[s].emplace_back(p[x][0], p[x][1], p[x][2]);
+      ++d->ground_points[s];
+      ++d->ground_points[kSectorCount];
+      const int ix = static_cast<int>(p[x][0] / cell);
+      const int iy = static_cast<int>(std::floor(p[x][1] / cell)) + area_n;
       if (ix >= 0 && ix < area_n && iy >= 0 && iy < 2 * area_n) {
         const std::size_t i = static_cast<std::size_t>(ix) * 2 * area_n + iy;
         area_cells[s][i] = 1;
@@ -1104,95 +1336,98 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
       }
     }
   }
-  auto area_of = [&](int k) {
-    return kAreaCell * kAreaCell *
-           std::count(area_cells[k].begin(), area_cells[k].end(), std::uint8_t{1});
-  };
-  std::array<detail::GroundPlane, kSectorCount> sector_planes;
-  for (int s = 0; s < kSectorCount; ++s)
-    sector_planes[s] = detail::FitGroundPlane(sector_points[s], kVoxel, kInlierDistance);
-  const auto t4 = std::chrono::steady_clock::now();
-  res.ms_plane += Ms(t3, t4);
+  for (int k = 0; k <= kSectorCount; ++k)
+    d->ground_area[k] =
+        cell * cell * std::count(area_cells[k].begin(), area_cells[k].end(), std::uint8_t{1});
+}
 
+// --- Per-sector ground planes (PCL) -------------------------------------------------------------
+void TerrainAssessor::Impl::FitSectorPlanes(detail::Intermediates* d) const {
+  for (int s = 0; s < kSectorCount; ++s) d->sector_planes[s] = FitPlane(d->sector_points[s]);
+}
+
+// --- The fuzzy verdicts of the view and its sectors ----------------------------------------------
+void TerrainAssessor::Impl::JudgeViews(const detail::Intermediates& d, TerrainAssessment* res) {
   std::vector<const DetectedRock*> all_rocks;
-  for (const DetectedRock& r : res.rocks) all_rocks.push_back(&r);
-  if (ground_points[kSectorCount] < options.min_ground_points) {
-    res.view = UnknownVerdict(ground_points[kSectorCount]);
+  for (const DetectedRock& r : res->rocks) all_rocks.push_back(&r);
+  if (d.ground_points[kSectorCount] < options.min_ground_points) {
+    res->view = UnknownVerdict(d.ground_points[kSectorCount]);
   } else {
-    res.view =
-        Judge(view_plane, ground_points[kSectorCount], area_of(kSectorCount), all_rocks, rock_xy);
+    res->view = Judge(d.view_plane, d.ground_points[kSectorCount], d.ground_area[kSectorCount],
+                      all_rocks, d.rock_xy);
   }
   for (int s = 0; s < kSectorCount; ++s) {
     std::vector<const DetectedRock*> in_sector;
     std::vector<Eigen::Vector2d> xy;
-    for (std::size_t i = 0; i < res.rocks.size(); ++i)
-      if (static_cast<int>(res.rocks[i].sector) == s) {
-        in_sector.push_back(&res.rocks[i]);
-        xy.push_back(rock_xy[i]);
+    for (std::size_t i = 0; i < res->rocks.size(); ++i)
+      if (static_cast<int>(res->rocks[i].sector) == s) {
+        in_sector.push_back(&res->rocks[i]);
+        xy.push_back(d.rock_xy[i]);
       }
-    res.sectors[s] = Judge(sector_planes[s], ground_points[s], area_of(s), in_sector, xy);
+    res->sectors[s] =
+        Judge(d.sector_planes[s], d.ground_points[s], d.ground_area[s], in_sector, xy);
   }
-  const auto t5 = std::chrono::steady_clock::now();
-  res.ms_fuzzy = Ms(t4, t5);
+}
 
-  // --- Debug pictures (the paper's Fig. 1) -----------------------------------------------------
-  if (debug) {
-    cv::Mat overlay;
-    if (remap || left.channels == 1) {
-      cv::cvtColor(left_gray, overlay, cv::COLOR_GRAY2RGB);
-      if (!remap && left.channels == 3) overlay = ViewOf(left).clone();
-    } else {
-      overlay = ViewOf(left).clone();
-    }
-    if (remap && left.channels == 3) {
-      cv::remap(ViewOf(left), overlay, map_left[0], map_left[1], cv::INTER_LINEAR);
-    }
-    const cv::Scalar small_colour(40, 220, 40), large_colour(230, 40, 40);  // RGB
-    cv::Mat tint = overlay.clone();
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const int k = res.rock_labels[static_cast<std::size_t>(y) * W + x];
-        if (k < 0) continue;
-        const cv::Scalar& c = res.rocks[k].large ? large_colour : small_colour;
-        tint.at<cv::Vec3b>(y, x) =
-            cv::Vec3b(static_cast<std::uint8_t>(c[0]), static_cast<std::uint8_t>(c[1]),
-                      static_cast<std::uint8_t>(c[2]));
-      }
-    cv::addWeighted(overlay, 0.45, tint, 0.55, 0, overlay);
-    for (const DetectedRock& r : res.rocks)
-      cv::rectangle(overlay, cv::Point(r.bbox[0], r.bbox[1]), cv::Point(r.bbox[2], r.bbox[3]),
-                    r.large ? large_colour : small_colour, 1);
-    std::vector<cv::Point> line;
-    for (int x = 0; x < W; ++x) {
-      if (res.horizon[x] >= 0) {
-        line.emplace_back(x, res.horizon[x]);
-      } else if (!line.empty()) {
-        cv::polylines(overlay, line, false, cv::Scalar(255, 230, 0), 2);
-        line.clear();
-      }
-    }
-    if (!line.empty()) cv::polylines(overlay, line, false, cv::Scalar(255, 230, 0), 2);
-    for (int s = 1; s < kSectorCount; ++s)
-      cv::line(overlay, cv::Point(s * W / 3, 0), cv::Point(s * W / 3, H - 1),
-               cv::Scalar(255, 255, 255), 1);
-    debug->overlay = ImageFrom(overlay);
-    cv::Mat scaled(H, W, CV_8U, cv::Scalar(0)), colour;
-    const float scale = 255.0f / static_cast<float>(options.disparity.num_disparities);
-    cv::Mat invalid(H, W, CV_8U, cv::Scalar(0));
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const float d = disparity.at<float>(y, x);
-        if (std::isfinite(d))
-          scaled.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(d * scale);
-        else
-          invalid.at<std::uint8_t>(y, x) = 1;
-      }
-    cv::applyColorMap(scaled, colour, cv::COLORMAP_JET);
-    cv::cvtColor(colour, colour, cv::COLOR_BGR2RGB);
-    colour.setTo(cv::Scalar(0, 0, 0), invalid);
-    debug->disparity = ImageFrom(colour);
+// --- Debug pictures (the paper's Fig. 1) ---------------------------------------------------------
+void TerrainAssessor::Impl::DrawDebugImages(const Image8& left, const detail::Intermediates& d,
+                                            const TerrainAssessment& res,
+                                            TerrainDebugImages* debug) const {
+  const int W = d.W, H = d.H;
+  cv::Mat overlay;
+  if (remap || left.channels == 1) {
+    cv::cvtColor(d.left_gray, overlay, cv::COLOR_GRAY2RGB);
+    if (!remap && left.channels == 3) overlay = ViewOf(left).clone();
+  } else {
+    overlay = ViewOf(left).clone();
   }
-  return true;
+  if (remap && left.channels == 3) {
+    cv::remap(ViewOf(left), overlay, map_left[0], map_left[1], cv::INTER_LINEAR);
+  }
+  const cv::Scalar small_colour(40, 220, 40), large_colour(230, 40, 40);  // RGB
+  cv::Mat tint = overlay.clone();
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int k = res.rock_labels[static_cast<std::size_t>(y) * W + x];
+      if (k < 0) continue;
+      const cv::Scalar& c = res.rocks[k].large ? large_colour : small_colour;
+      tint.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<std::uint8_t>(c[0]), static_cast<std::uint8_t>(c[1]),
+                    static_cast<std::uint8_t>(c[2]));
+    }
+  cv::addWeighted(overlay, 0.45, tint, 0.55, 0, overlay);
+  for (const DetectedRock& r : res.rocks)
+    cv::rectangle(overlay, cv::Point(r.bbox[0], r.bbox[1]), cv::Point(r.bbox[2], r.bbox[3]),
+                  r.large ? large_colour : small_colour, 1);
+  std::vector<cv::Point> line;
+  for (int x = 0; x < W; ++x) {
+    if (res.horizon[x] >= 0) {
+      line.emplace_back(x, res.horizon[x]);
+    } else if (!line.empty()) {
+      cv::polylines(overlay, line, false, cv::Scalar(255, 230, 0), 2);
+      line.clear();
+    }
+  }
+  if (!line.empty()) cv::polylines(overlay, line, false, cv::Scalar(255, 230, 0), 2);
+  for (int s = 1; s < kSectorCount; ++s)
+    cv::line(overlay, cv::Point(s * W / 3, 0), cv::Point(s * W / 3, H - 1),
+             cv::Scalar(255, 255, 255), 1);
+  debug->overlay = ImageFrom(overlay);
+  cv::Mat scaled(H, W, CV_8U, cv::Scalar(0)), colour;
+  const float scale = 255.0f / static_cast<float>(options.disparity.num_disparities);
+  cv::Mat invalid(H, W, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float v = d.disparity.at<float>(y, x);
+      if (std::isfinite(v))
+        scaled.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(v * scale);
+      else
+        invalid.at<std::uint8_t>(y, x) = 1;
+    }
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_JET);
+  cv::cvtColor(colour, colour, cv::COLOR_BGR2RGB);
+  colour.setTo(cv::Scalar(0, 0, 0), invalid);
+  debug->disparity = ImageFrom(colour);
 }
 
 bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,

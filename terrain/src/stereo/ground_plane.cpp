@@ -21,7 +21,7 @@ double GroundPlane::SlopeDeg() const {
 }
 
 GroundPlane FitGroundPlane(const std::vector<Eigen::Vector3f>& points, double voxel_size,
-                           double inlier_distance) {
+                           double inlier_distance, int max_iterations, double max_tilt_deg) {
   GroundPlane plane;
   if (points.size() < 3) return plane;
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
@@ -38,12 +38,12 @@ GroundPlane FitGroundPlane(const std::vector<Eigen::Vector3f>& points, double vo
 
   pcl::SACSegmentation<pcl::PointXYZ> sac;
   sac.setOptimizeCoefficients(true);
-  // A plane within 40° of level: walls, tree trunks and rock faces are not ground.
+  // A plane within max_tilt_deg of level: walls, tree trunks and rock faces are not ground.
   sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
   sac.setAxis(Eigen::Vector3f(0, 0, 1));
-  sac.setEpsAngle(40.0 * std::numbers::pi / 180.0);
+  sac.setEpsAngle(max_tilt_deg * std::numbers::pi / 180.0);
   sac.setMethodType(pcl::SAC_RANSAC);
-  sac.setMaxIterations(200);
+  sac.setMaxIterations(max_iterations);
   sac.setDistanceThreshold(inlier_distance);
   sac.setInputCloud(thinned);
   pcl::PointIndices inliers;

@@ -23,9 +23,10 @@ struct GroundPlane {
   double HeightAbove(const Eigen::Vector3d& p) const { return normal.dot(p) - offset; }
 };
 
-// RANSAC plane (PCL SACSegmentation) after a voxel-grid downsample; `points` in the level frame.
+// RANSAC plane (PCL SACSegmentation, `max_iterations`, within `max_tilt_deg` of level) after a
+// voxel-grid downsample; `points` in the level frame.
 GroundPlane FitGroundPlane(const std::vector<Eigen::Vector3f>& points, double voxel_size,
-                           double inlier_distance);
+                           double inlier_distance, int max_iterations, double max_tilt_deg);
 
 // The disparity matcher with its settings applied (built once per assessor).
 cv::Mat ComputeDisparityMat(const cv::Mat& left_gray, const cv::Mat& right_gray,

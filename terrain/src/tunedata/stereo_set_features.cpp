@@ -139,7 +139,39 @@ std::string OptionsText(const TerrainAssessmentOptions& o, double pitch_deg, dou
                 o.min_rock_pixels, o.min_rock_height, o.min_range, o.max_range, o.small_rocks_full,
                 o.large_rocks_full, o.separation_full, o.max_slope_deg, o.min_ground_points,
                 o.min_ground_area_m2, pitch_deg, roll_deg);
-  return std::string(disparity) + rest;
+  const TerrainAssessmentOptions::GroundSettings& g = o.ground;
+  const TerrainAssessmentOptions::RockDetectionSettings& r = o.rocks;
+  char ground[512], rocks[2048];
+  std::snprintf(ground, sizeof ground,
+                " ground.point_step=%d ground.voxel=%.17g ground.inlier_distance=%.17g "
+                "ground.ransac_iterations=%d ground.max_tilt_deg=%.17g ground.area_cell=%.17g "
+                "ground.horizon_band=%.17g ground.horizon_band_per_m=%.17g "
+                "ground.horizon_max_range=%.17g ground.horizon_window=%d ground.horizon_need=%d "
+                "ground.horizon_median_half=%d",
+                g.point_step, g.voxel, g.inlier_distance, g.ransac_iterations, g.max_tilt_deg,
+                g.area_cell, g.horizon_band, g.horizon_band_per_m, g.horizon_max_range,
+                g.horizon_window, g.horizon_need, g.horizon_median_half);
+  std::snprintf(
+      rocks, sizeof rocks,
+      " rocks.ground_cell=%.17g rocks.ground_margin=%.17g rocks.ground_cell_points=%d "
+      "rocks.grow_factor=%.17g rocks.min_seed_pixels=%d rocks.min_seed_share=%.17g "
+      "rocks.height_percentile=%.17g rocks.top_margin=%.17g rocks.depth_step=%.9g "
+      "rocks.canny_low=%.17g rocks.canny_high=%.17g rocks.min_silhouette=%.17g "
+      "rocks.flank_passes=%d rocks.flank_height=%.9g rocks.band_widths=%d rocks.smear_reach=%d "
+      "rocks.band_silhouette=%.17g rocks.tile=%d rocks.blur=%d rocks.sample_tolerance=%.9g "
+      "rocks.tile_min_samples=%d rocks.min_chroma_spread=%.9g rocks.min_intensity_spread=%.9g "
+      "rocks.unlike_ground=%.9g rocks.unlike_close=%d rocks.appearance_reach=%.17g "
+      "rocks.confirm_height=%.17g rocks.min_fill=%.17g rocks.max_width=%.17g "
+      "rocks.max_overlap=%.17g rocks.below_horizon=%d rocks.row_reach=%.17g",
+      r.ground_cell, r.ground_margin, r.ground_cell_points, r.grow_factor, r.min_seed_pixels,
+      r.min_seed_share, r.height_percentile, r.top_margin, static_cast<double>(r.depth_step),
+      r.canny_low, r.canny_high, r.min_silhouette, r.flank_passes,
+      static_cast<double>(r.flank_height), r.band_widths, r.smear_reach, r.band_silhouette, r.tile,
+      r.blur, static_cast<double>(r.sample_tolerance), r.tile_min_samples,
+      static_cast<double>(r.min_chroma_spread), static_cast<double>(r.min_intensity_spread),
+      static_cast<double>(r.unlike_ground), r.unlike_close, r.appearance_reach, r.confirm_height,
+      r.min_fill, r.max_width, r.max_overlap, r.below_horizon, r.row_reach);
+  return std::string(disparity) + rest + ground + rocks;
 }
 
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }

@@ -91,6 +91,64 @@ struct TerrainAssessmentOptions {
   int min_ground_points = 300;
   double min_ground_area_m2 = 0.5;
   bool IsValid(std::string* why) const;
+
+  // --- The stages' settings: the ground (plane fits, horizon, ground counted) and the rocks ----
+  // The defaults are the values the pipeline was developed with (terrain/README.md).
+  struct GroundSettings {
+    int point_step = 2;                // px: 3-D points sampled on every this-th row and column
+    double voxel = 0.05;               // m, voxel-grid leaf that thins the points of a plane fit
+    double inlier_distance = 0.05;     // m, RANSAC inlier band either side of a plane
+    int ransac_iterations = 200;       // RANSAC iterations per plane fit
+    double max_tilt_deg = 40;          // a plane steeper than this (walls, rock faces) is no ground
+    double area_cell = 0.25;           // m, edge of the level-frame cells counted as ground area
+    double horizon_band = 0.3;         // m, a point this near the view plane lies on the ground...
+    double horizon_band_per_m = 0.03;  // ...plus this much per metre of range (depth error)
+    double horizon_max_range = 80;     // m, points farther away never lie on the ground
+    int horizon_window = 12;           // rows counted below a candidate horizon row
+    int horizon_need = 8;              // ground pixels in that window that put the horizon there
+    int horizon_median_half = 7;       // columns either side in the horizon's median filter
+  };
+  struct RockDetectionSettings {
+    // Local ground: median height above the view plane per cell of a level-frame grid.
+    double ground_cell = 1.0;    // m, edge of a local-ground cell
+    double ground_margin = 1.0;  // m beyond max_range that the grid and heights cover
+    int ground_cell_points = 8;  // sampled points a cell needs for its median to count
+    // Stereo targets: seeds above min_rock_height, grown over pixels a little lower.
+    double grow_factor = 0.75;       // a pixel this share of min_rock_height up may join a target
+    int min_seed_pixels = 3;         // seed pixels a target needs at least...
+    double min_seed_share = 0.1;     // ...and at least this share of its pixels
+    double height_percentile = 0.9;  // a target's height: this percentile of its pixels' heights
+    double top_margin = 1.1;         // that height must reach this multiple of min_rock_height
+    float depth_step = 2.0f;         // px of disparity between neighbours that separates targets
+    double canny_low = 60;           // Canny's lower hysteresis threshold (the growth's edges)
+    double canny_high = 150;         // Canny's upper hysteresis threshold
+    double min_silhouette = 0.35;    // share of outline on an edge that makes a silhouette
+    int flank_passes = 6;            // passes that grow a target over its flanks (px per pass)
+    float flank_height = 0.01f;      // m above the local ground a flank pixel stands at least
+    // The blind band at the left border (no true match there).
+    int band_widths = 2;            // band widths from the border where depth is suspect
+    int smear_reach = 3;            // band widths from the border where SGBM smears the band
+    double band_silhouette = 0.15;  // share of outline on an edge a target there needs
+    // The ground's appearance signature (per tile: median and spread of colour and intensity).
+    int tile = 32;                   // px, edge of a signature tile
+    int blur = 5;                    // px, box blur before the signature (gravel texture)
+    float sample_tolerance = 0.02f;  // m from the local ground for a pixel to sample the signature
+    int tile_min_samples = 40;       // samples a tile needs to have a signature of its own
+    float min_chroma_spread = 0.004f;   // floor on the chromaticity spread
+    float min_intensity_spread = 3.0f;  // floor on the intensity spread (grey levels)
+    float unlike_ground = 3.0f;  // robust deviations from the signature that are unlike ground
+    int unlike_close = 7;        // px, closing that fills rings of unlike-ground pixels
+    // The appearance path: unlike-ground regions with a silhouette, beyond stereo's reach.
+    double appearance_reach = 2.5;  // m, nearest range of an appearance target
+    double confirm_height = 0.02;   // m, a target's height_percentile height where there is depth
+    double min_fill = 0.5;          // a target's pixels per box area at least (compact)
+    double max_width = 2.0;         // m, wider regions are ground patches
+    double max_overlap = 0.1;       // share of a region already on a stereo target at most
+    int below_horizon = 2;          // rows below the horizon a region starts
+    double row_reach = 1.5;         // rows whose ground lies within this × max_range are searched
+  };
+  GroundSettings ground;
+  RockDetectionSettings rocks;
 };
 
 struct DetectedRock {
