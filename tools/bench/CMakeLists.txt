@@ -30,9 +30,13 @@ terrafis_warnings(bench_rules)
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE terrafis::terrain benchmark::benchmark)
 terrafis_warnings(bench_sim)
-# Stereo terrain assessment: full pipeline at 640x480 (target >= 10 Hz) with per-stage shares.
+# Stereo terrain assessment: full pipeline at 640x480 (target >= 10 Hz) with per-stage shares, side
+# by side with the bare StereoSGBM it is built on, at 640x480 and 1280x960 (target: <= 1.5x), on
+# the real pairs of ../shared/real_stereo (when present) and rendered frames.
 add_executable(bench_stereo bench_stereo.cpp)
-target_link_libraries(bench_stereo PRIVATE terrafis::terrain benchmark::benchmark)
+target_link_libraries(bench_stereo PRIVATE terrafis::terrain opencv_calib3d opencv_imgproc
+  opencv_core benchmark::benchmark)
+target_compile_definitions(bench_stereo PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(bench_stereo)
 # Generated C (terrafis export --c) against the engine on rules/traversability.rules, and the
 # generated code's object size: the header is exported at build time and compiled as C99 at -O2.
