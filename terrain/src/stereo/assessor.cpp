@@ -1124,30 +1124,59 @@ void TerrainAssessor::Impl::AcceptStereoTargets(detail::Intermediates* d,
 // --- Rocks: the flanks ---------------------------------------------------------------------------
 // The seeds find the part of a rock standing clear of the ground; its flanks near the foot rise
 // less than the threshold. Each target grows into adjacent pixels raised at least
-// rocks.flank_height, a few pixels per pass, so that its mask covers the whole rock.
+// rocks.flank_height, a few pixels per pass, so that its mask covers the whole rock: per pass, an
+// unlabelled pixel takes the label of its first labelled 4-neighbour (left, right, up, down) over
+// continuous depth, all pixels judged on the labels the pass started with. A pixel that found no
+// such neighbour in one pass can only find one in the next next to a pixel labelled in between, so
+// after the first pass (every pixel) only the neighbours of the pixels it labelled are looked at.
 void TerrainAssessor::Impl::GrowFlanks(const detail::Intermediates& d,
                                        TerrainAssessment* res) const {
   const TerrainAssessmentOptions::RockDetectionSettings& rs = options.rocks;
   const int W = d.W, H = d.H;
+  if (W < 3 || H < 3) return;
+  std::vector<std::int32_t>& labels = res->rock_labels;
+  // The label pixel (x, y) takes in this pass, or -1.
+  auto grown_label = [&](int x, int y) -> std::int32_t {
+    const std::size_t i = static_cast<std::size_t>(y) * W + x;
+    if (labels[i] >= 0 || !(d.height_above.ptr<float>(y)[x] > rs.flank_height)) return -1;
+    // Only over continuous depth: a flank does not climb onto a rock behind (a depth step).
+    const float* dp = d.disparity.ptr<float>(y);
+    const float di = dp[x];
+    const std::pair<std::size_t, float> neighbours[4] = {{i - 1, dp[x - 1]},
+                                                         {i + 1, dp[x + 1]},
+                                                         {i - W, d.disparity.ptr<float>(y - 1)[x]},
+                                                         {i + W, d.disparity.ptr<float>(y + 1)[x]}};
+    for (const auto& [j, dj] : neighbours)
+      if (labels[j] >= 0 && !(std::abs(dj - di) > rs.depth_step)) return labels[j];
+    return -1;
+  };
+  struct Grown {
+    int x, y;
+    std::int32_t label;
+  };
+  std::vector<Grown> grown, next;
+  std::vector<std::uint8_t> queued;
   for (int pass = 0; pass < rs.flank_passes; ++pass) {
-    std::vector<std::int32_t> next = res->rock_labels;
-    for (int y = 1; y < H - 1; ++y) {
-      const float* h = d.height_above.ptr<float>(y);
-      for (int x = 1; x < W - 1; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * W + x;
-        if (res->rock_labels[i] >= 0 || !(h[x] > rs.flank_height)) continue;
-        // Only over continuous depth: a flank does not climb onto a rock behind (a depth step).
-        const float di = d.disparity.at<float>(y, x);
-        for (const std::size_t j : {i - 1, i + 1, i - W, i + W})
-          if (res->rock_labels[j] >= 0 &&
-              !(std::abs(d.disparity.at<float>(static_cast<int>(j / W), static_cast<int>(j % W)) -
-                         di) > rs.depth_step)) {
-            next[i] = res->rock_labels[j];
-            break;
-          }
-      }
+    next.clear();
+    if (pass == 0) {
+      for (int y = 1; y < H - 1; ++y)
+        for (int x = 1; x < W - 1; ++x)
+          if (const std::int32_t k = grown_label(x, y); k >= 0) next.push_back({x, y, k});
+    } else {
+      if (grown.empty()) break;
+      queued.assign(static_cast<std::size_t>(W) * H, 0);
+      for (const Grown& g : grown)
+        for (const auto& [x, y] : {std::pair{g.x - 1, g.y}, std::pair{g.x + 1, g.y},
+                                   std::pair{g.x, g.y - 1}, std::pair{g.x, g.y + 1}}) {
+          if (x < 1 || x > W - 2 || y < 1 || y > H - 2) continue;
+          std::uint8_t& q = queued[static_cast<std::size_t>(y) * W + x];
+          if (q) continue;
+          q = 1;
+          if (const std::int32_t k = grown_label(x, y); k >= 0) next.push_back({x, y, k});
+        }
     }
-    res->rock_labels.swap(next);
+    for (const Grown& g : next) labels[static_cast<std::size_t>(g.y) * W + g.x] = g.label;
+    grown.swap(next);
   }
 }
 
