@@ -142,6 +142,31 @@ TEST_F(TerrainCliTest, MissingCalibration) {
               "none.yaml: cannot read calibration");
 }
 
+TEST_F(TerrainCliTest, BadRoverProfilesAreNamed) {
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  };
+  write("nomap.yaml", "%YAML:1.0\n---\nclearance: 0.1\n");
+  ExpectError(
+      Run({"terrain", "left.png", "right.png", "--calib", "calib.yaml", "--rover", "nomap.yaml"}),
+      "nomap.yaml: no 'rover' map (clearance, wheel_diameter, width, rated_slope_deg)");
+  write("nowidth.yaml",
+        "%YAML:1.0\n---\nrover:\n   clearance: 0.1\n   wheel_diameter: 0.2\n"
+        "   rated_slope_deg: 20\n");
+  ExpectError(
+      Run({"terrain", "left.png", "right.png", "--calib", "calib.yaml", "--rover", "nowidth.yaml"}),
+      "nowidth.yaml: 'rover' lacks 'width'");
+  write("negative.yaml",
+        "%YAML:1.0\n---\nrover:\n   clearance: -0.1\n   wheel_diameter: 0.2\n"
+        "   width: 0.5\n   rated_slope_deg: 20\n");
+  ExpectError(Run({"terrain", "left.png", "right.png", "--calib", "calib.yaml", "--rover",
+                   "negative.yaml"}),
+              "negative.yaml: 'rover.clearance' must lie within (0, 5] m");
+  // The same map inside the calibration file is checked the same way.
+  ExpectError(RunWith("calib.yaml", Calibration() + "rover:\n   clearance: 0.1\n"),
+              "calib.yaml: 'rover' lacks 'wheel_diameter'");
+}
+
 TEST_F(TerrainCliTest, MalformedCalibration) {
   ExpectError(RunWith("calib.yaml", "this: is: not\n  - calibration ["),
               "calib.yaml: malformed calibration: expected OpenCV FileStorage YAML (starting "
@@ -261,6 +286,72 @@ TEST_F(TerrainCliTest, RenderedPairGivesVerdictsAndDebugPictures) {
     ++files;
   }
   EXPECT_EQ(files, 3);
+}
+
+// The rover profile decides the size classes: with a lower clearance, every rock at least that
+// tall is large; the profile comes from --rover, else from the calibration's `rover` map. And
+// --explain shows per region the rocks counted, the normalised inputs and both systems' rules.
+TEST_F(TerrainCliTest, RoverProfileSetsTheSizeClassesAndExplainShowsThem) {
+  Scenario s = testing::LoadShipped("mars_yard");
+  Frame frame;
+  CameraRig rig;
+  ASSERT_TRUE(testing::RenderFrame(s, 1, 8, &frame, &rig));
+  std::string error;
+  ASSERT_TRUE(rig.WriteCalibration((dir_ / "rig.yaml").string(), &error)) << error;
+  ASSERT_TRUE(WritePng(frame.views[0].color, (dir_ / "l.png").string(), &error));
+  ASSERT_TRUE(WritePng(frame.views[1].color, (dir_ / "r.png").string(), &error));
+  const std::string low =
+      "rover:\n   clearance: 0.05\n   wheel_diameter: 0.2\n   width: 0.5\n"
+      "   rated_slope_deg: 20\n";
+  std::ofstream(dir_ / "low.yaml") << "%YAML:1.0\n---\n" << low;
+  std::ofstream(dir_ / "rig_low.yaml") << ReadFile(dir_ / "rig.yaml") << low;
+  auto rocks_of = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"terrain", "l.png", "r.png", "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Result r = Run(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const nlohmann::json standard = rocks_of({"--calib", "rig.yaml"});
+  const nlohmann::json from_flag = rocks_of({"--calib", "rig.yaml", "--rover", "low.yaml"});
+  const nlohmann::json from_calib = rocks_of({"--calib", "rig_low.yaml"});
+  ASSERT_FALSE(standard["rocks"].empty());
+  int large_standard = 0, large_low = 0;
+  for (const auto& r : standard["rocks"]) {
+    large_standard += r["large"].get<bool>();
+    EXPECT_EQ(r["large"].get<bool>(), r["height_m"].get<double>() >= 0.15) << r.dump();
+  }
+  for (const auto& r : from_flag["rocks"]) {
+    large_low += r["large"].get<bool>();
+    EXPECT_EQ(r["large"].get<bool>(), r["height_m"].get<double>() >= 0.05) << r.dump();
+  }
+  EXPECT_GT(large_low, large_standard);
+  EXPECT_EQ(from_flag["rocks"], from_calib["rocks"]);
+  EXPECT_EQ(from_flag["view"], from_calib["view"]);
+  // The slope is normalised by the rated slope: 20° here, 25° by default.
+  EXPECT_NEAR(from_flag["view"]["slope"].get<double>(),
+              standard["view"]["slope"].get<double>() * 25.0 / 20.0, 1e-4);
+
+  const Result e = Run({"terrain", "l.png", "r.png", "--calib", "rig.yaml", "--explain"});
+  EXPECT_EQ(e.exit_code, 0) << e.err;
+  for (const char* region : {"region view: ", "region left: ", "region front: ", "region right: "})
+    EXPECT_NE(e.out.find(region), std::string::npos) << region << "\n" << e.out;
+  EXPECT_NE(e.out.find("  system roughness\n"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("  system traversability\n"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("small_rocks = cover "), std::string::npos) << e.out;
+  // Every rock of the JSON is listed under the view with its class and source.
+  std::size_t listed = 0;
+  for (std::size_t at = e.out.find("region view: "); at < e.out.find("region left: ");) {
+    at = e.out.find("\n    ", at);
+    if (at == std::string::npos || at > e.out.find("region left: ")) break;
+    const std::string line = e.out.substr(at + 5, 5);
+    listed += line == "small" || line == "large";
+    ++at;
+  }
+  EXPECT_EQ(listed, standard["rocks"].size()) << e.out;
+  EXPECT_EQ(
+      Run({"terrain", "l.png", "r.png", "--calib", "rig.yaml", "--explain", "--json"}).exit_code,
+      2);
 }
 
 // Three rendered pairs, one per rig: each sector of the `--rig` run is exactly the whole-view

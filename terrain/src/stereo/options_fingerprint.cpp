@@ -29,7 +29,7 @@ void Add(std::string* out, const char* name, int v) {
 static_assert(sizeof(DisparitySettings) == 11 * sizeof(int),
               "DisparitySettings changed: add the new field to AssessmentOptionsFingerprint");
 static_assert(
-    sizeof(TerrainAssessmentOptions) == 168,
+    sizeof(TerrainAssessmentOptions) == 464,
     "TerrainAssessmentOptions changed: add the new field to AssessmentOptionsFingerprint");
 
 std::string AssessmentOptionsFingerprint(const TerrainAssessmentOptions& o) {
@@ -65,6 +65,50 @@ std::string AssessmentOptionsFingerprint(const TerrainAssessmentOptions& o) {
   }
   Add(&text, "min_ground_points", o.min_ground_points);
   Add(&text, "min_ground_area", o.min_ground_area_m2);
+  Add(&text, "ground.point_step", o.ground.point_step);
+  Add(&text, "ground.voxel", o.ground.voxel);
+  Add(&text, "ground.inlier_distance", o.ground.inlier_distance);
+  Add(&text, "ground.ransac_iterations", o.ground.ransac_iterations);
+  Add(&text, "ground.max_tilt_deg", o.ground.max_tilt_deg);
+  Add(&text, "ground.area_cell", o.ground.area_cell);
+  Add(&text, "ground.horizon_band", o.ground.horizon_band);
+  Add(&text, "ground.horizon_band_per_m", o.ground.horizon_band_per_m);
+  Add(&text, "ground.horizon_max_range", o.ground.horizon_max_range);
+  Add(&text, "ground.horizon_window", o.ground.horizon_window);
+  Add(&text, "ground.horizon_need", o.ground.horizon_need);
+  Add(&text, "ground.horizon_median_half", o.ground.horizon_median_half);
+  Add(&text, "rocks.ground_cell", o.rocks.ground_cell);
+  Add(&text, "rocks.ground_margin", o.rocks.ground_margin);
+  Add(&text, "rocks.ground_cell_points", o.rocks.ground_cell_points);
+  Add(&text, "rocks.grow_factor", o.rocks.grow_factor);
+  Add(&text, "rocks.min_seed_pixels", o.rocks.min_seed_pixels);
+  Add(&text, "rocks.min_seed_share", o.rocks.min_seed_share);
+  Add(&text, "rocks.height_percentile", o.rocks.height_percentile);
+  Add(&text, "rocks.top_margin", o.rocks.top_margin);
+  Add(&text, "rocks.depth_step", static_cast<double>(o.rocks.depth_step));
+  Add(&text, "rocks.canny_low", o.rocks.canny_low);
+  Add(&text, "rocks.canny_high", o.rocks.canny_high);
+  Add(&text, "rocks.min_silhouette", o.rocks.min_silhouette);
+  Add(&text, "rocks.flank_passes", o.rocks.flank_passes);
+  Add(&text, "rocks.flank_height", static_cast<double>(o.rocks.flank_height));
+  Add(&text, "rocks.band_widths", o.rocks.band_widths);
+  Add(&text, "rocks.smear_reach", o.rocks.smear_reach);
+  Add(&text, "rocks.band_silhouette", o.rocks.band_silhouette);
+  Add(&text, "rocks.tile", o.rocks.tile);
+  Add(&text, "rocks.blur", o.rocks.blur);
+  Add(&text, "rocks.sample_tolerance", static_cast<double>(o.rocks.sample_tolerance));
+  Add(&text, "rocks.tile_min_samples", o.rocks.tile_min_samples);
+  Add(&text, "rocks.min_chroma_spread", static_cast<double>(o.rocks.min_chroma_spread));
+  Add(&text, "rocks.min_intensity_spread", static_cast<double>(o.rocks.min_intensity_spread));
+  Add(&text, "rocks.unlike_ground", static_cast<double>(o.rocks.unlike_ground));
+  Add(&text, "rocks.unlike_close", o.rocks.unlike_close);
+  Add(&text, "rocks.appearance_reach", o.rocks.appearance_reach);
+  Add(&text, "rocks.confirm_height", o.rocks.confirm_height);
+  Add(&text, "rocks.min_fill", o.rocks.min_fill);
+  Add(&text, "rocks.max_width", o.rocks.max_width);
+  Add(&text, "rocks.max_overlap", o.rocks.max_overlap);
+  Add(&text, "rocks.below_horizon", o.rocks.below_horizon);
+  Add(&text, "rocks.row_reach", o.rocks.row_reach);
   return text;
 }
 
