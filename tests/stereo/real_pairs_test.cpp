@@ -89,10 +89,11 @@ TEST(RealPairs, SectorsWithinOneAndAHalfPointsOfThePersonsRatings) {
     }
     // Left and right in the person's order.
     const double rated_left = ratings.at(pair + "/left"), rated_right = ratings.at(pair + "/right");
-    if (rated_left != rated_right)
+    if (rated_left != rated_right) {
       EXPECT_EQ(a.sectors[0].traversability < a.sectors[2].traversability, rated_left < rated_right)
           << pair << ": left " << a.sectors[0].traversability << ", right "
           << a.sectors[2].traversability;
+    }
   }
 }
 
@@ -140,8 +141,9 @@ TEST(RealPairs, HalfResolutionGivesVerdictsWithinOnePoint) {
       std::printf("%-16s %-6s full %5.2f  half %5.2f\n", pair.c_str(), kRegions[i],
                   f.known ? f.traversability : NAN, h.known ? h.traversability : NAN);
       EXPECT_EQ(f.known, h.known) << pair << " " << kRegions[i];
-      if (f.known && h.known)
+      if (f.known && h.known) {
         EXPECT_LE(std::abs(f.traversability - h.traversability), 1.0) << pair << " " << kRegions[i];
+      }
     }
   }
 }
