@@ -167,6 +167,19 @@ TEST_F(TerrainCliTest, BadRoverProfilesAreNamed) {
               "calib.yaml: 'rover' lacks 'wheel_diameter'");
 }
 
+// A rig whose depth is too coarse for any ground in range (f·B / min_ground_disparity nearer than
+// min_range) is refused, naming the calibration, rather than judged on noise.
+TEST_F(TerrainCliTest, RigThatResolvesNoGroundInRangeIsRefused) {
+  CameraRig tiny = rig_;
+  tiny.baseline = 0.001;
+  std::string error;
+  ASSERT_TRUE(tiny.WriteCalibration((dir_ / "tiny.yaml").string(), &error)) << error;
+  ExpectError(Run({"terrain", "left.png", "right.png", "--calib", "tiny.yaml"}),
+              "tiny.yaml: the rig resolves depth only to " +
+                  std::to_string(rig_.camera.fx * 0.001 / 5) +
+                  " m (f·B / min_ground_disparity), nearer than min_range");
+}
+
 TEST_F(TerrainCliTest, MalformedCalibration) {
   ExpectError(RunWith("calib.yaml", "this: is: not\n  - calibration ["),
               "calib.yaml: malformed calibration: expected OpenCV FileStorage YAML (starting "

@@ -269,6 +269,7 @@ TEST(PipelineFingerprint, OptionsFingerprintTellsEveryFieldApart) {
       [](Options& o) { o.min_rock_pixels += 1; },
       [](Options& o) { o.min_range += 0.5; },
       [](Options& o) { o.max_range += 0.5; },
+      [](Options& o) { o.min_ground_disparity += 0.5; },
       [](Options& o) { o.body_pitch = 1e-17; },
       [](Options& o) { o.body_roll = 1e-17; },
       [](Options& o) { o.small_cover_full *= 2; },

@@ -232,6 +232,8 @@ bool TerrainAssessmentOptions::IsValid(std::string* why) const {
   if (!(small_cover_full > 0) || !(large_cover_full > 0) || small_cover_full > 1 ||
       large_cover_full > 1)
     return fail("small_cover_full and large_cover_full must lie within (0, 1]");
+  if (!(min_ground_disparity > 0) || min_ground_disparity > 64)
+    return fail("min_ground_disparity must lie within (0, 64] px");
   if (min_ground_points < 3 || !(min_ground_area_m2 >= 0))
     return fail("min_ground_points must be >= 3 and min_ground_area_m2 >= 0");
   auto within = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
@@ -503,6 +505,18 @@ std::unique_ptr<TerrainAssessor> TerrainAssessor::Create(const StereoCalibration
   m.rover =
       options.rover ? *options.rover : (calibration.has_rover ? calibration.rover : RoverProfile());
   m.min_rock_height = m.rover.SmallRockHeight();
+  // Ground is seen only as far as its depth is known to a few per cent: beyond the range where
+  // its disparity falls under min_ground_disparity pixels (the matcher's sub-pixel precision, a
+  // quarter pixel, is 5 % of 5 px) heights are noise, so no rock is judged and no ground counted
+  // there. Long baselines and focal lengths reach farther; a lower resolution does not.
+  m.options.max_range =
+      std::min(options.max_range, m.camera.fx * m.baseline / options.min_ground_disparity);
+  if (!(m.options.max_range > options.min_range)) {
+    if (error)
+      *error = "the rig resolves depth only to " + std::to_string(m.options.max_range) +
+               " m (f·B / min_ground_disparity), nearer than min_range";
+    return nullptr;
+  }
   m.matcher = options.disparity;
   if (m.matcher.num_disparities == 0)
     m.matcher.num_disparities = NeededDisparities(m.camera, m.baseline, m.body_from_rectified,

@@ -29,7 +29,7 @@ void Add(std::string* out, const char* name, int v) {
 static_assert(sizeof(DisparitySettings) == 11 * sizeof(int),
               "DisparitySettings changed: add the new field to AssessmentOptionsFingerprint");
 static_assert(
-    sizeof(TerrainAssessmentOptions) == 464,
+    sizeof(TerrainAssessmentOptions) == 472,
     "TerrainAssessmentOptions changed: add the new field to AssessmentOptionsFingerprint");
 
 std::string AssessmentOptionsFingerprint(const TerrainAssessmentOptions& o) {
@@ -51,6 +51,7 @@ std::string AssessmentOptionsFingerprint(const TerrainAssessmentOptions& o) {
   Add(&text, "min_rock_pixels", o.min_rock_pixels);
   Add(&text, "min_range", o.min_range);
   Add(&text, "max_range", o.max_range);
+  Add(&text, "min_ground_disparity", o.min_ground_disparity);
   Add(&text, "body_pitch", o.body_pitch);
   Add(&text, "body_roll", o.body_roll);
   Add(&text, "small_cover_full", o.small_cover_full);

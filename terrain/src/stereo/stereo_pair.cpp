@@ -107,8 +107,9 @@ std::unique_ptr<StereoPairAssessor> StereoPairAssessor::Create(
   a->assessor_ = TerrainAssessor::Create(a->calibration_, options, rules_path, &why);
   if (!a->assessor_) {
     // The rules' errors name the rules file; what is left is about the calibration.
-    const bool calibration =
-        why.rfind("cannot rectify", 0) == 0 || why.rfind("invalid calibration", 0) == 0;
+    const bool calibration = why.rfind("cannot rectify", 0) == 0 ||
+                             why.rfind("invalid calibration", 0) == 0 ||
+                             why.rfind("the rig resolves", 0) == 0;
     *error = calibration ? calibration_path + ": " + why : why;
     return nullptr;
   }

@@ -90,8 +90,11 @@ struct TerrainAssessmentOptions {
   RockSizeRule size_rule = RockSizeRule::kMetricSize;
   int large_rock_pixels = 400;  // kPixelCount: at least this many pixels = large
   int min_rock_pixels = 100;    // smaller blobs are not rocks (noise)
-  // Ground considered (m ahead of the camera).
+  // Ground considered (m ahead of the camera). The far end is also where the ground's disparity
+  // falls to min_ground_disparity px, if that is nearer: beyond it depth is too coarse to judge
+  // (options() then reports the nearer max_range).
   double min_range = 1.0, max_range = 8.0;
+  double min_ground_disparity = 5;
   // Body attitude from the IMU (rad), removed from the plane fit's incline; 0 = level body.
   double body_pitch = 0, body_roll = 0;
   // Normalisations (terrain/README.md): what maps to 1.0 on the rock inputs of the rule base.
@@ -239,6 +242,7 @@ class TerrainAssessor {
               TerrainDebugImages* debug, std::string* error);
   // Body attitude for the next Assess calls (from the IMU), in rad.
   void SetBodyAttitude(double pitch, double roll);
+  // The options in force: the caller's, with max_range limited by min_ground_disparity.
   const TerrainAssessmentOptions& options() const;
   // The rover profile in force (options' or the calibration's) and the disparity settings with
   // the search range resolved.
