@@ -29,8 +29,12 @@ double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::ti
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// Range of a level-frame point: its distance along the ground from below the camera.
-float RangeOf(const cv::Vec3f& p) { return std::hypot(p[0], p[1]); }
+// Range of a level-frame point: its distance along the ground from below the camera. This is
+// std::hypot(x, y) in float as glibc computes it for finite arguments (in double, rounded once),
+// without the library call.
+float RangeOf(float x, float y) {
+  return static_cast<float>(std::sqrt(static_cast<double>(x) * x + static_cast<double>(y) * y));
+}
 
 TerrainVerdict UnknownVerdict(int ground_points) {
   TerrainVerdict v;
@@ -320,6 +324,8 @@ struct Intermediates {
   Eigen::Matrix3f level_from_camera = Eigen::Matrix3f::Identity();
   float fx = 0, fy = 0, cx = 0, cy = 0, fb = 0;
   cv::Mat points;          // CV_32FC3, level frame; NaN without depth
+  cv::Mat range;           // CV_32F, each point's range along the ground (m); NaN without depth
+  cv::Mat plane_height;    // CV_32F, each point's height above the view plane (m); NaN without
   GroundPlane view_plane;  // the whole view's ground
   LocalGround local_ground;
   // CV_32F, m above the view plane (after the local ground stage) then above the local ground
@@ -377,7 +383,7 @@ struct TerrainAssessor::Impl {
   void MatchDisparity(detail::Intermediates* d) const;
   void TriangulatePoints(detail::Intermediates* d) const;
   void FitViewPlane(detail::Intermediates* d) const;
-  void FindHorizon(const detail::Intermediates& d, TerrainAssessment* res) const;
+  void FindHorizon(detail::Intermediates* d, TerrainAssessment* res) const;
   void FitLocalGround(const TerrainAssessment& res, detail::Intermediates* d) const;
   void FindBlindBand(detail::Intermediates* d) const;
   void SignGroundAppearance(detail::Intermediates* d) const;
@@ -605,7 +611,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   const auto t2 = std::chrono::steady_clock::now();
   res.ms_plane = Ms(t1, t2);
 
-  FindHorizon(d, &res);
+  FindHorizon(&d, &res);
   // Rocks: the local ground, the blind band and the ground's appearance, then region growing from
   // seeds standing above the local ground, the accepted targets' flanks, and the appearance path.
   FitLocalGround(res, &d);
@@ -680,15 +686,18 @@ void TerrainAssessor::Impl::TriangulatePoints(detail::Intermediates* d) const {
   const float fx = d->fx, fy = d->fy, cx = d->cx, cy = d->cy, fb = d->fb;
   const Eigen::Matrix3f& level_from_camera = d->level_from_camera;
   d->points = cv::Mat(H, W, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
+  d->range = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
   for (int y = 0; y < H; ++y) {
     const float* disparity = d->disparity.ptr<float>(y);
     cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    float* r = d->range.ptr<float>(y);
     for (int x = 0; x < W; ++x) {
       if (!(disparity[x] > 0.25f)) continue;  // NaN or at infinity
       const float z = fb / disparity[x];
       const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
       const Eigen::Vector3f l = level_from_camera * c;
       p[x] = cv::Vec3f(l.x(), l.y(), l.z());
+      r[x] = RangeOf(l.x(), l.y());
     }
   }
 }
@@ -702,9 +711,10 @@ void TerrainAssessor::Impl::FitViewPlane(detail::Intermediates* d) const {
   candidates.reserve(static_cast<std::size_t>(W) * H / (step * step));
   for (int y = 0; y < H; y += step) {
     const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    const float* range = d->range.ptr<float>(y);
     for (int x = 0; x < W; x += step) {
       if (!std::isfinite(p[x][0])) continue;
-      const float r = RangeOf(p[x]);
+      const float r = range[x];
       if (r >= min_r && r <= max_r) candidates.emplace_back(p[x][0], p[x][1], p[x][2]);
     }
   }
@@ -714,38 +724,46 @@ void TerrainAssessor::Impl::FitViewPlane(detail::Intermediates* d) const {
 // --- Horizon line: per column, the top of the run of pixels lying on the ground -----------------
 // A pixel is on the ground when its point lies near the fitted plane (a band that widens with
 // range, as stereo depth error grows); the horizon is where that stops (backdrop, sky, trees).
-void TerrainAssessor::Impl::FindHorizon(const detail::Intermediates& d,
-                                        TerrainAssessment* res) const {
-  const int W = d.W, H = d.H;
+// Leaves each point's height above the view plane in d->plane_height.
+void TerrainAssessor::Impl::FindHorizon(detail::Intermediates* d, TerrainAssessment* res) const {
+  const int W = d->W, H = d->H;
   const TerrainAssessmentOptions::GroundSettings& g = options.ground;
   res->horizon.assign(W, -1);
-  if (d.view_plane.ok) {
+  if (d->view_plane.ok) {
     cv::Mat on_ground(H, W, CV_8U, cv::Scalar(0));
+    d->plane_height = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
     for (int y = 0; y < H; ++y) {
-      const cv::Vec3f* p = d.points.ptr<cv::Vec3f>(y);
+      const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      const float* range = d->range.ptr<float>(y);
+      float* ph = d->plane_height.ptr<float>(y);
       std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
       for (int x = 0; x < W; ++x) {
         if (!std::isfinite(p[x][0])) continue;
-        const double r = RangeOf(p[x]);
+        const double h = d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
+        ph[x] = static_cast<float>(h);
+        const double r = range[x];
         if (r > g.horizon_max_range) continue;
-        const double h = d.view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
         if (std::abs(h) < g.horizon_band + g.horizon_band_per_m * r) o[x] = 1;
       }
     }
-    // The topmost row whose horizon_window rows below hold at least horizon_need ground pixels.
-    std::vector<int> raw(W, -1);
-    for (int x = 0; x < W; ++x) {
-      int count = 0;
-      for (int y = H - 1; y >= 0; --y) {
-        count += on_ground.at<std::uint8_t>(y, x);
-        if (y + g.horizon_window < H) count -= on_ground.at<std::uint8_t>(y + g.horizon_window, x);
-        if (count >= g.horizon_need) raw[x] = y;
+    // The topmost row whose horizon_window rows below hold at least horizon_need ground pixels
+    // (a window sliding up every column at once).
+    std::vector<int> raw(W, -1), count(W, 0);
+    for (int y = H - 1; y >= 0; --y) {
+      const std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
+      const std::uint8_t* out =
+          y + g.horizon_window < H ? on_ground.ptr<std::uint8_t>(y + g.horizon_window) : nullptr;
+      for (int x = 0; x < W; ++x) {
+        count[x] += o[x];
+        if (out) count[x] -= out[x];
+        if (count[x] >= g.horizon_need) raw[x] = y;
       }
     }
     // A median across neighbouring columns removes single-column spikes (a tree trunk's edge).
     const int half = g.horizon_median_half;
+    std::vector<int> window;
     for (int x = 0; x < W; ++x) {
-      std::vector<int> window;
+      window.clear();
       for (int k = std::max(0, x - half); k <= std::min(W - 1, x + half); ++k)
         if (raw[k] >= 0) window.push_back(raw[k]);
       if (window.size() * 2 <=
@@ -775,13 +793,14 @@ void TerrainAssessor::Impl::FitLocalGround(const TerrainAssessment& res,
   if (d->view_plane.ok) {
     for (int y = 0; y < H; ++y) {
       const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      const float* range = d->range.ptr<float>(y);
+      const float* ph = d->plane_height.ptr<float>(y);
       float* h = d->height_above.ptr<float>(y);
       for (int x = 0; x < W; ++x) {
         if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
-        const float r = RangeOf(p[x]);
+        const float r = range[x];
         if (r > reach) continue;
-        h[x] = static_cast<float>(
-            d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2])));
+        h[x] = ph[x];
         int ix, iy;
         if (y % step == 0 && x % step == 0 && grid.CellOf(p[x][0], p[x][1], &ix, &iy))
           cell_heights[static_cast<std::size_t>(ix) * grid.gy_n + iy].push_back(h[x]);
@@ -843,18 +862,29 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
       cv::blur(d->left_gray, smooth, cv::Size(rs.blur, rs.blur));
     else
       cv::blur(d->left_rgb, smooth, cv::Size(rs.blur, rs.blur));
-    auto features = [&](int x, int y, float f[3]) {
+    // Per pixel: chromaticity r and g and intensity (grey images: intensity only).
+    cv::Mat features[3];
+    for (cv::Mat& f : features) f.create(H, W, CV_32F);
+    for (int y = 0; y < H; ++y) {
+      const std::uint8_t* c = smooth.ptr<std::uint8_t>(y);
+      float* f0 = features[0].ptr<float>(y);
+      float* f1 = features[1].ptr<float>(y);
+      float* f2 = features[2].ptr<float>(y);
       if (smooth.channels() == 1) {
-        f[0] = f[1] = 0;
-        f[2] = smooth.at<std::uint8_t>(y, x);
-        return;
+        for (int x = 0; x < W; ++x) {
+          f0[x] = f1[x] = 0;
+          f2[x] = c[x];
+        }
+        continue;
       }
-      const cv::Vec3b c = smooth.at<cv::Vec3b>(y, x);
-      const float sum = static_cast<float>(c[0]) + c[1] + c[2] + 1.0f;
-      f[0] = c[0] / sum;
-      f[1] = c[1] / sum;
-      f[2] = sum / 3.0f;
-    };
+      for (int x = 0; x < W; ++x) {
+        const std::uint8_t r = c[3 * x], g = c[3 * x + 1], b = c[3 * x + 2];
+        const float sum = static_cast<float>(r) + g + b + 1.0f;
+        f0[x] = r / sum;
+        f1[x] = g / sum;
+        f2[x] = sum / 3.0f;
+      }
+    }
     const int tx_n = (W + tile - 1) / tile, ty_n = (H + tile - 1) / tile;
     std::vector<std::array<std::vector<float>, 3>> samples(static_cast<std::size_t>(tx_n) * ty_n);
     for (int y = 0; y < H; y += step) {
@@ -863,10 +893,8 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
       for (int x = std::max(0, rs.band_widths * d->blind[y]); x < W; x += step) {
         if (!std::isfinite(h[x])) continue;
         if (std::abs(h[x] - d->local_ground.At(p[x][0], p[x][1])) > rs.sample_tolerance) continue;
-        float f[3];
-        features(x, y, f);
         auto& t = samples[static_cast<std::size_t>(y / tile) * tx_n + x / tile];
-        for (int k = 0; k < 3; ++k) t[k].push_back(f[k]);
+        for (int k = 0; k < 3; ++k) t[k].push_back(features[k].ptr<float>(y)[x]);
       }
     }
     // Floors on the spread: a perfectly uniform ground must not make every pixel "unlike".
@@ -903,19 +931,25 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
     const float unlike2 = rs.unlike_ground * rs.unlike_ground;
     for (int y = 0; y < H; ++y) {
       std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
+      const float* f0 = features[0].ptr<float>(y);
+      const float* f1 = features[1].ptr<float>(y);
+      const float* f2 = features[2].ptr<float>(y);
       // Over the whole row: next to the band it bounds the growth, everywhere it proposes
       // targets for the appearance path.
-      for (int x = 0; x < W; ++x) {
-        const int t = use[(y / tile) * tx_n + x / tile];
+      for (int tx = 0; tx < tx_n; ++tx) {
+        const int t = use[(y / tile) * tx_n + tx];
         if (t < 0) continue;
         const Signature& sig = tiles[t];
-        float f[3], d2 = 0;
-        features(x, y, f);
-        for (int k = 0; k < 3; ++k) {
-          const float z = (f[k] - sig.centre[k]) / sig.spread[k];
-          d2 += z * z;
+        const float c0 = sig.centre[0], c1 = sig.centre[1], c2 = sig.centre[2];
+        const float s0 = sig.spread[0], s1 = sig.spread[1], s2 = sig.spread[2];
+        for (int x = tx * tile; x < std::min(W, (tx + 1) * tile); ++x) {
+          const float z0 = (f0[x] - c0) / s0, z1 = (f1[x] - c1) / s1, z2 = (f2[x] - c2) / s2;
+          float d2 = 0;
+          d2 += z0 * z0;
+          d2 += z1 * z1;
+          d2 += z2 * z2;
+          u[x] = d2 > unlike2;
         }
-        u[x] = d2 > unlike2;
       }
     }
   }
@@ -1057,11 +1091,12 @@ void TerrainAssessor::Impl::AcceptStereoTargets(detail::Intermediates* d,
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
     const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    const float* range = d->range.ptr<float>(y);
     const float* h = d->height_above.ptr<float>(y);
     for (int x = 0; x < W; ++x) {
       if (l[x] <= 0 || !std::isfinite(h[x])) continue;
       Acc& a = acc[l[x]];
-      a.range.push_back(RangeOf(p[x]));
+      a.range.push_back(range[x]);
       a.height.push_back(h[x]);
       a.sx += p[x][0];
       a.sy += p[x][1];
@@ -1347,10 +1382,11 @@ void TerrainAssessor::Impl::GatherSectorGround(const TerrainAssessment& res,
   for (auto& c : area_cells) c.assign(static_cast<std::size_t>(area_n) * 2 * area_n, 0);
   for (int y = 0; y < H; y += step) {
     const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    const float* range = d->range.ptr<float>(y);
     for (int x = 0; x < W; x += step) {
       if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
       if (res.rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) continue;
-      const float r = RangeOf(p[x]);
+      const float r = range[x];
       if (r < min_r || r > max_r) continue;
       const int s = std::min(2, 3 * x / W);
       d->sector_points[s].emplace_back(p[x][0], p[x][1], p[x][2]);
