@@ -5,9 +5,11 @@
 // source tree (marsyard 640×480, devon_island_a 1280×960; skipped when absent) and rendered frames.
 // Targets: ≥ 10 Hz at 640×480 on the 2-core reference machine (issue 7); the whole assessment
 // ≤ 1.5× the bare matcher at both sizes (issue 19). After the run a table gives that ratio per
-// input. Counters give the share of each stage: disparity (StereoSGBM), rocks (horizon, ground
-// signature, region growing), plane (PCL voxel grid + RANSAC, view and sectors) and fuzzy (the
-// rule base). Real time is measured: StereoSGBM's 3-way mode runs on OpenCV's thread pool.
+// input, from the separate cases and from Interleaved/<input>, which runs both in turn in every
+// iteration (robust to a load that changes during the run). Counters give the share of each stage:
+// disparity (StereoSGBM), rocks (horizon, ground signature, region growing), plane (PCL voxel grid
+// + RANSAC, view and sectors) and fuzzy (the rule base). Real time is measured: StereoSGBM's 3-way
+// mode runs on OpenCV's thread pool.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -98,20 +100,25 @@ cv::Mat Gray(const Image8& im) {
 }
 
 // The bare matcher: StereoSGBM as terrain/src/stereo/disparity.cpp builds it from the default
-// DisparitySettings, on the grey images as they are (no padding, no conversion to float).
+// DisparitySettings, for grey images.
+cv::Ptr<cv::StereoSGBM> BareMatcher() {
+  const DisparitySettings s;
+  const int cn = 1, area = s.block_size * s.block_size;
+  return cv::StereoSGBM::create(
+      s.min_disparity, s.num_disparities, s.block_size, s.p1_per_pixel * cn * area,
+      s.p2_per_pixel * cn * area, s.disp12_max_diff, s.pre_filter_cap, s.uniqueness_ratio,
+      s.speckle_window, s.speckle_range,
+      s.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
+}
+
+// The bare matcher on the grey images as they are (no padding, no conversion to float).
 void BareSgbm(benchmark::State& state, const Input& in) {
   const Pair& p = PairOf(in);
   if (!p.ok) {
     state.SkipWithError(p.error.c_str());
     return;
   }
-  const DisparitySettings s;
-  const int cn = 1, area = s.block_size * s.block_size;
-  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
-      s.min_disparity, s.num_disparities, s.block_size, s.p1_per_pixel * cn * area,
-      s.p2_per_pixel * cn * area, s.disp12_max_diff, s.pre_filter_cap, s.uniqueness_ratio,
-      s.speckle_window, s.speckle_range,
-      s.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
+  cv::Ptr<cv::StereoSGBM> sgbm = BareMatcher();
   const cv::Mat left = Gray(p.left), right = Gray(p.right);
   cv::Mat disparity;
   const Clock::time_point t0 = Clock::now();
@@ -169,6 +176,47 @@ void Assess(benchmark::State& state, const Input& in) {
   if (bare != MeanMs("sgbm").end()) state.counters["x_bare_sgbm"] = (ms / n) / bare->second;
 }
 
+// Both in turn in every iteration, so that a machine whose load changes during the run (other
+// builds on the 2 cores) slows both alike: the ratio of the summed times is the robust figure.
+void Interleaved(benchmark::State& state, const Input& in) {
+  const Pair& p = PairOf(in);
+  if (!p.ok) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  std::string error;
+  auto assessor = TerrainAssessor::Create(p.calibration, TerrainAssessmentOptions(), "", &error);
+  if (!assessor) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  cv::Ptr<cv::StereoSGBM> sgbm = BareMatcher();
+  const cv::Mat left = Gray(p.left), right = Gray(p.right);
+  cv::Mat disparity;
+  TerrainAssessment result;
+  double bare = 0, whole = 0;
+  for (auto _ : state) {
+    const Clock::time_point t0 = Clock::now();
+    sgbm->compute(left, right, disparity);
+    const Clock::time_point t1 = Clock::now();
+    if (!assessor->Assess(p.left, p.right, &result, nullptr, &error)) {
+      state.SkipWithError(error.c_str());
+      return;
+    }
+    const Clock::time_point t2 = Clock::now();
+    benchmark::DoNotOptimize(disparity.data);
+    benchmark::DoNotOptimize(result.view.traversability);
+    bare += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    whole += std::chrono::duration<double, std::milli>(t2 - t1).count();
+  }
+  const double n = static_cast<double>(state.iterations());
+  MeanMs("interleaved_sgbm")[in.name] = bare / n;
+  MeanMs("interleaved_assess")[in.name] = whole / n;
+  state.counters["ms_bare_sgbm"] = bare / n;
+  state.counters["ms_assess"] = whole / n;
+  state.counters["x_bare_sgbm"] = whole / bare;
+}
+
 const std::vector<Input>& Inputs() {
   static const std::vector<Input> inputs = {
       {"real_marsyard_640x480", "marsyard", "", 640, 480},
@@ -191,23 +239,32 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("Assess/" + in.name).c_str(), Assess, in)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
+    benchmark::RegisterBenchmark(("Interleaved/" + in.name).c_str(), Interleaved, in)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  // The issue-19 target: the whole assessment at most 1.5× the bare matcher.
+  // The issue-19 target: the whole assessment at most 1.5× the bare matcher; from the separate
+  // cases and from the interleaved one.
   bool header = false;
   for (const Input& in : Inputs()) {
-    const auto bare = MeanMs("sgbm").find(in.name);
-    const auto whole = MeanMs("assess").find(in.name);
-    if (bare == MeanMs("sgbm").end() || whole == MeanMs("assess").end()) continue;
-    if (!header) {
-      std::printf("\n%-32s %12s %12s %8s\n", "input", "bare SGBM ms", "assess ms", "ratio");
-      header = true;
+    for (const char* kind : {"", "interleaved_"}) {
+      const std::string k = kind;
+      const auto bare = MeanMs(k + "sgbm").find(in.name);
+      const auto whole = MeanMs(k + "assess").find(in.name);
+      if (bare == MeanMs(k + "sgbm").end() || whole == MeanMs(k + "assess").end()) continue;
+      if (!header) {
+        std::printf("\n%-44s %12s %12s %8s\n", "input", "bare SGBM ms", "assess ms", "ratio");
+        header = true;
+      }
+      const double ratio = whole->second / bare->second;
+      std::printf("%-44s %12.2f %12.2f %8.2f%s\n",
+                  (in.name + (*kind ? " (interleaved)" : "")).c_str(), bare->second, whole->second,
+                  ratio, ratio <= 1.5 ? "" : "  > 1.5");
     }
-    std::printf("%-32s %12.2f %12.2f %8.2f%s\n", in.name.c_str(), bare->second, whole->second,
-                whole->second / bare->second, whole->second / bare->second <= 1.5 ? "" : "  > 1.5");
   }
   return 0;
 }
