@@ -51,6 +51,14 @@ cv::Mat ViewOf(const Image8& im) {
                  const_cast<std::uint8_t*>(im.pixels.data()));
 }
 
+// Runs `rows(y0, y1)` on stripes of the rows begin..end-1 on OpenCV's thread pool (the one
+// StereoSGBM runs on). Callers write only to their own rows, so results do not depend on the split.
+template <class Rows>
+void ForRows(int begin, int end, const Rows& rows) {
+  cv::parallel_for_(
+      cv::Range(begin, end), [&](const cv::Range& r) { rows(r.start, r.end); }, 8);
+}
+
 Image8 ImageFrom(const cv::Mat& rgb) {
   Image8 im;
   im.width = rgb.cols;
@@ -687,19 +695,21 @@ void TerrainAssessor::Impl::TriangulatePoints(detail::Intermediates* d) const {
   const Eigen::Matrix3f& level_from_camera = d->level_from_camera;
   d->points = cv::Mat(H, W, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
   d->range = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
-  for (int y = 0; y < H; ++y) {
-    const float* disparity = d->disparity.ptr<float>(y);
-    cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
-    float* r = d->range.ptr<float>(y);
-    for (int x = 0; x < W; ++x) {
-      if (!(disparity[x] > 0.25f)) continue;  // NaN or at infinity
-      const float z = fb / disparity[x];
-      const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
-      const Eigen::Vector3f l = level_from_camera * c;
-      p[x] = cv::Vec3f(l.x(), l.y(), l.z());
-      r[x] = RangeOf(l.x(), l.y());
+  ForRows(0, H, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float* disparity = d->disparity.ptr<float>(y);
+      cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      float* r = d->range.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {
+        if (!(disparity[x] > 0.25f)) continue;  // NaN or at infinity
+        const float z = fb / disparity[x];
+        const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
+        const Eigen::Vector3f l = level_from_camera * c;
+        p[x] = cv::Vec3f(l.x(), l.y(), l.z());
+        r[x] = RangeOf(l.x(), l.y());
+      }
     }
-  }
+  });
 }
 
 // --- Ground plane (PCL) over the whole view -----------------------------------------------------
@@ -732,20 +742,22 @@ void TerrainAssessor::Impl::FindHorizon(detail::Intermediates* d, TerrainAssessm
   if (d->view_plane.ok) {
     cv::Mat on_ground(H, W, CV_8U, cv::Scalar(0));
     d->plane_height = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
-    for (int y = 0; y < H; ++y) {
-      const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
-      const float* range = d->range.ptr<float>(y);
-      float* ph = d->plane_height.ptr<float>(y);
-      std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
-      for (int x = 0; x < W; ++x) {
-        if (!std::isfinite(p[x][0])) continue;
-        const double h = d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
-        ph[x] = static_cast<float>(h);
-        const double r = range[x];
-        if (r > g.horizon_max_range) continue;
-        if (std::abs(h) < g.horizon_band + g.horizon_band_per_m * r) o[x] = 1;
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+        const float* range = d->range.ptr<float>(y);
+        float* ph = d->plane_height.ptr<float>(y);
+        std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
+        for (int x = 0; x < W; ++x) {
+          if (!std::isfinite(p[x][0])) continue;
+          const double h = d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
+          ph[x] = static_cast<float>(h);
+          const double r = range[x];
+          if (r > g.horizon_max_range) continue;
+          if (std::abs(h) < g.horizon_band + g.horizon_band_per_m * r) o[x] = 1;
+        }
       }
-    }
+    });
     // The topmost row whose horizon_window rows below hold at least horizon_need ground pixels
     // (a window sliding up every column at once).
     std::vector<int> raw(W, -1), count(W, 0);
@@ -791,18 +803,27 @@ void TerrainAssessor::Impl::FitLocalGround(const TerrainAssessment& res,
   const float reach = static_cast<float>(options.max_range) + static_cast<float>(rs.ground_margin);
   d->height_above = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
   if (d->view_plane.ok) {
-    for (int y = 0; y < H; ++y) {
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+        const float* range = d->range.ptr<float>(y);
+        const float* ph = d->plane_height.ptr<float>(y);
+        float* h = d->height_above.ptr<float>(y);
+        for (int x = 0; x < W; ++x) {
+          if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
+          const float r = range[x];
+          if (r > reach) continue;
+          h[x] = ph[x];
+        }
+      }
+    });
+    // The sampled points' heights per cell, in row order.
+    for (int y = 0; y < H; y += step) {
       const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
-      const float* range = d->range.ptr<float>(y);
-      const float* ph = d->plane_height.ptr<float>(y);
-      float* h = d->height_above.ptr<float>(y);
-      for (int x = 0; x < W; ++x) {
-        if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
-        const float r = range[x];
-        if (r > reach) continue;
-        h[x] = ph[x];
+      const float* h = d->height_above.ptr<float>(y);
+      for (int x = 0; x < W; x += step) {
         int ix, iy;
-        if (y % step == 0 && x % step == 0 && grid.CellOf(p[x][0], p[x][1], &ix, &iy))
+        if (std::isfinite(h[x]) && grid.CellOf(p[x][0], p[x][1], &ix, &iy))
           cell_heights[static_cast<std::size_t>(ix) * grid.gy_n + iy].push_back(h[x]);
       }
     }
@@ -865,26 +886,28 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
     // Per pixel: chromaticity r and g and intensity (grey images: intensity only).
     cv::Mat features[3];
     for (cv::Mat& f : features) f.create(H, W, CV_32F);
-    for (int y = 0; y < H; ++y) {
-      const std::uint8_t* c = smooth.ptr<std::uint8_t>(y);
-      float* f0 = features[0].ptr<float>(y);
-      float* f1 = features[1].ptr<float>(y);
-      float* f2 = features[2].ptr<float>(y);
-      if (smooth.channels() == 1) {
-        for (int x = 0; x < W; ++x) {
-          f0[x] = f1[x] = 0;
-          f2[x] = c[x];
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        const std::uint8_t* c = smooth.ptr<std::uint8_t>(y);
+        float* f0 = features[0].ptr<float>(y);
+        float* f1 = features[1].ptr<float>(y);
+        float* f2 = features[2].ptr<float>(y);
+        if (smooth.channels() == 1) {
+          for (int x = 0; x < W; ++x) {
+            f0[x] = f1[x] = 0;
+            f2[x] = c[x];
+          }
+          continue;
         }
-        continue;
+        for (int x = 0; x < W; ++x) {
+          const std::uint8_t r = c[3 * x], g = c[3 * x + 1], b = c[3 * x + 2];
+          const float sum = static_cast<float>(r) + g + b + 1.0f;
+          f0[x] = r / sum;
+          f1[x] = g / sum;
+          f2[x] = sum / 3.0f;
+        }
       }
-      for (int x = 0; x < W; ++x) {
-        const std::uint8_t r = c[3 * x], g = c[3 * x + 1], b = c[3 * x + 2];
-        const float sum = static_cast<float>(r) + g + b + 1.0f;
-        f0[x] = r / sum;
-        f1[x] = g / sum;
-        f2[x] = sum / 3.0f;
-      }
-    }
+    });
     const int tx_n = (W + tile - 1) / tile, ty_n = (H + tile - 1) / tile;
     std::vector<std::array<std::vector<float>, 3>> samples(static_cast<std::size_t>(tx_n) * ty_n);
     for (int y = 0; y < H; y += step) {
@@ -929,29 +952,31 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
               break;
             }
     const float unlike2 = rs.unlike_ground * rs.unlike_ground;
-    for (int y = 0; y < H; ++y) {
-      std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
-      const float* f0 = features[0].ptr<float>(y);
-      const float* f1 = features[1].ptr<float>(y);
-      const float* f2 = features[2].ptr<float>(y);
-      // Over the whole row: next to the band it bounds the growth, everywhere it proposes
-      // targets for the appearance path.
-      for (int tx = 0; tx < tx_n; ++tx) {
-        const int t = use[(y / tile) * tx_n + tx];
-        if (t < 0) continue;
-        const Signature& sig = tiles[t];
-        const float c0 = sig.centre[0], c1 = sig.centre[1], c2 = sig.centre[2];
-        const float s0 = sig.spread[0], s1 = sig.spread[1], s2 = sig.spread[2];
-        for (int x = tx * tile; x < std::min(W, (tx + 1) * tile); ++x) {
-          const float z0 = (f0[x] - c0) / s0, z1 = (f1[x] - c1) / s1, z2 = (f2[x] - c2) / s2;
-          float d2 = 0;
-          d2 += z0 * z0;
-          d2 += z1 * z1;
-          d2 += z2 * z2;
-          u[x] = d2 > unlike2;
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
+        const float* f0 = features[0].ptr<float>(y);
+        const float* f1 = features[1].ptr<float>(y);
+        const float* f2 = features[2].ptr<float>(y);
+        // Over the whole row: next to the band it bounds the growth, everywhere it proposes
+        // targets for the appearance path.
+        for (int tx = 0; tx < tx_n; ++tx) {
+          const int t = use[(y / tile) * tx_n + tx];
+          if (t < 0) continue;
+          const Signature& sig = tiles[t];
+          const float c0 = sig.centre[0], c1 = sig.centre[1], c2 = sig.centre[2];
+          const float s0 = sig.spread[0], s1 = sig.spread[1], s2 = sig.spread[2];
+          for (int x = tx * tile; x < std::min(W, (tx + 1) * tile); ++x) {
+            const float z0 = (f0[x] - c0) / s0, z1 = (f1[x] - c1) / s1, z2 = (f2[x] - c2) / s2;
+            float d2 = 0;
+            d2 += z0 * z0;
+            d2 += z1 * z1;
+            d2 += z2 * z2;
+            u[x] = d2 > unlike2;
+          }
         }
       }
-    }
+    });
   }
   // A rock's shading often matches the ground in its middle and differs along its outline and
   // shadow: closing fills such rings.
@@ -970,28 +995,30 @@ void TerrainAssessor::Impl::MarkSeeds(const TerrainAssessment& res,
   const float grow_height = static_cast<float>(rs.grow_factor) * seed_height;
   d->seeds = cv::Mat(H, W, CV_8U, cv::Scalar(0));
   d->grow = cv::Mat(H, W, CV_8U, cv::Scalar(0));
-  for (int y = 0; y < H; ++y) {
-    const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
-    float* h = d->height_above.ptr<float>(y);
-    std::uint8_t* g = d->grow.ptr<std::uint8_t>(y);
-    std::uint8_t* sd = d->seeds.ptr<std::uint8_t>(y);
-    for (int x = 0; x < W; ++x) {
-      if (!std::isfinite(h[x])) continue;
-      h[x] -= d->local_ground.At(p[x][0], p[x][1]);
-      if (h[x] > grow_height) g[x] = 1;
-      if (h[x] > seed_height && x >= d->blind[y]) sd[x] = 1;
-    }
-    // Near the band the depth is suspect: appearance overrides it.
-    const int horizon_row = res.horizon[std::min(W - 1, d->blind[y])];
-    const std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
-    for (int x = 0; x < std::min(W, rs.band_widths * d->blind[y]); ++x) {
-      if (!u[x]) {
-        g[x] = sd[x] = 0;
-      } else if (horizon_row >= 0 && y >= horizon_row) {
-        g[x] = 1;
+  ForRows(0, H, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      float* h = d->height_above.ptr<float>(y);
+      std::uint8_t* g = d->grow.ptr<std::uint8_t>(y);
+      std::uint8_t* sd = d->seeds.ptr<std::uint8_t>(y);
+      for (int x = 0; x < W; ++x) {
+        if (!std::isfinite(h[x])) continue;
+        h[x] -= d->local_ground.At(p[x][0], p[x][1]);
+        if (h[x] > grow_height) g[x] = 1;
+        if (h[x] > seed_height && x >= d->blind[y]) sd[x] = 1;
+      }
+      // Near the band the depth is suspect: appearance overrides it.
+      const int horizon_row = res.horizon[std::min(W - 1, d->blind[y])];
+      const std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
+      for (int x = 0; x < std::min(W, rs.band_widths * d->blind[y]); ++x) {
+        if (!u[x]) {
+          g[x] = sd[x] = 0;
+        } else if (horizon_row >= 0 && y >= horizon_row) {
+          g[x] = 1;
+        }
       }
     }
-  }
+  });
 }
 
 // --- Rocks: the growth cut along edges and depth steps -------------------------------------------
@@ -1013,21 +1040,23 @@ void TerrainAssessor::Impl::CutGrowth(detail::Intermediates* d) const {
   d->grow_cut.setTo(0, edges & (d->seeds == 0));
   // Depth steps cut too, seeds included: a rock standing in front of another is connected to it
   // in the image but not in 3-D, and its silhouette is a jump in disparity.
-  for (int y = 1; y < H - 1; ++y) {
-    const float* dp = d->disparity.ptr<float>(y);
-    const float* up = d->disparity.ptr<float>(y - 1);
-    const float* down = d->disparity.ptr<float>(y + 1);
-    std::uint8_t* g = d->grow_cut.ptr<std::uint8_t>(y);
-    // In the blind band the disparity is a guess: its steps say nothing.
-    for (int x = std::max(1, rs.band_widths * d->blind[y]); x < W - 1; ++x) {
-      if (!g[x]) continue;
-      for (const float n : {dp[x - 1], dp[x + 1], up[x], down[x]})
-        if (std::abs(n - dp[x]) > rs.depth_step) {  // NaN neighbours (no match) do not cut
-          g[x] = 0;
-          break;
-        }
+  ForRows(1, H - 1, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float* dp = d->disparity.ptr<float>(y);
+      const float* up = d->disparity.ptr<float>(y - 1);
+      const float* down = d->disparity.ptr<float>(y + 1);
+      std::uint8_t* g = d->grow_cut.ptr<std::uint8_t>(y);
+      // In the blind band the disparity is a guess: its steps say nothing.
+      for (int x = std::max(1, rs.band_widths * d->blind[y]); x < W - 1; ++x) {
+        if (!g[x]) continue;
+        for (const float n : {dp[x - 1], dp[x + 1], up[x], down[x]})
+          if (std::abs(n - dp[x]) > rs.depth_step) {  // NaN neighbours (no match) do not cut
+            g[x] = 0;
+            break;
+          }
+      }
     }
-  }
+  });
   cv::morphologyEx(d->grow_cut, d->grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
 }
@@ -1408,7 +1437,10 @@ void TerrainAssessor::Impl::GatherSectorGround(const TerrainAssessment& res,
 
 // --- Per-sector ground planes (PCL) -------------------------------------------------------------
 void TerrainAssessor::Impl::FitSectorPlanes(detail::Intermediates* d) const {
-  for (int s = 0; s < kSectorCount; ++s) d->sector_planes[s] = FitPlane(d->sector_points[s]);
+  // The three fits are independent (each PCL object has its own seeded generator).
+  cv::parallel_for_(cv::Range(0, kSectorCount), [&](const cv::Range& r) {
+    for (int s = r.start; s < r.end; ++s) d->sector_planes[s] = FitPlane(d->sector_points[s]);
+  });
 }
 
 // --- The fuzzy verdicts of the view and its sectors ----------------------------------------------
