@@ -80,11 +80,19 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
   constexpr int kMargin = 3;  // columns: no cut at a component's own ragged ends
   const int H = labels->rows, W = labels->cols;
   int next = n;
-  std::vector<std::array<int, 3>> cuts;  // label, first column of the new part, new label
+  struct Cut {
+    int label, x_cut, new_label;
+  };
+  std::vector<Cut> cuts;
+  // A component that was cut: its label, the new labels of its parts and its box.
+  struct Part {
+    int label, first_new, end_new, left, top, right, bottom;
+  };
+  std::vector<Part> parts;
   struct Span {
     int label, x0, x1;
   };
-  std::vector<int> count, on_edge;
+  std::vector<int> count, on_edge, peak_left, peak_right, sum_left;
   for (int k = 1; k < n; ++k) {
     const int left = stats->at<int>(k, cv::CC_STAT_LEFT), w = stats->at<int>(k, cv::CC_STAT_WIDTH);
     const int top = stats->at<int>(k, cv::CC_STAT_TOP), h = stats->at<int>(k, cv::CC_STAT_HEIGHT);
@@ -104,17 +112,33 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
         }
     }
     // Owner label per column of this component after the cuts (column ranges).
+    const int first_new = next;
     std::vector<Span> todo{{k, 0, w - 1}};
     while (!todo.empty()) {
       const Span sp = todo.back();
       todo.pop_back();
       int best = -1;
       double best_ratio = kNeck;
+      // Per column of the span: the peak and the pixel sum from the span's start to it, and the
+      // peak from it to the span's end.
+      const int len = sp.x1 - sp.x0 + 1;
+      peak_left.resize(len);
+      peak_right.resize(len);
+      sum_left.resize(len);
+      for (int i = 0, peak = 0, sum = 0; i < len; ++i) {
+        peak = std::max(peak, count[sp.x0 + i]);
+        sum += count[sp.x0 + i];
+        peak_left[i] = peak;
+        sum_left[i] = sum;
+      }
+      for (int i = len - 1, peak = 0; i >= 0; --i) {
+        peak = std::max(peak, count[sp.x0 + i]);
+        peak_right[i] = peak;
+      }
       for (int v = sp.x0 + kMargin; v <= sp.x1 - kMargin; ++v) {
-        int peak_l = 0, peak_r = 0, sum_l = 0, sum_r = 0;
-        for (int x = sp.x0; x <= v; ++x) peak_l = std::max(peak_l, count[x]), sum_l += count[x];
-        for (int x = v; x <= sp.x1; ++x) peak_r = std::max(peak_r, count[x]);
-        for (int x = v + 1; x <= sp.x1; ++x) sum_r += count[x];
+        const int i = v - sp.x0;
+        const int peak_l = peak_left[i], peak_r = peak_right[i], sum_l = sum_left[i];
+        const int sum_r = sum_left[len - 1] - sum_left[i];
         if (sum_l < min_pixels || sum_r < min_pixels) continue;
         if (2 * on_edge[v] < count[v]) continue;
         const double ratio = count[v] / static_cast<double>(std::min(peak_l, peak_r));
@@ -129,36 +153,55 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
       todo.push_back({next, best + 1, sp.x1});
       ++next;
     }
+    if (next > first_new)
+      parts.push_back({k, first_new, next, left, top, left + w - 1, top + h - 1});
   }
   if (cuts.empty()) return n;
-  // Apply the cuts in the order found: each moves the columns right of it to the new label.
-  for (const auto& [label, x_cut, new_label] : cuts)
-    for (int y = 0; y < H; ++y) {
-      int* l = labels->ptr<int>(y);
-      for (int x = x_cut; x < W; ++x)
-        if (l[x] == label) l[x] = new_label;
+  // Apply the cuts in the order found: each moves the columns right of it to the new label (within
+  // the component's box: its parts never leave it).
+  std::size_t c = 0;
+  for (const Part& part : parts)
+    for (; c < cuts.size() && cuts[c].new_label < part.end_new; ++c)
+      for (int y = part.top; y <= part.bottom; ++y) {
+        int* l = labels->ptr<int>(y);
+        for (int x = cuts[c].x_cut; x <= part.right; ++x)
+          if (l[x] == cuts[c].label) l[x] = cuts[c].new_label;
+      }
+  // The stats of the labels the cuts touched, over their component's box; the others' stay.
+  cv::Mat restat(next, 5, CV_32S, cv::Scalar(0));
+  stats->rowRange(0, n).copyTo(restat.rowRange(0, n));
+  std::vector<int> l0, t0, r0, b0, area;
+  for (const Part& part : parts) {
+    const int m = part.end_new - part.first_new + 1;  // the component's own label, then its parts
+    l0.assign(m, W);
+    t0.assign(m, H);
+    r0.assign(m, -1);
+    b0.assign(m, -1);
+    area.assign(m, 0);
+    for (int y = part.top; y <= part.bottom; ++y) {
+      const int* l = labels->ptr<int>(y);
+      for (int x = part.left; x <= part.right; ++x) {
+        const int i = l[x] == part.label                              ? 0
+                      : l[x] >= part.first_new && l[x] < part.end_new ? l[x] - part.first_new + 1
+                                                                      : -1;
+        if (i < 0) continue;
+        l0[i] = std::min(l0[i], x);
+        t0[i] = std::min(t0[i], y);
+        r0[i] = std::max(r0[i], x);
+        b0[i] = std::max(b0[i], y);
+        ++area[i];
+      }
     }
-  *stats = cv::Mat(next, 5, CV_32S, cv::Scalar(0));
-  for (int k = 0; k < next; ++k) {
-    stats->at<int>(k, cv::CC_STAT_LEFT) = W;
-    stats->at<int>(k, cv::CC_STAT_TOP) = H;
-  }
-  std::vector<int> right(next, -1), bottom(next, -1);
-  for (int y = 0; y < H; ++y) {
-    const int* l = labels->ptr<int>(y);
-    for (int x = 0; x < W; ++x) {
-      const int k = l[x];
-      stats->at<int>(k, cv::CC_STAT_LEFT) = std::min(stats->at<int>(k, cv::CC_STAT_LEFT), x);
-      stats->at<int>(k, cv::CC_STAT_TOP) = std::min(stats->at<int>(k, cv::CC_STAT_TOP), y);
-      right[k] = std::max(right[k], x);
-      bottom[k] = std::max(bottom[k], y);
-      ++stats->at<int>(k, cv::CC_STAT_AREA);
+    for (int i = 0; i < m; ++i) {
+      const int k = i == 0 ? part.label : part.first_new + i - 1;
+      restat.at<int>(k, cv::CC_STAT_LEFT) = l0[i];
+      restat.at<int>(k, cv::CC_STAT_TOP) = t0[i];
+      restat.at<int>(k, cv::CC_STAT_WIDTH) = r0[i] - l0[i] + 1;
+      restat.at<int>(k, cv::CC_STAT_HEIGHT) = b0[i] - t0[i] + 1;
+      restat.at<int>(k, cv::CC_STAT_AREA) = area[i];
     }
   }
-  for (int k = 0; k < next; ++k) {
-    stats->at<int>(k, cv::CC_STAT_WIDTH) = right[k] - stats->at<int>(k, cv::CC_STAT_LEFT) + 1;
-    stats->at<int>(k, cv::CC_STAT_HEIGHT) = bottom[k] - stats->at<int>(k, cv::CC_STAT_TOP) + 1;
-  }
+  *stats = restat;
   return next;
 }
 
