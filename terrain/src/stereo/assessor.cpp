@@ -348,6 +348,31 @@ struct LocalGround {
     const int x0 = static_cast<int>(std::floor(gx)), y0 = static_cast<int>(std::floor(gy));
     const float fxw = gx - x0, fyw = gy - y0;
     float sum = 0, weight = 0;
+    if (x0 >= 0 && x0 + 1 < gx_n && y0 >= 0 && y0 + 1 < gy_n) {
+      // All four cells on the grid (nearly always): the same sums without the bounds tests.
+      const std::size_t i = static_cast<std::size_t>(x0) * gy_n + y0;
+      if (known[i]) {
+        const float w = (1 - fxw) * (1 - fyw);
+        sum += w * ground[i];
+        weight += w;
+      }
+      if (known[i + 1]) {
+        const float w = (1 - fxw) * fyw;
+        sum += w * ground[i + 1];
+        weight += w;
+      }
+      if (known[i + gy_n]) {
+        const float w = fxw * (1 - fyw);
+        sum += w * ground[i + gy_n];
+        weight += w;
+      }
+      if (known[i + gy_n + 1]) {
+        const float w = fxw * fyw;
+        sum += w * ground[i + gy_n + 1];
+        weight += w;
+      }
+      return weight > 1e-3f ? sum / weight : 0.0f;
+    }
     for (int dx = 0; dx < 2; ++dx)
       for (int dy = 0; dy < 2; ++dy) {
         const int ix = x0 + dx, iy = y0 + dy;
@@ -1266,9 +1291,14 @@ void TerrainAssessor::Impl::GrowFlanks(const detail::Intermediates& d,
   for (int pass = 0; pass < rs.flank_passes; ++pass) {
     next.clear();
     if (pass == 0) {
-      for (int y = 1; y < H - 1; ++y)
-        for (int x = 1; x < W - 1; ++x)
+      for (int y = 1; y < H - 1; ++y) {
+        const std::int32_t* l = labels.data() + static_cast<std::size_t>(y) * W;
+        const float* h = d.height_above.ptr<float>(y);
+        for (int x = 1; x < W - 1; ++x) {
+          if (l[x] >= 0 || !(h[x] > rs.flank_height)) continue;  // grown_label's own first test
           if (const std::int32_t k = grown_label(x, y); k >= 0) next.push_back({x, y, k});
+        }
+      }
     } else {
       if (grown.empty()) break;
       queued.assign(static_cast<std::size_t>(W) * H, 0);
