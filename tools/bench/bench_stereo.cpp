@@ -6,11 +6,13 @@
 // Targets: ≥ 10 Hz at 640×480 on the 2-core reference machine (issue 7); the whole assessment
 // ≤ 1.5× the bare matcher at both sizes (issue 19). After the run a table gives that ratio per
 // input, from the separate cases and from Interleaved/<input>, which runs both in turn in every
-// iteration (robust to a load that changes during the run). Counters give the share of each stage:
+// iteration (robust to a load that changes during the run), in wall time and in CPU time of all
+// threads. Counters give the share of each stage:
 // disparity (StereoSGBM), rocks (horizon, ground signature, region growing), plane (PCL voxel grid
 // + RANSAC, view and sectors) and fuzzy (the rule base). Real time is measured: StereoSGBM's 3-way
 // mode runs on OpenCV's thread pool.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -91,6 +93,13 @@ const Pair& PairOf(const Input& in) {
 std::map<std::string, double>& MeanMs(const std::string& kind) {
   static std::map<std::string, std::map<std::string, double>> ms;
   return ms[kind];
+}
+
+// CPU time of the whole process (every thread: StereoSGBM's and the assessor's stripes), ms.
+double ProcessCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
 cv::Mat Gray(const Image8& im) {
@@ -194,20 +203,25 @@ void Interleaved(benchmark::State& state, const Input& in) {
   const cv::Mat left = Gray(p.left), right = Gray(p.right);
   cv::Mat disparity;
   TerrainAssessment result;
-  double bare = 0, whole = 0;
+  double bare = 0, whole = 0, bare_cpu = 0, whole_cpu = 0;
   for (auto _ : state) {
+    const double c0 = ProcessCpuMs();
     const Clock::time_point t0 = Clock::now();
     sgbm->compute(left, right, disparity);
     const Clock::time_point t1 = Clock::now();
+    const double c1 = ProcessCpuMs();
     if (!assessor->Assess(p.left, p.right, &result, nullptr, &error)) {
       state.SkipWithError(error.c_str());
       return;
     }
     const Clock::time_point t2 = Clock::now();
+    const double c2 = ProcessCpuMs();
     benchmark::DoNotOptimize(disparity.data);
     benchmark::DoNotOptimize(result.view.traversability);
     bare += std::chrono::duration<double, std::milli>(t1 - t0).count();
     whole += std::chrono::duration<double, std::milli>(t2 - t1).count();
+    bare_cpu += c1 - c0;
+    whole_cpu += c2 - c1;
   }
   const double n = static_cast<double>(state.iterations());
   MeanMs("interleaved_sgbm")[in.name] = bare / n;
@@ -215,6 +229,12 @@ void Interleaved(benchmark::State& state, const Input& in) {
   state.counters["ms_bare_sgbm"] = bare / n;
   state.counters["ms_assess"] = whole / n;
   state.counters["x_bare_sgbm"] = whole / bare;
+  // The same in CPU time of all threads: the work, less sensitive to other sessions' load.
+  MeanMs("interleaved_cpu_sgbm")[in.name] = bare_cpu / n;
+  MeanMs("interleaved_cpu_assess")[in.name] = whole_cpu / n;
+  state.counters["cpu_ms_bare_sgbm"] = bare_cpu / n;
+  state.counters["cpu_ms_assess"] = whole_cpu / n;
+  state.counters["cpu_x_bare_sgbm"] = whole_cpu / bare_cpu;
 }
 
 const std::vector<Input>& Inputs() {
@@ -251,7 +271,7 @@ int main(int argc, char** argv) {
   // cases and from the interleaved one.
   bool header = false;
   for (const Input& in : Inputs()) {
-    for (const char* kind : {"", "interleaved_"}) {
+    for (const char* kind : {"", "interleaved_", "interleaved_cpu_"}) {
       const std::string k = kind;
       const auto bare = MeanMs(k + "sgbm").find(in.name);
       const auto whole = MeanMs(k + "assess").find(in.name);
@@ -261,8 +281,10 @@ int main(int argc, char** argv) {
         header = true;
       }
       const double ratio = whole->second / bare->second;
-      std::printf("%-44s %12.2f %12.2f %8.2f%s\n",
-                  (in.name + (*kind ? " (interleaved)" : "")).c_str(), bare->second, whole->second,
+      const std::string label = in.name + (k == "interleaved_"       ? " (interleaved)"
+                                           : k == "interleaved_cpu_" ? " (interleaved, CPU)"
+                                                                     : "");
+      std::printf("%-44s %12.2f %12.2f %8.2f%s\n", label.c_str(), bare->second, whole->second,
                   ratio, ratio <= 1.5 ? "" : "  > 1.5");
     }
   }
