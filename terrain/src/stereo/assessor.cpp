@@ -761,15 +761,21 @@ void TerrainAssessor::Impl::TriangulatePoints(detail::Intermediates* d) const {
   const int W = d->W, H = d->H;
   const float fx = d->fx, fy = d->fy, cx = d->cx, cy = d->cy, fb = d->fb;
   const Eigen::Matrix3f& level_from_camera = d->level_from_camera;
-  d->points = cv::Mat(H, W, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
-  d->range = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
+  // Every pixel is written below (NaN without depth): no fill first.
+  d->points.create(H, W, CV_32FC3);
+  d->range.create(H, W, CV_32F);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   ForRows(0, H, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       const float* disparity = d->disparity.ptr<float>(y);
       cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
       float* r = d->range.ptr<float>(y);
       for (int x = 0; x < W; ++x) {
-        if (!(disparity[x] > 0.25f)) continue;  // NaN or at infinity
+        if (!(disparity[x] > 0.25f)) {  // NaN or at infinity
+          p[x] = cv::Vec3f(nan, nan, nan);
+          r[x] = nan;
+          continue;
+        }
         const float z = fb / disparity[x];
         const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
         const Eigen::Vector3f l = level_from_camera * c;
@@ -809,7 +815,7 @@ void TerrainAssessor::Impl::FindHorizon(detail::Intermediates* d, TerrainAssessm
   res->horizon.assign(W, -1);
   if (d->view_plane.ok) {
     cv::Mat on_ground(H, W, CV_8U, cv::Scalar(0));
-    d->plane_height = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
+    d->plane_height.create(H, W, CV_32F);  // every pixel is written below
     ForRows(0, H, [&](int y0, int y1) {
       for (int y = y0; y < y1; ++y) {
         const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
@@ -817,7 +823,10 @@ void TerrainAssessor::Impl::FindHorizon(detail::Intermediates* d, TerrainAssessm
         float* ph = d->plane_height.ptr<float>(y);
         std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
         for (int x = 0; x < W; ++x) {
-          if (!std::isfinite(p[x][0])) continue;
+          if (!std::isfinite(p[x][0])) {
+            ph[x] = std::numeric_limits<float>::quiet_NaN();
+            continue;
+          }
           const double h = d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
           ph[x] = static_cast<float>(h);
           const double r = range[x];
