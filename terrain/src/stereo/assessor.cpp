@@ -30,8 +30,12 @@ double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::ti
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// Range of a level-frame point: its distance along the ground from below the camera.
-float RangeOf(const cv::Vec3f& p) { return std::hypot(p[0], p[1]); }
+// Range of a level-frame point: its distance along the ground from below the camera. This is
+// std::hypot(x, y) in float as glibc computes it for finite arguments (in double, rounded once),
+// without the library call.
+float RangeOf(float x, float y) {
+  return static_cast<float>(std::sqrt(static_cast<double>(x) * x + static_cast<double>(y) * y));
+}
 
 TerrainVerdict UnknownVerdict(int ground_points, const std::string& reason) {
   TerrainVerdict v;
@@ -68,6 +72,14 @@ int NeededDisparities(const PinholeCamera& camera, double baseline,
   return std::clamp(16 * static_cast<int>(std::ceil(d / 16)), 16, 512);
 }
 
+// Runs `rows(y0, y1)` on stripes of the rows begin..end-1 on OpenCV's thread pool (the one
+// StereoSGBM runs on). Callers write only to their own rows, so results do not depend on the split.
+template <class Rows>
+void ForRows(int begin, int end, const Rows& rows) {
+  cv::parallel_for_(
+      cv::Range(begin, end), [&](const cv::Range& r) { rows(r.start, r.end); }, 8);
+}
+
 Image8 ImageFrom(const cv::Mat& rgb) {
   Image8 im;
   im.width = rgb.cols;
@@ -89,11 +101,19 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
   constexpr int kMargin = 3;  // columns: no cut at a component's own ragged ends
   const int H = labels->rows, W = labels->cols;
   int next = n;
-  std::vector<std::array<int, 3>> cuts;  // label, first column of the new part, new label
+  struct Cut {
+    int label, x_cut, new_label;
+  };
+  std::vector<Cut> cuts;
+  // A component that was cut: its label, the new labels of its parts and its box.
+  struct Part {
+    int label, first_new, end_new, left, top, right, bottom;
+  };
+  std::vector<Part> parts;
   struct Span {
     int label, x0, x1;
   };
-  std::vector<int> count, on_edge;
+  std::vector<int> count, on_edge, peak_left, peak_right, sum_left;
   for (int k = 1; k < n; ++k) {
     const int left = stats->at<int>(k, cv::CC_STAT_LEFT), w = stats->at<int>(k, cv::CC_STAT_WIDTH);
     const int top = stats->at<int>(k, cv::CC_STAT_TOP), h = stats->at<int>(k, cv::CC_STAT_HEIGHT);
@@ -113,17 +133,33 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
         }
     }
     // Owner label per column of this component after the cuts (column ranges).
+    const int first_new = next;
     std::vector<Span> todo{{k, 0, w - 1}};
     while (!todo.empty()) {
       const Span sp = todo.back();
       todo.pop_back();
       int best = -1;
       double best_ratio = kNeck;
+      // Per column of the span: the peak and the pixel sum from the span's start to it, and the
+      // peak from it to the span's end.
+      const int len = sp.x1 - sp.x0 + 1;
+      peak_left.resize(len);
+      peak_right.resize(len);
+      sum_left.resize(len);
+      for (int i = 0, peak = 0, sum = 0; i < len; ++i) {
+        peak = std::max(peak, count[sp.x0 + i]);
+        sum += count[sp.x0 + i];
+        peak_left[i] = peak;
+        sum_left[i] = sum;
+      }
+      for (int i = len - 1, peak = 0; i >= 0; --i) {
+        peak = std::max(peak, count[sp.x0 + i]);
+        peak_right[i] = peak;
+      }
       for (int v = sp.x0 + kMargin; v <= sp.x1 - kMargin; ++v) {
-        int peak_l = 0, peak_r = 0, sum_l = 0, sum_r = 0;
-        for (int x = sp.x0; x <= v; ++x) peak_l = std::max(peak_l, count[x]), sum_l += count[x];
-        for (int x = v; x <= sp.x1; ++x) peak_r = std::max(peak_r, count[x]);
-        for (int x = v + 1; x <= sp.x1; ++x) sum_r += count[x];
+        const int i = v - sp.x0;
+        const int peak_l = peak_left[i], peak_r = peak_right[i], sum_l = sum_left[i];
+        const int sum_r = sum_left[len - 1] - sum_left[i];
         if (sum_l < min_pixels || sum_r < min_pixels) continue;
         if (2 * on_edge[v] < count[v]) continue;
         const double ratio = count[v] / static_cast<double>(std::min(peak_l, peak_r));
@@ -138,36 +174,55 @@ int SplitAtNecks(const cv::Mat& silhouettes, cv::Mat* labels, cv::Mat* stats, in
       todo.push_back({next, best + 1, sp.x1});
       ++next;
     }
+    if (next > first_new)
+      parts.push_back({k, first_new, next, left, top, left + w - 1, top + h - 1});
   }
   if (cuts.empty()) return n;
-  // Apply the cuts in the order found: each moves the columns right of it to the new label.
-  for (const auto& [label, x_cut, new_label] : cuts)
-    for (int y = 0; y < H; ++y) {
-      int* l = labels->ptr<int>(y);
-      for (int x = x_cut; x < W; ++x)
-        if (l[x] == label) l[x] = new_label;
+  // Apply the cuts in the order found: each moves the columns right of it to the new label (within
+  // the component's box: its parts never leave it).
+  std::size_t c = 0;
+  for (const Part& part : parts)
+    for (; c < cuts.size() && cuts[c].new_label < part.end_new; ++c)
+      for (int y = part.top; y <= part.bottom; ++y) {
+        int* l = labels->ptr<int>(y);
+        for (int x = cuts[c].x_cut; x <= part.right; ++x)
+          if (l[x] == cuts[c].label) l[x] = cuts[c].new_label;
+      }
+  // The stats of the labels the cuts touched, over their component's box; the others' stay.
+  cv::Mat restat(next, 5, CV_32S, cv::Scalar(0));
+  stats->rowRange(0, n).copyTo(restat.rowRange(0, n));
+  std::vector<int> l0, t0, r0, b0, area;
+  for (const Part& part : parts) {
+    const int m = part.end_new - part.first_new + 1;  // the component's own label, then its parts
+    l0.assign(m, W);
+    t0.assign(m, H);
+    r0.assign(m, -1);
+    b0.assign(m, -1);
+    area.assign(m, 0);
+    for (int y = part.top; y <= part.bottom; ++y) {
+      const int* l = labels->ptr<int>(y);
+      for (int x = part.left; x <= part.right; ++x) {
+        const int i = l[x] == part.label                              ? 0
+                      : l[x] >= part.first_new && l[x] < part.end_new ? l[x] - part.first_new + 1
+                                                                      : -1;
+        if (i < 0) continue;
+        l0[i] = std::min(l0[i], x);
+        t0[i] = std::min(t0[i], y);
+        r0[i] = std::max(r0[i], x);
+        b0[i] = std::max(b0[i], y);
+        ++area[i];
+      }
     }
-  *stats = cv::Mat(next, 5, CV_32S, cv::Scalar(0));
-  for (int k = 0; k < next; ++k) {
-    stats->at<int>(k, cv::CC_STAT_LEFT) = W;
-    stats->at<int>(k, cv::CC_STAT_TOP) = H;
-  }
-  std::vector<int> right(next, -1), bottom(next, -1);
-  for (int y = 0; y < H; ++y) {
-    const int* l = labels->ptr<int>(y);
-    for (int x = 0; x < W; ++x) {
-      const int k = l[x];
-      stats->at<int>(k, cv::CC_STAT_LEFT) = std::min(stats->at<int>(k, cv::CC_STAT_LEFT), x);
-      stats->at<int>(k, cv::CC_STAT_TOP) = std::min(stats->at<int>(k, cv::CC_STAT_TOP), y);
-      right[k] = std::max(right[k], x);
-      bottom[k] = std::max(bottom[k], y);
-      ++stats->at<int>(k, cv::CC_STAT_AREA);
+    for (int i = 0; i < m; ++i) {
+      const int k = i == 0 ? part.label : part.first_new + i - 1;
+      restat.at<int>(k, cv::CC_STAT_LEFT) = l0[i];
+      restat.at<int>(k, cv::CC_STAT_TOP) = t0[i];
+      restat.at<int>(k, cv::CC_STAT_WIDTH) = r0[i] - l0[i] + 1;
+      restat.at<int>(k, cv::CC_STAT_HEIGHT) = b0[i] - t0[i] + 1;
+      restat.at<int>(k, cv::CC_STAT_AREA) = area[i];
     }
   }
-  for (int k = 0; k < next; ++k) {
-    stats->at<int>(k, cv::CC_STAT_WIDTH) = right[k] - stats->at<int>(k, cv::CC_STAT_LEFT) + 1;
-    stats->at<int>(k, cv::CC_STAT_HEIGHT) = bottom[k] - stats->at<int>(k, cv::CC_STAT_TOP) + 1;
-  }
+  *stats = restat;
   return next;
 }
 
@@ -316,6 +371,31 @@ struct LocalGround {
     const int x0 = static_cast<int>(std::floor(gx)), y0 = static_cast<int>(std::floor(gy));
     const float fxw = gx - x0, fyw = gy - y0;
     float sum = 0, weight = 0;
+    if (x0 >= 0 && x0 + 1 < gx_n && y0 >= 0 && y0 + 1 < gy_n) {
+      // All four cells on the grid (nearly always): the same sums without the bounds tests.
+      const std::size_t i = static_cast<std::size_t>(x0) * gy_n + y0;
+      if (known[i]) {
+        const float w = (1 - fxw) * (1 - fyw);
+        sum += w * ground[i];
+        weight += w;
+      }
+      if (known[i + 1]) {
+        const float w = (1 - fxw) * fyw;
+        sum += w * ground[i + 1];
+        weight += w;
+      }
+      if (known[i + gy_n]) {
+        const float w = fxw * (1 - fyw);
+        sum += w * ground[i + gy_n];
+        weight += w;
+      }
+      if (known[i + gy_n + 1]) {
+        const float w = fxw * fyw;
+        sum += w * ground[i + gy_n + 1];
+        weight += w;
+      }
+      return weight > 1e-3f ? sum / weight : std::numeric_limits<float>::quiet_NaN();
+    }
     for (int dx = 0; dx < 2; ++dx)
       for (int dy = 0; dy < 2; ++dy) {
         const int ix = x0 + dx, iy = y0 + dy;
@@ -343,6 +423,8 @@ struct Intermediates {
   Eigen::Matrix3f level_from_camera = Eigen::Matrix3f::Identity();
   float fx = 0, fy = 0, cx = 0, cy = 0, fb = 0;
   cv::Mat points;          // CV_32FC3, level frame; NaN without depth
+  cv::Mat range;           // CV_32F, each point's range along the ground (m); NaN without depth
+  cv::Mat plane_height;    // CV_32F, each point's height above the view plane (m); NaN without
   GroundPlane view_plane;  // the whole view's ground
   LocalGround local_ground;
   // CV_32F, m above the view plane (after the local ground stage) then above the local ground
@@ -403,7 +485,7 @@ struct TerrainAssessor::Impl {
   void MatchDisparity(detail::Intermediates* d) const;
   void TriangulatePoints(detail::Intermediates* d) const;
   void FitViewPlane(detail::Intermediates* d) const;
-  void FindHorizon(const detail::Intermediates& d, TerrainAssessment* res) const;
+  void FindHorizon(detail::Intermediates* d, TerrainAssessment* res) const;
   void FitLocalGround(const TerrainAssessment& res, detail::Intermediates* d) const;
   void FindBlindBand(detail::Intermediates* d) const;
   void SignGroundAppearance(detail::Intermediates* d) const;
@@ -673,7 +755,7 @@ bool TerrainAssessor::Impl::Run(const Image8& left, const Image8& right, Terrain
   const auto t2 = std::chrono::steady_clock::now();
   res.ms_plane = Ms(t1, t2);
 
-  FindHorizon(d, &res);
+  FindHorizon(&d, &res);
   // Rocks: the local ground, the blind band and the ground's appearance, then region growing from
   // seeds standing above the local ground, the accepted targets' flanks, and the appearance path.
   FitLocalGround(res, &d);
@@ -747,18 +829,29 @@ void TerrainAssessor::Impl::TriangulatePoints(detail::Intermediates* d) const {
   const int W = d->W, H = d->H;
   const float fx = d->fx, fy = d->fy, cx = d->cx, cy = d->cy, fb = d->fb;
   const Eigen::Matrix3f& level_from_camera = d->level_from_camera;
-  d->points = cv::Mat(H, W, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
-  for (int y = 0; y < H; ++y) {
-    const float* disparity = d->disparity.ptr<float>(y);
-    cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
-    for (int x = 0; x < W; ++x) {
-      if (!(disparity[x] > 0.25f)) continue;  // NaN or at infinity
-      const float z = fb / disparity[x];
-      const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
-      const Eigen::Vector3f l = level_from_camera * c;
-      p[x] = cv::Vec3f(l.x(), l.y(), l.z());
+  // Every pixel is written below (NaN without depth): no fill first.
+  d->points.create(H, W, CV_32FC3);
+  d->range.create(H, W, CV_32F);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  ForRows(0, H, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float* disparity = d->disparity.ptr<float>(y);
+      cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      float* r = d->range.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {
+        if (!(disparity[x] > 0.25f)) {  // NaN or at infinity
+          p[x] = cv::Vec3f(nan, nan, nan);
+          r[x] = nan;
+          continue;
+        }
+        const float z = fb / disparity[x];
+        const Eigen::Vector3f c((x - cx) * z / fx, (y - cy) * z / fy, z);
+        const Eigen::Vector3f l = level_from_camera * c;
+        p[x] = cv::Vec3f(l.x(), l.y(), l.z());
+        r[x] = RangeOf(l.x(), l.y());
+      }
     }
-  }
+  });
 }
 
 // --- Ground plane (PCL) over the whole view -----------------------------------------------------
@@ -770,9 +863,10 @@ void TerrainAssessor::Impl::FitViewPlane(detail::Intermediates* d) const {
   candidates.reserve(static_cast<std::size_t>(W) * H / (step * step));
   for (int y = 0; y < H; y += step) {
     const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    const float* range = d->range.ptr<float>(y);
     for (int x = 0; x < W; x += step) {
       if (!std::isfinite(p[x][0])) continue;
-      const float r = RangeOf(p[x]);
+      const float r = range[x];
       if (r >= min_r && r <= max_r) candidates.emplace_back(p[x][0], p[x][1], p[x][2]);
     }
   }
@@ -782,38 +876,51 @@ void TerrainAssessor::Impl::FitViewPlane(detail::Intermediates* d) const {
 // --- Horizon line: per column, the top of the run of pixels lying on the ground -----------------
 // A pixel is on the ground when its point lies near the fitted plane (a band that widens with
 // range, as stereo depth error grows); the horizon is where that stops (backdrop, sky, trees).
-void TerrainAssessor::Impl::FindHorizon(const detail::Intermediates& d,
-                                        TerrainAssessment* res) const {
-  const int W = d.W, H = d.H;
+// Leaves each point's height above the view plane in d->plane_height.
+void TerrainAssessor::Impl::FindHorizon(detail::Intermediates* d, TerrainAssessment* res) const {
+  const int W = d->W, H = d->H;
   const TerrainAssessmentOptions::GroundSettings& g = options.ground;
   res->horizon.assign(W, -1);
-  if (d.view_plane.ok) {
+  if (d->view_plane.ok) {
     cv::Mat on_ground(H, W, CV_8U, cv::Scalar(0));
-    for (int y = 0; y < H; ++y) {
-      const cv::Vec3f* p = d.points.ptr<cv::Vec3f>(y);
-      std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
-      for (int x = 0; x < W; ++x) {
-        if (!std::isfinite(p[x][0])) continue;
-        const double r = RangeOf(p[x]);
-        if (r > g.horizon_max_range) continue;
-        const double h = d.view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
-        if (std::abs(h) < g.horizon_band + g.horizon_band_per_m * r) o[x] = 1;
+    d->plane_height.create(H, W, CV_32F);  // every pixel is written below
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+        const float* range = d->range.ptr<float>(y);
+        float* ph = d->plane_height.ptr<float>(y);
+        std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
+        for (int x = 0; x < W; ++x) {
+          if (!std::isfinite(p[x][0])) {
+            ph[x] = std::numeric_limits<float>::quiet_NaN();
+            continue;
+          }
+          const double h = d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2]));
+          ph[x] = static_cast<float>(h);
+          const double r = range[x];
+          if (r > g.horizon_max_range) continue;
+          if (std::abs(h) < g.horizon_band + g.horizon_band_per_m * r) o[x] = 1;
+        }
       }
-    }
-    // The topmost row whose horizon_window rows below hold at least horizon_need ground pixels.
-    std::vector<int> raw(W, -1);
-    for (int x = 0; x < W; ++x) {
-      int count = 0;
-      for (int y = H - 1; y >= 0; --y) {
-        count += on_ground.at<std::uint8_t>(y, x);
-        if (y + g.horizon_window < H) count -= on_ground.at<std::uint8_t>(y + g.horizon_window, x);
-        if (count >= g.horizon_need) raw[x] = y;
+    });
+    // The topmost row whose horizon_window rows below hold at least horizon_need ground pixels
+    // (a window sliding up every column at once).
+    std::vector<int> raw(W, -1), count(W, 0);
+    for (int y = H - 1; y >= 0; --y) {
+      const std::uint8_t* o = on_ground.ptr<std::uint8_t>(y);
+      const std::uint8_t* out =
+          y + g.horizon_window < H ? on_ground.ptr<std::uint8_t>(y + g.horizon_window) : nullptr;
+      for (int x = 0; x < W; ++x) {
+        count[x] += o[x];
+        if (out) count[x] -= out[x];
+        if (count[x] >= g.horizon_need) raw[x] = y;
       }
     }
     // A median across neighbouring columns removes single-column spikes (a tree trunk's edge).
     const int half = g.horizon_median_half;
+    std::vector<int> window;
     for (int x = 0; x < W; ++x) {
-      std::vector<int> window;
+      window.clear();
       for (int k = std::max(0, x - half); k <= std::min(W - 1, x + half); ++k)
         if (raw[k] >= 0) window.push_back(raw[k]);
       if (window.size() * 2 <=
@@ -841,17 +948,27 @@ void TerrainAssessor::Impl::FitLocalGround(const TerrainAssessment& res,
   const float reach = static_cast<float>(options.max_range) + static_cast<float>(rs.ground_margin);
   d->height_above = cv::Mat(H, W, CV_32F, cv::Scalar(kNaN));
   if (d->view_plane.ok) {
-    for (int y = 0; y < H; ++y) {
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+        const float* range = d->range.ptr<float>(y);
+        const float* ph = d->plane_height.ptr<float>(y);
+        float* h = d->height_above.ptr<float>(y);
+        for (int x = 0; x < W; ++x) {
+          if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
+          const float r = range[x];
+          if (r > reach) continue;
+          h[x] = ph[x];
+        }
+      }
+    });
+    // The sampled points' heights per cell, in row order.
+    for (int y = 0; y < H; y += step) {
       const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
-      float* h = d->height_above.ptr<float>(y);
-      for (int x = 0; x < W; ++x) {
-        if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
-        const float r = RangeOf(p[x]);
-        if (r > reach) continue;
-        h[x] = static_cast<float>(
-            d->view_plane.HeightAbove(Eigen::Vector3d(p[x][0], p[x][1], p[x][2])));
+      const float* h = d->height_above.ptr<float>(y);
+      for (int x = 0; x < W; x += step) {
         int ix, iy;
-        if (y % step == 0 && x % step == 0 && grid.CellOf(p[x][0], p[x][1], &ix, &iy))
+        if (std::isfinite(h[x]) && grid.CellOf(p[x][0], p[x][1], &ix, &iy))
           cell_heights[static_cast<std::size_t>(ix) * grid.gy_n + iy].push_back(h[x]);
       }
     }
@@ -939,18 +1056,31 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
       cv::blur(d->left_gray, smooth, cv::Size(rs.blur, rs.blur));
     else
       cv::blur(d->left_rgb, smooth, cv::Size(rs.blur, rs.blur));
-    auto features = [&](int x, int y, float f[3]) {
-      if (smooth.channels() == 1) {
-        f[0] = f[1] = 0;
-        f[2] = smooth.at<std::uint8_t>(y, x);
-        return;
+    // Per pixel: chromaticity r and g and intensity (grey images: intensity only).
+    cv::Mat features[3];
+    for (cv::Mat& f : features) f.create(H, W, CV_32F);
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        const std::uint8_t* c = smooth.ptr<std::uint8_t>(y);
+        float* f0 = features[0].ptr<float>(y);
+        float* f1 = features[1].ptr<float>(y);
+        float* f2 = features[2].ptr<float>(y);
+        if (smooth.channels() == 1) {
+          for (int x = 0; x < W; ++x) {
+            f0[x] = f1[x] = 0;
+            f2[x] = c[x];
+          }
+          continue;
+        }
+        for (int x = 0; x < W; ++x) {
+          const std::uint8_t r = c[3 * x], g = c[3 * x + 1], b = c[3 * x + 2];
+          const float sum = static_cast<float>(r) + g + b + 1.0f;
+          f0[x] = r / sum;
+          f1[x] = g / sum;
+          f2[x] = sum / 3.0f;
+        }
       }
-      const cv::Vec3b c = smooth.at<cv::Vec3b>(y, x);
-      const float sum = static_cast<float>(c[0]) + c[1] + c[2] + 1.0f;
-      f[0] = c[0] / sum;
-      f[1] = c[1] / sum;
-      f[2] = sum / 3.0f;
-    };
+    });
     const int tx_n = (W + tile - 1) / tile, ty_n = (H + tile - 1) / tile;
     std::vector<std::array<std::vector<float>, 3>> samples(static_cast<std::size_t>(tx_n) * ty_n);
     for (int y = 0; y < H; y += step) {
@@ -960,10 +1090,8 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
         if (!std::isfinite(h[x])) continue;
         if (!(std::abs(h[x] - d->local_ground.At(p[x][0], p[x][1])) <= rs.sample_tolerance))
           continue;
-        float f[3];
-        features(x, y, f);
         auto& t = samples[static_cast<std::size_t>(y / tile) * tx_n + x / tile];
-        for (int k = 0; k < 3; ++k) t[k].push_back(f[k]);
+        for (int k = 0; k < 3; ++k) t[k].push_back(features[k].ptr<float>(y)[x]);
       }
     }
     // Floors on the spread: a perfectly uniform ground must not make every pixel "unlike".
@@ -998,23 +1126,31 @@ void TerrainAssessor::Impl::SignGroundAppearance(detail::Intermediates* d) const
               break;
             }
     const float unlike2 = rs.unlike_ground * rs.unlike_ground;
-    for (int y = 0; y < H; ++y) {
-      std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
-      // Over the whole row: next to the band it bounds the growth, everywhere it proposes
-      // targets for the appearance path.
-      for (int x = 0; x < W; ++x) {
-        const int t = use[(y / tile) * tx_n + x / tile];
-        if (t < 0) continue;
-        const Signature& sig = tiles[t];
-        float f[3], d2 = 0;
-        features(x, y, f);
-        for (int k = 0; k < 3; ++k) {
-          const float z = (f[k] - sig.centre[k]) / sig.spread[k];
-          d2 += z * z;
+    ForRows(0, H, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
+        const float* f0 = features[0].ptr<float>(y);
+        const float* f1 = features[1].ptr<float>(y);
+        const float* f2 = features[2].ptr<float>(y);
+        // Over the whole row: next to the band it bounds the growth, everywhere it proposes
+        // targets for the appearance path.
+        for (int tx = 0; tx < tx_n; ++tx) {
+          const int t = use[(y / tile) * tx_n + tx];
+          if (t < 0) continue;
+          const Signature& sig = tiles[t];
+          const float c0 = sig.centre[0], c1 = sig.centre[1], c2 = sig.centre[2];
+          const float s0 = sig.spread[0], s1 = sig.spread[1], s2 = sig.spread[2];
+          for (int x = tx * tile; x < std::min(W, (tx + 1) * tile); ++x) {
+            const float z0 = (f0[x] - c0) / s0, z1 = (f1[x] - c1) / s1, z2 = (f2[x] - c2) / s2;
+            float d2 = 0;
+            d2 += z0 * z0;
+            d2 += z1 * z1;
+            d2 += z2 * z2;
+            u[x] = d2 > unlike2;
+          }
         }
-        u[x] = d2 > unlike2;
       }
-    }
+    });
   }
   // A rock's shading often matches the ground in its middle and differs along its outline and
   // shadow: closing fills such rings.
@@ -1033,29 +1169,31 @@ void TerrainAssessor::Impl::MarkSeeds(const TerrainAssessment& res,
   const float grow_height = static_cast<float>(rs.grow_factor) * seed_height;
   d->seeds = cv::Mat(H, W, CV_8U, cv::Scalar(0));
   d->grow = cv::Mat(H, W, CV_8U, cv::Scalar(0));
-  for (int y = 0; y < H; ++y) {
-    const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
-    float* h = d->height_above.ptr<float>(y);
-    std::uint8_t* g = d->grow.ptr<std::uint8_t>(y);
-    std::uint8_t* sd = d->seeds.ptr<std::uint8_t>(y);
-    for (int x = 0; x < W; ++x) {
-      if (!std::isfinite(h[x])) continue;
-      h[x] -= d->local_ground.At(p[x][0], p[x][1]);
-      if (!std::isfinite(h[x])) continue;
-      if (h[x] > grow_height) g[x] = 1;
-      if (h[x] > seed_height && x >= d->blind[y]) sd[x] = 1;
-    }
-    // Near the band the depth is suspect: appearance overrides it.
-    const int horizon_row = res.horizon[std::min(W - 1, d->blind[y])];
-    const std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
-    for (int x = 0; x < std::min(W, rs.band_widths * d->blind[y]); ++x) {
-      if (!u[x]) {
-        g[x] = sd[x] = 0;
-      } else if (horizon_row >= 0 && y >= horizon_row) {
-        g[x] = 1;
+  ForRows(0, H, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+      float* h = d->height_above.ptr<float>(y);
+      std::uint8_t* g = d->grow.ptr<std::uint8_t>(y);
+      std::uint8_t* sd = d->seeds.ptr<std::uint8_t>(y);
+      for (int x = 0; x < W; ++x) {
+        if (!std::isfinite(h[x])) continue;
+        h[x] -= d->local_ground.At(p[x][0], p[x][1]);
+        if (!std::isfinite(h[x])) continue;
+        if (h[x] > grow_height) g[x] = 1;
+        if (h[x] > seed_height && x >= d->blind[y]) sd[x] = 1;
+      }
+      // Near the band the depth is suspect: appearance overrides it.
+      const int horizon_row = res.horizon[std::min(W - 1, d->blind[y])];
+      const std::uint8_t* u = d->unlike_ground.ptr<std::uint8_t>(y);
+      for (int x = 0; x < std::min(W, rs.band_widths * d->blind[y]); ++x) {
+        if (!u[x]) {
+          g[x] = sd[x] = 0;
+        } else if (horizon_row >= 0 && y >= horizon_row) {
+          g[x] = 1;
+        }
       }
     }
-  }
+  });
 }
 
 // --- Rocks: the growth cut along edges and depth steps -------------------------------------------
@@ -1077,21 +1215,23 @@ void TerrainAssessor::Impl::CutGrowth(detail::Intermediates* d) const {
   d->grow_cut.setTo(0, edges & (d->seeds == 0));
   // Depth steps cut too, seeds included: a rock standing in front of another is connected to it
   // in the image but not in 3-D, and its silhouette is a jump in disparity.
-  for (int y = 1; y < H - 1; ++y) {
-    const float* dp = d->disparity.ptr<float>(y);
-    const float* up = d->disparity.ptr<float>(y - 1);
-    const float* down = d->disparity.ptr<float>(y + 1);
-    std::uint8_t* g = d->grow_cut.ptr<std::uint8_t>(y);
-    // In the blind band the disparity is a guess: its steps say nothing.
-    for (int x = std::max(1, rs.band_widths * d->blind[y]); x < W - 1; ++x) {
-      if (!g[x]) continue;
-      for (const float n : {dp[x - 1], dp[x + 1], up[x], down[x]})
-        if (std::abs(n - dp[x]) > rs.depth_step) {  // NaN neighbours (no match) do not cut
-          g[x] = 0;
-          break;
-        }
+  ForRows(1, H - 1, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float* dp = d->disparity.ptr<float>(y);
+      const float* up = d->disparity.ptr<float>(y - 1);
+      const float* down = d->disparity.ptr<float>(y + 1);
+      std::uint8_t* g = d->grow_cut.ptr<std::uint8_t>(y);
+      // In the blind band the disparity is a guess: its steps say nothing.
+      for (int x = std::max(1, rs.band_widths * d->blind[y]); x < W - 1; ++x) {
+        if (!g[x]) continue;
+        for (const float n : {dp[x - 1], dp[x + 1], up[x], down[x]})
+          if (std::abs(n - dp[x]) > rs.depth_step) {  // NaN neighbours (no match) do not cut
+            g[x] = 0;
+            break;
+          }
+      }
     }
-  }
+  });
   cv::morphologyEx(d->grow_cut, d->grow_cut, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
 }
@@ -1156,11 +1296,12 @@ void TerrainAssessor::Impl::AcceptStereoTargets(detail::Intermediates* d,
   for (int y = 0; y < H; ++y) {
     const int* l = labels.ptr<int>(y);
     const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    const float* range = d->range.ptr<float>(y);
     const float* h = d->height_above.ptr<float>(y);
     for (int x = 0; x < W; ++x) {
       if (l[x] <= 0 || !std::isfinite(h[x])) continue;
       Acc& a = acc[l[x]];
-      a.range.push_back(RangeOf(p[x]));
+      a.range.push_back(range[x]);
       a.height.push_back(h[x]);
       a.sx += p[x][0];
       a.sy += p[x][1];
@@ -1261,9 +1402,14 @@ void TerrainAssessor::Impl::GrowFlanks(const detail::Intermediates& d,
   for (int pass = 0; pass < rs.flank_passes; ++pass) {
     next.clear();
     if (pass == 0) {
-      for (int y = 1; y < H - 1; ++y)
-        for (int x = 1; x < W - 1; ++x)
+      for (int y = 1; y < H - 1; ++y) {
+        const std::int32_t* l = labels.data() + static_cast<std::size_t>(y) * W;
+        const float* h = d.height_above.ptr<float>(y);
+        for (int x = 1; x < W - 1; ++x) {
+          if (l[x] >= 0 || !(h[x] > rs.flank_height)) continue;  // grown_label's own first test
           if (const std::int32_t k = grown_label(x, y); k >= 0) next.push_back({x, y, k});
+        }
+      }
     } else {
       if (grown.empty()) break;
       queued.assign(static_cast<std::size_t>(W) * H, 0);
@@ -1445,12 +1591,13 @@ void TerrainAssessor::Impl::GatherSectorGround(const TerrainAssessment& res,
   for (auto& c : area_cells) c.assign(static_cast<std::size_t>(area_n) * 2 * area_n, 0);
   for (int y = 0; y < H; y += step) {
     const cv::Vec3f* p = d->points.ptr<cv::Vec3f>(y);
+    const float* range = d->range.ptr<float>(y);
     for (int x = 0; x < W; x += step) {
       if (!std::isfinite(p[x][0]) || res.horizon[x] < 0 || y < res.horizon[x]) continue;
       if (res.rock_labels[static_cast<std::size_t>(y) * W + x] >= 0) continue;
       // The blind band is not seen ground: the right camera did not see it.
       if (x < d->blind[y]) continue;
-      const float r = RangeOf(p[x]);
+      const float r = range[x];
       if (r < min_r || r > max_r) continue;
       const int s = std::min(2, 3 * x / W);
       d->sector_points[s].emplace_back(p[x][0], p[x][1], p[x][2]);
@@ -1472,7 +1619,10 @@ void TerrainAssessor::Impl::GatherSectorGround(const TerrainAssessment& res,
 
 // --- Per-sector ground planes (PCL) -------------------------------------------------------------
 void TerrainAssessor::Impl::FitSectorPlanes(detail::Intermediates* d) const {
-  for (int s = 0; s < kSectorCount; ++s) d->sector_planes[s] = FitPlane(d->sector_points[s]);
+  // The three fits are independent (each PCL object has its own seeded generator).
+  cv::parallel_for_(cv::Range(0, kSectorCount), [&](const cv::Range& r) {
+    for (int s = r.start; s < r.end; ++s) d->sector_planes[s] = FitPlane(d->sector_points[s]);
+  });
 }
 
 // --- The fuzzy verdicts of the view and its sectors ----------------------------------------------
