@@ -108,10 +108,14 @@ cv::Mat Gray(const Image8& im) {
   return g;
 }
 
-// The bare matcher: StereoSGBM as terrain/src/stereo/disparity.cpp builds it from the default
-// DisparitySettings, for grey images.
-cv::Ptr<cv::StereoSGBM> BareMatcher() {
-  const DisparitySettings s;
+// The bare matcher: StereoSGBM as terrain/src/stereo/disparity.cpp builds it from the settings
+// the assessor uses for this pair's calibration (the default DisparitySettings with the search
+// range resolved), for grey images.
+cv::Ptr<cv::StereoSGBM> BareMatcher(const Pair& p) {
+  std::string error;
+  const auto assessor =
+      TerrainAssessor::Create(p.calibration, TerrainAssessmentOptions(), "", &error);
+  const DisparitySettings s = assessor ? assessor->disparity() : DisparitySettings();
   const int cn = 1, area = s.block_size * s.block_size;
   return cv::StereoSGBM::create(
       s.min_disparity, s.num_disparities, s.block_size, s.p1_per_pixel * cn * area,
@@ -127,7 +131,7 @@ void BareSgbm(benchmark::State& state, const Input& in) {
     state.SkipWithError(p.error.c_str());
     return;
   }
-  cv::Ptr<cv::StereoSGBM> sgbm = BareMatcher();
+  cv::Ptr<cv::StereoSGBM> sgbm = BareMatcher(p);
   const cv::Mat left = Gray(p.left), right = Gray(p.right);
   cv::Mat disparity;
   const Clock::time_point t0 = Clock::now();
@@ -199,7 +203,7 @@ void Interleaved(benchmark::State& state, const Input& in) {
     state.SkipWithError(error.c_str());
     return;
   }
-  cv::Ptr<cv::StereoSGBM> sgbm = BareMatcher();
+  cv::Ptr<cv::StereoSGBM> sgbm = BareMatcher(p);
   const cv::Mat left = Gray(p.left), right = Gray(p.right);
   cv::Mat disparity;
   TerrainAssessment result;
