@@ -80,6 +80,29 @@ void ForRows(int begin, int end, const Rows& rows) {
       cv::Range(begin, end), [&](const cv::Range& r) { rows(r.start, r.end); }, 8);
 }
 
+Image8 ImageFrom(const cv::Mat& rgb);
+
+// A CV_32F image in false colour (OpenCV's jet): 0 (and below) blue, `full` and above red, black
+// where the value is NaN (no match, no local ground).
+Image8 FalseColour(const cv::Mat& values, float full) {
+  cv::Mat scaled(values.size(), CV_8U, cv::Scalar(0)), colour;
+  cv::Mat missing(values.size(), CV_8U, cv::Scalar(0));
+  const float per_unit = 255.0f / full;
+  for (int y = 0; y < values.rows; ++y)
+    for (int x = 0; x < values.cols; ++x) {
+      const float v = values.at<float>(y, x);
+      if (std::isfinite(v))
+        scaled.at<std::uint8_t>(y, x) =
+            cv::saturate_cast<std::uint8_t>(std::max(0.0f, v) * per_unit);
+      else
+        missing.at<std::uint8_t>(y, x) = 1;
+    }
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_JET);
+  cv::cvtColor(colour, colour, cv::COLOR_BGR2RGB);
+  colour.setTo(cv::Scalar(0, 0, 0), missing);
+  return ImageFrom(colour);
+}
+
 Image8 ImageFrom(const cv::Mat& rgb) {
   Image8 im;
   im.width = rgb.cols;
@@ -1711,37 +1734,8 @@ void TerrainAssessor::Impl::DrawDebugImages(const Image8& left, const detail::In
                 1, cv::LINE_AA);
   }
   debug->overlay = ImageFrom(overlay);
-  cv::Mat scaled(H, W, CV_8U, cv::Scalar(0)), colour;
-  const float scale = 255.0f / static_cast<float>(matcher.num_disparities);
-  cv::Mat invalid(H, W, CV_8U, cv::Scalar(0));
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const float v = d.disparity.at<float>(y, x);
-      if (std::isfinite(v))
-        scaled.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(v * scale);
-      else
-        invalid.at<std::uint8_t>(y, x) = 1;
-    }
-  cv::applyColorMap(scaled, colour, cv::COLORMAP_JET);
-  cv::cvtColor(colour, colour, cv::COLOR_BGR2RGB);
-  colour.setTo(cv::Scalar(0, 0, 0), invalid);
-  debug->disparity = ImageFrom(colour);
-  cv::Mat height_scaled(H, W, CV_8U, cv::Scalar(0)), height_colour;
-  cv::Mat no_height(H, W, CV_8U, cv::Scalar(0));
-  const float per_metre = 255.0f / static_cast<float>(rover.HazardHeight());
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const float h = d.height_above.at<float>(y, x);
-      if (std::isfinite(h))
-        height_scaled.at<std::uint8_t>(y, x) =
-            cv::saturate_cast<std::uint8_t>(std::max(0.0f, h) * per_metre);
-      else
-        no_height.at<std::uint8_t>(y, x) = 1;
-    }
-  cv::applyColorMap(height_scaled, height_colour, cv::COLORMAP_JET);
-  cv::cvtColor(height_colour, height_colour, cv::COLOR_BGR2RGB);
-  height_colour.setTo(cv::Scalar(0, 0, 0), no_height);
-  debug->height = ImageFrom(height_colour);
+  debug->disparity = FalseColour(d.disparity, static_cast<float>(matcher.num_disparities));
+  debug->height = FalseColour(d.height_above, static_cast<float>(rover.HazardHeight()));
 }
 
 bool AssessRigs(const std::array<TerrainAssessor*, kSectorCount>& assessors,
