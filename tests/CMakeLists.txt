@@ -75,10 +75,14 @@ if(TARGET stereo_tests)
     --gtest_filter=StereoAccuracy.RocksOnLargeScenesFoundWithF1AtLeast085:StereoAccuracy.RocksOnAllHeldOutScenesPooledFoundWithF1AtLeast085)
   set_tests_properties(stereo_rocks_heldout PROPERTIES LABELS report ENVIRONMENT TERRAFIS_REPORT=1
     TIMEOUT 1800)
-  # The real pairs of ../shared/real_stereo rated by a person (skipped when absent): a report.
-  add_test(NAME stereo_real_pairs COMMAND stereo_tests --gtest_filter=RealPairs.*)
-  set_tests_properties(stereo_real_pairs PROPERTIES LABELS report ENVIRONMENT TERRAFIS_REPORT=1
-    TIMEOUT 600)
+  # The real pairs of ../shared/real_stereo rated by a person (skipped when absent), and the same
+  # pairs at half resolution: reports.
+  add_test(NAME stereo_real_pairs
+    COMMAND stereo_tests --gtest_filter=RealPairs.SectorsWithinOneAndAHalfPointsOfThePersonsRatings)
+  add_test(NAME stereo_real_pairs_half_resolution
+    COMMAND stereo_tests --gtest_filter=RealPairs.HalfResolutionGivesVerdictsWithinOnePoint)
+  set_tests_properties(stereo_real_pairs stereo_real_pairs_half_resolution PROPERTIES
+    LABELS report ENVIRONMENT TERRAFIS_REPORT=1 TIMEOUT 600)
 endif()
 # Writers on a really full disk (a small tmpfs; skipped without root).
 terrafis_test_area(disk_tests ${CMAKE_CURRENT_SOURCE_DIR}/disk terrafis::fis terrafis::tuner terrafis::terrain)
