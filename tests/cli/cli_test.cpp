@@ -73,6 +73,46 @@ TEST_F(CliTest, NoSubcommandIsAUsageError) {
   EXPECT_EQ(r.err, "A subcommand is required\nRun with --help for more information.\n");
 }
 
+// A misspelt command is named, with the nearest command, and is a usage error, with or without
+// --help (which must not print the top-level help and succeed).
+TEST_F(CliTest, UnknownCommandIsNamedWithTheNearestOne) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"tnue"}, std::vector<std::string>{"tnue", "--help"},
+        std::vector<std::string>{"--version", "tnue"}}) {
+    const Result r = Run(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0];
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err,
+              "terrafis: error: unknown command 'tnue'; did you mean 'tune'?\n"
+              "Run 'terrafis --help' for the list.\n")
+        << args[0];
+  }
+  const Result far = Run({"nosuchthing", "--help"});
+  EXPECT_EQ(far.exit_code, 2);
+  EXPECT_EQ(far.out, "");
+  EXPECT_EQ(
+      far.err,
+      "terrafis: error: unknown command 'nosuchthing'\nRun 'terrafis --help' for the list.\n");
+  // The terrain commands are commands too (handed to terrafis-terrain).
+  EXPECT_EQ(Run({"terrian"}).err,
+            "terrafis: error: unknown command 'terrian'; did you mean 'terrain'?\n"
+            "Run 'terrafis --help' for the list.\n");
+}
+
+// `sim teach --route` takes the waypoints as its help says, x1,y1,x2,y2,..., or space-separated;
+// an odd count is refused the same way in both forms (before any world is built).
+TEST_F(CliTest, SimTeachRouteTakesCommasOrSpaces) {
+  for (const std::vector<std::string>& route :
+       {std::vector<std::string>{"1,2,3"}, std::vector<std::string>{"1", "2", "3"}}) {
+    std::vector<std::string> args = {"sim",   "teach",    "follow_indoor",
+                                     "--out", "x.tfpath", "--route"};
+    args.insert(args.end(), route.begin(), route.end());
+    const Result r = Run(args);
+    EXPECT_EQ(r.exit_code, 1) << route[0];
+    EXPECT_EQ(r.err, "terrafis: error: --route needs at least two x,y waypoints\n") << route[0];
+  }
+}
+
 TEST_F(CliTest, UnknownOptionIsAUsageError) {
   const Result r = Run({"check", "--frobnicate", Data("tiny_tsk.rules")});
   EXPECT_EQ(r.exit_code, 2);

@@ -1,6 +1,7 @@
 // terrafis command-line entry point: builds one CLI11 subcommand per registered Command, parses the
 // arguments, runs the chosen command and maps every failure to the shared exit codes.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -12,6 +13,7 @@
 #endif
 
 #include "command.h"
+#include "terrafis/fis/diagnostic.h"
 #include "terrain_binary.h"
 
 namespace {
@@ -48,6 +50,23 @@ int RunMain(int argc, char** argv) {
     }
     sub->footer(footer.empty() ? exit_codes : footer + "\n\n" + exit_codes);
     entries.push_back({sub, std::move(command)});
+  }
+
+  // The top level has options only (--help, --version), so its first word that is not an option
+  // names the command; CLI11 would take a misspelt one for a stray argument ("A subcommand is
+  // required"), or show the top-level help for `terrafis nosuch --help` and succeed.
+  for (int i = 1; i < argc; ++i) {
+    if (argv[i][0] == '-') continue;
+    std::vector<std::string> names;
+    for (const Entry& entry : entries) names.push_back(entry.app->get_name());
+    if (std::find(names.begin(), names.end(), argv[i]) != names.end()) break;
+    const std::string suggestion = terrafis::fis::ClosestMatch(argv[i], names);
+    const std::string did_you_mean =
+        suggestion.empty() ? std::string() : "; did you mean '" + suggestion + "'?";
+    std::fprintf(stderr,
+                 "terrafis: error: unknown command '%s'%s\nRun 'terrafis --help' for the list.\n",
+                 argv[i], did_you_mean.c_str());
+    return kExitUsage;
   }
 
   try {

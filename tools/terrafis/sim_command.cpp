@@ -91,7 +91,9 @@ class SimCommand : public Command {
     teach_->add_option("SCENARIO", teach_scenario_, "scenario file or shipped name")->required();
     teach_->add_option("--out", teach_out_, "taught path to write (.tfpath)")->required();
     teach_->add_option("--route", teach_route_,
-                       "waypoints x1,y1,x2,y2,... (default: the scenario's drive.route)");
+                       "waypoints x1,y1,x2,y2,... (commas or spaces; default: the scenario's "
+                       "drive.route)")
+        ->delimiter(',');
     teach_->add_option("--frames", teach_options_.frames_dir,
                        "also write the frames and odometry.csv here (for `follow teach|replay`)");
     teach_->add_option("--seed", teach_options_.world_seed, "world seed (default: the scenario's)");
