@@ -51,6 +51,11 @@ terrafis_warnings(terrafis_full_cli)
 add_executable(terrafis launcher.cpp)
 target_link_libraries(terrafis PRIVATE terrafis_cli_common)
 terrafis_warnings(terrafis)
-# Whatever runs `terrafis` (tests, tools/run demo) may need terrafis-terrain beside it.
-add_dependencies(terrafis terrafis_full_cli)
+# Whatever runs `terrafis` (tests, tools/run demo) may need terrafis-terrain beside it. The
+# sanitizer build (tools/run test) runs `terrafis` only for fis commands (tuner_tests' `tune` on
+# feature sets), so there it does not pull in the terrain library (PCL, OpenCV, OSMesa), which it
+# would otherwise compile with the sanitizers for nothing.
+if(NOT TERRAFIS_SANITIZE)
+  add_dependencies(terrafis terrafis_full_cli)
+endif()
 install(TARGETS terrafis terrafis_full_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
