@@ -90,9 +90,10 @@ class SimCommand : public Command {
         "teach", "scripted teaching drive along a route; writes a taught path (.tfpath)");
     teach_->add_option("SCENARIO", teach_scenario_, "scenario file or shipped name")->required();
     teach_->add_option("--out", teach_out_, "taught path to write (.tfpath)")->required();
-    teach_->add_option("--route", teach_route_,
-                       "waypoints x1,y1,x2,y2,... (commas or spaces; default: the scenario's "
-                       "drive.route)")
+    teach_
+        ->add_option("--route", teach_route_,
+                     "waypoints x1,y1,x2,y2,... (commas or spaces; default: the scenario's "
+                     "drive.route)")
         ->delimiter(',');
     teach_->add_option("--frames", teach_options_.frames_dir,
                        "also write the frames and odometry.csv here (for `follow teach|replay`)");
