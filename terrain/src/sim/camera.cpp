@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "files.h"
+#include "terrafis/terrain/scenario.h"
 
 namespace terrafis::terrain {
 

@@ -11,9 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "terrafis/terrain/scenario.h"
-
 namespace terrafis::terrain {
+
+// The scenario file's camera block (scenario.h, the simulator's): only the rig factories below
+// take it, so robot-side code that includes this header does not see the simulator.
+struct CameraSpec;
 
 struct PinholeCamera {
   int width = 640, height = 480;
