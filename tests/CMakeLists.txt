@@ -32,30 +32,25 @@ target_link_libraries(interop_tests PRIVATE fuzzylite)
 # Replays tests/fuzz/regressions/<target>/* through the fuzz targets' code in every build.
 terrafis_test_area(fuzz_regression_tests ${CMAKE_CURRENT_SOURCE_DIR}/fuzz terrafis::tuner)
 include(${CMAKE_CURRENT_SOURCE_DIR}/tunedata/tunedata_tests.cmake)
-terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::terrain opencv_calib3d opencv_imgproc opencv_core)
+terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::sim opencv_calib3d opencv_imgproc opencv_core)
 # The sanitizer build (./tools/run test, build-asan/) runs terrain's readers' tests (calibration
-# YAML, PNG/JPEG images, the fuzz regressions of both) built against the readers' own sources, not
-# the whole terrain library (renderer, PCL, OSMesa), which keeps that build small. The normal build
-# runs the same tests in terrain_tests.
+# YAML, PNG/JPEG images, the fuzz regressions of both) against terrafis::terrain_core alone, not
+# perception or the simulator (PCL, OSMesa), which keeps that build small. The normal build runs
+# the same tests in terrain_tests.
 if(TERRAFIS_SANITIZE)
-  find_package(yaml-cpp REQUIRED)
-  find_package(Eigen3 REQUIRED NO_MODULE)
-  set(terrain_sim ${TERRAFIS_SOURCE_DIR}/terrain/src/sim)
   set(terrain_tests_dir ${CMAKE_CURRENT_SOURCE_DIR}/terrain)
   add_executable(terrain_reader_tests ${terrain_tests_dir}/calibration_reader_test.cpp
-    ${terrain_tests_dir}/image_read_test.cpp ${terrain_tests_dir}/fuzz_regression_terrain_test.cpp
-    ${terrain_sim}/calibration.cpp ${terrain_sim}/camera.cpp ${terrain_sim}/files.cpp
-    ${terrain_sim}/image.cpp)
-  target_include_directories(terrain_reader_tests PRIVATE ${TERRAFIS_SOURCE_DIR}/terrain/include)
-  target_link_libraries(terrain_reader_tests PRIVATE yaml-cpp opencv_imgcodecs opencv_imgproc
-    opencv_core Eigen3::Eigen GTest::gtest GTest::gtest_main)
+    ${terrain_tests_dir}/image_read_test.cpp ${terrain_tests_dir}/fuzz_regression_terrain_test.cpp)
+  target_link_libraries(terrain_reader_tests PRIVATE terrafis::terrain_core opencv_imgcodecs
+    opencv_imgproc opencv_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(terrain_reader_tests PRIVATE
     TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}" TERRAFIS_BINARY_DIR="${CMAKE_BINARY_DIR}")
   terrafis_warnings(terrain_reader_tests)
   gtest_discover_tests(terrain_reader_tests DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS terrain_reader_tests)
 endif()
-terrafis_test_area(label_tests ${CMAKE_CURRENT_SOURCE_DIR}/label terrafis_label terrafis::terrain)
+include(${CMAKE_CURRENT_SOURCE_DIR}/layering/layering.cmake)
+terrafis_test_area(label_tests ${CMAKE_CURRENT_SOURCE_DIR}/label terrafis_label terrafis::sim)
 if(TARGET label_tests)  # the end-to-end test runs the binary in headless Chromium
   target_compile_definitions(label_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   target_link_libraries(label_tests PRIVATE PkgConfig::HTTPLIB)
@@ -63,7 +58,7 @@ if(TARGET label_tests)  # the end-to-end test runs the binary in headless Chromi
 endif()
 # The stereo assessment: accuracy on rendered scenes, the Middlebury pair (ground truth read with
 # Debian's python3-numpy), and the `terrafis terrain` command's messages.
-terrafis_test_area(stereo_tests ${CMAKE_CURRENT_SOURCE_DIR}/stereo terrafis::terrain opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
+terrafis_test_area(stereo_tests ${CMAKE_CURRENT_SOURCE_DIR}/stereo terrafis::sim opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
 if(TARGET stereo_tests)
   target_compile_definitions(stereo_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>"
     TERRAFIS_PYTHON3="/usr/bin/python3")
@@ -85,13 +80,13 @@ if(TARGET stereo_tests)
     LABELS report ENVIRONMENT TERRAFIS_REPORT=1 TIMEOUT 600)
 endif()
 # Writers on a really full disk (a small tmpfs; skipped without root).
-terrafis_test_area(disk_tests ${CMAKE_CURRENT_SOURCE_DIR}/disk terrafis::fis terrafis::tuner terrafis::terrain)
+terrafis_test_area(disk_tests ${CMAKE_CURRENT_SOURCE_DIR}/disk terrafis::fis terrafis::tuner terrafis::sim)
 if(TARGET disk_tests)  # `fmt --in-place` and `convert` run the binary
   target_compile_definitions(disk_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(disk_tests terrafis)
 endif()
 # Monocular motion navigation (Ravari et al. 2009): navigator, `terrafis motion`, closed loop.
-terrafis_test_area(motion_tests ${CMAKE_CURRENT_SOURCE_DIR}/motion terrafis::terrain terrafis::fis)
+terrafis_test_area(motion_tests ${CMAKE_CURRENT_SOURCE_DIR}/motion terrafis::sim terrafis::fis)
 if(TARGET motion_tests)
   target_compile_definitions(motion_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(motion_tests terrafis)
@@ -101,7 +96,7 @@ endif()
 add_test(NAME motion_sweep COMMAND ${TERRAFIS_SOURCE_DIR}/tools/motion_sweep.sh
   $<TARGET_FILE:terrafis> ${CMAKE_BINARY_DIR}/motion_sweep 20 30)
 set_tests_properties(motion_sweep PROPERTIES LABELS report TIMEOUT 36000)
-terrafis_test_area(follow_tests ${CMAKE_CURRENT_SOURCE_DIR}/follow terrafis::terrain)
+terrafis_test_area(follow_tests ${CMAKE_CURRENT_SOURCE_DIR}/follow terrafis::sim)
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)

@@ -19,5 +19,5 @@ endif()
 # The terrain component: scenario lookup in the installed tree.
 if(terrafis_terrain_FOUND)
   add_executable(consumer_terrain terrain_main.cpp)
-  target_link_libraries(consumer_terrain PRIVATE terrafis::terrain)
+  target_link_libraries(consumer_terrain PRIVATE terrafis::sim)
 endif()

@@ -4,7 +4,7 @@
 #include <iostream>
 #include <string>
 
-#include "terrafis/terrain/scenario.h"
+#include "terrafis/sim/scenario.h"
 
 int main() {
   using namespace terrafis::terrain;

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "../../terrain/src/sim/files.h"
 #include "terrafis/fis/formats.h"
 #include "terrafis/fis/rules.h"
+#include "terrafis/terrain/atomic_file.h"
 #include "terrafis/terrain/camera.h"
 #include "terrafis/terrain/image.h"
 #include "terrafis/tuner/output.h"
@@ -135,7 +135,7 @@ TEST_F(FullDisk, TerrainWriters) {
   const fs::path calibration = Existing("calibration.yaml", "previous\n");
   Fill();
   std::string error;
-  EXPECT_FALSE(terrain::detail::WriteTextAtomically(text.string(), "{}\n", &error));
+  EXPECT_FALSE(terrain::WriteFileAtomically(text.string(), "{}\n", &error));
   EXPECT_EQ(error, text.string() + ": cannot write: write failed: " + kNoSpace);
   terrain::Image8 image;
   image.width = 64;

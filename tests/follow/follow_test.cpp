@@ -11,11 +11,11 @@
 #include <random>
 #include <string>
 
+#include "terrafis/sim/path_follow_sim.h"
+#include "terrafis/sim/scenario.h"
+#include "terrafis/sim/simulator.h"
 #include "terrafis/terrain/feature_tracker.h"
-#include "terrafis/terrain/path_follow_sim.h"
 #include "terrafis/terrain/path_follower.h"
-#include "terrafis/terrain/scenario.h"
-#include "terrafis/terrain/simulator.h"
 
 namespace terrafis::terrain {
 namespace {

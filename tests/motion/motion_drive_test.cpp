@@ -5,7 +5,7 @@
 
 #include <algorithm>
 
-#include "terrafis/terrain/drive.h"
+#include "terrafis/sim/drive.h"
 #include "terrafis/terrain/motion_navigator.h"
 
 namespace terrafis::terrain {

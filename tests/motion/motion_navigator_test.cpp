@@ -9,7 +9,7 @@
 
 #include "terrafis/fis/program.h"
 #include "terrafis/fis/rules.h"
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/simulator.h"
 
 namespace terrafis::terrain {
 namespace {

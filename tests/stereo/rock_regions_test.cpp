@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "../../terrain/src/stereo/stereo_internal.h"
+#include "../../terrain/perception/src/stereo/stereo_internal.h"
 
 namespace terrafis::terrain {
 namespace {

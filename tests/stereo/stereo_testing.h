@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/simulator.h"
 #include "terrafis/terrain/terrain_assessment.h"
 
 namespace terrafis::terrain::testing {

@@ -1,6 +1,6 @@
 // The closed-loop drive: a blind straight drive into a wall collides, route following reaches the
 // goal, the outputs (report, path, top view) are written, and bad options are refused.
-#include "terrafis/terrain/drive.h"
+#include "terrafis/sim/drive.h"
 
 #include <gtest/gtest.h>
 

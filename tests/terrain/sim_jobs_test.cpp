@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "terrafis/terrain/labelset.h"
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/labelset.h"
+#include "terrafis/sim/simulator.h"
 
 namespace terrafis::terrain {
 namespace {

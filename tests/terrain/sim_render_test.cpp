@@ -9,7 +9,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/simulator.h"
 
 namespace terrafis::terrain {
 namespace {

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <numbers>
 
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/simulator.h"
 
 namespace terrafis::terrain {
 namespace {
@@ -203,7 +203,7 @@ TEST(SimScene, ReusedRendererGivesTheSameFramesAsAFreshOne) {
 }
 
 // $TERRAFIS_SCENARIO_DIR overrides where shipped scenarios are found; without it a build-tree
-// binary uses the source tree's terrain/scenarios (the installed lookup is tested by the
+// binary uses the source tree's terrain/sim/scenarios (the installed lookup is tested by the
 // consumer test, from an installed binary).
 TEST(SimScene, ScenarioDirectoryOverride) {
   namespace fs = std::filesystem;
@@ -215,7 +215,7 @@ TEST(SimScene, ScenarioDirectoryOverride) {
   EXPECT_EQ(ResolveScenarioPath("mars_yard"), (dir / "mars_yard.yaml").string());
   unsetenv("TERRAFIS_SCENARIO_DIR");
   EXPECT_EQ(fs::weakly_canonical(ShippedScenarioDir()),
-            fs::weakly_canonical(fs::path(TERRAFIS_SOURCE_DIR) / "terrain" / "scenarios"));
+            fs::weakly_canonical(fs::path(TERRAFIS_SOURCE_DIR) / "terrain" / "sim" / "scenarios"));
   fs::remove_all(dir);
 }
 

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <numbers>
 
+#include "terrafis/sim/labelset.h"
+#include "terrafis/sim/robot.h"
+#include "terrafis/sim/world.h"
 #include "terrafis/terrain/camera.h"
-#include "terrafis/terrain/labelset.h"
-#include "terrafis/terrain/robot.h"
-#include "terrafis/terrain/world.h"
 
 namespace terrafis::terrain {
 namespace {

@@ -1,10 +1,10 @@
 # The tunedata tests: the stereo feature cache, `terrafis tune` on image sets, and the accuracy of
 # the tuned traversability index on unseen simulator scenes. The full accuracy sweep is its own
 # executable with the ctest label `report` (run with `ctest -L report`).
-terrafis_test_area(tunedata_tests ${CMAKE_CURRENT_LIST_DIR} terrafis::terrain terrafis::tuner
+terrafis_test_area(tunedata_tests ${CMAKE_CURRENT_LIST_DIR} terrafis::sim terrafis::tuner
   terrafis::fis)
 add_executable(tunedata_report_tests ${CMAKE_CURRENT_LIST_DIR}/report/accuracy_report_test.cpp)
-target_link_libraries(tunedata_report_tests PRIVATE terrafis::terrain terrafis::tuner terrafis::fis
+target_link_libraries(tunedata_report_tests PRIVATE terrafis::sim terrafis::tuner terrafis::fis
   GTest::gtest GTest::gtest_main)
 target_include_directories(tunedata_report_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../support)
 terrafis_warnings(tunedata_report_tests)

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "run_cli.h"
+#include "terrafis/sim/labelset.h"
 #include "terrafis/terrain/camera.h"
-#include "terrafis/terrain/labelset.h"
 #include "terrafis/terrain/stereo_pair.h"
 #include "terrafis/terrain/terrain_assessment.h"
 #include "terrafis/tuner/labeled_set.h"

@@ -28,13 +28,13 @@ target_compile_definitions(bench_rules PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_S
 terrafis_warnings(bench_rules)
 # Simulator: 640x480 OSMesa frames with readback (target >= 30 frames/s mono, <= 50 k triangles).
 add_executable(bench_sim bench_sim.cpp)
-target_link_libraries(bench_sim PRIVATE terrafis::terrain benchmark::benchmark)
+target_link_libraries(bench_sim PRIVATE terrafis::sim benchmark::benchmark)
 terrafis_warnings(bench_sim)
 # Stereo terrain assessment: full pipeline at 640x480 (target >= 10 Hz) with per-stage shares, side
 # by side with the bare StereoSGBM it is built on, at 640x480 and 1280x960 (target: <= 1.5x), on
 # the real pairs of ../shared/real_stereo (when present) and rendered frames.
 add_executable(bench_stereo bench_stereo.cpp)
-target_link_libraries(bench_stereo PRIVATE terrafis::terrain opencv_calib3d opencv_imgproc
+target_link_libraries(bench_stereo PRIVATE terrafis::sim opencv_calib3d opencv_imgproc
   opencv_core benchmark::benchmark)
 target_compile_definitions(bench_stereo PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(bench_stereo)
@@ -66,9 +66,9 @@ terrafis_warnings(bench_export)
 # Monocular motion navigation (Ravari et al. 2009): tracking + scoring + decision per 640x480
 # frame with 250 features (target >= 60 frames/s on one core) and the fuzzy systems' share.
 add_executable(bench_motion bench_motion.cpp)
-target_link_libraries(bench_motion PRIVATE terrafis::terrain benchmark::benchmark)
+target_link_libraries(bench_motion PRIVATE terrafis::sim benchmark::benchmark)
 terrafis_warnings(bench_motion)
 # Teach-and-replay: replay cost per 320x240 frame with 60 features (target >= 100 frames/s, 1 core).
 add_executable(bench_follow bench_follow.cpp)
-target_link_libraries(bench_follow PRIVATE terrafis::terrain opencv_core benchmark::benchmark)
+target_link_libraries(bench_follow PRIVATE terrafis::sim opencv_core benchmark::benchmark)
 terrafis_warnings(bench_follow)

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "terrafis/sim/scenario.h"
+#include "terrafis/sim/simulator.h"
 #include "terrafis/terrain/path_follower.h"
-#include "terrafis/terrain/scenario.h"
-#include "terrafis/terrain/simulator.h"
 
 namespace {
 

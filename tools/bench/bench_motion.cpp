@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "terrafis/sim/simulator.h"
 #include "terrafis/terrain/motion_navigator.h"
-#include "terrafis/terrain/simulator.h"
 
 namespace {
 

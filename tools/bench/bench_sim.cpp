@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/simulator.h"
 
 namespace {
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/simulator.h"
 #include "terrafis/terrain/terrain_assessment.h"
 
 namespace {
@@ -108,9 +108,9 @@ cv::Mat Gray(const Image8& im) {
   return g;
 }
 
-// The bare matcher: StereoSGBM as terrain/src/stereo/disparity.cpp builds it from the settings
-// the assessor uses for this pair's calibration (the default DisparitySettings with the search
-// range resolved), for grey images.
+// The bare matcher: StereoSGBM as terrain/perception/src/stereo/disparity.cpp builds it from the
+// settings the assessor uses for this pair's calibration (the default DisparitySettings with the
+// search range resolved), for grey images.
 cv::Ptr<cv::StereoSGBM> BareMatcher(const Pair& p) {
   std::string error;
   const auto assessor =

@@ -4,7 +4,6 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 
 add_subdirectory(plot)
-add_subdirectory(label)
 
 # The demo's default system is compiled into the binary, so `terrafis demo` needs no files: the
 # shipped rules/traversability.rules when it exists, otherwise the Howard et al. (2001) Table 2
@@ -44,7 +43,7 @@ terrafis_warnings(terrafis_cli_common)
 
 add_executable(terrafis_full_cli ${TERRAFIS_TERRAIN_ONLY_SOURCES} ${TERRAFIS_DEMO_CPP})
 set_target_properties(terrafis_full_cli PROPERTIES OUTPUT_NAME terrafis-terrain)
-target_link_libraries(terrafis_full_cli PRIVATE terrafis_cli_common terrafis::terrain terrafis_label)
+target_link_libraries(terrafis_full_cli PRIVATE terrafis_cli_common terrafis::sim terrafis_label)
 target_compile_definitions(terrafis_full_cli PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(terrafis_full_cli)
 

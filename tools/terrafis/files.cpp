@@ -12,7 +12,7 @@
 #include <sstream>
 #include <vector>
 
-#include "terrafis/tuner/output.h"
+#include "terrafis/fis/atomic_file.h"
 
 namespace terrafis::cli {
 
@@ -52,10 +52,9 @@ bool ReadWholeFile(const std::string& path, std::string* text, std::string* erro
 }
 
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
-  // One implementation for the whole toolkit above fis: the tuner's (mkstemp, fsync, rename).
   std::string why;
-  if (tuner::WriteFileAtomically(path, content, &why)) return true;
-  *error = "error: " + why;
+  if (fis::WriteFileAtomically(path, content, &why)) return true;
+  *error = "error: cannot write '" + path + "': " + why;
   return false;
 }
 

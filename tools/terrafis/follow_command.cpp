@@ -11,7 +11,7 @@
 
 #include "command.h"
 #include "files.h"
-#include "terrafis/terrain/path_follow_sim.h"
+#include "terrafis/sim/path_follow_sim.h"
 #include "terrafis/terrain/path_follower.h"
 #include "terrain_binary.h"
 

@@ -1,7 +1,7 @@
 // `terrafis label SET`: the expert's side of Howard et al. (2001)'s Design Optimization Procedure.
 // Serves a local page (127.0.0.1 only) on which an expert rates each sample's traversability 0..10,
 // from the raw left image (phase 1) or from the processed image the fuzzy system sees (phase 2);
-// every rating goes into the set's manifest at once (tools/terrafis/label/). `--report` prints the
+// every rating goes into the set's manifest at once (tools/label/). `--report` prints the
 // observability check: raw against processed ratings against the fuzzy system's output.
 #include <fmt/format.h>
 #include <pthread.h>
@@ -21,11 +21,11 @@
 
 #include "command.h"
 #include "embedded_rules.h"
-#include "label/label_server.h"
-#include "label/manifest.h"
-#include "label/processed.h"
-#include "label/report.h"
+#include "label_server.h"
+#include "manifest.h"
 #include "model_file.h"
+#include "processed.h"
+#include "report.h"
 #include "terrafis/tuner/output.h"
 #include "terrain_binary.h"
 

@@ -1,6 +1,6 @@
 // `terrafis sim render|labelset|drive`: the headless outdoor simulator. `render` drives a scenario
 // and writes frames, ground truth and calibration; `labelset` writes a labelled stereo set for the
-// tuner (labels from the rover's mechanical limits, see terrafis/terrain/labelset.h); `drive` runs
+// tuner (labels from the rover's mechanical limits, see terrafis/sim/labelset.h); `drive` runs
 // a navigator in closed loop and reports collisions, clearance and success with a top-view plot.
 #include <unistd.h>
 
@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "command.h"
-#include "terrafis/terrain/drive.h"
-#include "terrafis/terrain/labelset.h"
-#include "terrafis/terrain/path_follow_sim.h"
-#include "terrafis/terrain/simulator.h"
+#include "terrafis/sim/drive.h"
+#include "terrafis/sim/labelset.h"
+#include "terrafis/sim/path_follow_sim.h"
+#include "terrafis/sim/simulator.h"
 #include "terrain_binary.h"
 
 namespace terrafis::cli {
@@ -30,7 +30,7 @@ class SimCommand : public Command {
                                  "drive a scenario and write frames, ground truth and calibration");
     render_
         ->add_option("SCENARIO", render_options_.scenario,
-                     "scenario file, or the name of a shipped one (terrain/scenarios)")
+                     "scenario file, or the name of a shipped one (terrain/sim/scenarios)")
         ->required();
     render_->add_option("--out", render_options_.out_dir, "output directory")->required();
     render_->add_option("--seed", render_options_.seed, "world seed (default: the scenario's)");

@@ -6,6 +6,5 @@ find_package(fmt REQUIRED)
 
 add_library(terrafis_plot STATIC plot.cpp)
 target_include_directories(terrafis_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-# terrafis::tuner for its atomic file writer, shared with the CLI.
-target_link_libraries(terrafis_plot PUBLIC terrafis::fis PRIVATE terrafis::tuner PkgConfig::CAIRO fmt::fmt)
+target_link_libraries(terrafis_plot PUBLIC terrafis::fis PRIVATE PkgConfig::CAIRO fmt::fmt)
 terrafis_warnings(terrafis_plot)

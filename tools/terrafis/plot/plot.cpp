@@ -16,7 +16,7 @@
 #include <functional>
 #include <map>
 
-#include "terrafis/tuner/output.h"
+#include "terrafis/fis/atomic_file.h"
 
 namespace terrafis::plot {
 namespace {
@@ -78,8 +78,8 @@ bool Render(const std::string& path, int width, int height,
     return false;
   }
   std::string why;
-  if (!tuner::WriteFileAtomically(path, bytes, &why)) {
-    *error = "error: " + why;
+  if (!fis::WriteFileAtomically(path, bytes, &why)) {
+    *error = "error: cannot write '" + path + "': " + why;
     return false;
   }
   return true;

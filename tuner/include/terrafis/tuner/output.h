@@ -10,10 +10,8 @@
 
 namespace terrafis::tuner {
 
-// Writes `content` to a temporary file next to `path`, flushes it to disk and renames it over
-// `path` (rename is atomic on POSIX file systems): readers see the old file or the new one, never
-// a part. An existing file keeps its permission bits. On failure the temporary file is removed,
-// `path` is untouched, and `error` says why.
+// Writes `content` to `path` atomically (fis::WriteFileAtomically: the previous file stays intact
+// on any failure); `error` is "cannot write 'PATH': REASON".
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error);
 
 // The tuned system as .rules text: `original`'s text with the numbers of `tuned` written in place
