@@ -33,7 +33,7 @@ target_link_libraries(interop_tests PRIVATE fuzzylite)
 terrafis_test_area(fuzz_regression_tests ${CMAKE_CURRENT_SOURCE_DIR}/fuzz terrafis::tuner)
 include(${CMAKE_CURRENT_SOURCE_DIR}/tunedata/tunedata_tests.cmake)
 terrafis_test_area(terrain_tests ${CMAKE_CURRENT_SOURCE_DIR}/terrain terrafis::sim opencv_calib3d opencv_imgproc opencv_core)
-# The sanitizer build (./tools/run test, build-asan/) runs terrain's readers' tests (calibration
+# The sanitizer build (./tools/run test, build-harden/) runs terrain's readers' tests (calibration
 # YAML, PNG/JPEG images, the fuzz regressions of both) against terrafis::terrain_core alone, not
 # perception or the simulator (PCL, OSMesa), which keeps that build small. The normal build runs
 # the same tests in terrain_tests.

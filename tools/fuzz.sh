@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (tests/fuzz) with clang-14 under ASan+UBSan in build-fuzz/ and runs
-# each for a bounded time, seeded with the project's own files.
+# Builds the libFuzzer targets (tests/fuzz) with clang-14 under ASan+UBSan in build-harden/ (the
+# hardening build of tools/run test, which also runs the sanitizer tests there) and runs
+# each for a bounded time (as many at once as there are cores), seeded with the project's own files.
 #   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET…]   (default 30 s; targets: rules fll fis fcl manifest
 #   calibration image)
-# Corpora grow in build-fuzz/corpus/<target>/ across runs; a crash leaves its input in
-# build-fuzz/artifacts/<target>/ and makes the script exit non-zero (add the input under
+# Corpora grow in build-harden/corpus/<target>/ across runs; a crash leaves its input in
+# build-harden/artifacts/<target>/ and makes the script exit non-zero (add the input under
 # tests/fuzz/regressions/<target>/ once fixed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
-FUZZ_DIR=${TERRAFIS_FUZZ_DIR:-$ROOT/build-fuzz}
+FUZZ_DIR=${TERRAFIS_FUZZ_DIR:-$ROOT/build-harden}
 JOBS=${TERRAFIS_JOBS:-$(nproc)}
 SECONDS_PER_TARGET=${1:-30}
 shift || true
@@ -19,8 +20,7 @@ EXAMPLES=/usr/share/doc/fuzzylite/examples
 
 if [ ! -f "$FUZZ_DIR/build.ninja" ]; then
   CC=clang-14 CXX=clang++-14 cmake -S "$ROOT" -B "$FUZZ_DIR" -G Ninja \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTERRAFIS_FUZZ=ON \
-    -DTERRAFIS_BUILD_TESTS=OFF -DTERRAFIS_BUILD_BENCHMARKS=OFF >/dev/null
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTERRAFIS_FUZZ=ON -DTERRAFIS_BUILD_BENCHMARKS=OFF >/dev/null
 fi
 cmake --build "$FUZZ_DIR" -j "$JOBS" --target $(printf 'fuzz_%s ' "${TARGETS[@]}")
 
@@ -45,10 +45,11 @@ seed() {  # seed TARGET DIR: copies the project's files of TARGET's format into 
   if [ -d "$ROOT/tests/fuzz/regressions/$1" ]; then cp "$ROOT/tests/fuzz/regressions/$1"/* "$dir"/ 2>/dev/null || true; fi
 }
 
-status=0
-for t in "${TARGETS[@]}"; do
-  corpus=$FUZZ_DIR/corpus/$t
-  artifacts=$FUZZ_DIR/artifacts/$t
+# One target's run: seeds its corpus, fuzzes it, prints one line (its stats, or why it failed).
+fuzz_one() {
+  local t=$1
+  local corpus=$FUZZ_DIR/corpus/$t
+  local artifacts=$FUZZ_DIR/artifacts/$t
   mkdir -p "$corpus" "$artifacts"
   seed "$t" "$corpus"
   echo "terrafis fuzz: fuzz_$t for ${SECONDS_PER_TARGET}s (corpus $(ls "$corpus" | wc -l) files)"
@@ -57,9 +58,26 @@ for t in "${TARGETS[@]}"; do
     -artifact_prefix="$artifacts/" >"$FUZZ_DIR/fuzz_$t.log" 2>&1; then
     echo "terrafis fuzz: fuzz_$t FAILED; input in $artifacts/, log $FUZZ_DIR/fuzz_$t.log" >&2
     grep -A30 -m1 'ERROR\|SUMMARY\|deadly' "$FUZZ_DIR/fuzz_$t.log" >&2 || tail -30 "$FUZZ_DIR/fuzz_$t.log" >&2
-    status=1
-  else
-    grep -E 'stat::number_of_executed_units|Done [0-9]+ runs' "$FUZZ_DIR/fuzz_$t.log" | tail -1
+    return 1
   fi
+  echo "terrafis fuzz: fuzz_$t done: $(grep -E 'stat::number_of_executed_units|Done [0-9]+ runs' \
+    "$FUZZ_DIR/fuzz_$t.log" | tail -1)"
+}
+
+# JOBS targets at a time (each libFuzzer process is single-threaded), each for its full time;
+# each run leaves its exit status in FUZZ_DIR/fuzz_TARGET.status.
+rm -f "$FUZZ_DIR"/fuzz_*.status
+for t in "${TARGETS[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
+  (
+    rc=0
+    fuzz_one "$t" || rc=$?
+    echo "$rc" >"$FUZZ_DIR/fuzz_$t.status"
+  ) &
+done
+wait
+status=0
+for t in "${TARGETS[@]}"; do
+  [ "$(cat "$FUZZ_DIR/fuzz_$t.status" 2>/dev/null)" = 0 ] || status=1
 done
 exit $status

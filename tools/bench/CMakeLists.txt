@@ -72,3 +72,8 @@ terrafis_warnings(bench_motion)
 add_executable(bench_follow bench_follow.cpp)
 target_link_libraries(bench_follow PRIVATE terrafis::sim opencv_core benchmark::benchmark)
 terrafis_warnings(bench_follow)
+# Every benchmark program, for `cmake --build build --target benchmarks` (this folder is not in
+# the default build).
+get_property(terrafis_bench_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+add_custom_target(benchmarks)
+add_dependencies(benchmarks ${terrafis_bench_targets})
