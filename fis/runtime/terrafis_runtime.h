@@ -119,7 +119,7 @@ enum {
   TFRT_T_GAUSSIAN, TFRT_T_GAUSSIAN_PRODUCT, TFRT_T_BELL, TFRT_T_SIGMOID, TFRT_T_SIGMOID_DIFFERENCE,
   TFRT_T_SIGMOID_PRODUCT, TFRT_T_PI_SHAPE, TFRT_T_S_SHAPE, TFRT_T_Z_SHAPE, TFRT_T_RAMP, TFRT_T_COSINE,
   TFRT_T_CONCAVE, TFRT_T_SPIKE, TFRT_T_BINARY, TFRT_T_DISCRETE, TFRT_T_CONSTANT, TFRT_T_LINEAR,
-  TFRT_T_FUNCTION
+  TFRT_T_FUNCTION, TFRT_T_COUNT
 };
 enum {
   TFRT_N_NONE, TFRT_N_MIN, TFRT_N_PROD, TFRT_N_BOUNDED_DIFFERENCE, TFRT_N_DRASTIC_PRODUCT,
@@ -638,14 +638,21 @@ TFRT_FN int tfrt_vertex_count(const tfrt_term* t) {
   switch (t->type) {
     case TFRT_T_TRAPEZOID: return 4;
     case TFRT_T_TRIANGLE: return 3;
-    case TFRT_T_DISCRETE: return t->n_params / 2;
+    case TFRT_T_LEFT_SHOULDER: return 2;
+    case TFRT_T_RIGHT_SHOULDER: return 2;
+    case TFRT_T_RECTANGLE: return 2;
+    case TFRT_T_RAMP: return 2;
     case TFRT_T_BINARY: return 1;
-    default: return 2;
+    case TFRT_T_DISCRETE: return t->n_params / 2;
+    default: return 0;
   }
 }
 TFRT_FN tfrt_real tfrt_vertex(const tfrt_program* p, const tfrt_term* t, int i) {
   const tfrt_real* q = p->params + t->first_param;
-  return t->type == TFRT_T_DISCRETE ? q[2 * i] : q[i];
+  switch (t->type) {
+    case TFRT_T_DISCRETE: return q[2 * i];
+    default: return q[i];
+  }
 }
 
 typedef struct {
@@ -876,7 +883,6 @@ TFRT_FN tfrt_real tfrt_tsukamoto(const tfrt_program* p, const tfrt_term* t, tfrt
   (void)min;
   (void)max;
   switch (t->type) {
-    case TFRT_T_RAMP: return tfrt_scale(w, TFRT_K(0.0), TFRT_K(1.0), q[0], q[1]);
     case TFRT_T_SIGMOID:
       if (tfrt_eq(w, TFRT_K(1.0))) return tfrt_ge(q[1], TFRT_K(0.0)) ? max : min;
       if (tfrt_eq(w, TFRT_K(0.0))) return tfrt_ge(q[1], TFRT_K(0.0)) ? min : max;
@@ -895,6 +901,7 @@ TFRT_FN tfrt_real tfrt_tsukamoto(const tfrt_program* p, const tfrt_term* t, tfrt
       if (tfrt_abs(w - tfrt_membership(p, t, a, sys, slot)) < tfrt_abs(w - tfrt_membership(p, t, b, sys, slot)))
         return a;
       return b;
+    case TFRT_T_RAMP: return tfrt_scale(w, TFRT_K(0.0), TFRT_K(1.0), q[0], q[1]);
     case TFRT_T_CONCAVE: /* fuzzylite 6's inverse, membership of the degree included */
       return (q[0] - q[1]) / tfrt_membership(p, t, w, sys, slot) + TFRT_K(2.0) * q[1] - q[0];
     default: return tfrt_membership(p, t, w, sys, slot);
@@ -1176,19 +1183,44 @@ TFRT_FN int tfrt_range(int first, int n, int total) {
 
 TFRT_FN int tfrt_min_params(int type) {
   switch (type) {
-    case TFRT_T_TRAPEZOID: case TFRT_T_GAUSSIAN_PRODUCT: case TFRT_T_SIGMOID_DIFFERENCE:
-    case TFRT_T_SIGMOID_PRODUCT: case TFRT_T_PI_SHAPE: return 4;
-    case TFRT_T_TRIANGLE: case TFRT_T_BELL: return 3;
-    case TFRT_T_CONSTANT: case TFRT_T_FUNCTION: return 1;
-    case TFRT_T_LINEAR: return 0;
-    default: return 2;
+    case TFRT_T_TRAPEZOID: return 4;
+    case TFRT_T_TRIANGLE: return 3;
+    case TFRT_T_LEFT_SHOULDER: return 2;
+    case TFRT_T_RIGHT_SHOULDER: return 2;
+    case TFRT_T_RECTANGLE: return 2;
+    case TFRT_T_GAUSSIAN: return 2;
+    case TFRT_T_GAUSSIAN_PRODUCT: return 4;
+    case TFRT_T_BELL: return 3;
+    case TFRT_T_SIGMOID: return 2;
+    case TFRT_T_SIGMOID_DIFFERENCE: return 4;
+    case TFRT_T_SIGMOID_PRODUCT: return 4;
+    case TFRT_T_PI_SHAPE: return 4;
+    case TFRT_T_S_SHAPE: return 2;
+    case TFRT_T_Z_SHAPE: return 2;
+    case TFRT_T_RAMP: return 2;
+    case TFRT_T_COSINE: return 2;
+    case TFRT_T_CONCAVE: return 2;
+    case TFRT_T_SPIKE: return 2;
+    case TFRT_T_BINARY: return 2;
+    case TFRT_T_DISCRETE: return 2;
+    case TFRT_T_CONSTANT: return 1;
+    case TFRT_T_FUNCTION: return 1;
+    default: return 0;
   }
 }
 
 TFRT_FN int tfrt_piecewise_linear(int type) {
-  return type == TFRT_T_TRAPEZOID || type == TFRT_T_TRIANGLE || type == TFRT_T_LEFT_SHOULDER ||
-         type == TFRT_T_RIGHT_SHOULDER || type == TFRT_T_RECTANGLE || type == TFRT_T_RAMP ||
-         type == TFRT_T_BINARY || type == TFRT_T_DISCRETE;
+  switch (type) {
+    case TFRT_T_TRAPEZOID: return 1;
+    case TFRT_T_TRIANGLE: return 1;
+    case TFRT_T_LEFT_SHOULDER: return 1;
+    case TFRT_T_RIGHT_SHOULDER: return 1;
+    case TFRT_T_RECTANGLE: return 1;
+    case TFRT_T_RAMP: return 1;
+    case TFRT_T_BINARY: return 1;
+    case TFRT_T_DISCRETE: return 1;
+    default: return 0;
+  }
 }
 
 TFRT_FN int tfrt_check_formula(const tfrt_program* p, const tfrt_header* h, int at) {
@@ -1263,7 +1295,7 @@ TFRT_FN int tfrt_validate(const tfrt_program* p, const tfrt_header* h) {
   int i, j, k, r, c, next_output = h->n_in;
   for (i = 0; i < h->n_terms; ++i) {
     const tfrt_term* t = p->terms + i;
-    if (t->type < TFRT_T_TRAPEZOID || t->type > TFRT_T_FUNCTION) return 0;
+    if (t->type < 0 || t->type >= TFRT_T_COUNT) return 0;
     if (!tfrt_range(t->first_param, t->n_params, h->n_params)) return 0;
     if (t->n_params < tfrt_min_params(t->type)) return 0;
     if (t->type == TFRT_T_FUNCTION) {

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "terrafis/fis/model.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis::detail {
 
@@ -163,24 +164,12 @@ double ShapeTsukamoto(TermType type, const double* p, std::size_t n, double heig
 bool IsPiecewiseLinear(TermType type);
 template <typename Sink>
 void PiecewiseLinearKnots(TermType type, const double* p, std::size_t n, Sink&& sink) {
-  switch (type) {
-    case TermType::kTrapezoid:
-    case TermType::kTriangle:
-    case TermType::kLeftShoulder:
-    case TermType::kRightShoulder:
-    case TermType::kRectangle:
-    case TermType::kRamp:
-    case TermType::kBinary:
-      for (std::size_t i = 0; i < n && i < 4; ++i) {
-        if (type == TermType::kBinary && i > 0) break;
-        sink(p[i]);
-      }
-      break;
-    case TermType::kDiscrete:
-      for (std::size_t i = 0; i + 1 < n; i += 2) sink(p[i]);
-      break;
-    default:
-      break;
+  const TermTypeInfo& info = TermTypeOf(type);
+  if (!info.piecewise_linear) return;
+  int taken = 0;
+  for (std::size_t i = 0; i < n && (info.knot_count < 0 || taken < info.knot_count);
+       i += static_cast<std::size_t>(info.knot_stride), ++taken) {
+    sink(p[i]);
   }
 }
 

@@ -68,13 +68,7 @@ typedef struct {
   int n_systems, n_in, n_out, n_slots, n_acts, stack_size;
 } tfx_program;
 
-enum {
-  TFX_T_TRAPEZOID, TFX_T_TRIANGLE, TFX_T_LEFT_SHOULDER, TFX_T_RIGHT_SHOULDER, TFX_T_RECTANGLE,
-  TFX_T_GAUSSIAN, TFX_T_GAUSSIAN_PRODUCT, TFX_T_BELL, TFX_T_SIGMOID, TFX_T_SIGMOID_DIFFERENCE,
-  TFX_T_SIGMOID_PRODUCT, TFX_T_PI_SHAPE, TFX_T_S_SHAPE, TFX_T_Z_SHAPE, TFX_T_RAMP, TFX_T_COSINE,
-  TFX_T_CONCAVE, TFX_T_SPIKE, TFX_T_BINARY, TFX_T_DISCRETE, TFX_T_CONSTANT, TFX_T_LINEAR,
-  TFX_T_FUNCTION
-};
+@term_enum
 enum {
   TFX_N_NONE, TFX_N_MIN, TFX_N_PROD, TFX_N_BOUNDED_DIFFERENCE, TFX_N_DRASTIC_PRODUCT,
   TFX_N_EINSTEIN_PRODUCT, TFX_N_HAMACHER_PRODUCT, TFX_N_NILPOTENT_MIN
@@ -206,7 +200,7 @@ TFX_FN tfx_real tfx_membership(const tfx_program* p, const tfx_term* t, tfx_real
   int i;
   tfx_real sum;
 @endif
-@if sigmoid_difference|sigmoid_product|pi_shape|gaussian_product
+@if @TERMS_USING_A_B@
   tfx_real a, b;
 @endif
   (void)sys;
@@ -237,113 +231,7 @@ TFX_FN tfx_real tfx_membership(const tfx_program* p, const tfx_term* t, tfx_real
   }
   if (TFX_ISNAN(x)) return TFX_NAN;
   switch (t->type) {
-@if trapezoid
-    case TFX_T_TRAPEZOID: return h * tfx_trapezoid(q[0], q[1], q[2], q[3], x);
-@endif
-@if triangle
-    case TFX_T_TRIANGLE:
-      if (tfx_lt(x, q[0]) || tfx_gt(x, q[2])) return h * TFX_K(0.0);
-      if (tfx_eq(x, q[1])) return h * TFX_K(1.0);
-      if (tfx_lt(x, q[1])) {
-        if (q[0] == -TFX_INF) return h * TFX_K(1.0);
-        return h * ((x - q[0]) / (q[1] - q[0]));
-      }
-      if (q[2] == TFX_INF) return h * TFX_K(1.0);
-      return h * ((q[2] - x) / (q[2] - q[1]));
-@endif
-@if left_shoulder
-    case TFX_T_LEFT_SHOULDER: return h * tfx_trapezoid(-TFX_INF, -TFX_INF, q[0], q[1], x);
-@endif
-@if right_shoulder
-    case TFX_T_RIGHT_SHOULDER: return h * tfx_trapezoid(q[0], q[1], TFX_INF, TFX_INF, x);
-@endif
-@if rectangle
-    case TFX_T_RECTANGLE:
-      return (tfx_ge(x, q[0]) && tfx_le(x, q[1])) ? h * TFX_K(1.0) : h * TFX_K(0.0);
-@endif
-@if gaussian
-    case TFX_T_GAUSSIAN:
-      return h * TFX_EXP((-(x - q[0]) * (x - q[0])) / (TFX_K(2.0) * q[1] * q[1]));
-@endif
-@if gaussian_product
-    case TFX_T_GAUSSIAN_PRODUCT:
-      a = TFX_K(1.0);
-      b = TFX_K(1.0);
-      if (tfx_lt(x, q[0])) a = TFX_EXP((-(x - q[0]) * (x - q[0])) / (TFX_K(2.0) * q[1] * q[1]));
-      if (tfx_gt(x, q[2])) b = TFX_EXP((-(x - q[2]) * (x - q[2])) / (TFX_K(2.0) * q[3] * q[3]));
-      return h * a * b;
-@endif
-@if bell
-    case TFX_T_BELL:
-      return h * (TFX_K(1.0) / (TFX_K(1.0) + TFX_POW(tfx_abs((x - q[0]) / q[1]), TFX_K(2.0) * q[2])));
-@endif
-@if sigmoid
-    case TFX_T_SIGMOID:
-      return h * TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0])));
-@endif
-@if sigmoid_difference
-    case TFX_T_SIGMOID_DIFFERENCE:
-      a = TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0])));
-      b = TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[2] * (x - q[3])));
-      return h * tfx_abs(a - b);
-@endif
-@if sigmoid_product
-    case TFX_T_SIGMOID_PRODUCT:
-      a = TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0]));
-      b = TFX_K(1.0) + TFX_EXP(-q[2] * (x - q[3]));
-      return h * TFX_K(1.0) / (a * b);
-@endif
-@if pi_shape
-    case TFX_T_PI_SHAPE:
-      return h * tfx_sshape(q[0], q[1], x) * tfx_zshape(q[2], q[3], x);
-@endif
-@if s_shape
-    case TFX_T_S_SHAPE: return h * tfx_sshape(q[0], q[1], x);
-@endif
-@if z_shape
-    case TFX_T_Z_SHAPE: return h * tfx_zshape(q[0], q[1], x);
-@endif
-@if ramp
-    case TFX_T_RAMP:
-      if (tfx_eq(q[0], q[1])) return h * TFX_K(0.0);
-      if (tfx_lt(q[0], q[1])) {
-        if (tfx_le(x, q[0])) return h * TFX_K(0.0);
-        if (tfx_ge(x, q[1])) return h * TFX_K(1.0);
-        return h * (x - q[0]) / (q[1] - q[0]);
-      }
-      if (tfx_ge(x, q[0])) return h * TFX_K(0.0);
-      if (tfx_le(x, q[1])) return h * TFX_K(1.0);
-      return h * (q[0] - x) / (q[0] - q[1]);
-@endif
-@if cosine
-    case TFX_T_COSINE:
-      if (tfx_lt(x, q[0] - TFX_K(0.5) * q[1]) || tfx_gt(x, q[0] + TFX_K(0.5) * q[1]))
-        return h * TFX_K(0.0);
-      return h * (TFX_K(0.5) * (TFX_K(1.0) + TFX_COS(TFX_K(2.0) / q[1] *
-                                                     TFX_K(3.14159265358979323846) * (x - q[0]))));
-@endif
-@if concave
-    case TFX_T_CONCAVE:
-      if (tfx_le(q[0], q[1])) {
-        if (tfx_lt(x, q[1])) return h * (q[1] - q[0]) / (TFX_K(2.0) * q[1] - q[0] - x);
-      } else {
-        if (tfx_gt(x, q[1])) return h * (q[0] - q[1]) / (q[0] - TFX_K(2.0) * q[1] + x);
-      }
-      return h * TFX_K(1.0);
-@endif
-@if spike
-    case TFX_T_SPIKE:
-      return h * TFX_EXP(-tfx_abs(TFX_K(10.0) / q[1] * (x - q[0])));
-@endif
-@if binary
-    case TFX_T_BINARY:
-      if (q[1] > q[0] && tfx_ge(x, q[0])) return h * TFX_K(1.0);
-      if (q[1] < q[0] && tfx_le(x, q[0])) return h * TFX_K(1.0);
-      return h * TFX_K(0.0);
-@endif
-@if discrete
-    case TFX_T_DISCRETE: return h * tfx_discrete(q, t->n_params, x);
-@endif
+@term_membership_cases
     default: return TFX_NAN;
   }
 }
@@ -709,16 +597,16 @@ TFX_FN tfx_real tfx_maxima(const tfx_program* p, const tfx_var* v, const tfx_wor
  * segment of the envelope is integrated in closed form. No storage beyond a few scalars. */
 TFX_FN int tfx_vertex_count(const tfx_term* t) {
   switch (t->type) {
-    case TFX_T_TRAPEZOID: return 4;
-    case TFX_T_TRIANGLE: return 3;
-    case TFX_T_DISCRETE: return t->n_params / 2;
-    case TFX_T_BINARY: return 1;
-    default: return 2;
+@term_vertex_count_cases
+    default: return 0;
   }
 }
 TFX_FN tfx_real tfx_vertex(const tfx_program* p, const tfx_term* t, int i) {
   const tfx_real* q = p->params + t->first_param;
-  return t->type == TFX_T_DISCRETE ? q[2 * i] : q[i];
+  switch (t->type) {
+@term_vertex_cases
+    default: return q[i];
+  }
 }
 
 typedef struct {
@@ -952,27 +840,7 @@ TFX_FN tfx_real tfx_tsukamoto(const tfx_program* p, const tfx_term* t, tfx_real 
   (void)min;
   (void)max;
   switch (t->type) {
-    case TFX_T_RAMP: return tfx_scale(w, TFX_K(0.0), TFX_K(1.0), q[0], q[1]);
-    case TFX_T_SIGMOID:
-      if (tfx_eq(w, TFX_K(1.0))) return tfx_ge(q[1], TFX_K(0.0)) ? max : min;
-      if (tfx_eq(w, TFX_K(0.0))) return tfx_ge(q[1], TFX_K(0.0)) ? min : max;
-      return q[0] + TFX_LOG(TFX_K(1.0) / w - TFX_K(1.0)) / -q[1];
-    case TFX_T_S_SHAPE:
-      d = q[1] - q[0];
-      a = q[0] + TFX_SQRT(TFX_K(0.5) * w * d * d);
-      b = q[1] + TFX_SQRT(-TFX_K(0.5) * (w - TFX_K(1.0)) * d * d);
-      if (tfx_abs(w - tfx_membership(p, t, a, sys, slot)) < tfx_abs(w - tfx_membership(p, t, b, sys, slot)))
-        return a;
-      return b;
-    case TFX_T_Z_SHAPE:
-      d = q[1] - q[0];
-      a = q[0] + TFX_SQRT(-TFX_K(0.5) * (w - TFX_K(1.0)) * d * d);
-      b = q[1] + TFX_SQRT(TFX_K(0.5) * w * d * d);
-      if (tfx_abs(w - tfx_membership(p, t, a, sys, slot)) < tfx_abs(w - tfx_membership(p, t, b, sys, slot)))
-        return a;
-      return b;
-    case TFX_T_CONCAVE: /* fuzzylite 6's inverse, membership of the degree included */
-      return (q[0] - q[1]) / tfx_membership(p, t, w, sys, slot) + TFX_K(2.0) * q[1] - q[0];
+@term_tsukamoto_cases
     default: return tfx_membership(p, t, w, sys, slot);
   }
 }

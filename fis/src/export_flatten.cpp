@@ -9,6 +9,7 @@
 
 #include "export_internal.h"
 #include "formula.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis::detail {
 namespace {
@@ -17,25 +18,9 @@ namespace {
 enum { kOpEnd, kOpProp, kOpAct, kOpAnd, kOpOr, kOpNot };
 enum { kFEnd, kFNum, kFVar, kFInput, kFX, kFFn1, kFFn2 };
 
-bool IsPiecewiseLinear(TermType type) {
-  switch (type) {
-    case TermType::kTrapezoid:
-    case TermType::kTriangle:
-    case TermType::kLeftShoulder:
-    case TermType::kRightShoulder:
-    case TermType::kRectangle:
-    case TermType::kRamp:
-    case TermType::kBinary:
-    case TermType::kDiscrete:
-      return true;
-    default:
-      return false;
-  }
-}
+bool IsPiecewiseLinear(TermType type) { return TermTypeOf(type).piecewise_linear; }
 
-bool IsTskTerm(TermType type) {
-  return type == TermType::kConstant || type == TermType::kLinear || type == TermType::kFunction;
-}
+bool IsTskTerm(TermType type) { return TermTypeOf(type).consequent; }
 
 class Flattener {
  public:

@@ -11,8 +11,10 @@
 
 namespace terrafis::fis::detail {
 
-// The evaluator core template (export_core.cpp).
+// The evaluator core template (export_core.cpp) as written, and with its @term_ lines expanded
+// from the term-type table (term_types.cpp): the text the exporters instantiate.
 extern const char* const kExportCoreTemplate;
+const std::string& CoreTemplate();
 
 struct FlatTerm {
   int type = 0, first_param = 0, n_params = 0, tsk = 0;

@@ -2,10 +2,14 @@
 // loader for .tfp program images that validates everything it reads (FORMAT.md) and copies the
 // tables into caller-provided memory. Generated here so that the runtime and the generated
 // headers share one core; a test checks the checked-in header against this text.
+#include <algorithm>
+#include <cctype>
+#include <sstream>
 #include <string>
 
 #include "export_internal.h"
 #include "terrafis/fis/export.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis {
 namespace {
@@ -244,19 +248,16 @@ TFRT_FN int tfrt_range(int first, int n, int total) {
 
 TFRT_FN int tfrt_min_params(int type) {
   switch (type) {
-    case TFRT_T_TRAPEZOID: case TFRT_T_GAUSSIAN_PRODUCT: case TFRT_T_SIGMOID_DIFFERENCE:
-    case TFRT_T_SIGMOID_PRODUCT: case TFRT_T_PI_SHAPE: return 4;
-    case TFRT_T_TRIANGLE: case TFRT_T_BELL: return 3;
-    case TFRT_T_CONSTANT: case TFRT_T_FUNCTION: return 1;
-    case TFRT_T_LINEAR: return 0;
-    default: return 2;
+@term_min_params_cases
+    default: return 0;
   }
 }
 
 TFRT_FN int tfrt_piecewise_linear(int type) {
-  return type == TFRT_T_TRAPEZOID || type == TFRT_T_TRIANGLE || type == TFRT_T_LEFT_SHOULDER ||
-         type == TFRT_T_RIGHT_SHOULDER || type == TFRT_T_RECTANGLE || type == TFRT_T_RAMP ||
-         type == TFRT_T_BINARY || type == TFRT_T_DISCRETE;
+  switch (type) {
+@term_piecewise_linear_cases
+    default: return 0;
+  }
 }
 
 TFRT_FN int tfrt_check_formula(const tfrt_program* p, const tfrt_header* h, int at) {
@@ -331,7 +332,7 @@ TFRT_FN int tfrt_validate(const tfrt_program* p, const tfrt_header* h) {
   int i, j, k, r, c, next_output = h->n_in;
   for (i = 0; i < h->n_terms; ++i) {
     const tfrt_term* t = p->terms + i;
-    if (t->type < TFRT_T_TRAPEZOID || t->type > TFRT_T_FUNCTION) return 0;
+    if (t->type < 0 || t->type >= TFRT_T_COUNT) return 0;
     if (!tfrt_range(t->first_param, t->n_params, h->n_params)) return 0;
     if (t->n_params < tfrt_min_params(t->type)) return 0;
     if (t->type == TFRT_T_FUNCTION) {
@@ -579,10 +580,40 @@ TFRT_FN int tfrt_eval(const tfrt_model* model, const double* in, double* out, do
 
 }  // namespace
 
+// The loader's lines that come from the term-type table (term_types.cpp): the fewest parameters
+// an image's term of each type may have, and which types are piecewise linear.
+static std::string LoaderTermLines(std::string_view marker) {
+  std::string out;
+  for (const TermTypeInfo& info : TermTypes()) {
+    std::string upper = info.name;
+    for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    int value = 0;
+    if (marker == "@term_min_params_cases") {
+      // A function's one parameter is its formula's offset; a discrete term needs a pair.
+      value = info.type == TermType::kFunction   ? 1
+              : info.type == TermType::kDiscrete ? 2
+                                                 : std::max(0, info.parameter_count);
+    } else {
+      value = info.piecewise_linear ? 1 : 0;
+    }
+    if (value != 0) out += "    case TFRT_T_" + upper + ": return " + std::to_string(value) + ";\n";
+  }
+  return out;
+}
+
 std::string RuntimeHeaderText() {
   std::string text = kRuntimePrologue;
   text += detail::InstantiateCore(detail::AllCoreFeatures(), "tfrt", "double");
-  text += kRuntimeLoader;
+  std::istringstream lines(kRuntimeLoader);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.rfind("@term_", 0) == 0) {
+      text += LoaderTermLines(line);
+    } else {
+      text += line;
+      text += '\n';
+    }
+  }
   return text;
 }
 

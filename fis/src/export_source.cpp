@@ -9,13 +9,111 @@
 
 #include "export_internal.h"
 #include "terrafis/fis/export.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis {
 namespace detail {
 
+namespace {
+
+std::string Upper(std::string_view text) {
+  std::string out(text);
+  for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// One `case` of a switch in the core: statements that start with a blank go on lines of their
+// own, others on the case's line.
+std::string CaseText(const TermTypeInfo& info, const char* statements) {
+  std::string out = "    case TFX_T_" + Upper(info.name) + ":";
+  if (statements[0] == ' ') {
+    out += "\n";
+  } else {
+    out += " ";
+  }
+  out += statements;
+  out += "\n";
+  return out;
+}
+
+// The lines of the core that come from the term-type table (term_types.cpp).
+std::string TermTemplateLines(std::string_view marker) {
+  std::string out;
+  if (marker == "@term_enum") {
+    // The TFX_T_* constants in TermType order (the numbers of FORMAT.md), then their count.
+    std::string line = " ";
+    out = "enum {\n";
+    std::vector<std::string> names;
+    for (const TermTypeInfo& info : TermTypes()) names.push_back("TFX_T_" + Upper(info.name));
+    names.push_back("TFX_T_COUNT");
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string item = " " + names[i] + (i + 1 < names.size() ? "," : "");
+      if (line.size() + item.size() > 100) {
+        out += line + "\n";
+        line = " ";
+      }
+      line += item;
+    }
+    return out + line + "\n};\n";
+  }
+  for (const TermTypeInfo& info : TermTypes()) {
+    if (marker == "@term_membership_cases" && info.c_membership != nullptr) {
+      out +=
+          "@if " + std::string(info.name) + "\n" + CaseText(info, info.c_membership) + "@endif\n";
+    } else if (marker == "@term_tsukamoto_cases" && info.c_tsukamoto != nullptr) {
+      out += CaseText(info, info.c_tsukamoto);
+    } else if (marker == "@term_vertex_count_cases" && info.piecewise_linear) {
+      const std::string count = info.knot_count >= 0 ? std::to_string(info.knot_count)
+                                : info.parameter_count >= 0
+                                    ? std::to_string(info.parameter_count / info.knot_stride)
+                                    : "t->n_params / " + std::to_string(info.knot_stride);
+      out += CaseText(info, ("return " + count + ";").c_str());
+    } else if (marker == "@term_vertex_cases" && info.piecewise_linear && info.knot_stride != 1) {
+      out += CaseText(info, ("return q[" + std::to_string(info.knot_stride) + " * i];").c_str());
+    }
+  }
+  return out;
+}
+
+// The shape types whose C statements use the locals `a` and `b`, for the @if of their
+// declaration.
+std::string TermsUsingAB() {
+  std::string out;
+  for (const TermTypeInfo& info : TermTypes()) {
+    if (info.c_membership == nullptr) continue;
+    const std::string_view code = info.c_membership;
+    if (code.find("a = ") == std::string_view::npos && code.find("b = ") == std::string_view::npos)
+      continue;
+    if (!out.empty()) out += '|';
+    out += info.name;
+  }
+  return out;
+}
+
+}  // namespace
+
+const std::string& CoreTemplate() {
+  static const std::string text = [] {
+    std::istringstream lines(kExportCoreTemplate);
+    std::string line, out;
+    while (std::getline(lines, line)) {
+      if (line.rfind("@term_", 0) == 0) {
+        out += TermTemplateLines(line);
+        continue;
+      }
+      const std::size_t at = line.find("@TERMS_USING_A_B@");
+      if (at != std::string::npos) line.replace(at, 17, TermsUsingAB());
+      out += line;
+      out += '\n';
+    }
+    return out;
+  }();
+  return text;
+}
+
 std::set<std::string> AllCoreFeatures() {
   std::set<std::string> all;
-  std::istringstream lines(kExportCoreTemplate);
+  std::istringstream lines(CoreTemplate());
   std::string line;
   while (std::getline(lines, line)) {
     if (line.rfind("@if ", 0) != 0) continue;
@@ -35,7 +133,7 @@ std::string InstantiateCore(const std::set<std::string>& features, std::string_v
                             std::string_view real_type) {
   std::string lower(prefix), upper(prefix);
   for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  std::istringstream lines(kExportCoreTemplate);
+  std::istringstream lines(CoreTemplate());
   std::string line, out;
   std::vector<bool> keep;  // one per open @if
   auto active = [&] {
@@ -86,10 +184,11 @@ std::string InstantiateCore(const std::set<std::string>& features, std::string_v
 namespace {
 
 bool NeedsMath(const std::set<std::string>& f) {
-  static const char* const kMath[] = {
-      "gaussian",        "gaussian_product", "bell",    "sigmoid",        "sigmoid_difference",
-      "sigmoid_product", "cosine",           "spike",   "hedge_somewhat", "hedge_seldom",
-      "exact",           "tsukamoto",        "function"};
+  for (const TermTypeInfo& info : TermTypes()) {
+    if (info.c_needs_math && f.count(info.name)) return true;
+  }
+  static const char* const kMath[] = {"hedge_somewhat", "hedge_seldom", "exact", "tsukamoto",
+                                      "function"};
   for (const char* m : kMath)
     if (f.count(m)) return true;
   return false;
@@ -173,8 +272,7 @@ bool SinglePrecisionOk(const Model& model, std::vector<Diagnostic>* diagnostics)
       if (d != DefuzzifierType::kWeightedAverage && d != DefuzzifierType::kWeightedSum) continue;
       bool all_tsk = true;
       for (const Term& t : v.terms) {
-        all_tsk = all_tsk && (t.type == TermType::kConstant || t.type == TermType::kLinear ||
-                              t.type == TermType::kFunction);
+        all_tsk = all_tsk && TermTypeOf(t.type).consequent;
       }
       const bool tsk = v.defuzzifier.weighted == WeightedType::kTakagiSugeno ||
                        (v.defuzzifier.weighted == WeightedType::kAutomatic && all_tsk);

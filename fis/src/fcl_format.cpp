@@ -7,6 +7,7 @@
 
 #include "formats_internal.h"
 #include "terrafis/fis/fcl.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis {
 namespace {
@@ -564,28 +565,9 @@ class FclReader {
       const std::optional<TermType> type = detail::TermTypeFromFuzzyliteClass(class_name);
       if (!type) {
         std::vector<std::string> names;
-        for (TermType t : {TermType::kTriangle,
-                           TermType::kTrapezoid,
-                           TermType::kRectangle,
-                           TermType::kGaussian,
-                           TermType::kGaussianProduct,
-                           TermType::kBell,
-                           TermType::kSigmoid,
-                           TermType::kSigmoidDifference,
-                           TermType::kSigmoidProduct,
-                           TermType::kPiShape,
-                           TermType::kSShape,
-                           TermType::kZShape,
-                           TermType::kRamp,
-                           TermType::kCosine,
-                           TermType::kConcave,
-                           TermType::kSpike,
-                           TermType::kBinary,
-                           TermType::kDiscrete,
-                           TermType::kConstant,
-                           TermType::kLinear,
-                           TermType::kFunction})
-          names.emplace_back(detail::FuzzyliteClass(t));
+        for (const TermTypeInfo& info : TermTypes()) {
+          if (info.fuzzylite_class != nullptr) names.emplace_back(info.fuzzylite_class);
+        }
         const std::string guess = ClosestMatch(class_name, names);
         Error(def_start, "unknown term type '" + class_name + "'" +
                              (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
@@ -743,31 +725,19 @@ class FclReader {
         if (!std::isnan(v.min)) continue;
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
         for (const Term& t : v.terms) {
-          switch (t.type) {
-            case TermType::kTriangle:
-            case TermType::kTrapezoid:
-            case TermType::kRectangle:
-            case TermType::kRamp:
-            case TermType::kPiShape:
-            case TermType::kSShape:
-            case TermType::kZShape:
-              for (double p : t.params) {
-                lo = std::min(lo, p);
-                hi = std::max(hi, p);
-              }
-              break;
-            case TermType::kDiscrete:
-              for (std::size_t i = 0; i < t.params.size(); i += 2) {
-                lo = std::min(lo, t.params[i]);
-                hi = std::max(hi, t.params[i]);
-              }
-              break;
-            case TermType::kConstant:
-              lo = std::min(lo, t.params[0]);
-              hi = std::max(hi, t.params[0]);
-              break;
-            default:
-              break;
+          if (TermTypeOf(t.type).points) {
+            for (double p : t.params) {
+              lo = std::min(lo, p);
+              hi = std::max(hi, p);
+            }
+          } else if (t.type == TermType::kDiscrete) {
+            for (std::size_t i = 0; i < t.params.size(); i += 2) {
+              lo = std::min(lo, t.params[i]);
+              hi = std::max(hi, t.params[i]);
+            }
+          } else if (t.type == TermType::kConstant) {
+            lo = std::min(lo, t.params[0]);
+            hi = std::max(hi, t.params[0]);
           }
         }
         if (lo <= hi && std::isfinite(lo) && std::isfinite(hi)) {

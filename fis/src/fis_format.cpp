@@ -7,6 +7,7 @@
 
 #include "formats_internal.h"
 #include "terrafis/fis/matlab_fis.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis {
 namespace {
@@ -22,29 +23,16 @@ struct FisType {
   std::vector<int> order;  // empty: same order
 };
 const std::vector<FisType>& FisTypes() {
-  static const std::vector<FisType> types = {
-      {"trimf", TermType::kTriangle, {}},
-      {"trapmf", TermType::kTrapezoid, {}},
-      {"gaussmf", TermType::kGaussian, {1, 0}},
-      {"gauss2mf", TermType::kGaussianProduct, {1, 0, 3, 2}},
-      {"gbellmf", TermType::kBell, {2, 0, 1}},
-      {"sigmf", TermType::kSigmoid, {1, 0}},
-      {"dsigmf", TermType::kSigmoidDifference, {1, 0, 2, 3}},
-      {"psigmf", TermType::kSigmoidProduct, {1, 0, 2, 3}},
-      {"pimf", TermType::kPiShape, {}},
-      {"smf", TermType::kSShape, {}},
-      {"zmf", TermType::kZShape, {}},
-      {"rampmf", TermType::kRamp, {}},
-      {"rectmf", TermType::kRectangle, {}},
-      {"cosinemf", TermType::kCosine, {}},
-      {"concavemf", TermType::kConcave, {}},
-      {"spikemf", TermType::kSpike, {}},
-      {"binarymf", TermType::kBinary, {}},
-      {"discretemf", TermType::kDiscrete, {}},
-      {"constant", TermType::kConstant, {}},
-      {"linear", TermType::kLinear, {}},
-      {"function", TermType::kFunction, {}},
-  };
+  static const std::vector<FisType> types = [] {
+    std::vector<FisType> out;
+    for (const TermTypeInfo& info : TermTypes()) {
+      if (info.matlab_name == nullptr) continue;
+      FisType t{info.matlab_name, info.type, {}};
+      for (const char* d = info.matlab_order; *d != '\0'; ++d) t.order.push_back(*d - '0');
+      out.push_back(std::move(t));
+    }
+    return out;
+  }();
   return types;
 }
 

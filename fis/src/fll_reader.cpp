@@ -15,6 +15,7 @@
 #include "terrafis/fis/diagnostic.h"
 #include "terrafis/fis/fll.h"
 #include "terrafis/fis/model.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis {
 namespace {
@@ -68,33 +69,15 @@ std::optional<double> ParseNumber(std::string_view text) {
   return v;
 }
 
-struct TermClass {
-  const char* name;
-  TermType type;
-};
-constexpr TermClass kTermClasses[] = {
-    {"Bell", TermType::kBell},
-    {"Binary", TermType::kBinary},
-    {"Concave", TermType::kConcave},
-    {"Constant", TermType::kConstant},
-    {"Cosine", TermType::kCosine},
-    {"Discrete", TermType::kDiscrete},
-    {"Function", TermType::kFunction},
-    {"Gaussian", TermType::kGaussian},
-    {"GaussianProduct", TermType::kGaussianProduct},
-    {"Linear", TermType::kLinear},
-    {"PiShape", TermType::kPiShape},
-    {"Ramp", TermType::kRamp},
-    {"Rectangle", TermType::kRectangle},
-    {"SShape", TermType::kSShape},
-    {"Sigmoid", TermType::kSigmoid},
-    {"SigmoidDifference", TermType::kSigmoidDifference},
-    {"SigmoidProduct", TermType::kSigmoidProduct},
-    {"Spike", TermType::kSpike},
-    {"Trapezoid", TermType::kTrapezoid},
-    {"Triangle", TermType::kTriangle},
-    {"ZShape", TermType::kZShape},
-};
+// fuzzylite's term class names (term_types.h), sorted as candidates for "did you mean".
+std::vector<std::string> TermClassNames() {
+  std::vector<std::string> names;
+  for (const TermTypeInfo& info : TermTypes()) {
+    if (info.fuzzylite_class != nullptr) names.emplace_back(info.fuzzylite_class);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
 
 struct TNormName {
   const char* name;
@@ -406,14 +389,15 @@ class FllReader {
       return Error(line, t[0].column,
                    "variable " + Quote(v.name) + " already has a term " + Quote(term.name));
     }
-    const TermClass* cls = nullptr;
-    for (const TermClass& c : kTermClasses) {
-      if (t[1].text == c.name) cls = &c;
+    // fuzzylite's FLL importer names classes exactly (case-sensitive).
+    const TermTypeInfo* cls = nullptr;
+    for (const TermTypeInfo& info : TermTypes()) {
+      if (info.fuzzylite_class != nullptr && t[1].text == info.fuzzylite_class) cls = &info;
     }
     if (!cls) {
       return Error(
           line, t[1].column,
-          "unknown term class " + Quote(t[1].text) + DidYouMean(t[1].text, Names(kTermClasses)));
+          "unknown term class " + Quote(t[1].text) + DidYouMean(t[1].text, TermClassNames()));
     }
     term.type = cls->type;
     if (term.type == TermType::kFunction) {
@@ -451,7 +435,7 @@ class FllReader {
         term.params.pop_back();
       } else if (n != static_cast<std::size_t>(required)) {
         return Error(line, t[1].column,
-                     std::string(cls->name) + " takes " + std::to_string(required) +
+                     std::string(cls->fuzzylite_class) + " takes " + std::to_string(required) +
                          " parameters (and an optional height), found " + std::to_string(n));
       }
     }

@@ -9,36 +9,10 @@
 #include <cstdlib>
 #include <limits>
 
+#include "terrafis/fis/term_types.h"
+
 namespace terrafis::fis::detail {
 namespace {
-
-struct TermName {
-  TermType type;
-  const char* fuzzylite;
-};
-constexpr std::array<TermName, 21> kTermNames{{
-    {TermType::kTrapezoid, "Trapezoid"},
-    {TermType::kTriangle, "Triangle"},
-    {TermType::kRectangle, "Rectangle"},
-    {TermType::kGaussian, "Gaussian"},
-    {TermType::kGaussianProduct, "GaussianProduct"},
-    {TermType::kBell, "Bell"},
-    {TermType::kSigmoid, "Sigmoid"},
-    {TermType::kSigmoidDifference, "SigmoidDifference"},
-    {TermType::kSigmoidProduct, "SigmoidProduct"},
-    {TermType::kPiShape, "PiShape"},
-    {TermType::kSShape, "SShape"},
-    {TermType::kZShape, "ZShape"},
-    {TermType::kRamp, "Ramp"},
-    {TermType::kCosine, "Cosine"},
-    {TermType::kConcave, "Concave"},
-    {TermType::kSpike, "Spike"},
-    {TermType::kBinary, "Binary"},
-    {TermType::kDiscrete, "Discrete"},
-    {TermType::kConstant, "Constant"},
-    {TermType::kLinear, "Linear"},
-    {TermType::kFunction, "Function"},
-}};
 
 struct TNormName {
   TNorm norm;
@@ -86,9 +60,7 @@ constexpr std::array<DefuzzifierName, 7> kDefuzzifierNames{{
     {DefuzzifierType::kWeightedSum, "WeightedSum"},
 }};
 
-bool IsTskTerm(TermType type) {
-  return type == TermType::kConstant || type == TermType::kLinear || type == TermType::kFunction;
-}
+bool IsTskTerm(TermType type) { return TermTypeOf(type).consequent; }
 
 const char* HedgeWord(Hedge hedge) { return ToString(hedge); }
 
@@ -490,18 +462,12 @@ std::string ToLower(std::string_view text) {
   return out;
 }
 
-const char* FuzzyliteClass(TermType type) {
-  for (const TermName& n : kTermNames) {
-    if (n.type == type) return n.fuzzylite;
-  }
-  return nullptr;
-}
+const char* FuzzyliteClass(TermType type) { return TermTypeOf(type).fuzzylite_class; }
 
 std::optional<TermType> TermTypeFromFuzzyliteClass(std::string_view name) {
-  for (const TermName& n : kTermNames) {
-    if (EqualsIgnoreCase(name, n.fuzzylite)) return n.type;
-  }
-  return std::nullopt;
+  const TermTypeInfo* info = FindTermTypeByFuzzyliteClass(name);
+  if (info == nullptr) return std::nullopt;
+  return info->type;
 }
 
 const char* FuzzyliteName(TNorm norm) {

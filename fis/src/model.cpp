@@ -1,6 +1,8 @@
 // Lookups and spellings of the semantic model.
 #include "terrafis/fis/model.h"
 
+#include "terrafis/fis/term_types.h"
+
 namespace terrafis::fis {
 namespace {
 
@@ -25,57 +27,7 @@ int Model::FindSystem(const std::string& system_name) const {
   return FindByName(systems, system_name);
 }
 
-const char* ToString(TermType type) {
-  switch (type) {
-    case TermType::kTrapezoid:
-      return "trapezoid";
-    case TermType::kTriangle:
-      return "triangle";
-    case TermType::kLeftShoulder:
-      return "left_shoulder";
-    case TermType::kRightShoulder:
-      return "right_shoulder";
-    case TermType::kRectangle:
-      return "rectangle";
-    case TermType::kGaussian:
-      return "gaussian";
-    case TermType::kGaussianProduct:
-      return "gaussian_product";
-    case TermType::kBell:
-      return "bell";
-    case TermType::kSigmoid:
-      return "sigmoid";
-    case TermType::kSigmoidDifference:
-      return "sigmoid_difference";
-    case TermType::kSigmoidProduct:
-      return "sigmoid_product";
-    case TermType::kPiShape:
-      return "pi_shape";
-    case TermType::kSShape:
-      return "s_shape";
-    case TermType::kZShape:
-      return "z_shape";
-    case TermType::kRamp:
-      return "ramp";
-    case TermType::kCosine:
-      return "cosine";
-    case TermType::kConcave:
-      return "concave";
-    case TermType::kSpike:
-      return "spike";
-    case TermType::kBinary:
-      return "binary";
-    case TermType::kDiscrete:
-      return "discrete";
-    case TermType::kConstant:
-      return "constant";
-    case TermType::kLinear:
-      return "linear";
-    case TermType::kFunction:
-      return "function";
-  }
-  return "?";
-}
+const char* ToString(TermType type) { return TermTypeOf(type).name; }
 
 const char* ToString(TNorm norm) {
   switch (norm) {
@@ -163,39 +115,6 @@ const char* ToString(Hedge hedge) {
   return "?";
 }
 
-int ParameterCount(TermType type) {
-  switch (type) {
-    case TermType::kTrapezoid:
-    case TermType::kGaussianProduct:
-    case TermType::kSigmoidDifference:
-    case TermType::kSigmoidProduct:
-    case TermType::kPiShape:
-      return 4;
-    case TermType::kTriangle:
-    case TermType::kBell:
-      return 3;
-    case TermType::kLeftShoulder:
-    case TermType::kRightShoulder:
-    case TermType::kRectangle:
-    case TermType::kGaussian:
-    case TermType::kSigmoid:
-    case TermType::kSShape:
-    case TermType::kZShape:
-    case TermType::kRamp:
-    case TermType::kCosine:
-    case TermType::kConcave:
-    case TermType::kSpike:
-    case TermType::kBinary:
-      return 2;
-    case TermType::kConstant:
-      return 1;
-    case TermType::kFunction:
-      return 0;
-    case TermType::kDiscrete:
-    case TermType::kLinear:
-      return -1;
-  }
-  return -1;
-}
+int ParameterCount(TermType type) { return TermTypeOf(type).parameter_count; }
 
 }  // namespace terrafis::fis

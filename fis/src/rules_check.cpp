@@ -16,6 +16,7 @@
 
 #include "rules_document.h"
 #include "terrafis/fis/rules.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis::detail {
 namespace {
@@ -36,10 +37,7 @@ struct Spelling {
 const std::vector<Spelling<TermType>>& TermTypes() {
   static const std::vector<Spelling<TermType>> table = [] {
     std::vector<Spelling<TermType>> t;
-    for (int i = 0; i <= static_cast<int>(TermType::kFunction); ++i) {
-      const auto type = static_cast<TermType>(i);
-      t.push_back({ToString(type), type});
-    }
+    for (const TermTypeInfo& info : fis::TermTypes()) t.push_back({info.name, info.type});
     t.push_back({"singleton", TermType::kConstant});
     return t;
   }();
@@ -122,19 +120,7 @@ std::string DidYouMean(std::string_view name, const std::vector<std::string>& ca
   return "; did you mean '" + best + "'?";
 }
 
-bool IsPiecewiseLinear(TermType type) {
-  switch (type) {
-    case TermType::kTrapezoid:
-    case TermType::kTriangle:
-    case TermType::kLeftShoulder:
-    case TermType::kRightShoulder:
-    case TermType::kRectangle:
-    case TermType::kDiscrete:
-      return true;
-    default:
-      return false;
-  }
-}
+bool IsPiecewiseLinear(TermType type) { return TermTypeOf(type).piecewise_linear; }
 
 std::string Num(double v) { return FormatNumber(v); }
 
@@ -888,26 +874,18 @@ class Checker {
   }
 
   void CheckTermShape(const Term& term, const std::string& type_name, const Variable& variable) {
+    // Shapes given by ordered points: the points in order, within the variable's range.
+    const TermTypeInfo& info = TermTypeOf(term.type);
+    if (!info.ordered) return;
     const auto& p = term.params;
     bool ordered = true;
-    std::string order;
-    switch (term.type) {
-      case TermType::kTrapezoid:
-        ordered = p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3];
-        order = "a <= b <= c <= d";
-        break;
-      case TermType::kTriangle:
-        ordered = p[0] <= p[1] && p[1] <= p[2];
-        order = "a <= b <= c";
-        break;
-      case TermType::kLeftShoulder:
-      case TermType::kRightShoulder:
-      case TermType::kRectangle:
-        ordered = p[0] <= p[1];
-        order = "a <= b";
-        break;
-      default:
-        return;
+    std::string order;  // "a <= b <= c <= d" in the letters of the parameters
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (i > 0) {
+        ordered = ordered && p[i - 1] <= p[i];
+        order += " <= ";
+      }
+      order += static_cast<char>('a' + i);
     }
     if (!ordered) {
       Warn(term.pos, "the points of " + type_name + " '" + term.name +

@@ -5,22 +5,18 @@
 #include <cmath>
 #include <string_view>
 
+#include "terrafis/fis/term_types.h"
+
 namespace terrafis::tuner {
 namespace {
 
 enum class Shape { kOrdered, kSpread, kNone };
 
+// Ordered points (fis/term_types.h) stay in order; a gaussian's and a bell's centre and spread
+// move apart.
 Shape ShapeOf(fis::TermType type) {
+  if (fis::TermTypeOf(type).ordered) return Shape::kOrdered;
   switch (type) {
-    case fis::TermType::kTrapezoid:
-    case fis::TermType::kTriangle:
-    case fis::TermType::kLeftShoulder:
-    case fis::TermType::kRightShoulder:
-    case fis::TermType::kRectangle:
-    case fis::TermType::kPiShape:
-    case fis::TermType::kSShape:
-    case fis::TermType::kZShape:
-      return Shape::kOrdered;
     case fis::TermType::kGaussian:
     case fis::TermType::kBell:
       return Shape::kSpread;

@@ -17,6 +17,7 @@
 #include <map>
 
 #include "terrafis/fis/atomic_file.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::plot {
 namespace {
@@ -361,19 +362,10 @@ void DrawContours(cairo_t* cr, const Frame& f, const HeatmapGrid& grid,
   cairo_restore(cr);
 }
 
-bool IsPiecewiseLinear(fis::TermType type) {
-  switch (type) {
-    case fis::TermType::kTrapezoid:
-    case fis::TermType::kTriangle:
-    case fis::TermType::kLeftShoulder:
-    case fis::TermType::kRightShoulder:
-    case fis::TermType::kRectangle:
-    case fis::TermType::kRamp:
-    case fis::TermType::kBinary:
-      return true;
-    default:
-      return false;
-  }
+// Piecewise-linear shapes whose corners are among their parameters (a discrete term's corners
+// are every other parameter: drawn apart).
+bool CornersAreParameters(fis::TermType type) {
+  return type != fis::TermType::kDiscrete && fis::TermTypeOf(type).piecewise_linear;
 }
 
 }  // namespace
@@ -703,7 +695,7 @@ std::vector<Series> MembershipSeries(const fis::Variable& variable, int samples)
     for (int i = 0; i < samples; ++i) {
       xs.push_back(i == samples - 1 ? max : min + (max - min) * i / (samples - 1));
     }
-    if (IsPiecewiseLinear(term.type)) {
+    if (CornersAreParameters(term.type)) {
       // Corners exactly, and both sides of vertical edges.
       const double eps = (max - min) * 1e-9;
       for (double p : term.params) {
