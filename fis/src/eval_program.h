@@ -333,6 +333,8 @@ struct ProgramData {
   // output: Evaluate() runs one row through RunDirectRow (eval.cpp). Depends on ramp_mus, so it is
   // decided again when the parameters change.
   bool direct_row = false;
+  // Compiled with CompileOptions::fast_paths = false: StripFastPaths() after every (re)build.
+  bool reference = false;
 
   std::size_t num_slots = 0;
   int max_stack = 1;

@@ -686,9 +686,26 @@ void BuildDirectRules(ProgramData& pd) {
   if (!direct) pd.direct_rules.clear();
 }
 
+// The plain reference program of CompileOptions::fast_paths = false: every fast path's data and
+// switches removed, so that rows evaluate by the general paths they stand for.
+void StripFastPaths(ProgramData& pd) {
+  pd.lanes = false;
+  pd.plain_row = false;
+  pd.plain_maxima_row = false;
+  pd.direct_row = false;
+  pd.direct_rules.clear();
+  for (CSystem& sys : pd.systems) sys.ramp_mus = false;
+  pd.ramps.clear();
+  for (COutput& co : pd.out) co.direct_sums = false;
+  for (CRule& rule : pd.rules) rule.direct_sum = false;
+  pd.scale_centroids.clear();
+  pd.maxima_plateaus.clear();
+  pd.rule_grids.clear();
+}
+
 class Compiler {
  public:
-  explicit Compiler(const Model& model) : model_(model) {}
+  Compiler(const Model& model, const CompileOptions& options) : model_(model), options_(options) {}
 
   CompileResult Run() {
     auto pd = std::make_shared<ProgramData>();
@@ -707,6 +724,8 @@ class Compiler {
       BuildLevelCentroids(*pd_);
       BuildDirectRules(*pd_);
       Layout();
+      pd_->reference = !options_.fast_paths;
+      if (pd_->reference) StripFastPaths(*pd_);
       ProgramData::Install(result.program, std::move(pd));
       result.ok = true;
     }
@@ -1291,6 +1310,7 @@ class Compiler {
   }
 
   const Model& model_;
+  const CompileOptions options_;
   ProgramData* pd_ = nullptr;
   std::vector<Diagnostic> diagnostics_;
   bool has_errors_ = false;
@@ -1323,7 +1343,16 @@ int Program::FindOutput(const std::string& name) const {
 }
 const Model& Program::model() const { return data_->model; }
 
-CompileResult Compile(const Model& model) { return detail::Compiler(model).Run(); }
+bool CompileOptions::IsValid(std::string* why) const {
+  (void)why;  // every combination is valid
+  return true;
+}
+
+CompileResult Compile(const Model& model) { return Compile(model, CompileOptions()); }
+
+CompileResult Compile(const Model& model, const CompileOptions& options) {
+  return detail::Compiler(model, options).Run();
+}
 
 namespace detail {
 namespace {
@@ -1437,6 +1466,7 @@ bool UpdateTermParameters(Program& program, const Model& tuned) {
     detail::BuildLevelCentroids(pd);
   }
   detail::BuildDirectRules(pd);  // ramp_mus may have changed
+  if (pd.reference) detail::StripFastPaths(pd);
   // The program's model records the parameters it now evaluates.
   for (std::size_t s = 0; s < tuned.systems.size(); ++s) {
     System& system = pd.model.systems[s];

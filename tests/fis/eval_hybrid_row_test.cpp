@@ -10,8 +10,8 @@
 // both weighted defuzzifiers; on random, out-of-range, infinite and NaN inputs, inputs at the
 // ramps' ends and 1e-6 around them.
 //
-// The general path is reached by the same compiled program with its fast-path data removed (a
-// copy of the program data, installed in another Program); Explain() (the general rule loop with a
+// The general path is the same model compiled as the plain reference program
+// (CompileOptions::fast_paths = false); Explain() (the general rule loop with a
 // recorder) and EvaluateBatch() must give the same outputs too.
 #include <gtest/gtest.h>
 
@@ -36,18 +36,8 @@ bool SameBits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
 }
 
-// The same program without its one-row fast-path data: the general path.
-Program GeneralPath(const Program& fast) {
-  return test_support::EditedCopy(fast, [](detail::ProgramData& d) {
-    for (detail::CSystem& sys : d.systems) sys.ramp_mus = false;
-    d.ramps.clear();
-    for (detail::COutput& co : d.out) co.direct_sums = false;
-    for (detail::CRule& rule : d.rules) rule.direct_sum = false;
-    d.scale_centroids.clear();
-    d.direct_row = false;
-    d.direct_rules.clear();
-  });
-}
+// The same model compiled without fast paths: the general path.
+Program GeneralPath(const Program& fast) { return test_support::ReferenceProgram(fast); }
 
 std::string Number(double x) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";

@@ -107,8 +107,7 @@ TEST(EvalMaximaPlateau, EqualsTheGeneralWalk) {
     ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
     const Program& fast = r.program;
     programs += fast.data().maxima_plateaus[0].ok;
-    const Program walk =
-        test_support::EditedCopy(fast, [](detail::ProgramData& d) { d.maxima_plateaus.clear(); });
+    const Program walk = test_support::ReferenceProgram(fast);
     Scratch sf(fast), sw(walk);
     for (int row = 0; row < 400; ++row) {
       const std::vector<double> h = RowLevels(rng, row, terms, fast.data());
@@ -160,8 +159,7 @@ TEST(EvalMaximaPlateau, NeighboursThatSumToOneEqualTheWalk) {
     ASSERT_TRUE(r.ok) << FormatAll(r.diagnostics);
     const Program& fast = r.program;
     ASSERT_TRUE(fast.data().maxima_plateaus[0].ok) << "config " << config;
-    const Program walk =
-        test_support::EditedCopy(fast, [](detail::ProgramData& d) { d.maxima_plateaus.clear(); });
+    const Program walk = test_support::ReferenceProgram(fast);
     Scratch sf(fast), sw(walk);
     for (int row = 0; row < 200; ++row) {
       std::vector<double> h(n, 0.0);
@@ -200,8 +198,7 @@ TEST(EvalMaximaPlateau, ShippedSystemsEqualTheWalk) {
     bool any = false;
     for (const detail::MaximaPlateau& mp : fast.data().maxima_plateaus) any |= mp.ok;
     EXPECT_TRUE(any) << file;
-    const Program walk =
-        test_support::EditedCopy(fast, [](detail::ProgramData& d) { d.maxima_plateaus.clear(); });
+    const Program walk = test_support::ReferenceProgram(fast);
     const std::size_t ni = fast.num_inputs(), no = fast.num_outputs();
     Scratch sf(fast), sw(walk);
     std::vector<double> in(ni), yf(no), yw(no);
@@ -292,8 +289,7 @@ TEST(EvalRuleGrid, EqualsTheRuleLoop) {
     const Program& grid = r.program;
     ASSERT_EQ(grid.data().rule_grids.size(), 1u);
     EXPECT_TRUE(grid.data().rule_grids[0].ok) << file;
-    const Program loop =
-        test_support::EditedCopy(grid, [](detail::ProgramData& d) { d.rule_grids.clear(); });
+    const Program loop = test_support::ReferenceProgram(grid);
     const std::size_t ni = grid.num_inputs(), no = grid.num_outputs();
     Scratch sg(grid), sl(loop);
     std::vector<double> in(ni), yg(no), yl(no);

@@ -135,15 +135,14 @@ inline std::vector<Model> ShippedModelsAnd(std::initializer_list<const char*> fi
   return models;
 }
 
-// A copy of `program` whose data `edit` changes (a fast path's data removed, so that it evaluates
-// by the general path it stands for): what the fast-path tests compare with.
-template <typename Edit>
-Program EditedCopy(const Program& program, Edit&& edit) {
-  auto data = std::make_shared<detail::ProgramData>(program.data());
-  edit(*data);
-  Program copy;
-  detail::ProgramData::Install(copy, std::move(data));
-  return copy;
+// The plain reference program of `program`'s model (CompileOptions::fast_paths = false): what
+// the fast-path tests compare with, bit for bit.
+inline Program ReferenceProgram(const Program& program) {
+  CompileOptions options;
+  options.fast_paths = false;
+  CompileResult r = Compile(program.model(), options);
+  EXPECT_TRUE(r.ok) << FormatAll(r.diagnostics);
+  return r.program;
 }
 
 }  // namespace terrafis::fis::test_support

@@ -61,6 +61,18 @@ struct CompileResult {
 };
 CompileResult Compile(const Model& model);
 
+// How to compile. The default is the fast program; `fast_paths = false` compiles the plain
+// reference program every fast path must equal bit for bit: rows go through the general row loop
+// only (no one-row functions for plain, maxima or direct programs, no lanes), ramps are evaluated
+// as terms (no ramp tables), weighted outputs sum over the consequents (no direct sums), and the
+// scale-centroid, maxima-plateau and rule-grid shortcuts are not built. It stays the reference
+// program through UpdateTermParameters(). For tests and for checking a suspected fast-path bug.
+struct CompileOptions {
+  bool fast_paths = true;
+  bool IsValid(std::string* why) const;
+};
+CompileResult Compile(const Model& model, const CompileOptions& options);
+
 // Gives a compiled program the term parameters (Term::params and Term::height) of `tuned` without
 // recompiling it: what depends on them (the sampled membership tables of `resolution N` outputs,
 // the intervals and linear pieces of exact ones) is refreshed, everything else is kept, so the
