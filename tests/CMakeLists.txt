@@ -2,19 +2,35 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test executable per area; sources are globbed so that each area owns its folder.
+# One test executable per area; sources are globbed so that each area owns its folder. Every test
+# is a ctest of its own, except the suites named after ONE_PROCESS_SUITES: each of those runs as one
+# ctest (one process), because its SetUpTestSuite renders or teaches something every test of the
+# suite reads, which one process per test would redo for each.
 function(terrafis_test_area name dir)
+  cmake_parse_arguments(ARG "" "" "ONE_PROCESS_SUITES" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(${name} ${sources})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_UNPARSED_ARGUMENTS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}"
     TERRAFIS_BINARY_DIR="${CMAKE_BINARY_DIR}")
   terrafis_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+  set(excluded "")
+  foreach(suite IN LISTS ARG_ONE_PROCESS_SUITES)
+    add_test(NAME ${suite}.all COMMAND ${name} --gtest_filter=${suite}.*)
+    set_tests_properties(${suite}.all PROPERTIES LABELS ${name})
+    string(APPEND excluded ":${suite}.*")
+  endforeach()
+  if(excluded)
+    string(SUBSTRING "${excluded}" 1 -1 excluded)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${excluded}"
+      PROPERTIES LABELS ${name})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+  endif()
 endfunction()
 
 terrafis_test_area(fis_tests ${CMAKE_CURRENT_SOURCE_DIR}/fis terrafis::fis)
@@ -86,7 +102,8 @@ if(TARGET disk_tests)  # `fmt --in-place` and `convert` run the binary
   add_dependencies(disk_tests terrafis)
 endif()
 # Monocular motion navigation (Ravari et al. 2009): navigator, `terrafis motion`, closed loop.
-terrafis_test_area(motion_tests ${CMAKE_CURRENT_SOURCE_DIR}/motion terrafis::sim terrafis::fis)
+terrafis_test_area(motion_tests ${CMAKE_CURRENT_SOURCE_DIR}/motion terrafis::sim terrafis::fis
+  ONE_PROCESS_SUITES MotionCliTest)
 if(TARGET motion_tests)
   target_compile_definitions(motion_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(motion_tests terrafis)
@@ -96,7 +113,8 @@ endif()
 add_test(NAME motion_sweep COMMAND ${TERRAFIS_SOURCE_DIR}/tools/motion_sweep.sh
   $<TARGET_FILE:terrafis> ${CMAKE_BINARY_DIR}/motion_sweep 20 30)
 set_tests_properties(motion_sweep PROPERTIES LABELS report TIMEOUT 36000)
-terrafis_test_area(follow_tests ${CMAKE_CURRENT_SOURCE_DIR}/follow terrafis::sim)
+terrafis_test_area(follow_tests ${CMAKE_CURRENT_SOURCE_DIR}/follow terrafis::sim
+  ONE_PROCESS_SUITES IndoorPath)
 if(TARGET tuner_tests)  # the `terrafis tune` tests run the binary
   target_compile_definitions(tuner_tests PRIVATE TERRAFIS_CLI="$<TARGET_FILE:terrafis>")
   add_dependencies(tuner_tests terrafis)

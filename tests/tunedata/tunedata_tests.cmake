@@ -2,7 +2,7 @@
 # the tuned traversability index on unseen simulator scenes. The full accuracy sweep is its own
 # executable with the ctest label `report` (run with `ctest -L report`).
 terrafis_test_area(tunedata_tests ${CMAKE_CURRENT_LIST_DIR} terrafis::sim terrafis::tuner
-  terrafis::fis)
+  terrafis::fis ONE_PROCESS_SUITES FeatureCacheTest TuneImagesCliTest)
 add_executable(tunedata_report_tests ${CMAKE_CURRENT_LIST_DIR}/report/accuracy_report_test.cpp)
 target_link_libraries(tunedata_report_tests PRIVATE terrafis::sim terrafis::tuner terrafis::fis
   GTest::gtest GTest::gtest_main)
