@@ -1,6 +1,17 @@
 # terrafis::fis — the rule language, compiler, evaluator, interop and runtime (standard library only).
 file(GLOB TERRAFIS_FIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(terrafis_fis ${TERRAFIS_FIS_SOURCES})
+# The exported evaluator core (src/export_core.tfx, a C99 template) as a string constant.
+set(TERRAFIS_EXPORT_CORE_CPP ${CMAKE_CURRENT_BINARY_DIR}/export_core.cpp)
+add_custom_command(OUTPUT ${TERRAFIS_EXPORT_CORE_CPP}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/src/export_core.tfx
+    -DOUTPUT=${TERRAFIS_EXPORT_CORE_CPP} "-DNAME=fis/src/export_core.tfx"
+    "-DNAMESPACE=terrafis::fis::detail" "-DHEADER=export_internal.h" "-DPREFIX=kExportCore"
+    -P ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/export_core.tfx
+    ${TERRAFIS_SOURCE_DIR}/tools/cmake/TerrafisEmbedText.cmake
+  COMMENT "Embedding the exported evaluator core")
+add_library(terrafis_fis ${TERRAFIS_FIS_SOURCES} ${TERRAFIS_EXPORT_CORE_CPP})
+target_include_directories(terrafis_fis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 add_library(terrafis::fis ALIAS terrafis_fis)
 set_target_properties(terrafis_fis PROPERTIES EXPORT_NAME fis OUTPUT_NAME terrafis_fis
   POSITION_INDEPENDENT_CODE ON)

@@ -1,5 +1,5 @@
 // Flattens a checked Model into the constant tables that every export form is written from
-// (generated C/C++ and the .tfp image share them, and the evaluator core in export_core.cpp walks
+// (generated C/C++ and the .tfp image share them, and the evaluator core in export_core.tfx walks
 // them). Anything the core cannot evaluate exactly like the engine is reported here as an error.
 #include <algorithm>
 #include <cctype>

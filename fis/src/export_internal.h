@@ -11,9 +11,11 @@
 
 namespace terrafis::fis::detail {
 
-// The evaluator core template (export_core.cpp) as written, and with its @term_ lines expanded
-// from the term-type table (term_types.cpp): the text the exporters instantiate.
-extern const char* const kExportCoreTemplate;
+// The evaluator core template (export_core.tfx, embedded at build time) as written, and with its
+// @term_ lines expanded from the term-type table (term_types.cpp) and its @@ lines dropped: the
+// text the exporters instantiate.
+extern const char* const kExportCoreName;
+extern const char* const kExportCoreText;
 const std::string& CoreTemplate();
 
 struct FlatTerm {

@@ -1,4 +1,4 @@
-// Writes the generated C99 / C++17 header: the evaluator core (export_core.cpp) with only the
+// Writes the generated C99 / C++17 header: the evaluator core (export_core.tfx) with only the
 // sections the model needs, the model's flat tables as constants, and a documented entry point.
 #include <cctype>
 #include <cinttypes>
@@ -94,9 +94,10 @@ std::string TermsUsingAB() {
 
 const std::string& CoreTemplate() {
   static const std::string text = [] {
-    std::istringstream lines(kExportCoreTemplate);
+    std::istringstream lines(kExportCoreText);
     std::string line, out;
     while (std::getline(lines, line)) {
+      if (line.rfind("@@", 0) == 0) continue;
       if (line.rfind("@term_", 0) == 0) {
         out += TermTemplateLines(line);
         continue;
