@@ -119,7 +119,7 @@ enum {
   TFRT_T_GAUSSIAN, TFRT_T_GAUSSIAN_PRODUCT, TFRT_T_BELL, TFRT_T_SIGMOID, TFRT_T_SIGMOID_DIFFERENCE,
   TFRT_T_SIGMOID_PRODUCT, TFRT_T_PI_SHAPE, TFRT_T_S_SHAPE, TFRT_T_Z_SHAPE, TFRT_T_RAMP, TFRT_T_COSINE,
   TFRT_T_CONCAVE, TFRT_T_SPIKE, TFRT_T_BINARY, TFRT_T_DISCRETE, TFRT_T_CONSTANT, TFRT_T_LINEAR,
-  TFRT_T_FUNCTION, TFRT_T_COUNT
+  TFRT_T_FUNCTION, TFRT_T_SEMI_ELLIPSE, TFRT_T_COUNT
 };
 enum {
   TFRT_N_NONE, TFRT_N_MIN, TFRT_N_PROD, TFRT_N_BOUNDED_DIFFERENCE, TFRT_N_DRASTIC_PRODUCT,
@@ -332,6 +332,13 @@ TFRT_FN tfrt_real tfrt_membership(const tfrt_program* p, const tfrt_term* t, tfr
       if (q[1] < q[0] && tfrt_le(x, q[0])) return h * TFRT_K(1.0);
       return h * TFRT_K(0.0);
     case TFRT_T_DISCRETE: return h * tfrt_discrete(q, t->n_params, x);
+    case TFRT_T_SEMI_ELLIPSE:
+      if (tfrt_lt(x, q[0]) || tfrt_gt(x, q[1])) return h * TFRT_K(0.0);
+      a = TFRT_K(0.5) * (q[1] - q[0]);
+      if (!(a > TFRT_K(0.0))) return h * TFRT_K(1.0);
+      b = (x - (q[0] + a)) / a;
+      b = TFRT_K(1.0) - b * b;
+      return h * TFRT_SQRT(b > TFRT_K(0.0) ? b : TFRT_K(0.0));
     default: return TFRT_NAN;
   }
 }
@@ -1205,6 +1212,7 @@ TFRT_FN int tfrt_min_params(int type) {
     case TFRT_T_DISCRETE: return 2;
     case TFRT_T_CONSTANT: return 1;
     case TFRT_T_FUNCTION: return 1;
+    case TFRT_T_SEMI_ELLIPSE: return 2;
     default: return 0;
   }
 }

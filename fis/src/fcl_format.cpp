@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "formats_internal.h"
+#include "terrafis/fis/defuzzifier_types.h"
 #include "terrafis/fis/fcl.h"
 #include "terrafis/fis/term_types.h"
 
@@ -44,12 +45,12 @@ const std::vector<std::pair<const char*, SNorm>>& FclSNorms() {
   return names;
 }
 const std::vector<std::pair<const char*, DefuzzifierType>>& FclDefuzzifiers() {
-  static const std::vector<std::pair<const char*, DefuzzifierType>> names = {
-      {"COG", DefuzzifierType::kCentroid},         {"COA", DefuzzifierType::kBisector},
-      {"LM", DefuzzifierType::kSmallestOfMaximum}, {"RM", DefuzzifierType::kLargestOfMaximum},
-      {"MM", DefuzzifierType::kMeanOfMaximum},     {"COGS", DefuzzifierType::kWeightedAverage},
-      {"COGSS", DefuzzifierType::kWeightedSum},
-  };
+  static const std::vector<std::pair<const char*, DefuzzifierType>> names = [] {
+    std::vector<std::pair<const char*, DefuzzifierType>> out;
+    for (const DefuzzifierTypeInfo& info : DefuzzifierTypes())
+      out.push_back({info.fcl_name, info.type});
+    return out;
+  }();
   return names;
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "formats_internal.h"
+#include "terrafis/fis/defuzzifier_types.h"
 #include "terrafis/fis/matlab_fis.h"
 #include "terrafis/fis/term_types.h"
 
@@ -63,12 +64,12 @@ const std::vector<std::pair<const char*, SNorm>>& FisSNorms() {
   return names;
 }
 const std::vector<std::pair<const char*, DefuzzifierType>>& FisDefuzzifiers() {
-  static const std::vector<std::pair<const char*, DefuzzifierType>> names = {
-      {"centroid", DefuzzifierType::kCentroid},     {"bisector", DefuzzifierType::kBisector},
-      {"lom", DefuzzifierType::kLargestOfMaximum},  {"mom", DefuzzifierType::kMeanOfMaximum},
-      {"som", DefuzzifierType::kSmallestOfMaximum}, {"wtaver", DefuzzifierType::kWeightedAverage},
-      {"wtsum", DefuzzifierType::kWeightedSum},
-  };
+  static const std::vector<std::pair<const char*, DefuzzifierType>> names = [] {
+    std::vector<std::pair<const char*, DefuzzifierType>> out;
+    for (const DefuzzifierTypeInfo& info : DefuzzifierTypes())
+      out.push_back({info.matlab_name, info.type});
+    return out;
+  }();
   return names;
 }
 
@@ -942,6 +943,11 @@ WriteResult WriteFis(const Model& model, const WriteOptions& options) {
       const FisType* type = nullptr;
       for (const FisType& ft : FisTypes()) {
         if (ft.type == fl.type) type = &ft;
+      }
+      if (type == nullptr) {
+        why = vwhere + ": term '" + term.name + "' is a " + ToString(term.type) +
+              ", which .fis has no membership function for";
+        return false;
       }
       out += "MF" + std::to_string(t + 1) + "='" + term.name + "':'" + type->name + "',[";
       if (fl.type == TermType::kFunction) {

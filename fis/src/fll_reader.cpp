@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "terrafis/fis/defuzzifier_types.h"
 #include "terrafis/fis/diagnostic.h"
 #include "terrafis/fis/fll.h"
 #include "terrafis/fis/model.h"
@@ -109,19 +110,13 @@ constexpr SNormName kSNorms[] = {
     {"NormalizedSum", SNorm::kNormalizedSum},
     {"UnboundedSum", SNorm::kUnboundedSum},
 };
-struct DefuzzifierName {
-  const char* name;
-  DefuzzifierType type;
-};
-constexpr DefuzzifierName kDefuzzifiers[] = {
-    {"Centroid", DefuzzifierType::kCentroid},
-    {"Bisector", DefuzzifierType::kBisector},
-    {"MeanOfMaximum", DefuzzifierType::kMeanOfMaximum},
-    {"SmallestOfMaximum", DefuzzifierType::kSmallestOfMaximum},
-    {"LargestOfMaximum", DefuzzifierType::kLargestOfMaximum},
-    {"WeightedAverage", DefuzzifierType::kWeightedAverage},
-    {"WeightedSum", DefuzzifierType::kWeightedSum},
-};
+// fuzzylite's defuzzifier class names (defuzzifier_types.h), as candidates for "did you mean".
+std::vector<std::string> DefuzzifierClassNames() {
+  std::vector<std::string> names;
+  for (const DefuzzifierTypeInfo& info : DefuzzifierTypes())
+    names.emplace_back(info.fuzzylite_class);
+  return names;
+}
 struct HedgeName {
   const char* name;
   Hedge hedge;
@@ -343,14 +338,14 @@ class FllReader {
     if (t[0].text == "none") {
       return Error(line, col, "output " + Quote(v.name) + " needs a defuzzifier");
     }
-    const DefuzzifierName* found = nullptr;
-    for (const DefuzzifierName& d : kDefuzzifiers) {
-      if (t[0].text == d.name) found = &d;
+    const DefuzzifierTypeInfo* found = nullptr;
+    for (const DefuzzifierTypeInfo& d : DefuzzifierTypes()) {
+      if (t[0].text == d.fuzzylite_class) found = &d;
     }
     if (!found) {
-      return Error(
-          line, t[0].column,
-          "unknown defuzzifier " + Quote(t[0].text) + DidYouMean(t[0].text, Names(kDefuzzifiers)));
+      return Error(line, t[0].column,
+                   "unknown defuzzifier " + Quote(t[0].text) +
+                       DidYouMean(t[0].text, DefuzzifierClassNames()));
     }
     v.defuzzifier.type = found->type;
     const bool weighted = found->type == DefuzzifierType::kWeightedAverage ||

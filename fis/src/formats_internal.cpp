@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "terrafis/fis/defuzzifier_types.h"
 #include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis::detail {
@@ -44,20 +45,6 @@ constexpr std::array<SNormName, 10> kSNormNames{{
     {SNorm::kNilpotentMaximum, "NilpotentMaximum"},
     {SNorm::kNormalizedSum, "NormalizedSum"},
     {SNorm::kUnboundedSum, "UnboundedSum"},
-}};
-
-struct DefuzzifierName {
-  DefuzzifierType type;
-  const char* fuzzylite;
-};
-constexpr std::array<DefuzzifierName, 7> kDefuzzifierNames{{
-    {DefuzzifierType::kCentroid, "Centroid"},
-    {DefuzzifierType::kBisector, "Bisector"},
-    {DefuzzifierType::kMeanOfMaximum, "MeanOfMaximum"},
-    {DefuzzifierType::kSmallestOfMaximum, "SmallestOfMaximum"},
-    {DefuzzifierType::kLargestOfMaximum, "LargestOfMaximum"},
-    {DefuzzifierType::kWeightedAverage, "WeightedAverage"},
-    {DefuzzifierType::kWeightedSum, "WeightedSum"},
 }};
 
 bool IsTskTerm(TermType type) { return TermTypeOf(type).consequent; }
@@ -498,16 +485,11 @@ std::optional<SNorm> SNormFromFuzzylite(std::string_view name) {
   return std::nullopt;
 }
 
-const char* FuzzyliteName(DefuzzifierType type) {
-  for (const DefuzzifierName& n : kDefuzzifierNames) {
-    if (n.type == type) return n.fuzzylite;
-  }
-  return "none";
-}
+const char* FuzzyliteName(DefuzzifierType type) { return DefuzzifierTypeOf(type).fuzzylite_class; }
 
 std::optional<DefuzzifierType> DefuzzifierFromFuzzylite(std::string_view name) {
-  for (const DefuzzifierName& n : kDefuzzifierNames) {
-    if (EqualsIgnoreCase(name, n.fuzzylite)) return n.type;
+  for (const DefuzzifierTypeInfo& info : DefuzzifierTypes()) {
+    if (EqualsIgnoreCase(name, info.fuzzylite_class)) return info.type;
   }
   return std::nullopt;
 }
@@ -576,6 +558,11 @@ bool ToFuzzyliteTerm(const Term& term, FuzzyliteTerm* out, std::string* why) {
     out->type = TermType::kRamp;
     out->params = term.type == TermType::kLeftShoulder ? std::vector<double>{b, a}
                                                        : std::vector<double>{a, b};
+  }
+  if (FuzzyliteClass(out->type) == nullptr) {
+    *why = "term '" + term.name + "' is a " + ToString(term.type) +
+           ", which this format has no type for";
+    return false;
   }
   if (IsTskTerm(term.type) && term.height != 1.0) {
     *why = "term '" + term.name + "' of type " + ToString(term.type) +

@@ -1,6 +1,7 @@
 // Lookups and spellings of the semantic model.
 #include "terrafis/fis/model.h"
 
+#include "terrafis/fis/defuzzifier_types.h"
 #include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis {
@@ -77,25 +78,7 @@ const char* ToString(SNorm norm) {
   return "?";
 }
 
-const char* ToString(DefuzzifierType type) {
-  switch (type) {
-    case DefuzzifierType::kCentroid:
-      return "centroid";
-    case DefuzzifierType::kBisector:
-      return "bisector";
-    case DefuzzifierType::kMeanOfMaximum:
-      return "mom";
-    case DefuzzifierType::kSmallestOfMaximum:
-      return "som";
-    case DefuzzifierType::kLargestOfMaximum:
-      return "lom";
-    case DefuzzifierType::kWeightedAverage:
-      return "weighted_average";
-    case DefuzzifierType::kWeightedSum:
-      return "weighted_sum";
-  }
-  return "?";
-}
+const char* ToString(DefuzzifierType type) { return DefuzzifierTypeOf(type).name; }
 
 const char* ToString(Hedge hedge) {
   switch (hedge) {

@@ -14,7 +14,9 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "eval_internal.h"
 #include "rules_document.h"
+#include "terrafis/fis/defuzzifier_types.h"
 #include "terrafis/fis/rules.h"
 #include "terrafis/fis/term_types.h"
 
@@ -67,16 +69,14 @@ const std::vector<Spelling<SNorm>>& SNorms() {
 }
 
 const std::vector<Spelling<DefuzzifierType>>& Defuzzifiers() {
-  static const std::vector<Spelling<DefuzzifierType>> table = {
-      {"centroid", DefuzzifierType::kCentroid},
-      {"bisector", DefuzzifierType::kBisector},
-      {"mom", DefuzzifierType::kMeanOfMaximum},
-      {"max_criterion", DefuzzifierType::kMeanOfMaximum},
-      {"som", DefuzzifierType::kSmallestOfMaximum},
-      {"lom", DefuzzifierType::kLargestOfMaximum},
-      {"weighted_average", DefuzzifierType::kWeightedAverage},
-      {"weighted_sum", DefuzzifierType::kWeightedSum},
-  };
+  static const std::vector<Spelling<DefuzzifierType>> table = [] {
+    std::vector<Spelling<DefuzzifierType>> t;
+    for (const DefuzzifierTypeInfo& info : DefuzzifierTypes()) {
+      t.push_back({info.name, info.type});
+      if (info.alias != nullptr) t.push_back({info.alias, info.type});
+    }
+    return t;
+  }();
   return table;
 }
 
@@ -1481,23 +1481,6 @@ class Checker {
   // input) and every grid point where no rule's degree exceeds 1e-6 is uncovered. For this check
   // `and` is min, `or` is max and `not` is 1 − x whatever the system's operators (they agree
   // about whether a degree is zero, except for products of tiny degrees).
-  static double HedgeDegree(Hedge h, double x) {
-    switch (h) {
-      case Hedge::kNot:
-        return 1.0 - x;
-      case Hedge::kVery:
-        return x * x;
-      case Hedge::kSomewhat:
-        return std::sqrt(x);
-      case Hedge::kExtremely:
-        return x <= 0.5 ? 2 * x * x : 1 - 2 * (1 - x) * (1 - x);
-      case Hedge::kSeldom:
-        return x <= 0.5 ? std::sqrt(x / 2) : 1 - std::sqrt((1 - x) / 2);
-      case Hedge::kAny:
-        return 1.0;
-    }
-    return x;
-  }
 
   struct Grid {
     std::vector<int> sampled;                 // input index -> grid axis, -1 when not read
@@ -1514,7 +1497,7 @@ class Checker {
           const int axis = g.sampled[e.variable.index];
           d = g.degree[e.variable.index][e.term][g.at[axis]];
         }
-        for (auto h = e.hedges.rbegin(); h != e.hedges.rend(); ++h) d = HedgeDegree(*h, d);
+        for (auto h = e.hedges.rbegin(); h != e.hedges.rend(); ++h) d = ApplyHedge(*h, d);
         return d;
       }
       case Expression::Kind::kNot:

@@ -174,6 +174,15 @@ double DiscreteMf(const double* p, std::size_t n, double h, double x) {
   return h * DiscreteShape(p, n, x);
 }
 
+double SemiEllipse(const double* p, std::size_t, double h, double x) {
+  if (IsLt(x, p[0]) || IsGt(x, p[1])) return h * 0.0;
+  const double radius = 0.5 * (p[1] - p[0]);
+  if (!(radius > 0.0)) return h * 1.0;  // a point, and x within the tolerance of it
+  const double u = (x - (p[0] + radius)) / radius;
+  const double rest = 1.0 - u * u;
+  return h * std::sqrt(rest > 0.0 ? rest : 0.0);
+}
+
 // --- fuzzylite's Term::tsukamoto overrides ---------------------------------------------------
 
 double RampTsukamoto(const double* p, std::size_t, double, double w, double, double) {
@@ -206,18 +215,19 @@ double ConcaveTsukamoto(const double* p, std::size_t n, double h, double w, doub
 
 // --- The table ---------------------------------------------------------------------------------
 // Fields: type, .rules name, fuzzylite class, MATLAB name, MATLAB order, parameter count and names,
-// points, ordered, piecewise linear with its knots, consequent, membership, Tsukamoto inverse,
-// C membership statements, C math, C Tsukamoto statements (term_types.h says what each means).
+// example, points, ordered, piecewise linear with its knots, consequent, membership, Tsukamoto
+// inverse, C membership statements, C math, C Tsukamoto statements (term_types.h says what each
+// means).
 
 // clang-format off
 constexpr TermTypeInfo kTermTypes[] = {
-    {TermType::kTrapezoid, "trapezoid", "Trapezoid", "trapmf", "", 4, "a b c d",
+    {TermType::kTrapezoid, "trapezoid", "Trapezoid", "trapmf", "", 4, "a b c d", "0.1 0.3 0.6 0.9",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
      /*consequent=*/false, Trapezoid, nullptr,
      R"C(return h * tfx_trapezoid(q[0], q[1], q[2], q[3], x);)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kTriangle, "triangle", "Triangle", "trimf", "", 3, "a b c",
+    {TermType::kTriangle, "triangle", "Triangle", "trimf", "", 3, "a b c", "0.2 0.5 0.8",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
      /*consequent=*/false, TriangleMf, nullptr,
      R"C(      if (tfx_lt(x, q[0]) || tfx_gt(x, q[2])) return h * TFX_K(0.0);
@@ -230,31 +240,31 @@ constexpr TermTypeInfo kTermTypes[] = {
       return h * ((q[2] - x) / (q[2] - q[1]));)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kLeftShoulder, "left_shoulder", nullptr, nullptr, "", 2, "a b",
+    {TermType::kLeftShoulder, "left_shoulder", nullptr, nullptr, "", 2, "a b", "0.3 0.6",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
      /*consequent=*/false, LeftShoulder, nullptr,
      R"C(return h * tfx_trapezoid(-TFX_INF, -TFX_INF, q[0], q[1], x);)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kRightShoulder, "right_shoulder", nullptr, nullptr, "", 2, "a b",
+    {TermType::kRightShoulder, "right_shoulder", nullptr, nullptr, "", 2, "a b", "0.4 0.7",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
      /*consequent=*/false, RightShoulder, nullptr,
      R"C(return h * tfx_trapezoid(q[0], q[1], TFX_INF, TFX_INF, x);)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kRectangle, "rectangle", "Rectangle", "rectmf", "", 2, "start end",
+    {TermType::kRectangle, "rectangle", "Rectangle", "rectmf", "", 2, "start end", "0.3 0.6",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
      /*consequent=*/false, Rectangle, nullptr,
      R"C(      return (tfx_ge(x, q[0]) && tfx_le(x, q[1])) ? h * TFX_K(1.0) : h * TFX_K(0.0);)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kGaussian, "gaussian", "Gaussian", "gaussmf", "10", 2, "mean sigma",
+    {TermType::kGaussian, "gaussian", "Gaussian", "gaussmf", "10", 2, "mean sigma", "0.5 0.15",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, Gaussian, nullptr,
      R"C(      return h * TFX_EXP((-(x - q[0]) * (x - q[0])) / (TFX_K(2.0) * q[1] * q[1]));)C",
      /*c_needs_math=*/true,
      nullptr},
-    {TermType::kGaussianProduct, "gaussian_product", "GaussianProduct", "gauss2mf", "1032", 4, "meanA sigmaA meanB sigmaB",
+    {TermType::kGaussianProduct, "gaussian_product", "GaussianProduct", "gauss2mf", "1032", 4, "meanA sigmaA meanB sigmaB", "0.3 0.1 0.6 0.15",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, GaussianProduct, nullptr,
      R"C(      a = TFX_K(1.0);
@@ -264,13 +274,13 @@ constexpr TermTypeInfo kTermTypes[] = {
       return h * a * b;)C",
      /*c_needs_math=*/true,
      nullptr},
-    {TermType::kBell, "bell", "Bell", "gbellmf", "201", 3, "center width slope",
+    {TermType::kBell, "bell", "Bell", "gbellmf", "201", 3, "center width slope", "0.5 0.2 3",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, Bell, nullptr,
      R"C(      return h * (TFX_K(1.0) / (TFX_K(1.0) + TFX_POW(tfx_abs((x - q[0]) / q[1]), TFX_K(2.0) * q[2])));)C",
      /*c_needs_math=*/true,
      nullptr},
-    {TermType::kSigmoid, "sigmoid", "Sigmoid", "sigmf", "10", 2, "inflection slope",
+    {TermType::kSigmoid, "sigmoid", "Sigmoid", "sigmf", "10", 2, "inflection slope", "0.5 12",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, Sigmoid, SigmoidTsukamoto,
      R"C(      return h * TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0])));)C",
@@ -278,7 +288,7 @@ constexpr TermTypeInfo kTermTypes[] = {
      R"C(      if (tfx_eq(w, TFX_K(1.0))) return tfx_ge(q[1], TFX_K(0.0)) ? max : min;
       if (tfx_eq(w, TFX_K(0.0))) return tfx_ge(q[1], TFX_K(0.0)) ? min : max;
       return q[0] + TFX_LOG(TFX_K(1.0) / w - TFX_K(1.0)) / -q[1];)C"},
-    {TermType::kSigmoidDifference, "sigmoid_difference", "SigmoidDifference", "dsigmf", "1023", 4, "left rising falling right",
+    {TermType::kSigmoidDifference, "sigmoid_difference", "SigmoidDifference", "dsigmf", "1023", 4, "left rising falling right", "0.3 14 12 0.7",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, SigmoidDifference, nullptr,
      R"C(      a = TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0])));
@@ -286,7 +296,7 @@ constexpr TermTypeInfo kTermTypes[] = {
       return h * tfx_abs(a - b);)C",
      /*c_needs_math=*/true,
      nullptr},
-    {TermType::kSigmoidProduct, "sigmoid_product", "SigmoidProduct", "psigmf", "1023", 4, "left rising falling right",
+    {TermType::kSigmoidProduct, "sigmoid_product", "SigmoidProduct", "psigmf", "1023", 4, "left rising falling right", "0.3 14 -12 0.7",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, SigmoidProduct, nullptr,
      R"C(      a = TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0]));
@@ -294,13 +304,13 @@ constexpr TermTypeInfo kTermTypes[] = {
       return h * TFX_K(1.0) / (a * b);)C",
      /*c_needs_math=*/true,
      nullptr},
-    {TermType::kPiShape, "pi_shape", "PiShape", "pimf", "", 4, "bottomLeft topLeft topRight bottomRight",
+    {TermType::kPiShape, "pi_shape", "PiShape", "pimf", "", 4, "bottomLeft topLeft topRight bottomRight", "0.1 0.4 0.6 0.9",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, PiShape, nullptr,
      R"C(      return h * tfx_sshape(q[0], q[1], x) * tfx_zshape(q[2], q[3], x);)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kSShape, "s_shape", "SShape", "smf", "", 2, "start end",
+    {TermType::kSShape, "s_shape", "SShape", "smf", "", 2, "start end", "0.2 0.7",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, SShapeMf, SShapeTsukamoto,
      R"C(return h * tfx_sshape(q[0], q[1], x);)C",
@@ -311,7 +321,7 @@ constexpr TermTypeInfo kTermTypes[] = {
       if (tfx_abs(w - tfx_membership(p, t, a, sys, slot)) < tfx_abs(w - tfx_membership(p, t, b, sys, slot)))
         return a;
       return b;)C"},
-    {TermType::kZShape, "z_shape", "ZShape", "zmf", "", 2, "start end",
+    {TermType::kZShape, "z_shape", "ZShape", "zmf", "", 2, "start end", "0.3 0.8",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, ZShapeMf, ZShapeTsukamoto,
      R"C(return h * tfx_zshape(q[0], q[1], x);)C",
@@ -322,7 +332,7 @@ constexpr TermTypeInfo kTermTypes[] = {
       if (tfx_abs(w - tfx_membership(p, t, a, sys, slot)) < tfx_abs(w - tfx_membership(p, t, b, sys, slot)))
         return a;
       return b;)C"},
-    {TermType::kRamp, "ramp", "Ramp", "rampmf", "", 2, "start end",
+    {TermType::kRamp, "ramp", "Ramp", "rampmf", "", 2, "start end", "0.2 0.8",
      /*points=*/true, /*ordered=*/false, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
      /*consequent=*/false, Ramp, RampTsukamoto,
      R"C(      if (tfx_eq(q[0], q[1])) return h * TFX_K(0.0);
@@ -336,7 +346,7 @@ constexpr TermTypeInfo kTermTypes[] = {
       return h * (q[0] - x) / (q[0] - q[1]);)C",
      /*c_needs_math=*/false,
      R"C(return tfx_scale(w, TFX_K(0.0), TFX_K(1.0), q[0], q[1]);)C"},
-    {TermType::kCosine, "cosine", "Cosine", "cosinemf", "", 2, "center width",
+    {TermType::kCosine, "cosine", "Cosine", "cosinemf", "", 2, "center width", "0.5 0.6",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, Cosine, nullptr,
      R"C(      if (tfx_lt(x, q[0] - TFX_K(0.5) * q[1]) || tfx_gt(x, q[0] + TFX_K(0.5) * q[1]))
@@ -345,7 +355,7 @@ constexpr TermTypeInfo kTermTypes[] = {
                                                      TFX_K(3.14159265358979323846) * (x - q[0]))));)C",
      /*c_needs_math=*/true,
      nullptr},
-    {TermType::kConcave, "concave", "Concave", "concavemf", "", 2, "inflection end",
+    {TermType::kConcave, "concave", "Concave", "concavemf", "", 2, "inflection end", "0.4 0.8",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, Concave, ConcaveTsukamoto,
      R"C(      if (tfx_le(q[0], q[1])) {
@@ -357,13 +367,13 @@ constexpr TermTypeInfo kTermTypes[] = {
      /*c_needs_math=*/false,
      R"C(/* fuzzylite 6's inverse, membership of the degree included */
       return (q[0] - q[1]) / tfx_membership(p, t, w, sys, slot) + TFX_K(2.0) * q[1] - q[0];)C"},
-    {TermType::kSpike, "spike", "Spike", "spikemf", "", 2, "center width",
+    {TermType::kSpike, "spike", "Spike", "spikemf", "", 2, "center width", "0.5 0.4",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/false, Spike, nullptr,
      R"C(      return h * TFX_EXP(-tfx_abs(TFX_K(10.0) / q[1] * (x - q[0])));)C",
      /*c_needs_math=*/true,
      nullptr},
-    {TermType::kBinary, "binary", "Binary", "binarymf", "", 2, "start direction",
+    {TermType::kBinary, "binary", "Binary", "binarymf", "", 2, "start direction", "0.5 1",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/1,
      /*consequent=*/false, Binary, nullptr,
      R"C(      if (q[1] > q[0] && tfx_ge(x, q[0])) return h * TFX_K(1.0);
@@ -371,29 +381,40 @@ constexpr TermTypeInfo kTermTypes[] = {
       return h * TFX_K(0.0);)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kDiscrete, "discrete", "Discrete", "discretemf", "", -1, "x1 y1 x2 y2 ...",
+    {TermType::kDiscrete, "discrete", "Discrete", "discretemf", "", -1, "x1 y1 x2 y2 ...", "0 0 0.3 1 0.6 0.4 1 0",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/true, /*knot_stride=*/2, /*knot_count=*/-1,
      /*consequent=*/false, DiscreteMf, nullptr,
      R"C(return h * tfx_discrete(q, t->n_params, x);)C",
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kConstant, "constant", "Constant", "constant", "", 1, "value",
+    {TermType::kConstant, "constant", "Constant", "constant", "", 1, "value", "0.5",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/true, nullptr, nullptr,
      nullptr,
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kLinear, "linear", "Linear", "linear", "", -1, "c1 ... cn k",
+    {TermType::kLinear, "linear", "Linear", "linear", "", -1, "c1 ... cn k", "",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/true, nullptr, nullptr,
      nullptr,
      /*c_needs_math=*/false,
      nullptr},
-    {TermType::kFunction, "function", "Function", "function", "", 0, "(formula)",
+    {TermType::kFunction, "function", "Function", "function", "", 0, "(formula)", "",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
      /*consequent=*/true, nullptr, nullptr,
      nullptr,
      /*c_needs_math=*/false,
+     nullptr},
+    {TermType::kSemiEllipse, "semi_ellipse", nullptr, nullptr, "", 2, "start end", "0.2 0.8",
+     /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
+     /*consequent=*/false, SemiEllipse, nullptr,
+     R"C(      if (tfx_lt(x, q[0]) || tfx_gt(x, q[1])) return h * TFX_K(0.0);
+      a = TFX_K(0.5) * (q[1] - q[0]);
+      if (!(a > TFX_K(0.0))) return h * TFX_K(1.0);
+      b = (x - (q[0] + a)) / a;
+      b = TFX_K(1.0) - b * b;
+      return h * TFX_SQRT(b > TFX_K(0.0) ? b : TFX_K(0.0));)C",
+     /*c_needs_math=*/true,
      nullptr},
 };
 // clang-format on
@@ -408,7 +429,7 @@ constexpr bool InTermTypeOrder() {
   return true;
 }
 static_assert(InTermTypeOrder(), "kTermTypes must list every TermType in enumerator order");
-static_assert(kTermTypeCount == static_cast<std::size_t>(TermType::kFunction) + 1,
+static_assert(kTermTypeCount == static_cast<std::size_t>(TermType::kSemiEllipse) + 1,
               "every TermType needs an entry in kTermTypes");
 
 bool EqualsIgnoringCase(std::string_view a, std::string_view b) {

@@ -55,7 +55,7 @@ inline std::vector<ExportCase> AllExportCases() {
        {"traversability_exact", "traversability_sampled", "traversability_bisector",
         "traversability_exact_bisector", "traversability_mom", "traversability_som",
         "traversability_lom", "traversability_exact_mom", "traversability_exact_som",
-        "traversability_exact_lom", "chained", "sugeno"})
+        "traversability_exact_lom", "chained", "sugeno", "every_shape"})
     cases.push_back({std::string("model_") + b, "", b});
   return cases;
 }
@@ -75,6 +75,8 @@ inline LoadedCase LoadExportCase(const ExportCase& c) {
       out.model = Chained();
     } else if (b == "sugeno") {
       out.model = Sugeno();
+    } else if (b == "every_shape") {
+      out.model = EveryShape();
     } else {
       DefuzzifierType type = DefuzzifierType::kCentroid;
       if (b.find("bisector") != std::string::npos) type = DefuzzifierType::kBisector;

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "terrafis/fis/model.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::fis::testing {
 
@@ -179,6 +181,47 @@ inline Model Sugeno() {
   b.rules.push_back(R(P(0, 0), 1, 0));
   b.rules.push_back(R(P(1, 1, {Hedge::kVery}), 1, 1));
   b.rules.push_back(R(And(P(0, 1), P(1, 0)), 1, 2));
+  s.blocks.push_back(b);
+  m.systems.push_back(s);
+  return m;
+}
+
+// Every shape type of the term-type table (terrafis/fis/term_types.h) with its example
+// parameters: one input x_NAME on [0, 1] per type, whose term A (some with a height below 1)
+// concludes its own triangle of the exact-centroid output y. A type added to the table is
+// exported and compared with the engine through this model without further code. (The Tsukamoto
+// inverses are exercised by the sugeno model and fuzzylite's examples: the exporter refuses some
+// of them in single precision.)
+inline Model EveryShape() {
+  Model m;
+  m.source_name = "every_shape";
+  System s;
+  s.name = "every_shape";
+  std::vector<const TermTypeInfo*> shapes;
+  for (const TermTypeInfo& info : TermTypes()) {
+    if (!info.consequent) shapes.push_back(&info);
+  }
+  std::vector<Term> y_terms;
+  for (std::size_t i = 0; i < shapes.size(); ++i) {
+    std::istringstream in(shapes[i]->example);
+    std::vector<double> params;
+    for (double v; in >> v;) params.push_back(v);
+    s.inputs.push_back(V(std::string("x_") + shapes[i]->name, 0, 1,
+                         {T("A", shapes[i]->type, params, i % 3 == 2 ? 0.8 : 1.0)}));
+    const double c = static_cast<double>(i) / static_cast<double>(shapes.size() - 1);
+    y_terms.push_back(T("T" + std::to_string(i), TermType::kTriangle, {c - 0.1, c, c + 0.1}));
+  }
+  Variable y = V("y", 0, 1, y_terms);
+  y.defuzzifier.type = DefuzzifierType::kCentroid;
+  y.defuzzifier.resolution = 0;
+  s.outputs.push_back(y);
+  RuleBlock b;
+  b.conjunction = TNorm::kMinimum;
+  b.disjunction = SNorm::kMaximum;
+  b.implication = TNorm::kMinimum;
+  for (std::size_t i = 0; i < shapes.size(); ++i) {
+    b.rules.push_back(R(P(static_cast<int>(i), 0), 0, static_cast<int>(i)));
+  }
   s.blocks.push_back(b);
   m.systems.push_back(s);
   return m;

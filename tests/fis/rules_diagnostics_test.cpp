@@ -334,7 +334,7 @@ TEST(RulesDiagnostics, TermErrors) {
        "expected a term type after 'term T' (trapezoid, triangle, left_shoulder, right_shoulder, "
        "rectangle, gaussian, gaussian_product, bell, sigmoid, sigmoid_difference, "
        "sigmoid_product, pi_shape, s_shape, z_shape, ramp, cosine, concave, spike, binary, "
-       "discrete, constant, linear, function, singleton)"},
+       "discrete, constant, linear, function, semi_ellipse, singleton)"},
       {in("term T trapezoi 1 2 3 4"), "trapezoi",
        "unknown term type 'trapezoi'; did you mean 'trapezoid'?"},
       {in("term T triangle 1 2"), "triangle", "'triangle' takes 3 parameters, found 2"},

@@ -31,7 +31,9 @@ struct SourceSpan {
 };
 
 // Membership function shapes. Parameter meaning per type (fuzzylite 6 conventions where it has
-// the type); every type also has `Term::height` (default 1) that scales the membership.
+// the type); every type also has `Term::height` (default 1) that scales the membership. What each
+// type is in every format, and its maths, is its entry in fis/src/term_types.cpp
+// (terrafis/fis/term_types.h). New types go last: the numbers are those of exported images.
 enum class TermType {
   kTrapezoid,          // a b c d: support [a, d], core [b, c]; a == b or c == d give vertical sides
   kTriangle,           // a b c: support [a, c], peak b
@@ -56,6 +58,7 @@ enum class TermType {
   kConstant,           // value (TSK consequent)
   kLinear,             // c_1 … c_n k: c·(the system's inputs, in order) + k (TSK consequent)
   kFunction,           // `Term::formula` over the file's variable names (fuzzylite's Function)
+  kSemiEllipse,        // start end: the upper half of an ellipse over [start, end], 1 at its middle
 };
 
 struct Term {

@@ -29,6 +29,9 @@ struct TermTypeInfo {
   int parameter_count;
   // The parameters' names as documented (rules/README.md), e.g. "a b c d".
   const char* parameter_names;
+  // The parameters of a typical term on [0, 1], as .rules text: for documentation and for the
+  // tests that run every type through the checker, the formats and the exported code.
+  const char* example;
   // Every parameter is an x position (readers take a variable's range from them when a format
   // leaves it out); `ordered`: and they must not decrease (the checker warns, the tuner keeps them
   // in order).
@@ -48,7 +51,7 @@ struct TermTypeInfo {
   // degree w); null: the membership at w, as fuzzylite's base class does.
   double (*tsukamoto)(const double* p, std::size_t n, double h, double w, double minimum,
                       double maximum);
-  // The exported C core (export_core.cpp): the statements of this type's case in tfx_membership
+  // The exported C core (export_core.tfx): the statements of this type's case in tfx_membership
   // (q: the parameters, h: the height, x: not NaN; the locals `a` and `b` are there to use), text
   // starting with a blank on lines of their own, else on the case's line; whether they call the C
   // math library; and the statements of its case in tfx_tsukamoto (null: the membership at w).
