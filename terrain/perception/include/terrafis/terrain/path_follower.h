@@ -93,21 +93,17 @@ class PathTeacher {
 };
 
 struct FollowerOptions {
-  // θ_d(i) = γ·(pixel expression), θ_d > 0 means "turn right" (image convention). The field of
-  // view over the width would be 0.0027 rad/px; γ is four times that because, against the
-  // odometry term at η = 0.5, the funnel votes of a background tens of metres away were too weak
-  // to pull the robot across from a lateral offset (from 2 m it never halved the error), and the
-  // taught odometry's heading wander then steered the replay. It is a gain, not a calibration.
+  // θ_d(i) = γ·(pixel expression), θ_d > 0 means "turn right" (image convention). A gain, not a
+  // calibration: larger than the field of view per pixel, so that the votes of distant features
+  // can pull the robot across from a lateral offset against the odometry term (why this value:
+  // terrain/README.md, "Replay").
   double gamma = 0.01;  // rad per pixel
   double eta = 0.5;     // weight of the visual term against the odometry term (eq. 1)
   // θ_visual is the weighted mean of the votes, each weighted 1 + parallax_weight × the
   // feature's image motion over the taught segment per metre driven (px/m, less the segment's
   // median motion, which is the turn): its parallax, which grows with inverse depth as the shift
-  // a lateral offset causes does. Distant features tell the heading only and, with the plain mean
-  // of the paper (parallax_weight = 0), pulled the robot parallel to the path from a lateral
-  // offset: on follow_paved 1–2 m halved after 22–32 m; weighted by 4, after 10.5–13.3 m on three
-  // noise seeds (README, "Lateral start offsets"). Correspondence is unchanged, so the lighting
-  // change costs no features.
+  // a lateral offset causes does. Distant features tell the heading only; 0 is the paper's plain
+  // mean. Correspondence does not depend on it.
   double parallax_weight = 4;
   // Turn-rate command (rad/s, CCW > 0 as DriveCommand): ω = −turn_gain · θ_d, clamped to
   // ±max_turn_rate. The sign flips because θ_d > 0 (turn right) is clockwise.
@@ -133,34 +129,24 @@ struct FollowerOptions {
   int max_overrun_frames = 3;
   // On the last segment, also stop at the frame nearest to its taught length (odometry), since
   // eq. 4 only fires a frame or two after the milestone has been passed and no later segment
-  // makes up for it (indoors that overshot the taught end by 0.17 m in every replay).
+  // makes up for it there.
   bool stop_at_final_length = true;
   bool roll_compensation = true;  // RANSAC roll removal over feature pairs
   int ransac_pairs = 80;          // random pairs drawn
   // Which displacement the pairs' hypotheses are read from. Pair angles (false, the default):
   // each pair's change of direction, scored by the pairs within ransac_inlier_angle. Rows (true):
   // the line through a pair's vertical shifts against x, dv = c + sin(roll)·x, scored by the
-  // features within ransac_inlier_px of it. In the sharp turn at the end of follow_rough the
-  // horizontal shifts differ by 5–60 px between features (a yaw behind the taught one, near ground
-  // passing by, mismatches at the 0.25 m segments' starts) while the distant features' vertical
-  // shifts agree within a pixel; a pair's angle mixes both. With the camera rolled ±3° more, rows
-  // gave 0.53 / 0.14 m on follow_rough against 0.69 / 0.26 m, and 0.35 / 0.07 against 0.42 / 0.12
-  // without the added roll, but the lateral offsets on noise seeds 3001– then took 28.6 m (1 m)
-  // and 19.4 m (1.5 m) to halve against 12.7 and 10.5 m, and paved accuracy 0.11 against 0.09 m;
-  // so it stays off by default (README, "Roll compensation").
+  // features within ransac_inlier_px of it; distant features' vertical shifts agree where their
+  // horizontal shifts (a yaw behind the taught one, near ground passing by) do not. Off by
+  // default (the trade-off measured: docs/results/teach-and-replay.md, roll compensation).
   bool roll_from_rows = false;
   double ransac_inlier_px = 1.0;      // px: features on a row hypothesis
   double ransac_inlier_angle = 0.01;  // rad: pairs agreeing with a pair-angle hypothesis
   // Correspondence at a segment start: normalised cross-correlation within ±search_x, ±search_y
-  // of the taught spot. From a lateral offset of 1–2 m the nearer features (trees 4–15 m away)
-  // sit 40–100 px from where they were taught, so a ±40 px window keeps mostly the distant ones,
-  // which say little about lateral position. A wider window needs the ambiguity test: the ground
-  // texture repeats (in the simulator every texture_scale metres, on real paving every slab), and
-  // a match whose second-best peak (one patch size or more away) scores within min_match_margin
-  // of the best is dropped; from an offset of one repeat the ground otherwise looks as if on the
-  // taught line. Both stay off by default: under a lighting change the margin test drops half
-  // the features indoors, and weighting the votes by parallax (above) made the offsets converge
-  // without them (README, "Lateral start offsets").
+  // of the taught spot. A window wide enough for the nearer features seen from a lateral offset
+  // needs the ambiguity test against repeating ground texture: a match whose second-best peak
+  // (one patch size or more away) scores within min_match_margin of the best is dropped. Both
+  // stay off by default (why: docs/results/teach-and-replay.md, lateral start offsets).
   int search_x = 40, search_y = 30;         // px
   double min_match_score = 0.7;             // normalised cross-correlation to accept a match
   double min_match_margin = 0;              // best minus second-best peak; 0 = no ambiguity test
