@@ -18,6 +18,10 @@ function(terrafis_test_area name dir)
   target_compile_definitions(${name} PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}"
     TERRAFIS_BINARY_DIR="${CMAKE_BINARY_DIR}")
   terrafis_warnings(${name})
+  # The test code itself is compiled at -O1 in Release builds: the code under test is in the
+  # libraries (at -O3), and gtest-heavy test sources take a third longer to compile at -O3. No
+  # floating-point result depends on the level (no -ffast-math, SSE2 arithmetic).
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   set(excluded "")
   foreach(suite IN LISTS ARG_ONE_PROCESS_SUITES)
     add_test(NAME ${suite}.all COMMAND ${name} --gtest_filter=${suite}.*)

@@ -20,7 +20,9 @@ EXAMPLES=/usr/share/doc/fuzzylite/examples
 
 if [ ! -f "$FUZZ_DIR/build.ninja" ]; then
   CC=clang-14 CXX=clang++-14 cmake -S "$ROOT" -B "$FUZZ_DIR" -G Ninja \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTERRAFIS_FUZZ=ON -DTERRAFIS_BUILD_BENCHMARKS=OFF >/dev/null
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+      -DTERRAFIS_FUZZ=ON -DTERRAFIS_BUILD_BENCHMARKS=OFF >/dev/null
 fi
 cmake --build "$FUZZ_DIR" -j "$JOBS" --target $(printf 'fuzz_%s ' "${TARGETS[@]}")
 
