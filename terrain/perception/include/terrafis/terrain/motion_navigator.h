@@ -21,7 +21,7 @@
 // ahead), the avoiding completion of Table II's open cells, and the feature deficit (a column
 // short of features is hiding something smooth).
 //
-// The defaults are this project's navigator, the configuration evaluated in the README ("motion"):
+// The defaults are this project's navigator, the configuration evaluated in docs/results/motion.md:
 // the paper's perception and fuzzy systems plus the avoiding Table II, tie-break, 3 deg per
 // decision, column smoothing, pitch correction, feature deficit and memory. The paper's navigator
 // as written is the preset "paper" (PaperMotionOptions(), `--set preset=paper`).
