@@ -68,4 +68,8 @@ std::string InstantiateCore(const std::set<std::string>& features, std::string_v
 // Every feature the template knows (the runtime keeps them all).
 std::set<std::string> AllCoreFeatures();
 
+// The core with every feature and only the includes and macros it needs (no tables, no loader):
+// what a test compiles on its own.
+std::string CoreAloneText();
+
 }  // namespace terrafis::fis::detail

@@ -37,7 +37,10 @@ const char* const kRuntimePrologue =
  */
 #ifndef TERRAFIS_RUNTIME_H_
 #define TERRAFIS_RUNTIME_H_
+)TFX";
 
+// The includes and macros the core needs (also what a test compiles the core alone with).
+const char* const kRuntimeMacros = R"TFX(
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -603,6 +606,7 @@ static std::string LoaderTermLines(std::string_view marker) {
 
 std::string RuntimeHeaderText() {
   std::string text = kRuntimePrologue;
+  text += kRuntimeMacros;
   text += detail::InstantiateCore(detail::AllCoreFeatures(), "tfrt", "double");
   std::istringstream lines(kRuntimeLoader);
   std::string line;
@@ -616,5 +620,13 @@ std::string RuntimeHeaderText() {
   }
   return text;
 }
+
+namespace detail {
+
+std::string CoreAloneText() {
+  return std::string(kRuntimeMacros) + InstantiateCore(AllCoreFeatures(), "tfrt", "double");
+}
+
+}  // namespace detail
 
 }  // namespace terrafis::fis

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 
+#include "../../fis/src/export_internal.h"
 #include "export_cases.h"
 #include "terrafis/fis/export.h"
 #include "terrafis_runtime.h"
@@ -252,6 +253,25 @@ TEST(RuntimeHeader, CompilesCleanAsC99AndCpp17) {
     std::string out;
     std::string cmd = std::string(cc) + " " + testing::StrictFlags(true) + include + "-c -o " +
                       (dir / "use_cpp.o").string() + " " + (dir / "use.cpp").string();
+    EXPECT_EQ(testing::Run(cmd, &out), 0) << cmd << "\n" << out;
+  }
+}
+
+// The exported core (fis/src/export_core.tfx) instantiated with every feature and compiled on its
+// own, without the tables of a system or the runtime's loader, as C99 and C++17 (included from a
+// source file, as exported headers are).
+TEST(ExportCore, AloneCompilesCleanAsC99AndCpp17) {
+  auto dir = testing::ScratchDir("export_core_alone");
+  testing::WriteText(dir / "core.h", detail::CoreAloneText());
+  testing::WriteText(dir / "use.c", "#include \"core.h\"\nint tfrt_core_only;\n");
+  testing::WriteText(dir / "use.cpp", "#include \"core.h\"\nint tfrt_core_only;\n");
+  for (const auto& [cc, cpp] :
+       {std::pair{"gcc", false}, {"clang-14", false}, {"g++", true}, {"clang++-14", true}}) {
+    std::string out;
+    const std::string source = (dir / (cpp ? "use.cpp" : "use.c")).string();
+    const std::string cmd = std::string(cc) + " " + testing::StrictFlags(cpp) + " -I" +
+                            dir.string() + " -c -o " + (dir / (std::string(cc) + ".o")).string() +
+                            " " + source;
     EXPECT_EQ(testing::Run(cmd, &out), 0) << cmd << "\n" << out;
   }
 }
