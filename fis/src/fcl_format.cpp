@@ -536,9 +536,6 @@ class FclReader {
       SkipStatement();
       return;
     }
-    if (variable->FindTerm(term.name) >= 0) {
-      Error(start, "duplicate term '" + term.name + "' in '" + variable->name + "'");
-    }
     if (!Expect(":=")) return;
     Skip(false);
     const std::size_t def_start = pos_;
@@ -619,7 +616,16 @@ class FclReader {
     if (term.type == TermType::kDiscrete && term.params.size() < 2) {
       Error(def_start, "discrete term '" + term.name + "' needs at least one point");
     }
-    if (EndStatement()) variable->terms.push_back(std::move(term));
+    if (!EndStatement()) return;
+    // fuzzylite's FCL importer keeps later terms of a name, but rules reach the first: ignored
+    // here, with a warning each.
+    if (variable->FindTerm(term.name) >= 0) {
+      sink_.Warning(term.pos, "duplicate term '" + term.name + "' in '" + variable->name +
+                                  "'; this one is ignored (rules naming it use the first, as in "
+                                  "fuzzylite)");
+      return;
+    }
+    variable->terms.push_back(std::move(term));
   }
 
   void ReadRuleBlock(std::size_t block_start) {

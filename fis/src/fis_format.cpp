@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
+#include <set>
 
 #include "formats_internal.h"
 #include "terrafis/fis/defuzzifier_types.h"
@@ -280,6 +282,8 @@ class FisReader {
         output.defuzzifier.weighted = WeightedType::kAutomatic;
       }
     }
+    RenameRepeatedTerms(system.inputs, "input");
+    RenameRepeatedTerms(system.outputs, "output");
     CheckVariables(system);
     if (!sink_.has_errors()) {
       for (const PendingRule& pending : rules) ReadRule(pending.line, system, &block);
@@ -484,6 +488,41 @@ class FisReader {
     if (!name || name->empty()) return none;
     const std::optional<T> value = Lookup(*name, table, pos, key);
     return value.value_or(none);
+  }
+
+  // MATLAB's rules refer to terms by index, so a .fis variable may give several terms one name
+  // (a demo's nine linear terms all 'out1mf'). The repeats are renamed NAME_2, NAME_3, … (a name
+  // already taken is skipped), which keeps every rule on the term it indexes, with one warning
+  // per variable.
+  void RenameRepeatedTerms(std::vector<Variable>& list, const char* what) {
+    for (Variable& v : list) {
+      std::set<std::string> taken;
+      for (const Term& t : v.terms) taken.insert(t.name);
+      std::set<std::string> seen;
+      std::vector<std::string> renamed;
+      std::map<std::string, int> next;
+      for (Term& t : v.terms) {
+        if (seen.insert(t.name).second) continue;
+        int& n = next[t.name];
+        if (n == 0) n = 2;
+        std::string name;
+        do {
+          name = t.name + "_" + std::to_string(n++);
+        } while (taken.count(name));
+        taken.insert(name);
+        renamed.push_back("'" + name + "'");
+        t.name = name;
+      }
+      if (renamed.empty()) continue;
+      std::string list_text;
+      for (std::size_t k = 0; k < renamed.size(); ++k) {
+        if (k) list_text += k + 1 == renamed.size() ? " and " : ", ";
+        list_text += renamed[k];
+      }
+      sink_.Warning(v.pos, std::string(what) + " '" + v.name + "' gives several terms one name; " +
+                               "the repeats are read as " + list_text +
+                               " (the rules refer to terms by index)");
+    }
   }
 
   void CheckVariables(const System& system) {

@@ -380,10 +380,6 @@ class FllReader {
     Term term;
     term.name = std::string(t[0].text);
     term.pos = SourcePos{line, t[0].column};
-    if (v.FindTerm(term.name) >= 0) {
-      return Error(line, t[0].column,
-                   "variable " + Quote(v.name) + " already has a term " + Quote(term.name));
-    }
     // fuzzylite's FLL importer names classes exactly (case-sensitive).
     const TermTypeInfo* cls = nullptr;
     for (const TermTypeInfo& info : TermTypes()) {
@@ -403,7 +399,7 @@ class FllReader {
       }
       if (formula.empty()) return Error(line, t[1].column, "Function needs a formula");
       term.formula = std::move(formula);
-      v.terms.push_back(std::move(term));
+      AddTerm(v, std::move(term));
       return;
     }
     for (std::size_t i = 2; i < t.size(); ++i) {
@@ -433,6 +429,18 @@ class FllReader {
                      std::string(cls->fuzzylite_class) + " takes " + std::to_string(required) +
                          " parameters (and an optional height), found " + std::to_string(n));
       }
+    }
+    AddTerm(v, std::move(term));
+  }
+
+  // fuzzylite keeps a variable's later terms of a name it already has, but every rule that names
+  // it reaches the first: the later ones are ignored here, with a warning each.
+  void AddTerm(Variable& v, Term term) {
+    if (v.FindTerm(term.name) >= 0) {
+      sink_.Warning(term.pos, "variable " + Quote(v.name) + " already has a term " +
+                                  Quote(term.name) + "; this one is ignored (rules naming " +
+                                  Quote(term.name) + " use the first, as in fuzzylite)");
+      return;
     }
     v.terms.push_back(std::move(term));
   }
