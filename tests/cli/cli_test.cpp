@@ -641,3 +641,45 @@ drive: {frames: 20, dt: 0.5, speed: 0.5}
 }
 
 }  // namespace
+
+// --- learn ------------------------------------------------------------------------------------
+
+TEST_F(CliTest, LearnWritesAFileThatChecksAndEvaluates) {
+  // y = x on [0, 1], sampled at 11 points: with 3 terms per input and 3 on the output, the rules
+  // are LOW -> LOW, MEDIUM -> MEDIUM, HIGH -> HIGH (each sample's best terms agree with its cell).
+  std::string csv = "x,y\n";
+  for (int k = 0; k <= 10; ++k)
+    csv += std::to_string(k / 10.0) + "," + std::to_string(k / 10.0) + "\n";
+  WriteFile(Path("line.csv"), csv);
+  const Result r = Run({"learn", "line.csv", "--inputs", "x", "--output", "y", "--out",
+                        "line.rules", "--terms", "3", "--output-terms", "3"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out,
+            "line.rules: 11 samples, 3 rules in 3 of 3 grid cells, 0 conflicting samples "
+            "resolved by degree\n");
+  const std::string text = ReadFile(Path("line.rules"));
+  EXPECT_NE(text.find("    LOW     ->  LOW\n    MEDIUM  ->  MEDIUM\n    HIGH    ->  HIGH\n"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(Run({"check", "line.rules"}).exit_code, 0);
+  const Result e = Run({"eval", "line.rules", "--at", "x=0.5"});
+  EXPECT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_EQ(e.out, "x,y\n0.5,0.5\n");
+}
+
+TEST_F(CliTest, LearnNamesMissingColumnsAndBadNumbers) {
+  WriteFile(Path("bad.csv"), "x,y\n0.1,0.2\n0.5,abc\n0.9,0.8\n");
+  Result r = Run({"learn", "bad.csv", "--inputs", "x,q", "--output", "z", "--out", "o.rules"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "bad.csv:1: error: no column 'q', 'z' in the header\n");
+  r = Run({"learn", "bad.csv", "--inputs", "x", "--output", "y", "--out", "o.rules"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "bad.csv:3: error: y is 'abc', not a number\n");
+  WriteFile(Path("few.csv"), "x,y\n0.1,0.2\n0.5,0.4\n");
+  r = Run({"learn", "few.csv", "--inputs", "x", "--output", "y", "--out", "o.rules"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err,
+            "few.csv: error: 3 terms are too many for x: it takes 2 distinct values in "
+            "the data\n");
+  EXPECT_FALSE(fs::exists(Path("o.rules")));
+}
