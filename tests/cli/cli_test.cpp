@@ -683,3 +683,23 @@ TEST_F(CliTest, LearnNamesMissingColumnsAndBadNumbers) {
             "the data\n");
   EXPECT_FALSE(fs::exists(Path("o.rules")));
 }
+
+TEST_F(CliTest, LearnedFileGoesStraightIntoTune) {
+  // A labelled set (label_raw = 10 (1 - 0.6 slope - 0.4 roughness)), learned, then tuned.
+  std::string csv = "id,slope,roughness,label_raw,label_processed\n";
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      const double s = i / 5.0, r = j / 5.0;
+      csv += "s" + std::to_string(i) + "_" + std::to_string(j) + "," + std::to_string(s) + "," +
+             std::to_string(r) + "," + std::to_string(10 * (1 - 0.6 * s - 0.4 * r)) + ",\n";
+    }
+  }
+  WriteFile(Path("set.csv"), csv);
+  Result r = Run({"learn", "set.csv", "--inputs", "slope,roughness", "--output", "label_raw",
+                  "--out", "learned.rules"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = Run({"tune", "learned.rules", "set.csv", "--phase", "raw", "--out", "tuned.rules"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote tuned.rules"), std::string::npos) << r.out;
+  EXPECT_EQ(Run({"check", "tuned.rules"}).exit_code, 0);
+}
