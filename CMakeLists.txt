@@ -26,8 +26,14 @@ if(TERRAFIS_FUZZ)
     message(FATAL_ERROR "TERRAFIS_FUZZ needs clang (configure with CXX=clang++-14; see tools/fuzz.sh)")
   endif()
   set(TERRAFIS_SANITIZE ON)
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+# libFuzzer's coverage hooks, for the libraries the fuzz targets read with (fis, the tuner, the
+# terrain core): the tests and the CLI built in the same tree do not need them.
+function(terrafis_fuzz_coverage target)
+  if(TERRAFIS_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 if(TERRAFIS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
     -fno-omit-frame-pointer)

@@ -20,6 +20,7 @@ target_include_directories(terrafis_fis PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(terrafis_fis PUBLIC cxx_std_20)
 terrafis_warnings(terrafis_fis)
+terrafis_fuzz_coverage(terrafis_fis)
 # The evaluator's row loops select between values computed on both sides; without this flag the
 # compiler may not compute a side that could raise a floating-point flag, and keeps the branches.
 # It changes no result (unlike -ffast-math, NaN and infinities keep their meaning); nothing here

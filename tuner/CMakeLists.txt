@@ -14,5 +14,6 @@ target_compile_features(terrafis_tuner PUBLIC cxx_std_20)
 target_link_libraries(terrafis_tuner PUBLIC terrafis::fis PRIVATE NLopt::nlopt
   nlohmann_json::nlohmann_json)
 terrafis_warnings(terrafis_tuner)
+terrafis_fuzz_coverage(terrafis_tuner)
 terrafis_install_component(tuner TARGETS terrafis_tuner DEPENDENCIES "NLopt CONFIG" nlohmann_json)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

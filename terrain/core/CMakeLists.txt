@@ -16,4 +16,5 @@ target_compile_features(terrafis_terrain_core PUBLIC cxx_std_20)
 target_link_libraries(terrafis_terrain_core PUBLIC Eigen3::Eigen
   PRIVATE terrafis::fis opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)
 terrafis_warnings(terrafis_terrain_core)
+terrafis_fuzz_coverage(terrafis_terrain_core)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,6 +1,6 @@
 # libFuzzer targets (TERRAFIS_FUZZ=ON, clang): one executable per reader, run by tools/fuzz.sh.
-# The libraries are built with -fsanitize=fuzzer-no-link (coverage only); only these link the
-# libFuzzer driver.
+# fis, the tuner and the terrain core are built with -fsanitize=fuzzer-no-link (coverage only,
+# terrafis_fuzz_coverage); only these link the libFuzzer driver.
 foreach(target rules fll fis fcl manifest)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE terrafis::fis terrafis::tuner)
