@@ -22,6 +22,8 @@ function(terrafis_test_area name dir)
   # libraries (at -O3), and gtest-heavy test sources take a third longer to compile at -O3. No
   # floating-point result depends on the level (no -ffast-math, SSE2 arithmetic).
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  # GoogleTest's header costs two seconds per test file: parsed once per area instead.
+  target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <string> <vector>)
   set(excluded "")
   foreach(suite IN LISTS ARG_ONE_PROCESS_SUITES)
     add_test(NAME ${suite}.all COMMAND ${name} --gtest_filter=${suite}.*)

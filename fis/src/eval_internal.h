@@ -38,7 +38,8 @@ inline double FlBound(double x, double lo, double hi) {
   if (x < lo) return lo;
   return x;
 }
-inline double FlScale(double x, double from_min, double from_max, double to_min, double to_max) {
+template <typename T>
+inline T FlScale(T x, T from_min, T from_max, T to_min, T to_max) {
   return (to_max - to_min) / (from_max - from_min) * (x - from_min) + to_min;
 }
 
@@ -116,20 +117,22 @@ inline double ApplyHedge(Hedge hedge, double x) {
 // fuzzylite's Trapezoid::membership (shoulders are trapezoids with infinite vertices), for x not
 // NaN. fuzzylite's Op::isLt(x, a) is "not within 1e-6 and x < a", which for a non-NaN x is exactly
 // a - x >= 1e-6 (and Op::isGt(x, d) is x - d >= 1e-6), so the tolerance costs one subtraction.
-inline double TrapezoidShape(double a, double b, double c, double d, double x) {
-  if (a - x >= kMachEps || x - d >= kMachEps) return 0.0;
+// A template over the scalar so that the term table's gradients (dual.h) run the same code.
+template <typename T>
+inline T TrapezoidShape(T a, T b, T c, T d, T x) {
+  if (a - x >= kMachEps || x - d >= kMachEps) return T(0.0);
   if (b - x >= kMachEps) {  // isLt(x, b)
-    if (a == -kInf) return 1.0;
-    const double r = (x - a) / (b - a);
-    return r < 1.0 ? r : 1.0;
+    if (a == -kInf) return T(1.0);
+    const T r = (x - a) / (b - a);
+    return r < 1.0 ? r : T(1.0);
   }
-  if (!(x - c >= kMachEps)) return 1.0;  // isLE(x, c)
-  if (d - x >= kMachEps) {               // isLt(x, d)
-    if (d == kInf) return 1.0;
+  if (!(x - c >= kMachEps)) return T(1.0);  // isLE(x, c)
+  if (d - x >= kMachEps) {                  // isLt(x, d)
+    if (d == kInf) return T(1.0);
     return (d - x) / (d - c);
   }
-  if (d == kInf) return 1.0;
-  return 0.0;
+  if (d == kInf) return T(1.0);
+  return T(0.0);
 }
 
 // fuzzylite's Ramp::membership times the height, for x not NaN.
@@ -137,7 +140,8 @@ inline double TrapezoidShape(double a, double b, double c, double d, double x) {
 // the sign of x - s, and is NaN only for equal infinities, which x == s takes), and IsGE(x, e) is
 // x == e || e - x < 1e-6; past IsEq(start, end), IsLt(start, end) is start < end. Written so, the
 // comparisons cost half the instructions (hybrid/ObstacleAvoidance reads two ramps every row).
-inline double RampShape(double start, double end, double h, double x) {
+template <typename T>
+inline T RampShape(T start, T end, T h, T x) {
   if (IsEq(start, end)) return h * 0.0;
   if (start < end) {
     if (x == start || x - start < kMachEps) return h * 0.0;  // IsLE(x, start)

@@ -7,12 +7,18 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <vector>
 
+#include "dual.h"
 #include "eval_internal.h"
 
 namespace terrafis::fis {
 namespace {
 
+using detail::Abs;
+using detail::Cos;
+using detail::Dual;
+using detail::Exp;
 using detail::FlScale;
 using detail::IsEq;
 using detail::IsGE;
@@ -21,48 +27,56 @@ using detail::IsLE;
 using detail::IsLt;
 using detail::kInf;
 using detail::kNaN;
+using detail::Pow;
+using detail::Sqrt;
 
-double TriangleShape(double a, double b, double c, double x) {
-  if (IsLt(x, a) || IsGt(x, c)) return 0.0;
-  if (IsEq(x, b)) return 1.0;
+// Every shape is a template over its scalar: on double it is the membership, on Dual (dual.h) it
+// also carries the exact derivative along one direction, for Gradient() below.
+template <typename T>
+T TriangleShape(T a, T b, T c, T x) {
+  if (IsLt(x, a) || IsGt(x, c)) return T(0.0);
+  if (IsEq(x, b)) return T(1.0);
   if (IsLt(x, b)) {
-    if (a == -kInf) return 1.0;
+    if (a == -kInf) return T(1.0);
     return (x - a) / (b - a);
   }
-  if (c == kInf) return 1.0;
+  if (c == kInf) return T(1.0);
   return (c - x) / (c - b);
 }
 
-double SShapeOf(double start, double end, double x) {
-  if (IsLE(x, start)) return 0.0;
+template <typename T>
+T SShapeOf(T start, T end, T x) {
+  if (IsLE(x, start)) return T(0.0);
   if (IsLE(x, 0.5 * (start + end))) {
-    const double t = (x - start) / (end - start);
+    const T t = (x - start) / (end - start);
     return 2.0 * t * t;
   }
   if (IsLt(x, end)) {
-    const double t = (x - end) / (end - start);
+    const T t = (x - end) / (end - start);
     return 1.0 - 2.0 * t * t;
   }
-  return 1.0;
+  return T(1.0);
 }
 
-double ZShapeOf(double start, double end, double x) {
-  if (IsLE(x, start)) return 1.0;
+template <typename T>
+T ZShapeOf(T start, T end, T x) {
+  if (IsLE(x, start)) return T(1.0);
   if (IsLE(x, 0.5 * (start + end))) {
-    const double t = (x - start) / (end - start);
+    const T t = (x - start) / (end - start);
     return 1.0 - 2.0 * t * t;
   }
   if (IsLt(x, end)) {
-    const double t = (x - end) / (end - start);
+    const T t = (x - end) / (end - start);
     return 2.0 * t * t;
   }
-  return 0.0;
+  return T(0.0);
 }
 
-double DiscreteShape(const double* p, std::size_t n, double x) {
+template <typename T>
+T DiscreteShape(const T* p, std::size_t n, T x) {
   const std::size_t count = n / 2;
-  if (count == 0) return kNaN;
-  const double* xs = p;  // stride 2
+  if (count == 0) return T(kNaN);
+  const T* xs = p;  // stride 2
   if (IsLE(x, xs[0])) return p[1];
   if (IsGE(x, xs[2 * (count - 1)])) return p[2 * (count - 1) + 1];
   // First point with x_i >= x (std::lower_bound over the pairs).
@@ -87,73 +101,89 @@ double DiscreteShape(const double* p, std::size_t n, double x) {
       hi = mid;
   }
   const std::size_t upper = lo;
-  if (lower == 0 || upper >= count) return kNaN;  // unsorted points
+  if (lower == 0 || upper >= count) return T(kNaN);  // unsorted points
   const std::size_t left = lower - 1;
   return FlScale(x, xs[2 * left], xs[2 * upper], p[2 * left + 1], p[2 * upper + 1]);
 }
 
 // --- Membership functions, one per type (NaN x is handled by the caller) ----------------------
 
-double Trapezoid(const double* p, std::size_t, double h, double x) {
-  return h * detail::TrapezoidShape(p[0], p[1], p[2], p[3], x);
+template <typename T>
+T Trapezoid(const T* p, std::size_t, T h, T x) {
+  return h * detail::TrapezoidShape<T>(p[0], p[1], p[2], p[3], x);
 }
-double TriangleMf(const double* p, std::size_t, double h, double x) {
-  return h * TriangleShape(p[0], p[1], p[2], x);
+template <typename T>
+T TriangleMf(const T* p, std::size_t, T h, T x) {
+  return h * TriangleShape<T>(p[0], p[1], p[2], x);
 }
-double LeftShoulder(const double* p, std::size_t, double h, double x) {
-  return h * detail::TrapezoidShape(-kInf, -kInf, p[0], p[1], x);
+template <typename T>
+T LeftShoulder(const T* p, std::size_t, T h, T x) {
+  return h * detail::TrapezoidShape<T>(-kInf, -kInf, p[0], p[1], x);
 }
-double RightShoulder(const double* p, std::size_t, double h, double x) {
-  return h * detail::TrapezoidShape(p[0], p[1], kInf, kInf, x);
+template <typename T>
+T RightShoulder(const T* p, std::size_t, T h, T x) {
+  return h * detail::TrapezoidShape<T>(p[0], p[1], kInf, kInf, x);
 }
 double Rectangle(const double* p, std::size_t, double h, double x) {
   return (IsGE(x, p[0]) && IsLE(x, p[1])) ? h * 1.0 : h * 0.0;
 }
-double Gaussian(const double* p, std::size_t, double h, double x) {
-  return h * std::exp((-(x - p[0]) * (x - p[0])) / (2.0 * p[1] * p[1]));
+template <typename T>
+T Gaussian(const T* p, std::size_t, T h, T x) {
+  return h * Exp((-(x - p[0]) * (x - p[0])) / (2.0 * p[1] * p[1]));
 }
-double GaussianProduct(const double* p, std::size_t, double h, double x) {
-  double a = 1.0, b = 1.0;
-  if (IsLt(x, p[0])) a = std::exp((-(x - p[0]) * (x - p[0])) / (2.0 * p[1] * p[1]));
-  if (IsGt(x, p[2])) b = std::exp((-(x - p[2]) * (x - p[2])) / (2.0 * p[3] * p[3]));
+template <typename T>
+T GaussianProduct(const T* p, std::size_t, T h, T x) {
+  T a = 1.0, b = 1.0;
+  if (IsLt(x, p[0])) a = Exp((-(x - p[0]) * (x - p[0])) / (2.0 * p[1] * p[1]));
+  if (IsGt(x, p[2])) b = Exp((-(x - p[2]) * (x - p[2])) / (2.0 * p[3] * p[3]));
   return h * a * b;
 }
-double Bell(const double* p, std::size_t, double h, double x) {
-  return h * (1.0 / (1.0 + std::pow(std::abs((x - p[0]) / p[1]), 2.0 * p[2])));
+template <typename T>
+T Bell(const T* p, std::size_t, T h, T x) {
+  return h * (1.0 / (1.0 + Pow(Abs((x - p[0]) / p[1]), 2.0 * p[2])));
 }
-double Sigmoid(const double* p, std::size_t, double h, double x) {
-  return h * 1.0 / (1.0 + std::exp(-p[1] * (x - p[0])));
+template <typename T>
+T Sigmoid(const T* p, std::size_t, T h, T x) {
+  return h * 1.0 / (1.0 + Exp(-p[1] * (x - p[0])));
 }
-double SigmoidDifference(const double* p, std::size_t, double h, double x) {
-  const double a = 1.0 / (1.0 + std::exp(-p[1] * (x - p[0])));
-  const double b = 1.0 / (1.0 + std::exp(-p[2] * (x - p[3])));
-  return h * std::abs(a - b);
+template <typename T>
+T SigmoidDifference(const T* p, std::size_t, T h, T x) {
+  const T a = 1.0 / (1.0 + Exp(-p[1] * (x - p[0])));
+  const T b = 1.0 / (1.0 + Exp(-p[2] * (x - p[3])));
+  return h * Abs(a - b);
 }
-double SigmoidProduct(const double* p, std::size_t, double h, double x) {
-  const double a = 1.0 + std::exp(-p[1] * (x - p[0]));
-  const double b = 1.0 + std::exp(-p[2] * (x - p[3]));
+template <typename T>
+T SigmoidProduct(const T* p, std::size_t, T h, T x) {
+  const T a = 1.0 + Exp(-p[1] * (x - p[0]));
+  const T b = 1.0 + Exp(-p[2] * (x - p[3]));
   return h * 1.0 / (a * b);
 }
-double PiShape(const double* p, std::size_t, double h, double x) {
-  return h * SShapeOf(p[0], p[1], x) * ZShapeOf(p[2], p[3], x);
+template <typename T>
+T PiShape(const T* p, std::size_t, T h, T x) {
+  return h * SShapeOf<T>(p[0], p[1], x) * ZShapeOf<T>(p[2], p[3], x);
 }
-double SShapeMf(const double* p, std::size_t, double h, double x) {
-  return h * SShapeOf(p[0], p[1], x);
+template <typename T>
+T SShapeMf(const T* p, std::size_t, T h, T x) {
+  return h * SShapeOf<T>(p[0], p[1], x);
 }
-double ZShapeMf(const double* p, std::size_t, double h, double x) {
-  return h * ZShapeOf(p[0], p[1], x);
+template <typename T>
+T ZShapeMf(const T* p, std::size_t, T h, T x) {
+  return h * ZShapeOf<T>(p[0], p[1], x);
 }
-double Ramp(const double* p, std::size_t, double h, double x) {
-  return detail::RampShape(p[0], p[1], h, x);
+template <typename T>
+T Ramp(const T* p, std::size_t, T h, T x) {
+  return detail::RampShape<T>(p[0], p[1], h, x);
 }
-double Cosine(const double* p, std::size_t, double h, double x) {
-  const double center = p[0], width = p[1];
+template <typename T>
+T Cosine(const T* p, std::size_t, T h, T x) {
+  const T center = p[0], width = p[1];
   if (IsLt(x, center - 0.5 * width) || IsGt(x, center + 0.5 * width)) return h * 0.0;
   const double pi = 4.0 * std::atan(1.0);
-  return h * (0.5 * (1.0 + std::cos(2.0 / width * pi * (x - center))));
+  return h * (0.5 * (1.0 + Cos(2.0 / width * pi * (x - center))));
 }
-double Concave(const double* p, std::size_t, double h, double x) {
-  const double inflection = p[0], end = p[1];
+template <typename T>
+T Concave(const T* p, std::size_t, T h, T x) {
+  const T inflection = p[0], end = p[1];
   if (IsLE(inflection, end)) {
     if (IsLt(x, end)) return h * (end - inflection) / (2.0 * end - inflection - x);
   } else {
@@ -161,8 +191,9 @@ double Concave(const double* p, std::size_t, double h, double x) {
   }
   return h * 1.0;
 }
-double Spike(const double* p, std::size_t, double h, double x) {
-  return h * std::exp(-std::abs(10.0 / p[1] * (x - p[0])));
+template <typename T>
+T Spike(const T* p, std::size_t, T h, T x) {
+  return h * Exp(-Abs(10.0 / p[1] * (x - p[0])));
 }
 double Binary(const double* p, std::size_t, double h, double x) {
   const double start = p[0], direction = p[1];
@@ -170,17 +201,42 @@ double Binary(const double* p, std::size_t, double h, double x) {
   if (direction < start && IsLE(x, start)) return h * 1.0;
   return h * 0.0;
 }
-double DiscreteMf(const double* p, std::size_t n, double h, double x) {
-  return h * DiscreteShape(p, n, x);
+template <typename T>
+T DiscreteMf(const T* p, std::size_t n, T h, T x) {
+  return h * DiscreteShape<T>(p, n, x);
 }
 
-double SemiEllipse(const double* p, std::size_t, double h, double x) {
+template <typename T>
+T SemiEllipse(const T* p, std::size_t, T h, T x) {
   if (IsLt(x, p[0]) || IsGt(x, p[1])) return h * 0.0;
-  const double radius = 0.5 * (p[1] - p[0]);
+  const T radius = 0.5 * (p[1] - p[0]);
   if (!(radius > 0.0)) return h * 1.0;  // a point, and x within the tolerance of it
-  const double u = (x - (p[0] + radius)) / radius;
-  const double rest = 1.0 - u * u;
-  return h * std::sqrt(rest > 0.0 ? rest : 0.0);
+  const T u = (x - (p[0] + radius)) / radius;
+  const T rest = 1.0 - u * u;
+  return h * Sqrt(rest > 0.0 ? rest : T(0.0));
+}
+
+// The exact partial derivatives of a shape (TermTypeInfo::gradient): the shape run on dual
+// numbers once per parameter and once along x.
+template <Dual (*Shape)(const Dual*, std::size_t, Dual, Dual)>
+double Gradient(const double* p, std::size_t n, double h, double x, double* d_params, double* d_x) {
+  constexpr std::size_t kOnStack = 16;
+  Dual on_stack[kOnStack];
+  std::vector<Dual> on_heap;
+  Dual* q = on_stack;
+  if (n > kOnStack) {
+    on_heap.resize(n);
+    q = on_heap.data();
+  }
+  for (std::size_t i = 0; i < n; ++i) q[i] = Dual(p[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    q[i].d = 1.0;
+    d_params[i] = Shape(q, n, Dual(h), Dual(x)).d;
+    q[i].d = 0.0;
+  }
+  const Dual y = Shape(q, n, Dual(h), Dual(x, 1.0));
+  *d_x = y.d;
+  return y.v;
 }
 
 // --- fuzzylite's Term::tsukamoto overrides ---------------------------------------------------
@@ -223,13 +279,13 @@ double ConcaveTsukamoto(const double* p, std::size_t n, double h, double w, doub
 constexpr TermTypeInfo kTermTypes[] = {
     {TermType::kTrapezoid, "trapezoid", "Trapezoid", "trapmf", "", 4, "a b c d", "0.1 0.3 0.6 0.9",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
-     /*consequent=*/false, Trapezoid, nullptr,
+     /*consequent=*/false, Trapezoid<double>, Gradient<Trapezoid<Dual>>, nullptr,
      R"C(return h * tfx_trapezoid(q[0], q[1], q[2], q[3], x);)C",
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kTriangle, "triangle", "Triangle", "trimf", "", 3, "a b c", "0.2 0.5 0.8",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
-     /*consequent=*/false, TriangleMf, nullptr,
+     /*consequent=*/false, TriangleMf<double>, Gradient<TriangleMf<Dual>>, nullptr,
      R"C(      if (tfx_lt(x, q[0]) || tfx_gt(x, q[2])) return h * TFX_K(0.0);
       if (tfx_eq(x, q[1])) return h * TFX_K(1.0);
       if (tfx_lt(x, q[1])) {
@@ -242,31 +298,31 @@ constexpr TermTypeInfo kTermTypes[] = {
      nullptr},
     {TermType::kLeftShoulder, "left_shoulder", nullptr, nullptr, "", 2, "a b", "0.3 0.6",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
-     /*consequent=*/false, LeftShoulder, nullptr,
+     /*consequent=*/false, LeftShoulder<double>, Gradient<LeftShoulder<Dual>>, nullptr,
      R"C(return h * tfx_trapezoid(-TFX_INF, -TFX_INF, q[0], q[1], x);)C",
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kRightShoulder, "right_shoulder", nullptr, nullptr, "", 2, "a b", "0.4 0.7",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
-     /*consequent=*/false, RightShoulder, nullptr,
+     /*consequent=*/false, RightShoulder<double>, Gradient<RightShoulder<Dual>>, nullptr,
      R"C(return h * tfx_trapezoid(q[0], q[1], TFX_INF, TFX_INF, x);)C",
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kRectangle, "rectangle", "Rectangle", "rectmf", "", 2, "start end", "0.3 0.6",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
-     /*consequent=*/false, Rectangle, nullptr,
+     /*consequent=*/false, Rectangle, nullptr, nullptr,
      R"C(      return (tfx_ge(x, q[0]) && tfx_le(x, q[1])) ? h * TFX_K(1.0) : h * TFX_K(0.0);)C",
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kGaussian, "gaussian", "Gaussian", "gaussmf", "10", 2, "mean sigma", "0.5 0.15",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, Gaussian, nullptr,
+     /*consequent=*/false, Gaussian<double>, Gradient<Gaussian<Dual>>, nullptr,
      R"C(      return h * TFX_EXP((-(x - q[0]) * (x - q[0])) / (TFX_K(2.0) * q[1] * q[1]));)C",
      /*c_needs_math=*/true,
      nullptr},
     {TermType::kGaussianProduct, "gaussian_product", "GaussianProduct", "gauss2mf", "1032", 4, "meanA sigmaA meanB sigmaB", "0.3 0.1 0.6 0.15",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, GaussianProduct, nullptr,
+     /*consequent=*/false, GaussianProduct<double>, Gradient<GaussianProduct<Dual>>, nullptr,
      R"C(      a = TFX_K(1.0);
       b = TFX_K(1.0);
       if (tfx_lt(x, q[0])) a = TFX_EXP((-(x - q[0]) * (x - q[0])) / (TFX_K(2.0) * q[1] * q[1]));
@@ -276,13 +332,13 @@ constexpr TermTypeInfo kTermTypes[] = {
      nullptr},
     {TermType::kBell, "bell", "Bell", "gbellmf", "201", 3, "center width slope", "0.5 0.2 3",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, Bell, nullptr,
+     /*consequent=*/false, Bell<double>, Gradient<Bell<Dual>>, nullptr,
      R"C(      return h * (TFX_K(1.0) / (TFX_K(1.0) + TFX_POW(tfx_abs((x - q[0]) / q[1]), TFX_K(2.0) * q[2])));)C",
      /*c_needs_math=*/true,
      nullptr},
     {TermType::kSigmoid, "sigmoid", "Sigmoid", "sigmf", "10", 2, "inflection slope", "0.5 12",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, Sigmoid, SigmoidTsukamoto,
+     /*consequent=*/false, Sigmoid<double>, Gradient<Sigmoid<Dual>>, SigmoidTsukamoto,
      R"C(      return h * TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0])));)C",
      /*c_needs_math=*/true,
      R"C(      if (tfx_eq(w, TFX_K(1.0))) return tfx_ge(q[1], TFX_K(0.0)) ? max : min;
@@ -290,7 +346,7 @@ constexpr TermTypeInfo kTermTypes[] = {
       return q[0] + TFX_LOG(TFX_K(1.0) / w - TFX_K(1.0)) / -q[1];)C"},
     {TermType::kSigmoidDifference, "sigmoid_difference", "SigmoidDifference", "dsigmf", "1023", 4, "left rising falling right", "0.3 14 12 0.7",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, SigmoidDifference, nullptr,
+     /*consequent=*/false, SigmoidDifference<double>, Gradient<SigmoidDifference<Dual>>, nullptr,
      R"C(      a = TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0])));
       b = TFX_K(1.0) / (TFX_K(1.0) + TFX_EXP(-q[2] * (x - q[3])));
       return h * tfx_abs(a - b);)C",
@@ -298,7 +354,7 @@ constexpr TermTypeInfo kTermTypes[] = {
      nullptr},
     {TermType::kSigmoidProduct, "sigmoid_product", "SigmoidProduct", "psigmf", "1023", 4, "left rising falling right", "0.3 14 -12 0.7",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, SigmoidProduct, nullptr,
+     /*consequent=*/false, SigmoidProduct<double>, Gradient<SigmoidProduct<Dual>>, nullptr,
      R"C(      a = TFX_K(1.0) + TFX_EXP(-q[1] * (x - q[0]));
       b = TFX_K(1.0) + TFX_EXP(-q[2] * (x - q[3]));
       return h * TFX_K(1.0) / (a * b);)C",
@@ -306,13 +362,13 @@ constexpr TermTypeInfo kTermTypes[] = {
      nullptr},
     {TermType::kPiShape, "pi_shape", "PiShape", "pimf", "", 4, "bottomLeft topLeft topRight bottomRight", "0.1 0.4 0.6 0.9",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, PiShape, nullptr,
+     /*consequent=*/false, PiShape<double>, Gradient<PiShape<Dual>>, nullptr,
      R"C(      return h * tfx_sshape(q[0], q[1], x) * tfx_zshape(q[2], q[3], x);)C",
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kSShape, "s_shape", "SShape", "smf", "", 2, "start end", "0.2 0.7",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, SShapeMf, SShapeTsukamoto,
+     /*consequent=*/false, SShapeMf<double>, Gradient<SShapeMf<Dual>>, SShapeTsukamoto,
      R"C(return h * tfx_sshape(q[0], q[1], x);)C",
      /*c_needs_math=*/false,
      R"C(      d = q[1] - q[0];
@@ -323,7 +379,7 @@ constexpr TermTypeInfo kTermTypes[] = {
       return b;)C"},
     {TermType::kZShape, "z_shape", "ZShape", "zmf", "", 2, "start end", "0.3 0.8",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, ZShapeMf, ZShapeTsukamoto,
+     /*consequent=*/false, ZShapeMf<double>, Gradient<ZShapeMf<Dual>>, ZShapeTsukamoto,
      R"C(return h * tfx_zshape(q[0], q[1], x);)C",
      /*c_needs_math=*/false,
      R"C(      d = q[1] - q[0];
@@ -334,7 +390,7 @@ constexpr TermTypeInfo kTermTypes[] = {
       return b;)C"},
     {TermType::kRamp, "ramp", "Ramp", "rampmf", "", 2, "start end", "0.2 0.8",
      /*points=*/true, /*ordered=*/false, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/-1,
-     /*consequent=*/false, Ramp, RampTsukamoto,
+     /*consequent=*/false, Ramp<double>, Gradient<Ramp<Dual>>, RampTsukamoto,
      R"C(      if (tfx_eq(q[0], q[1])) return h * TFX_K(0.0);
       if (tfx_lt(q[0], q[1])) {
         if (tfx_le(x, q[0])) return h * TFX_K(0.0);
@@ -348,7 +404,7 @@ constexpr TermTypeInfo kTermTypes[] = {
      R"C(return tfx_scale(w, TFX_K(0.0), TFX_K(1.0), q[0], q[1]);)C"},
     {TermType::kCosine, "cosine", "Cosine", "cosinemf", "", 2, "center width", "0.5 0.6",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, Cosine, nullptr,
+     /*consequent=*/false, Cosine<double>, Gradient<Cosine<Dual>>, nullptr,
      R"C(      if (tfx_lt(x, q[0] - TFX_K(0.5) * q[1]) || tfx_gt(x, q[0] + TFX_K(0.5) * q[1]))
         return h * TFX_K(0.0);
       return h * (TFX_K(0.5) * (TFX_K(1.0) + TFX_COS(TFX_K(2.0) / q[1] *
@@ -357,7 +413,7 @@ constexpr TermTypeInfo kTermTypes[] = {
      nullptr},
     {TermType::kConcave, "concave", "Concave", "concavemf", "", 2, "inflection end", "0.4 0.8",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, Concave, ConcaveTsukamoto,
+     /*consequent=*/false, Concave<double>, Gradient<Concave<Dual>>, ConcaveTsukamoto,
      R"C(      if (tfx_le(q[0], q[1])) {
         if (tfx_lt(x, q[1])) return h * (q[1] - q[0]) / (TFX_K(2.0) * q[1] - q[0] - x);
       } else {
@@ -369,13 +425,13 @@ constexpr TermTypeInfo kTermTypes[] = {
       return (q[0] - q[1]) / tfx_membership(p, t, w, sys, slot) + TFX_K(2.0) * q[1] - q[0];)C"},
     {TermType::kSpike, "spike", "Spike", "spikemf", "", 2, "center width", "0.5 0.4",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, Spike, nullptr,
+     /*consequent=*/false, Spike<double>, Gradient<Spike<Dual>>, nullptr,
      R"C(      return h * TFX_EXP(-tfx_abs(TFX_K(10.0) / q[1] * (x - q[0])));)C",
      /*c_needs_math=*/true,
      nullptr},
     {TermType::kBinary, "binary", "Binary", "binarymf", "", 2, "start direction", "0.5 1",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/true, /*knot_stride=*/1, /*knot_count=*/1,
-     /*consequent=*/false, Binary, nullptr,
+     /*consequent=*/false, Binary, nullptr, nullptr,
      R"C(      if (q[1] > q[0] && tfx_ge(x, q[0])) return h * TFX_K(1.0);
       if (q[1] < q[0] && tfx_le(x, q[0])) return h * TFX_K(1.0);
       return h * TFX_K(0.0);)C",
@@ -383,31 +439,31 @@ constexpr TermTypeInfo kTermTypes[] = {
      nullptr},
     {TermType::kDiscrete, "discrete", "Discrete", "discretemf", "", -1, "x1 y1 x2 y2 ...", "0 0 0.3 1 0.6 0.4 1 0",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/true, /*knot_stride=*/2, /*knot_count=*/-1,
-     /*consequent=*/false, DiscreteMf, nullptr,
+     /*consequent=*/false, DiscreteMf<double>, Gradient<DiscreteMf<Dual>>, nullptr,
      R"C(return h * tfx_discrete(q, t->n_params, x);)C",
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kConstant, "constant", "Constant", "constant", "", 1, "value", "0.5",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/true, nullptr, nullptr,
+     /*consequent=*/true, nullptr, nullptr, nullptr,
      nullptr,
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kLinear, "linear", "Linear", "linear", "", -1, "c1 ... cn k", "",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/true, nullptr, nullptr,
+     /*consequent=*/true, nullptr, nullptr, nullptr,
      nullptr,
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kFunction, "function", "Function", "function", "", 0, "(formula)", "",
      /*points=*/false, /*ordered=*/false, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/true, nullptr, nullptr,
+     /*consequent=*/true, nullptr, nullptr, nullptr,
      nullptr,
      /*c_needs_math=*/false,
      nullptr},
     {TermType::kSemiEllipse, "semi_ellipse", nullptr, nullptr, "", 2, "start end", "0.2 0.8",
      /*points=*/true, /*ordered=*/true, /*piecewise_linear=*/false, /*knot_stride=*/1, /*knot_count=*/0,
-     /*consequent=*/false, SemiEllipse, nullptr,
+     /*consequent=*/false, SemiEllipse<double>, Gradient<SemiEllipse<Dual>>, nullptr,
      R"C(      if (tfx_lt(x, q[0]) || tfx_gt(x, q[1])) return h * TFX_K(0.0);
       a = TFX_K(0.5) * (q[1] - q[0]);
       if (!(a > TFX_K(0.0))) return h * TFX_K(1.0);

@@ -56,7 +56,11 @@ TEST(ReferenceProgram, ShippedFilesGiveTheReferenceBits) {
   for (const char* file :
        {"example.rules", "motion_scoring.rules", "motion_steering.rules",
         "motion_steering_avoid.rules", "traversability.rules", "traversability_table2.rules"}) {
-    const RulesFile f = ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/" + file);
+    // Appended piecewise: `string&& + const char*` trips a GCC 12 -Warray-bounds false positive.
+    std::string path = TERRAFIS_SOURCE_DIR;
+    path += "/rules/";
+    path += file;
+    const RulesFile f = ReadRulesFile(path);
     ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
     CompileResult fast = Compile(f.model());
     ASSERT_TRUE(fast.ok) << file;
@@ -94,8 +98,9 @@ TEST(ReferenceProgram, ShippedFilesGiveTheReferenceBits) {
 }
 
 TEST(ReferenceProgram, StaysTheReferenceWhenTheParametersChange) {
-  const RulesFile f =
-      ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/traversability_table2.rules");
+  std::string path = TERRAFIS_SOURCE_DIR;
+  path += "/rules/traversability_table2.rules";
+  const RulesFile f = ReadRulesFile(path);
   ASSERT_TRUE(f.ok()) << FormatAll(f.diagnostics());
   CompileOptions options;
   options.fast_paths = false;

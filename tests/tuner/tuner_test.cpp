@@ -280,15 +280,19 @@ TEST(Tuner, InvalidOptionsAndSetUpErrors) {
   std::string why;
   EXPECT_TRUE(options.IsValid(&why));
   options.algorithm = "LD_LBFGS";
+  EXPECT_TRUE(options.IsValid(&why));
+  options.algorithm = "LD_AUGLAG";
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_EQ(why,
-            "algorithm 'LD_LBFGS' needs gradients; the PI has none: use a derivative-free one "
-            "(LN_* or GN_*)");
+            "algorithm 'LD_AUGLAG' needs a local optimiser or constraints the tuner does not set "
+            "up; use neldermead, sbplx, bobyqa, cobyla, praxis, direct, crs2, isres, esch, lbfgs, "
+            "slsqp or mma");
   options.algorithm = "simplex";
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_EQ(why,
             "unknown algorithm 'simplex' (use neldermead, sbplx, bobyqa, cobyla, praxis, newuoa, "
-            "direct, direct_l, crs2, isres, esch, or an NLopt name such as LN_SBPLX)");
+            "direct, direct_l, crs2, isres, esch, lbfgs, slsqp, mma, or an NLopt name such as "
+            "LN_SBPLX)");
   options.algorithm = "LN_SBPLX";
   EXPECT_TRUE(options.IsValid(&why));
   options.folds = 1;

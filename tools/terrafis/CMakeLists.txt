@@ -40,12 +40,20 @@ target_link_libraries(terrafis_cli_common PUBLIC terrafis::fis terrafis::tuner t
 target_compile_definitions(terrafis_cli_common PRIVATE TERRAFIS_VERSION="${PROJECT_VERSION}"
   TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(terrafis_cli_common)
+# Build time: every command includes CLI11 (header-only, five seconds of parsing per file), so the
+# CLI's sources share it precompiled; and they compile at -O1 in Release, since their work is
+# parsing options and calling the libraries (at -O3), not computing.
+set(TERRAFIS_CLI_PRECOMPILED <CLI/CLI.hpp> <fmt/format.h> <string> <vector>)
+target_precompile_headers(terrafis_cli_common PRIVATE ${TERRAFIS_CLI_PRECOMPILED})
+target_compile_options(terrafis_cli_common PRIVATE $<$<CONFIG:Release>:-O1>)
 
 add_executable(terrafis_full_cli ${TERRAFIS_TERRAIN_ONLY_SOURCES} ${TERRAFIS_DEMO_CPP})
 set_target_properties(terrafis_full_cli PROPERTIES OUTPUT_NAME terrafis-terrain)
 target_link_libraries(terrafis_full_cli PRIVATE terrafis_cli_common terrafis::sim terrafis_label)
 target_compile_definitions(terrafis_full_cli PRIVATE TERRAFIS_SOURCE_DIR="${TERRAFIS_SOURCE_DIR}")
 terrafis_warnings(terrafis_full_cli)
+target_precompile_headers(terrafis_full_cli PRIVATE ${TERRAFIS_CLI_PRECOMPILED})
+target_compile_options(terrafis_full_cli PRIVATE $<$<CONFIG:Release>:-O1>)
 
 add_executable(terrafis launcher.cpp)
 target_link_libraries(terrafis PRIVATE terrafis_cli_common)

@@ -90,8 +90,9 @@ class TuneCommand : public Command {
                    "terms to move, as globs: 'roughness.*', 'slope.FLAT', "
                    "'system.variable.term' (repeatable; default: the file's `tune` marks)");
     app.add_option("--algorithm", options_.algorithm,
-                   "neldermead, sbplx, bobyqa, cobyla, praxis, newuoa, direct, direct_l, crs2, "
-                   "isres, esch, or an NLopt name (LN_…, GN_…)");
+                   "derivative-free: neldermead, sbplx, bobyqa, cobyla, praxis, newuoa, direct, "
+                   "direct_l, crs2, isres, esch; on the PI's exact gradient: lbfgs, slsqp, mma; "
+                   "or an NLopt name (LN_…, GN_…, LD_…)");
     app.add_option("--maxeval", options_.max_evaluations, "PI evaluations per run (0 = no limit)")
         ->check(CLI::NonNegativeNumber);
     app.add_option("--ftol", options_.ftol,

@@ -1,10 +1,12 @@
 // The tuner's objective (see objective.h).
 #include "objective.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "terrafis/fis/program.h"
+#include "terrafis/fis/term_types.h"
 
 namespace terrafis::tuner::detail {
 
@@ -87,6 +89,79 @@ double Objective::Run(const fis::Model& model, std::vector<double>* fc) {
 double Objective::AtBox(const double* u, std::vector<double>* fc) {
   if (u != nullptr) space_->Apply(u, &working_);
   return Run(working_, fc);
+}
+
+bool Objective::EnableGradient(std::string* why) {
+  std::vector<fis::ParameterRef> refs;
+  first_column_.clear();
+  for (const TunedTerm& t : space_->terms()) {
+    first_column_.push_back(static_cast<int>(refs.size()));
+    for (std::size_t i = 0; i < t.box_index.size(); ++i) {
+      if (t.box_index[i] >= 0) {
+        refs.push_back({t.system, t.output, t.variable, t.term, static_cast<int>(i)});
+      }
+    }
+  }
+  if (!fis::Differentiator::Build(working_, refs, &differentiator_, why)) return false;
+  jacobian_.assign(differentiator_.num_outputs() * refs.size(), 0.0);
+  row_outputs_.assign(differentiator_.num_outputs(), 0.0);
+  dpi_dparameter_.assign(refs.size(), 0.0);
+  return true;
+}
+
+double Objective::AtBoxWithGradient(const double* u, double* grad) {
+  space_->Apply(u, &working_);
+  differentiator_.SetParameters(working_);
+  ++evaluations_;
+  const std::size_t n = labels_.size();
+  const std::size_t parameters = dpi_dparameter_.size();
+  std::fill(dpi_dparameter_.begin(), dpi_dparameter_.end(), 0.0);
+  const double scale = (kLabelMax - kLabelMin) / (output_max_ - output_min_);
+  double pi = 0.0;
+  for (std::size_t r = 0; r < n; ++r) {
+    differentiator_.Evaluate(inputs_.data() + r * num_inputs_, row_outputs_.data(),
+                             jacobian_.data());
+    const double rating = kLabelMin + (row_outputs_[output_index_] - output_min_) * scale;
+    fc_[r] = rating;
+    if (std::isnan(rating)) {
+      pi += nan_penalty_;
+      continue;
+    }
+    const double e = rating - labels_[r];
+    pi += e * e;
+    const double* row = jacobian_.data() + static_cast<std::size_t>(output_index_) * parameters;
+    for (std::size_t j = 0; j < parameters; ++j) dpi_dparameter_[j] += 2.0 * e * scale * row[j];
+  }
+  // Through the box map (parameter_space.h): an ordered term's k-th free parameter is the k-th
+  // smallest of its free positions min + u R, so it moves with the coordinate that holds it, at
+  // rate R; a spread moves at the rate of its width interval.
+  std::fill(grad, grad + space_->dimension(), 0.0);
+  const auto& terms = space_->terms();
+  for (std::size_t ti = 0; ti < terms.size(); ++ti) {
+    const TunedTerm& t = terms[ti];
+    const int first = first_column_[ti];
+    const double range = t.max - t.min;
+    if (fis::TermTypeOf(t.type).ordered) {
+      std::vector<std::pair<double, int>> free;  // (position, coordinate), sorted as Apply() does
+      for (int b : t.box_index) {
+        if (b >= 0) free.emplace_back(std::clamp(u[b], 0.0, 1.0), b);
+      }
+      std::stable_sort(free.begin(), free.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (std::size_t k = 0; k < free.size(); ++k) {
+        const int b = free[k].second;
+        const bool inside = u[b] >= 0.0 && u[b] <= 1.0;
+        grad[b] += inside ? dpi_dparameter_[first + k] * range : 0.0;
+      }
+    } else {  // centre and spread
+      int column = first;
+      if (t.box_index[0] >= 0) grad[t.box_index[0]] += dpi_dparameter_[column++] * range;
+      if (t.box_index[1] >= 0) {
+        grad[t.box_index[1]] += dpi_dparameter_[column] * (t.spread_max - t.spread_min);
+      }
+    }
+  }
+  return pi;
 }
 
 double Objective::AtModel(const fis::Model& model, std::vector<double>* fc) {

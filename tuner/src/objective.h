@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "terrafis/fis/gradient.h"
 #include "terrafis/fis/model.h"
 #include "terrafis/fis/program.h"
 #include "terrafis/tuner/labeled_set.h"
@@ -25,6 +26,12 @@ class Objective {
   // PI of the working model with box point `u` applied (u == nullptr: the model as it is).
   // `fc` (if given) receives each row's rating on the 0..10 scale (NaN when the output was NaN).
   double AtBox(const double* u, std::vector<double>* fc = nullptr);
+  // Prepares AtBoxWithGradient(): false (and why) when the system has no derivative with respect
+  // to the tuned parameters (terrafis/fis/gradient.h says what has none).
+  bool EnableGradient(std::string* why);
+  // PI at box point `u` and its exact gradient dPI/du in grad[dimension] (NaN samples count their
+  // penalty and add nothing to the gradient). Needs EnableGradient().
+  double AtBoxWithGradient(const double* u, double* grad);
   // PI of `model` (same structure) as given.
   double AtModel(const fis::Model& model, std::vector<double>* fc = nullptr);
   // PI restricted to the rows selected by `mask` (size rows()), from the last `fc` computed.
@@ -55,6 +62,12 @@ class Objective {
   double output_min_ = 0.0, output_max_ = 10.0;
   double nan_penalty_ = 100.0;
   long evaluations_ = 0;
+
+  // Gradients: the differentiator's parameters are the free parameters of the tuned terms, term
+  // after term, each term's in parameter order starting at `first_column`.
+  std::vector<int> first_column_;  // per tuned term
+  fis::Differentiator differentiator_;
+  std::vector<double> jacobian_, row_outputs_, dpi_dparameter_;
 };
 
 }  // namespace terrafis::tuner::detail

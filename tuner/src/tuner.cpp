@@ -38,10 +38,14 @@ constexpr AlgorithmName kAlgorithms[] = {
     {"crs2", nlopt::GN_CRS2_LM},
     {"isres", nlopt::GN_ISRES},
     {"esch", nlopt::GN_ESCH},
+    // Gradient-based: the PI's exact gradient (terrafis/fis/gradient.h).
+    {"lbfgs", nlopt::LD_LBFGS},
+    {"slsqp", nlopt::LD_SLSQP},
+    {"mma", nlopt::LD_MMA},
 };
 
 // The NLopt algorithm for a name: a short name above or an NLopt name ("LN_SBPLX", with or
-// without the "NLOPT_" prefix). Gradient-based and constrained-only algorithms are refused.
+// without the "NLOPT_" prefix). Algorithms that need a local optimiser or constraints are refused.
 bool FindAlgorithm(const std::string& name, nlopt::algorithm* algorithm, std::string* why) {
   for (const AlgorithmName& a : kAlgorithms) {
     if (name == a.short_name) {
@@ -63,28 +67,29 @@ bool FindAlgorithm(const std::string& name, nlopt::algorithm* algorithm, std::st
     }
     return false;
   }
-  if (upper.size() > 1 && upper[1] == 'D') {
-    if (why != nullptr) {
-      *why = "algorithm '" + name +
-             "' needs gradients; the PI has none: use a derivative-free "
-             "one (LN_* or GN_*)";
-    }
-    return false;
-  }
   const nlopt::algorithm a = static_cast<nlopt::algorithm>(found);
   if (a == nlopt::LN_AUGLAG || a == nlopt::LN_AUGLAG_EQ || a == nlopt::AUGLAG ||
       a == nlopt::AUGLAG_EQ || a == nlopt::G_MLSL || a == nlopt::G_MLSL_LDS ||
-      a == nlopt::GN_MLSL || a == nlopt::GN_MLSL_LDS || a == nlopt::GN_AGS) {
+      a == nlopt::GN_MLSL || a == nlopt::GN_MLSL_LDS || a == nlopt::GN_AGS ||
+      a == nlopt::LD_AUGLAG || a == nlopt::LD_AUGLAG_EQ || a == nlopt::GD_MLSL ||
+      a == nlopt::GD_MLSL_LDS || a == nlopt::GD_STOGO || a == nlopt::GD_STOGO_RAND) {
     if (why != nullptr) {
       *why =
           "algorithm '" + name +
           "' needs a local optimiser or constraints the tuner does "
-          "not set up; use neldermead, sbplx, bobyqa, cobyla, praxis, direct, crs2, isres or esch";
+          "not set up; use neldermead, sbplx, bobyqa, cobyla, praxis, direct, crs2, isres, esch, "
+          "lbfgs, slsqp or mma";
     }
     return false;
   }
   *algorithm = a;
   return true;
+}
+
+// Whether an NLopt algorithm reads the gradient (its name's second letter: LD_*, GD_*).
+bool NeedsGradient(nlopt::algorithm algorithm) {
+  const char* name = nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(algorithm));
+  return name != nullptr && name[0] != '\0' && name[1] == 'D';
 }
 
 // The best point of one optimiser run and why it stopped.
@@ -115,9 +120,10 @@ struct RunContext {
   int iteration_base = 0;  // iterations of earlier runs in the same phase
 };
 
-double ObjectiveCallback(unsigned n, const double* x, double* /*grad*/, void* data) {
+double ObjectiveCallback(unsigned n, const double* x, double* grad, void* data) {
   RunContext& c = *static_cast<RunContext*>(data);
-  const double pi = c.objective->AtBox(x);
+  const double pi =
+      grad != nullptr ? c.objective->AtBoxWithGradient(x, grad) : c.objective->AtBox(x);
   RunResult& r = *c.result;
   ++r.evaluations;
   if (pi < r.best_pi || r.best_u.empty()) {
@@ -203,7 +209,7 @@ RunResult RunOptimizer(RunContext& context, nlopt::algorithm algorithm,
         break;
       case nlopt::FTOL_REACHED:
         result.reason = StopReason::kSimplexConverged;
-        result.message = "NLopt: relative PI change within the simplex below ftol";
+        result.message = "NLopt: relative PI change below ftol";
         break;
       case nlopt::XTOL_REACHED:
         result.reason = StopReason::kSimplexConverged;
@@ -426,6 +432,12 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
                       o.nan_penalty, error)) {
     return false;
   }
+  if (NeedsGradient(in.algorithm) && !objective.EnableGradient(error)) {
+    *error = "--algorithm " + o.algorithm +
+             " needs the PI's gradient, which this system has not: " + *error +
+             " (use a derivative-free algorithm such as neldermead)";
+    return false;
+  }
   std::vector<double> fc_before, fc_after;
   out->initial_pi = objective.AtModel(*in.start, &fc_before);
   const std::vector<double> u0 = in.space->ToBox(*in.start);
@@ -496,7 +508,8 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
       }
       detail::Objective training;
       if (!training.Init(*in.start, in.space, *in.set, training_rows, phase == Phase::kRaw,
-                         in.output, o.nan_penalty, error)) {
+                         in.output, o.nan_penalty, error) ||
+          (NeedsGradient(in.algorithm) && !training.EnableGradient(error))) {
         return false;
       }
       RunContext fold_context;
@@ -635,6 +648,36 @@ double PerformanceIndex(const fis::Model& model, const LabeledSet& set, Phase ph
     return kNaN;
   }
   return objective.AtModel(model);
+}
+
+bool PerformanceIndexGradient(const fis::Model& model, const LabeledSet& set, Phase phase,
+                              const TunerOptions& options, const std::vector<double>& box_point,
+                              double* pi, std::vector<double>* gradient, std::string* error) {
+  ParameterSpaceOptions space_options;
+  space_options.patterns = options.params;
+  space_options.pin_open_sides = options.pin_open_sides;
+  ParameterSpace space;
+  if (!ParameterSpace::Build(model, space_options, &space, error)) return false;
+  std::vector<double> u = box_point.empty() ? space.ToBox(model) : box_point;
+  if (u.size() != space.dimension()) {
+    *error = "the box point has " + std::to_string(u.size()) + " coordinates, the space " +
+             std::to_string(space.dimension());
+    return false;
+  }
+  std::vector<int> rows;
+  for (std::size_t i = 0; i < set.samples.size(); ++i) {
+    if (HasLabel(set.samples[i], phase)) rows.push_back(static_cast<int>(i));
+  }
+  detail::Objective objective;
+  const std::string output = options.output.empty() ? DefaultOutput(model) : options.output;
+  if (!objective.Init(model, &space, set, rows, phase == Phase::kRaw, output, options.nan_penalty,
+                      error) ||
+      !objective.EnableGradient(error)) {
+    return false;
+  }
+  gradient->assign(space.dimension(), 0.0);
+  *pi = objective.AtBoxWithGradient(u.data(), gradient->data());
+  return true;
 }
 
 Summary Tune(const fis::Model& nominal, const LabeledSet& set, const TunerOptions& options) {

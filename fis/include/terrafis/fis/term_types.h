@@ -47,6 +47,12 @@ struct TermTypeInfo {
   bool consequent;
   // The membership at x of a shape with parameters p[0..n) scaled by height h; NaN in, NaN out.
   double (*membership)(const double* p, std::size_t n, double h, double x);
+  // The same membership and its exact partial derivatives at x: d_params[0..n) with respect to
+  // each parameter and *d_x with respect to x (one-sided at a kink, where the branch that the
+  // value takes decides). Null for the shapes that are steps (rectangle, binary: derivatives zero
+  // almost everywhere, the membership jumps) and for the consequents.
+  double (*gradient)(const double* p, std::size_t n, double h, double x, double* d_params,
+                     double* d_x);
   // fuzzylite's Term::tsukamoto where the type overrides it (the x at which the term reaches
   // degree w); null: the membership at w, as fuzzylite's base class does.
   double (*tsukamoto)(const double* p, std::size_t n, double h, double w, double minimum,

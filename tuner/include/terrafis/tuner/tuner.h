@@ -62,8 +62,10 @@ struct TunerOptions {
   // The output compared with the labels; empty = the last output of the file's last system.
   std::string output;
 
-  // An NLopt derivative-free algorithm: neldermead (default), sbplx, bobyqa, cobyla, praxis,
-  // newuoa, direct, direct_l, crs2, isres, esch, mlsl, or any NLopt name such as "LN_SBPLX".
+  // An NLopt algorithm. Derivative-free: neldermead (default), sbplx, bobyqa, cobyla, praxis,
+  // newuoa, direct, direct_l, crs2, isres, esch. With the PI's exact gradient
+  // (terrafis/fis/gradient.h; the tuned system must have derivatives, or Tune() says what has
+  // none): lbfgs, slsqp, mma. Or any NLopt name such as "LN_SBPLX" or "LD_TNEWTON".
   std::string algorithm = "neldermead";
   // Stopping: PI steady (relative change of the best PI below `ftol` over `steady_window`
   // iterations; 0 = 10 * (dimension + 1)), NLopt's own relative ftol on the same value, or
@@ -214,6 +216,15 @@ Summary Tune(const fis::Model& nominal, const LabeledSet& set, const TunerOption
 // Returns NaN and sets `error` when the model cannot be compiled or the set lacks an input.
 double PerformanceIndex(const fis::Model& model, const LabeledSet& set, Phase phase,
                         const TunerOptions& options, std::string* error = nullptr);
+
+// The PI of `model` on `set` for `phase` at box point `box_point` of the space `options` selects
+// (options.params, options.pin_open_sides; empty `box_point`: the model's own point) and its exact
+// gradient with respect to the box coordinates (ParameterSpace::coordinates() order), what the
+// gradient algorithms read. Returns false and sets `error` when the space, the set or the
+// derivatives are not available.
+bool PerformanceIndexGradient(const fis::Model& model, const LabeledSet& set, Phase phase,
+                              const TunerOptions& options, const std::vector<double>& box_point,
+                              double* pi, std::vector<double>* gradient, std::string* error);
 
 // The names of a model's external inputs (what a manifest's feature columns must be).
 std::vector<std::string> ExternalInputs(const fis::Model& model);

@@ -1,0 +1,157 @@
+// Gradient tuning: the PI's exact gradient through the box map (parameter_space.h) against
+// central differences of the PI itself, at points where a term's coordinates are out of order
+// (the map sorts them), and the gradient algorithms against Nelder–Mead on one problem, side by
+// side.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "terrafis/fis/program.h"
+#include "terrafis/tuner/tuner.h"
+#include "test_models.h"
+
+namespace terrafis::tuner {
+namespace {
+
+using testing::Grid;
+using testing::TableTwo;
+
+void LabelWith(const fis::Model& truth, LabeledSet* set) {
+  fis::CompileResult compiled = fis::Compile(truth);
+  ASSERT_TRUE(compiled.ok);
+  fis::Scratch scratch(compiled.program);
+  for (Sample& s : set->samples) {
+    double out = 0.0;
+    fis::Evaluate(compiled.program, s.features.data(), &out, scratch);
+    s.label_raw = s.label_processed = out;
+  }
+}
+
+// The PI at box point u, as the tuner measures it.
+double PiAt(const fis::Model& model, const ParameterSpace& space, const LabeledSet& set,
+            const std::vector<double>& u) {
+  fis::Model probe = model;
+  space.Apply(u.data(), &probe);
+  return PerformanceIndex(probe, set, Phase::kRaw, TunerOptions{});
+}
+
+TEST(GradientTuning, PiGradientMatchesCentralDifferencesThroughTheBox) {
+  const fis::Model model = TableTwo();
+  LabeledSet set = Grid(7);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> label(0.0, 10.0);
+  for (Sample& s : set.samples) s.label_raw = label(rng);
+  ParameterSpace space;
+  std::string why;
+  ASSERT_TRUE(ParameterSpace::Build(model, {}, &space, &why)) << why;
+  std::uniform_real_distribution<double> unit(0.02, 0.98);
+  int checked = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    // Random box points: a term's coordinates come in any order, which the map sorts.
+    std::vector<double> u(space.dimension());
+    for (double& x : u) x = unit(rng);
+    double pi = 0.0;
+    std::vector<double> gradient;
+    ASSERT_TRUE(
+        PerformanceIndexGradient(model, set, Phase::kRaw, TunerOptions{}, u, &pi, &gradient, &why))
+        << why;
+    EXPECT_NEAR(pi, PiAt(model, space, set, u), 1e-9 * pi);
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      double fd[2];
+      const double steps[2] = {1e-6, 4e-6};
+      for (int k = 0; k < 2; ++k) {
+        std::vector<double> up = u, down = u;
+        up[i] += steps[k];
+        down[i] -= steps[k];
+        fd[k] = (PiAt(model, space, set, up) - PiAt(model, space, set, down)) / (2 * steps[k]);
+      }
+      const double scale = std::max(1.0, std::abs(fd[0]));
+      if (std::abs(fd[0] - fd[1]) > 1e-6 * scale) continue;  // straddles a kink
+      ++checked;
+      EXPECT_NEAR(gradient[i], fd[0], 1e-6 * scale) << space.CoordinateName(i);
+    }
+  }
+  EXPECT_GT(checked, 8 * static_cast<int>(space.dimension()) * 9 / 10);
+}
+
+// The tuner's recovery problem: Table 2 labelled by itself, started from a perturbed copy.
+fis::Model Perturbed(const fis::Model& model) {
+  fis::Model out = model;
+  fis::Variable& slope = out.systems[0].inputs[1];
+  slope.terms[0].params = {0, 0, 0.25, 0.4};
+  slope.terms[1].params = {0.2, 0.3, 0.5, 0.7};
+  fis::Variable& roughness = out.systems[0].inputs[0];
+  roughness.terms[1].params = {0.3, 0.4, 0.6, 0.8};
+  return out;
+}
+
+TEST(GradientTuning, LbfgsReachesNelderMeadsPiInAFractionOfItsEvaluations) {
+  const fis::Model truth = TableTwo();
+  LabeledSet set = Grid(8);
+  LabelWith(truth, &set);
+  TunerOptions options;
+  options.sensitivity = false;
+  options.ftol = 1e-10;
+  options.output_resolution = 0;
+  const Summary simplex = Tune(Perturbed(truth), set, options);
+  ASSERT_TRUE(simplex.ok) << simplex.error;
+  options.algorithm = "lbfgs";
+  const Summary lbfgs = Tune(Perturbed(truth), set, options);
+  ASSERT_TRUE(lbfgs.ok) << lbfgs.error;
+  const PhaseSummary& s = simplex.phases[0];
+  const PhaseSummary& g = lbfgs.phases[0];
+  EXPECT_GT(s.initial_pi, 1.0);
+  EXPECT_LE(g.final_pi, s.final_pi) << lbfgs.FullReport();
+  // The first iteration at which the gradient run's best PI is at most Nelder–Mead's final PI.
+  int reached = -1;
+  for (std::size_t i = 0; i < g.best_pi_history.size(); ++i) {
+    if (g.best_pi_history[i] <= s.final_pi) {
+      reached = static_cast<int>(i) + 1;
+      break;
+    }
+  }
+  ASSERT_GT(reached, 0);
+  EXPECT_LE(reached * 10, s.iterations) << reached << " against " << s.iterations;
+}
+
+TEST(GradientTuning, EveryGradientAlgorithmLowersThePi) {
+  const fis::Model truth = TableTwo();
+  LabeledSet set = Grid(6);
+  LabelWith(truth, &set);
+  for (const char* algorithm : {"lbfgs", "slsqp", "mma", "LD_TNEWTON"}) {
+    SCOPED_TRACE(algorithm);
+    TunerOptions options;
+    options.sensitivity = false;
+    options.algorithm = algorithm;
+    options.max_evaluations = 300;
+    const Summary summary = Tune(Perturbed(truth), set, options);
+    ASSERT_TRUE(summary.ok) << summary.error;
+    // Each stops where its own test says (MMA's conservative steps can settle early on a
+    // piecewise-smooth PI); each must move the PI down and not fail.
+    EXPECT_LT(summary.phases[0].final_pi, summary.phases[0].initial_pi) << summary.BriefReport();
+    EXPECT_NE(summary.phases[0].stop_reason, StopReason::kFailure) << summary.BriefReport();
+  }
+}
+
+TEST(GradientTuning, ASystemWithoutDerivativesIsRefusedByName) {
+  fis::Model model = TableTwo();
+  fis::Term& steep = model.systems[0].inputs[1].terms[2];
+  steep.type = fis::TermType::kRectangle;
+  steep.params = {0.6, 1.0};
+  LabeledSet set = Grid(3);
+  LabelWith(TableTwo(), &set);
+  TunerOptions options;
+  options.algorithm = "lbfgs";
+  const Summary summary = Tune(model, set, options);
+  EXPECT_FALSE(summary.ok);
+  EXPECT_EQ(summary.error,
+            "--algorithm lbfgs needs the PI's gradient, which this system has not: term "
+            "'traversability.slope.STEEP' is a rectangle, a step, which has no derivative (use "
+            "a derivative-free algorithm such as neldermead)");
+  options.algorithm = "neldermead";
+  EXPECT_TRUE(Tune(model, set, options).ok);
+}
+
+}  // namespace
+}  // namespace terrafis::tuner
