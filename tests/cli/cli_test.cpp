@@ -702,4 +702,21 @@ TEST_F(CliTest, LearnedFileGoesStraightIntoTune) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("wrote tuned.rules"), std::string::npos) << r.out;
   EXPECT_EQ(Run({"check", "tuned.rules"}).exit_code, 0);
+  // The clustering methods' files too (gaussian input terms, marked tune), with a gradient
+  // algorithm for the Mamdani one.
+  for (const std::string method : {"subtractive", "fcm"}) {
+    SCOPED_TRACE(method);
+    r = Run({"learn", "set.csv", "--inputs", "slope,roughness", "--output", "label_raw", "--out",
+             method + ".rules", "--method", method, "--clusters", "3"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("clusters (one rule each)"), std::string::npos) << r.out;
+    EXPECT_EQ(Run({"check", method + ".rules"}).exit_code, 0);
+    r = Run({"tune", method + ".rules", "set.csv", "--phase", "raw", "--out",
+             method + "_tuned.rules", "--algorithm", method == "fcm" ? "lbfgs" : "neldermead"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+  }
+  r = Run({"learn", "set.csv", "--inputs", "slope", "--output", "label_raw", "--out", "x.rules",
+           "--method", "fcm", "--clusters", "40"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "set.csv: error: 40 clusters are too many for 36 samples\n");
 }

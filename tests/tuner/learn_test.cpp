@@ -108,6 +108,94 @@ TEST(LearnGrid, ASmoothSurfaceFrom400SamplesPredictsUnseenPointsWithin5Percent) 
   std::printf("unseen RMSE %.4f\n", rmse);
 }
 
+LearnData SurfaceData(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  LearnData data;
+  data.input_names = {"a", "b"};
+  data.output_name = "z";
+  for (int i = 0; i < n; ++i) {
+    const double a = u(rng), b = u(rng);
+    data.inputs.push_back({a, b});
+    data.targets.push_back(Surface(a, b));
+  }
+  return data;
+}
+
+// RMSE of a learned file against the surface at 400 unseen points inside the data's range.
+double UnseenRmse(const std::string& text) {
+  const fis::RulesFile file = fis::ParseRules(text, "surface.rules");
+  EXPECT_TRUE(file.ok()) << fis::FormatAll(file.diagnostics()) << text;
+  fis::CompileResult r = fis::Compile(file.model());
+  EXPECT_TRUE(r.ok);
+  if (!r.ok) return INFINITY;
+  fis::Scratch scratch(r.program);
+  double squared = 0;
+  constexpr int kUnseen = 400;
+  std::mt19937_64 other(2);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < kUnseen; ++i) {
+    const double in[2] = {0.02 + 0.96 * u(other), 0.02 + 0.96 * u(other)};
+    double z = 0;
+    fis::Evaluate(r.program, in, &z, scratch);
+    squared += (z - Surface(in[0], in[1])) * (z - Surface(in[0], in[1]));
+  }
+  return std::sqrt(squared / kUnseen);
+}
+
+TEST(LearnClusters, SubtractiveClusteringGivesATakagiSugenoSystemWithin5Percent) {
+  const LearnData data = SurfaceData(400, 1);
+  ClusterLearnOptions options;
+  options.radius = 0.5;
+  std::string text, error;
+  ClusterLearnSummary summary;
+  ASSERT_TRUE(LearnSubtractiveClustering(data, options, &text, &summary, &error)) << error;
+  EXPECT_GE(summary.clusters, 3);
+  EXPECT_NE(text.find("type tsk"), std::string::npos) << text;
+  EXPECT_NE(text.find(" linear "), std::string::npos) << text;
+  const double rmse = UnseenRmse(text);
+  // 0.04 is 5 % of the surface's span, as for the grid.
+  EXPECT_LT(rmse, 0.04) << text;
+  EXPECT_NEAR(summary.training_rmse, rmse, 0.02);
+  std::printf("subtractive: %d clusters, unseen RMSE %.4f\n", summary.clusters, rmse);
+}
+
+TEST(LearnClusters, FuzzyCMeansGivesAMamdaniSystemWithin10Percent) {
+  const LearnData data = SurfaceData(400, 1);
+  ClusterLearnOptions options;
+  options.clusters = 9;
+  std::string text, error;
+  ClusterLearnSummary summary;
+  ASSERT_TRUE(LearnFuzzyCMeans(data, options, &text, &summary, &error)) << error;
+  EXPECT_EQ(summary.clusters, 9);
+  EXPECT_GT(summary.iterations, 1);
+  EXPECT_NE(text.find("defuzzifier centroid exact"), std::string::npos) << text;
+  const double rmse = UnseenRmse(text);
+  // 0.08 is 10 % of the surface's span: one Mamdani rule per cluster is coarser than a grid.
+  EXPECT_LT(rmse, 0.08) << text;
+  std::printf("fcm: %d iterations, unseen RMSE %.4f\n", summary.iterations, rmse);
+  // Same seed, same file.
+  std::string again;
+  ASSERT_TRUE(LearnFuzzyCMeans(data, options, &again, nullptr, &error));
+  EXPECT_EQ(again, text);
+}
+
+TEST(LearnClusters, RefusesWhatCannotBeClustered) {
+  LearnData data = SurfaceData(5, 3);
+  ClusterLearnOptions options;
+  options.clusters = 6;
+  std::string error;
+  EXPECT_FALSE(LearnFuzzyCMeans(data, options, nullptr, nullptr, &error));
+  EXPECT_EQ(error, "6 clusters are too many for 5 samples");
+  options.radius = 0;
+  EXPECT_FALSE(LearnSubtractiveClustering(data, options, nullptr, nullptr, &error));
+  EXPECT_EQ(error, "the cluster radius is a fraction of each variable's range, in (0, 1]");
+  options.radius = 0.5;
+  options.clusters = 1;
+  EXPECT_FALSE(LearnFuzzyCMeans(data, options, nullptr, nullptr, &error));
+  EXPECT_EQ(error, "fuzzy c-means needs at least 2 clusters");
+}
+
 TEST(LearnGrid, RefusesDataItCannotPartition) {
   LearnData data;
   data.input_names = {"x"};

@@ -1,6 +1,6 @@
-// `terrafis learn SET --inputs A,B --output Y --out FILE`: a first system from data (grid partition
-// and Wang & Mendel's rules, tuner/learn.h), written as a .rules file that `terrafis check` and
-// `terrafis tune` take as it is; prints what it learned and the file's coverage gaps.
+// `terrafis learn SET --inputs A,B --output Y --out FILE [--method grid|subtractive|fcm]`: a first
+// system from data (tuner/learn.h), written as a .rules file that `terrafis check` and `terrafis
+// tune` take as it is; prints what it learned and what the checker says (coverage gaps among it).
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -24,10 +24,12 @@ class LearnCommand : public Command {
   void Setup(CLI::App& app) override {
     app.footer(
         "Learn a first fuzzy system from the columns of a CSV file (or a labelled set's "
-        "manifest.csv): every input is split into N evenly spaced terms, and each grid cell that "
-        "holds data gets one rule, the output term of highest degree among its samples (Wang & "
-        "Mendel 1992). The terms are marked 'tune', so the file goes straight into 'terrafis "
-        "tune'.");
+        "manifest.csv). grid: every input is split into N evenly spaced terms, and each grid cell "
+        "that holds data gets one rule, the output term of highest degree among its samples (Wang "
+        "& Mendel 1992). subtractive: one Takagi-Sugeno rule per cluster centre (Chiu 1994), "
+        "gaussian input terms, linear consequents by least squares. fcm: one Mamdani rule per "
+        "fuzzy c-means cluster (Bezdek 1981). The terms are marked 'tune', so the file goes "
+        "straight into 'terrafis tune'.");
     app.add_option("SET", set_, "a CSV file with a header line, or a set's folder (manifest.csv)")
         ->required();
     app.add_option("--inputs", inputs_, "the input columns (comma-separated)")
@@ -39,6 +41,12 @@ class LearnCommand : public Command {
     app.add_option("--output-terms", output_terms_, "terms on the output (default 5)")
         ->check(CLI::Range(2, 26));
     app.add_option("--name", name_, "the system's name (default 'learned')");
+    app.add_option("--method", method_, "grid (default), subtractive or fcm")
+        ->check(CLI::IsMember({"grid", "subtractive", "fcm"}));
+    app.add_option("--radius", radius_,
+                   "subtractive: the cluster radius, a fraction of each range (default 0.5)");
+    app.add_option("--clusters", clusters_, "fcm: the number of clusters (default 4)");
+    app.add_option("--seed", seed_, "fcm: the seed of the initial memberships");
   }
 
   int Run() override {
@@ -52,13 +60,29 @@ class LearnCommand : public Command {
     }
     tuner::LearnData data;
     if (!ReadColumns(path, text, &data)) return kExitBadInput;
-    tuner::GridLearnOptions options;
-    options.input_terms = terms_;
-    options.output_terms = output_terms_;
-    options.system_name = name_;
-    std::string rules;
-    tuner::LearnSummary summary;
-    if (!tuner::LearnGridPartition(data, options, &rules, &summary, &error)) {
+    std::string rules, report;
+    bool learned = false;
+    if (method_ == "grid") {
+      tuner::GridLearnOptions options;
+      options.input_terms = terms_;
+      options.output_terms = output_terms_;
+      options.system_name = name_;
+      tuner::LearnSummary summary;
+      learned = tuner::LearnGridPartition(data, options, &rules, &summary, &error);
+      report = summary.BriefReport();
+    } else {
+      tuner::ClusterLearnOptions options;
+      options.radius = radius_;
+      options.clusters = clusters_;
+      options.seed = seed_;
+      options.system_name = name_;
+      tuner::ClusterLearnSummary summary;
+      learned = method_ == "subtractive"
+                    ? tuner::LearnSubtractiveClustering(data, options, &rules, &summary, &error)
+                    : tuner::LearnFuzzyCMeans(data, options, &rules, &summary, &error);
+      report = summary.BriefReport();
+    }
+    if (!learned) {
       std::fprintf(stderr, "%s: error: %s\n", path.c_str(), error.c_str());
       return kExitBadInput;
     }
@@ -66,7 +90,7 @@ class LearnCommand : public Command {
       std::fprintf(stderr, "terrafis learn: %s\n", error.c_str());
       return kExitBadInput;
     }
-    std::printf("%s: %s\n", out_.c_str(), summary.BriefReport().c_str());
+    std::printf("%s: %s\n", out_.c_str(), report.c_str());
     // What `terrafis check` says of the file: its coverage gaps (cells without data) among them.
     const fis::RulesFile file = fis::ParseRules(rules, out_);
     PrintDiagnostics(file.diagnostics(), /*errors_only=*/false, stdout);
@@ -141,10 +165,14 @@ class LearnCommand : public Command {
   std::string set_, output_, out_, name_ = "learned";
   std::vector<std::string> inputs_;
   int terms_ = 3, output_terms_ = 5;
+  std::string method_ = "grid";
+  double radius_ = 0.5;
+  int clusters_ = 4;
+  unsigned long long seed_ = 1;
 };
 
 }  // namespace
 
-TERRAFIS_REGISTER_COMMAND(LearnCommand, "learn", "learn a first system from data (Wang-Mendel)")
+TERRAFIS_REGISTER_COMMAND(LearnCommand, "learn", "learn a first system from data (grid, clusters)")
 
 }  // namespace terrafis::cli

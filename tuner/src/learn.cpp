@@ -6,21 +6,15 @@
 #include <map>
 #include <set>
 
+#include "learn_internal.h"
 #include "terrafis/fis/model.h"
-#include "terrafis/fis/rules.h"
 
 namespace terrafis::tuner {
 namespace {
 
-std::string Number(double v) { return fis::FormatNumber(v); }
-
-bool IsRulesName(const std::string& name) {
-  if (name.empty() || !(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_'))
-    return false;
-  return std::all_of(name.begin(), name.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
-  });
-}
+using detail::IsRulesName;
+using detail::Number;
+using detail::VariableText;
 
 std::vector<std::string> TermNames(int n) {
   if (n == 2) return {"LOW", "HIGH"};
@@ -74,21 +68,6 @@ int BestTerm(const std::vector<fis::Term>& terms, double x, double* degree) {
   return best;
 }
 
-std::string VariableText(const char* kind, const std::string& name, double lo, double hi,
-                         const std::vector<fis::Term>& terms) {
-  std::string out =
-      std::string("  ") + kind + " " + name + " [" + Number(lo) + ", " + Number(hi) + "] {\n";
-  for (const fis::Term& t : terms) {
-    out += "    term " + t.name + " " + fis::ToString(t.type);
-    for (double p : t.params) {
-      out += ' ';  // appended piecewise: `" " + string&&` trips GCC 12's -Wrestrict
-      out += Number(p);
-    }
-    out += " tune\n";
-  }
-  return out + "  }\n";
-}
-
 }  // namespace
 
 bool GridLearnOptions::IsValid(std::string* why) const {
@@ -122,47 +101,10 @@ bool LearnGridPartition(const LearnData& data, const GridLearnOptions& options,
   std::string why;
   if (!options.IsValid(&why)) return fail(why);
   const std::size_t k = data.input_names.size();
-  if (k == 0) return fail("no inputs named");
-  if (data.inputs.empty()) return fail("no samples");
-  if (data.inputs.size() != data.targets.size()) return fail("as many targets as rows are needed");
-  std::set<std::string> names;
-  for (const std::string& n : data.input_names) {
-    if (!IsRulesName(n)) return fail("input name '" + n + "' is not a .rules name");
-    if (!names.insert(n).second) return fail("input '" + n + "' is named twice");
-  }
-  if (!IsRulesName(data.output_name)) {
-    return fail("output name '" + data.output_name + "' is not a .rules name");
-  }
-  if (names.count(data.output_name)) {
-    return fail("'" + data.output_name + "' is both an input and the output");
-  }
-  // Ranges and the number of distinct values, per variable (k inputs, then the output).
-  std::vector<double> lo(k + 1, INFINITY), hi(k + 1, -INFINITY);
-  std::vector<std::set<double>> distinct(k + 1);
-  for (std::size_t i = 0; i < data.inputs.size(); ++i) {
-    if (data.inputs[i].size() != k) {
-      return fail("row " + std::to_string(i + 1) + " has " + std::to_string(data.inputs[i].size()) +
-                  " inputs, expected " + std::to_string(k));
-    }
-    for (std::size_t v = 0; v <= k; ++v) {
-      const double x = v < k ? data.inputs[i][v] : data.targets[i];
-      if (!std::isfinite(x)) {
-        return fail("row " + std::to_string(i + 1) + ": " +
-                    (v < k ? data.input_names[v] : data.output_name) + " is not a finite number");
-      }
-      lo[v] = std::min(lo[v], x);
-      hi[v] = std::max(hi[v], x);
-      distinct[v].insert(x);
-    }
-  }
-  for (std::size_t v = 0; v <= k; ++v) {
-    const std::string& name = v < k ? data.input_names[v] : data.output_name;
-    const int terms = v < k ? options.input_terms : options.output_terms;
-    if (!(lo[v] < hi[v])) return fail(name + " takes one value only: no range to partition");
-    if (static_cast<int>(distinct[v].size()) < terms) {
-      return fail(std::to_string(terms) + " terms are too many for " + name + ": it takes " +
-                  std::to_string(distinct[v].size()) + " distinct values in the data");
-    }
+  std::vector<double> lo, hi;
+  if (!detail::CheckLearnData(data, options.input_terms, options.output_terms, "terms", &lo, &hi,
+                              error)) {
+    return false;
   }
   std::vector<std::vector<fis::Term>> grid;
   for (std::size_t v = 0; v < k; ++v) grid.push_back(GridTerms(lo[v], hi[v], options.input_terms));
@@ -218,10 +160,9 @@ bool LearnGridPartition(const LearnData& data, const GridLearnOptions& options,
     text += " -> " + out_terms[rule.consequent].name + "\n";
   }
   text += "  }\n}\n";
-  // In the formatter's layout (columns aligned), as `terrafis fmt` would write it.
-  const fis::RulesFile file = fis::ParseRules(text, options.system_name + ".rules");
-  if (!file.ok()) return fail("internal: the learned system does not read back");
-  if (rules_text) *rules_text = file.Format();
+  if (!detail::FinishLearned(text, options.system_name, data, rules_text, nullptr, error)) {
+    return false;
+  }
   if (summary) *summary = std::move(s);
   return true;
 }
