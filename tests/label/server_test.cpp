@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -87,6 +88,40 @@ TEST(LabelServer, ShuffleDependsOnTheSeedOnly) {
   EXPECT_NE(ShuffledOrder(ids, 42), ShuffledOrder(ids, 43));
   EXPECT_NE(DefaultSeed("alice", Phase::kRaw), DefaultSeed("bob", Phase::kRaw));
   EXPECT_NE(DefaultSeed("alice", Phase::kRaw), DefaultSeed("alice", Phase::kProcessed));
+}
+
+// `terrafis label --order suggested`: the ids of `terrafis tune --suggest`'s file come first, in
+// its order, then the rest in the seeded shuffle.
+TEST(LabelServer, SuggestedSamplesComeFirst) {
+  const std::string set = MakeSet(6);
+  const std::string suggested = set + "/suggested.csv";
+  {
+    std::ofstream out(suggested);
+    out << "id,spread,distance,rating\ns05,1.2,0.3,4.5\nnot_in_the_set,1,0,0\ns02,0.8,0.1,7\n";
+  }
+  LabelOptions options = Options(set, "alice");
+  std::string error;
+  ASSERT_TRUE(ReadSuggestedIds(suggested, &options.first, &error)) << error;
+  EXPECT_EQ(options.first, (std::vector<std::string>{"s05", "not_in_the_set", "s02"}));
+  RunningServer server(options);
+  ASSERT_TRUE(server.ok());
+  std::vector<std::string> expected = {"s05", "s02"};
+  for (const std::string& id : ShuffledOrder({"s01", "s03", "s04", "s06"}, 7)) {
+    expected.push_back(id);
+  }
+  EXPECT_EQ(server.order(), expected);
+
+  std::vector<std::string> ids;
+  EXPECT_FALSE(ReadSuggestedIds(set + "/missing.csv", &ids, &error));
+  EXPECT_EQ(error, set +
+                       "/missing.csv: cannot read the suggestions (run `terrafis tune ... "
+                       "--suggest N` first)");
+  {
+    std::ofstream out(set + "/bad.csv");
+    out << "name\ns01\n";
+  }
+  EXPECT_FALSE(ReadSuggestedIds(set + "/bad.csv", &ids, &error));
+  EXPECT_EQ(error, set + "/bad.csv:1:1: error: expected the header 'id,...' of a suggestions file");
 }
 
 TEST(LabelServer, RatingIsInTheManifestWhenTheReplyArrives) {

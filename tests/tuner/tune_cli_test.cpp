@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "terrafis/fis/rules.h"
@@ -146,6 +147,66 @@ TEST(TuneCli, KeepsTheTextAndReportsThePiOfTheWrittenFile) {
   EXPECT_NE(ReadAll(dir / "tuned_raw.rules"), ReadAll(dir / "tuned.rules"));
   EXPECT_TRUE(fs::is_regular_file(dir / "plots" / "pi_history_raw.png"));
   EXPECT_TRUE(fs::is_regular_file(dir / "plots" / "mf_processed_traversability_roughness.png"));
+}
+
+// A copy of the default set whose samples `blank` have no raw rating.
+fs::path SetWithoutSomeLabels(const fs::path& dir, const std::set<std::string>& blank) {
+  std::stringstream in(ReadAll(fs::path(kSet) / "manifest.csv"));
+  std::ofstream out(dir / "manifest.csv");
+  std::string line;
+  std::getline(in, line);
+  out << line << "\n";  // id,small_rocks,large_rocks,separation,slope,label_raw,label_processed
+  while (std::getline(in, line)) {
+    const std::string id = line.substr(0, line.find(','));
+    if (blank.count(id) != 0) {
+      // Empty label_raw: the sixth field.
+      std::vector<std::string> fields;
+      std::stringstream l(line);
+      for (std::string f; std::getline(l, f, ',');) fields.push_back(f);
+      fields[5].clear();
+      line.clear();
+      for (std::size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + fields[i];
+    }
+    out << line << "\n";
+  }
+  return dir / "manifest.csv";
+}
+
+TEST(TuneCli, SuggestWritesTheSamplesToLabelNextBesideTheManifest) {
+  const fs::path dir = TestDir("suggest");
+  const std::set<std::string> blank = {"t03", "t07", "t11", "t15"};
+  const fs::path manifest = SetWithoutSomeLabels(dir, blank);
+  const Result r = RunCli({"tune", kRules, manifest.string(), "--phase", "raw", "--suggest", "3",
+                           "--maxeval", "500", "--out", (dir / "tuned.rules").string(), "--plots",
+                           (dir / "plots").string(), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> lines = Lines(ReadAll(dir / "suggested.csv"));
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0], "id,spread,distance,rating");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_EQ(blank.count(lines[i].substr(0, lines[i].find(','))), 1u) << lines[i];
+  }
+  // --suggest alone cross-validates with 5 folds: the folds chart is drawn.
+  EXPECT_TRUE(fs::is_regular_file(dir / "plots" / "folds_raw.png"));
+  const Result usage = RunCli({"tune", kRules, manifest.string(), "--suggest-out", "x.csv", "--out",
+                               (dir / "t.rules").string()});
+  EXPECT_EQ(usage.exit_code, 2);
+  EXPECT_EQ(usage.err,
+            "terrafis tune: error: --suggest-out needs --suggest N\nRun with --help for more "
+            "information.\n");
+}
+
+TEST(TuneCli, PriorWeightsAreChosenByCrossValidation) {
+  const fs::path dir = TestDir("prior_weight");
+  const Result r =
+      RunCli({"tune", kRules, kSet, "--phase", "raw", "--prior-weight", "0,1,100", "--folds", "3",
+              "--maxeval", "500", "--out", (dir / "tuned.rules").string(), "--report",
+              (dir / "report.json").string(), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadAll(dir / "report.json"));
+  const double chosen = j["prior_weight"].get<double>();
+  EXPECT_TRUE(chosen == 0 || chosen == 1 || chosen == 100) << chosen;
+  EXPECT_TRUE(j["phases"][0]["cross_validation"].contains("held_out_pi_per_sample"));
 }
 
 TEST(TuneCli, BadManifestIsReportedWithItsLine) {

@@ -106,6 +106,46 @@ std::string ProcessedImagePath(const std::string& set_dir, const std::string& id
   return (fs::path(set_dir) / "processed" / (id + ".png")).string();
 }
 
+std::vector<std::string> OrderWithFirst(const std::vector<std::string>& ids,
+                                        const std::vector<std::string>& first, std::uint64_t seed) {
+  std::vector<std::string> order, rest;
+  std::set<std::string> taken;
+  const std::set<std::string> known(ids.begin(), ids.end());
+  for (const std::string& id : first) {
+    if (known.count(id) != 0 && taken.insert(id).second) order.push_back(id);
+  }
+  for (const std::string& id : ids) {
+    if (taken.count(id) == 0) rest.push_back(id);
+  }
+  for (std::string& id : ShuffledOrder(std::move(rest), seed)) order.push_back(std::move(id));
+  return order;
+}
+
+bool ReadSuggestedIds(const std::string& path, std::vector<std::string>* ids, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = path + ": cannot read the suggestions (run `terrafis tune ... --suggest N` first)";
+    return false;
+  }
+  ids->clear();
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string id = line.substr(0, line.find(','));
+    if (number == 1) {
+      if (id != "id") {
+        *error = path + ":1:1: error: expected the header 'id,...' of a suggestions file";
+        return false;
+      }
+      continue;
+    }
+    if (!id.empty()) ids->push_back(id);
+  }
+  return true;
+}
+
 std::vector<std::string> ShuffledOrder(std::vector<std::string> ids, std::uint64_t seed) {
   std::mt19937_64 random(seed);
   for (std::size_t i = ids.size(); i > 1; --i) {
@@ -315,7 +355,7 @@ std::unique_ptr<LabelServer> LabelServer::Create(const LabelOptions& options, st
   impl.columns = ColumnsFor(impl.table, options.phase, options.rater);
   const std::uint64_t seed =
       options.seed != 0 ? options.seed : DefaultSeed(options.rater, options.phase);
-  impl.order = ShuffledOrder(ids, seed);
+  impl.order = OrderWithFirst(ids, options.first, seed);
   impl.Routes();
   return server;
 }

@@ -26,6 +26,9 @@ struct LabelOptions {
   Phase phase = Phase::kRaw;
   std::string rater;
   std::uint64_t seed = 0;  // 0 = derived from the rater and the phase
+  // Ids presented first, in this order (`--order suggested`: `terrafis tune --suggest`'s list);
+  // the other samples follow in the shuffled order. Ids the set does not have are ignored.
+  std::vector<std::string> first;
   // Raw phase: processed images stay hidden until every sample is rated (the paper's order: the
   // expert sees the reduced data only after judging the raw images).
   bool hide_processed = true;
@@ -44,6 +47,12 @@ std::string ProcessedImagePath(const std::string& set_dir, const std::string& id
 // The presentation order: the ids shuffled by a Fisher–Yates shuffle driven by mt19937_64(seed)
 // (whose output the C++ standard fixes, so an order is the same on every platform).
 std::vector<std::string> ShuffledOrder(std::vector<std::string> ids, std::uint64_t seed);
+// `first` (those of `ids`, in their order), then the rest of `ids` shuffled with `seed`.
+std::vector<std::string> OrderWithFirst(const std::vector<std::string>& ids,
+                                        const std::vector<std::string>& first, std::uint64_t seed);
+// The ids of a suggestions file (`terrafis tune --suggest`: a CSV whose first column is `id`), in
+// file order; false and `error` when it cannot be read.
+bool ReadSuggestedIds(const std::string& path, std::vector<std::string>* ids, std::string* error);
 std::uint64_t DefaultSeed(const std::string& rater, Phase phase);
 
 class LabelServer {

@@ -84,6 +84,10 @@ class LabelCommand : public Command {
         ->check(CLI::Range(0, 65535));
     app.add_option("--name", name_, "who rates (letters, digits, '_', '-'); kept in the manifest");
     app.add_option("--seed", seed_, "seed of the presentation order (default: from the name)");
+    app.add_option("--order", order_,
+                   "shuffled (default), or suggested: the samples of the set's suggested.csv "
+                   "(`terrafis tune --suggest N`) first, in its order")
+        ->check(CLI::IsMember({"shuffled", "suggested"}));
     app.add_option("--rules", rules_,
                    "the fuzzy system whose output the report compares (default: the shipped "
                    "rules/traversability.rules)");
@@ -148,6 +152,13 @@ class LabelCommand : public Command {
     options.phase = phase;
     options.rater = name_;
     options.seed = seed_;
+    if (order_ == "suggested") {
+      std::string error;
+      if (!label::ReadSuggestedIds((fs::path(set_dir) / "suggested.csv").string(), &options.first,
+                                   &error)) {
+        throw InputError(error);
+      }
+    }
     options.hide_processed = !show_processed_;
     options.fuzzy = std::move(fuzzy);
     options.fuzzy_source = fuzzy_source;
@@ -211,6 +222,7 @@ class LabelCommand : public Command {
   std::string set_, phase_ = "raw", name_, rules_, report_json_;
   int port_ = 8011;
   std::uint64_t seed_ = 0;
+  std::string order_ = "shuffled";
   bool show_processed_ = false, report_ = false;
 };
 

@@ -107,6 +107,19 @@ class TuneCommand : public Command {
     app.add_option("--seed", options_.seed, "seed of the restarts, folds and stochastic searches");
     app.add_option("--folds", options_.folds, "k-fold cross-validation (0 = none)")
         ->check(CLI::NonNegativeNumber);
+    app.add_option("--prior-weight", prior_weights_,
+                   "regularise toward the start: minimise PI + W |u - u0|^2 (u the box point); "
+                   "several (0,1,10): choose the one with the lowest held-out PI by "
+                   "cross-validation (--folds, default 5)")
+        ->delimiter(',')
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--suggest", options_.suggest,
+                   "list the N unlabelled samples to label next (where the fold systems disagree "
+                   "most; --folds default 5) and write them to --suggest-out")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--suggest-out", suggest_out_,
+                   "with --suggest: the CSV of suggestions (default: suggested.csv beside the "
+                   "set's manifest, which `terrafis label --order suggested` reads)");
     app.add_option("--restarts", options_.restarts, "fresh searches from the best point")
         ->check(CLI::NonNegativeNumber);
     app.add_flag("--continue", options_.continue_phases,
@@ -136,6 +149,11 @@ class TuneCommand : public Command {
   int Run() override {
     tuner::ParsePhase(phase_, &options_.phase);
     options_.pin_open_sides = !move_open_sides_;
+    if (options_.suggest > 0 && options_.folds == 0) options_.folds = 5;
+    if (!suggest_out_.empty() && options_.suggest == 0) {
+      throw UsageError("--suggest-out needs --suggest N");
+    }
+    if (prior_weights_.size() == 1) options_.prior_weight = prior_weights_[0];
     std::string why;
     if (!options_.IsValid(&why)) throw UsageError(why);
     if (options_.continue_phases && options_.phase != tuner::Phase::kBoth) {
@@ -174,6 +192,17 @@ class TuneCommand : public Command {
     tuner::Summary summary;
     {
       SigintGuard guard;
+      if (prior_weights_.size() > 1) {
+        const tuner::PriorWeightChoice choice =
+            tuner::ChoosePriorWeight(file.model(), set, options_, prior_weights_);
+        if (progress && terminal) std::fprintf(stderr, "\r\033[K");
+        if (!choice.ok) {
+          std::fprintf(stderr, "%s: error: %s\n", rules_.c_str(), choice.error.c_str());
+          return g_interrupted.load() ? 130 : kExitBadInput;
+        }
+        std::fputs(choice.Report().c_str(), stdout);
+        options_.prior_weight = choice.weight;
+      }
       summary = tuner::Tune(file.model(), set, options_);
     }
     if (progress && terminal) std::fprintf(stderr, "\r\033[K");
@@ -206,6 +235,7 @@ class TuneCommand : public Command {
     const std::string text =
         DescribeTuneSet(set_info) + (verbose_ ? summary.FullReport() : summary.BriefReport());
     std::fwrite(text.data(), 1, text.size(), stdout);
+    if (options_.suggest > 0 && !WriteSuggestions(summary, verbose_)) return kExitBadInput;
     if (!raw_out_.empty()) std::printf("wrote %s (phase raw)\n", raw_out_.c_str());
     std::printf("wrote %s\n", out_.c_str());
     // 130 tells a script that the run was interrupted (the file holds the best so far).
@@ -215,6 +245,37 @@ class TuneCommand : public Command {
  private:
   // PI history per phase, and each tuned variable's membership functions before (dashed) and
   // after (solid) each phase.
+  // The last phase's suggestions: printed (unless the full report has them) and written as CSV.
+  bool WriteSuggestions(const tuner::Summary& summary, bool printed) {
+    const tuner::PhaseSummary& phase = summary.phases.back();
+    if (!printed) {
+      std::printf(
+          "to label next (phase %s; fold systems' spread, distance to the nearest labelled "
+          "sample, tuned rating):\n",
+          tuner::ToString(phase.phase));
+      for (const tuner::Suggestion& s : phase.suggestions) {
+        std::printf("  %-16s %6.3f %6.3f %6.2f\n", s.id.c_str(), s.spread, s.distance, s.rating);
+      }
+      if (phase.suggestions.empty()) std::printf("  none: every sample has a rating\n");
+    }
+    std::string path = suggest_out_;
+    if (path.empty()) {
+      std::filesystem::path set(set_);
+      path = (std::filesystem::is_directory(set) ? set : set.parent_path()) / "suggested.csv";
+    }
+    std::string text = "id,spread,distance,rating\n";
+    for (const tuner::Suggestion& s : phase.suggestions) {
+      text += fmt::format("{},{:.4f},{:.4f},{:.3f}\n", s.id, s.spread, s.distance, s.rating);
+    }
+    std::string error;
+    if (!tuner::WriteFileAtomically(path, text, &error)) {
+      std::fprintf(stderr, "terrafis tune: error: %s\n", error.c_str());
+      return false;
+    }
+    std::printf("wrote %s\n", path.c_str());
+    return true;
+  }
+
   bool WritePlots(const tuner::Summary& summary) {
     std::error_code ec;
     std::filesystem::create_directories(plots_, ec);
@@ -253,6 +314,10 @@ class TuneCommand : public Command {
       std::string error;
       const std::filesystem::path history = dir / ("pi_history_" + name + "." + plot_format_);
       report(plot::PlotLines({pi, best}, chart, history.string(), &error), history, error);
+      if (!phase.folds.empty()) {
+        const std::filesystem::path folds = dir / ("folds_" + name + "." + plot_format_);
+        report(PlotFolds(phase, folds.string(), &error), folds, error);
+      }
 
       std::vector<std::pair<std::string, std::string>> variables;  // (system, variable)
       for (const tuner::ParameterResult& p : phase.parameters) {
@@ -292,6 +357,43 @@ class TuneCommand : public Command {
     return ok;
   }
 
+  // Per fold, the PI per sample on its training part and on the held-out fold, for the tuned and
+  // the nominal system: how far the training PI flatters the tuned file.
+  bool PlotFolds(const tuner::PhaseSummary& phase, const std::string& path, std::string* error) {
+    plot::Series training{"training (tuned)", {}, {}, {}, false, 2.0, true};
+    plot::Series held{"held out (tuned)", {}, {}, {}, false, 2.0, true};
+    plot::Series nominal{"held out (nominal)", {}, {}, {}, true, 2.0, true};
+    double held_sum = 0.0, training_sum = 0.0;
+    int held_samples = 0, training_samples = 0;
+    for (std::size_t f = 0; f < phase.folds.size(); ++f) {
+      const tuner::FoldResult& r = phase.folds[f];
+      const double x = static_cast<double>(f + 1);
+      const int rest = phase.samples - r.samples;
+      training.x.push_back(x);
+      training.y.push_back(rest > 0 ? r.training_pi / rest : 0.0);
+      held.x.push_back(x);
+      held.y.push_back(r.samples > 0 ? r.held_out_pi / r.samples : 0.0);
+      nominal.x.push_back(x);
+      nominal.y.push_back(r.samples > 0 ? r.held_out_pi_nominal / r.samples : 0.0);
+      held_sum += r.held_out_pi;
+      held_samples += r.samples;
+      training_sum += r.training_pi;
+      training_samples += rest;
+    }
+    plot::ChartOptions chart;
+    chart.title = fmt::format(
+        "{}-fold cross-validation, phase {}: held-out {:.3g}, training {:.3g} per sample",
+        phase.folds.size(), tuner::ToString(phase.phase),
+        held_samples > 0 ? held_sum / held_samples : 0.0,
+        training_samples > 0 ? training_sum / training_samples : 0.0);
+    chart.x_label = "fold";
+    chart.y_label = "PI per sample";
+    chart.y_min = 0.0;
+    return plot::PlotLines({training, held, nominal}, chart, path, error);
+  }
+
+  std::vector<double> prior_weights_;
+  std::string suggest_out_;
   std::string rules_, set_, out_, report_, plots_;
   std::string phase_ = "raw";
   std::string raw_out_;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "terrafis/fis/program.h"
 #include "terrafis/fis/term_types.h"
@@ -87,8 +88,25 @@ double Objective::Run(const fis::Model& model, std::vector<double>* fc) {
 }
 
 double Objective::AtBox(const double* u, std::vector<double>* fc) {
-  if (u != nullptr) space_->Apply(u, &working_);
-  return Run(working_, fc);
+  if (u == nullptr) return Run(working_, fc);
+  space_->Apply(u, &working_);
+  return Run(working_, fc) + Prior(u, nullptr);
+}
+
+void Objective::SetPrior(double weight, std::vector<double> center) {
+  prior_weight_ = weight;
+  prior_center_ = std::move(center);
+}
+
+double Objective::Prior(const double* u, double* grad) const {
+  if (!(prior_weight_ > 0.0)) return 0.0;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < prior_center_.size(); ++i) {
+    const double d = u[i] - prior_center_[i];
+    sum += d * d;
+    if (grad != nullptr) grad[i] += 2.0 * prior_weight_ * d;
+  }
+  return prior_weight_ * sum;
 }
 
 bool Objective::EnableGradient(std::string* why) {
@@ -161,7 +179,7 @@ double Objective::AtBoxWithGradient(const double* u, double* grad) {
       }
     }
   }
-  return pi;
+  return pi + Prior(u, grad);
 }
 
 double Objective::AtModel(const fis::Model& model, std::vector<double>* fc) {

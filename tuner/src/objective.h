@@ -26,6 +26,8 @@ class Objective {
   // PI of the working model with box point `u` applied (u == nullptr: the model as it is).
   // `fc` (if given) receives each row's rating on the 0..10 scale (NaN when the output was NaN).
   double AtBox(const double* u, std::vector<double>* fc = nullptr);
+  // Adds weight * |u - center|^2 to AtBox() and AtBoxWithGradient() (not to AtModel()).
+  void SetPrior(double weight, std::vector<double> center);
   // Prepares AtBoxWithGradient(): false (and why) when the system has no derivative with respect
   // to the tuned parameters (terrafis/fis/gradient.h says what has none).
   bool EnableGradient(std::string* why);
@@ -65,6 +67,10 @@ class Objective {
 
   // Gradients: the differentiator's parameters are the free parameters of the tuned terms, term
   // after term, each term's in parameter order starting at `first_column`.
+  double prior_weight_ = 0.0;
+  std::vector<double> prior_center_;
+  double Prior(const double* u, double* grad) const;
+
   std::vector<int> first_column_;  // per tuned term
   fis::Differentiator differentiator_;
   std::vector<double> jacobian_, row_outputs_, dpi_dparameter_;

@@ -34,12 +34,47 @@ std::string PhaseLine(const PhaseSummary& p) {
       p.iterations, p.seconds, p.stop_message.c_str());
 }
 
+// Cross-validation per sample, pooled over the folds: the held-out squared errors of every sample
+// (each held out once) over the samples, and the training PIs over the training samples.
+struct PerSample {
+  double training = 0.0, held_out = 0.0, held_out_nominal = 0.0;
+};
+PerSample FoldsPerSample(const PhaseSummary& p) {
+  PerSample r;
+  double held = 0.0, held_nominal = 0.0, training = 0.0;
+  int held_samples = 0, training_samples = 0;
+  for (const FoldResult& f : p.folds) {
+    held += f.held_out_pi;
+    held_nominal += f.held_out_pi_nominal;
+    held_samples += f.samples;
+    training += f.training_pi;
+    training_samples += p.samples - f.samples;
+  }
+  if (held_samples > 0) {
+    r.held_out = held / held_samples;
+    r.held_out_nominal = held_nominal / held_samples;
+  }
+  if (training_samples > 0) r.training = training / training_samples;
+  return r;
+}
+
+std::string FoldsLine(const PhaseSummary& p) {
+  const PerSample r = FoldsPerSample(p);
+  return Printf(
+      "  %zu-fold cross-validation, PI per sample: held-out %.4g (nominal system %.4g), "
+      "training %.4g\n",
+      p.folds.size(), r.held_out, r.held_out_nominal, r.training);
+}
+
 }  // namespace
 
 std::string Summary::BriefReport() const {
   if (!ok) return "tuning did not run: " + error + "\n";
   std::string out;
-  for (const PhaseSummary& p : phases) out += PhaseLine(p) + "\n";
+  for (const PhaseSummary& p : phases) {
+    out += PhaseLine(p) + "\n";
+    if (!p.folds.empty()) out += FoldsLine(p);
+  }
   if (interrupted) out += "interrupted: the best system so far was kept\n";
   return out;
 }
@@ -94,6 +129,16 @@ std::string Summary::FullReport() const {
       }
       out += Printf("  mean training PI %.5g, mean held-out PI %.5g\n", p.mean_training_pi,
                     p.mean_held_out_pi);
+      out += FoldsLine(p);
+    }
+    if (!p.suggestions.empty()) {
+      out +=
+          "  to label next (fold systems' spread, distance to the nearest labelled sample, "
+          "tuned rating):\n";
+      for (const Suggestion& s : p.suggestions) {
+        out +=
+            Printf("    %-16s %6.3f %6.3f %6.2f\n", s.id.c_str(), s.spread, s.distance, s.rating);
+      }
     }
   }
   const Observability& ob = observability;
@@ -116,6 +161,7 @@ std::string Summary::JsonReport() const {
     return j.dump(2) + "\n";
   }
   j["algorithm"] = algorithm;
+  j["prior_weight"] = prior_weight;
   j["output"] = output_name;
   j["output_range"] = {output_min, output_max};
   j["interrupted"] = interrupted;
@@ -177,9 +223,24 @@ std::string Summary::JsonReport() const {
                          {"held_out_pi", Number(r.held_out_pi)},
                          {"held_out_pi_nominal", Number(r.held_out_pi_nominal)}});
       }
-      jp["cross_validation"] = {{"folds", folds},
-                                {"mean_training_pi", Number(p.mean_training_pi)},
-                                {"mean_held_out_pi", Number(p.mean_held_out_pi)}};
+      const PerSample per_sample = FoldsPerSample(p);
+      jp["cross_validation"] = {
+          {"folds", folds},
+          {"mean_training_pi", Number(p.mean_training_pi)},
+          {"mean_held_out_pi", Number(p.mean_held_out_pi)},
+          {"held_out_pi_per_sample", Number(per_sample.held_out)},
+          {"held_out_pi_per_sample_nominal", Number(per_sample.held_out_nominal)},
+          {"training_pi_per_sample", Number(per_sample.training)}};
+    }
+    if (!p.suggestions.empty()) {
+      nlohmann::json suggestions = nlohmann::json::array();
+      for (const Suggestion& s : p.suggestions) {
+        suggestions.push_back({{"id", s.id},
+                               {"spread", Number(s.spread)},
+                               {"distance", Number(s.distance)},
+                               {"rating", Number(s.rating)}});
+      }
+      jp["suggestions"] = suggestions;
     }
     j["phases"].push_back(jp);
   }
@@ -191,6 +252,17 @@ std::string Summary::JsonReport() const {
                         {"nominal_vs_raw_pi", Number(ob.nominal_vs_raw_pi)},
                         {"nominal_vs_processed_pi", Number(ob.nominal_vs_processed_pi)}};
   return j.dump(2) + "\n";
+}
+
+std::string PriorWeightChoice::Report() const {
+  if (!ok) return "the prior weight was not chosen: " + error + "\n";
+  std::string out =
+      "prior weight by cross-validation (PI per sample):  weight  training  held-out\n";
+  for (const Row& r : rows) {
+    out += Printf("  %47.4g  %8.4g  %8.4g%s\n", r.weight, r.mean_training_pi, r.mean_held_out_pi,
+                  r.weight == weight ? "  <- chosen" : "");
+  }
+  return out;
 }
 
 }  // namespace terrafis::tuner

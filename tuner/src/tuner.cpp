@@ -393,6 +393,98 @@ std::vector<int> Shuffled(std::vector<int> items, std::uint64_t seed) {
   return items;
 }
 
+// The ratings (0..10) of `model`'s output `output` for the samples `indices` of `set`.
+std::vector<double> Ratings(const fis::Model& model, const LabeledSet& set,
+                            const std::vector<int>& indices, const std::string& output) {
+  std::vector<double> ratings(indices.size(), kNaN);
+  fis::CompileResult compiled = fis::Compile(model);
+  if (!compiled.ok) return ratings;
+  const fis::Program& program = compiled.program;
+  const int o = program.FindOutput(output);
+  if (o < 0) return ratings;
+  std::vector<int> column(program.num_inputs());
+  for (std::size_t i = 0; i < column.size(); ++i) {
+    column[i] = set.FindFeature(program.inputs()[i].name);
+    if (column[i] < 0) return ratings;
+  }
+  fis::Scratch scratch(program);
+  std::vector<double> in(program.num_inputs()), out(program.num_outputs());
+  const double lo = program.outputs()[o].min, hi = program.outputs()[o].max;
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      in[i] = set.samples[indices[k]].features[column[i]];
+    }
+    fis::Evaluate(program, in.data(), out.data(), scratch);
+    ratings[k] = kLabelMin + (out[o] - lo) * (kLabelMax - kLabelMin) / (hi - lo);
+  }
+  return ratings;
+}
+
+// The samples without a label for the phase (those not in `labelled`) ranked by how much the
+// fold systems disagree on them (the standard deviation of their ratings; a sample that fewer
+// than two fold systems rate counts as the largest spread, 10), then by their distance to the
+// nearest labelled sample in the inputs' ranges.
+std::vector<Suggestion> Suggest(const LabeledSet& set, const std::vector<int>& labelled,
+                                const std::vector<fis::Model>& fold_models, const fis::Model& tuned,
+                                const std::string& output, int count) {
+  std::vector<bool> has_label(set.samples.size(), false);
+  for (int r : labelled) has_label[r] = true;
+  std::vector<int> unlabelled;
+  for (std::size_t i = 0; i < set.samples.size(); ++i) {
+    if (!has_label[i]) unlabelled.push_back(static_cast<int>(i));
+  }
+  if (unlabelled.empty()) return {};
+  std::vector<std::vector<double>> fold_ratings;
+  for (const fis::Model& m : fold_models) {
+    fold_ratings.push_back(Ratings(m, set, unlabelled, output));
+  }
+  const std::vector<double> tuned_ratings = Ratings(tuned, set, unlabelled, output);
+  // Feature scales: the model's input ranges by name (1 for a column it does not read).
+  std::vector<double> scale(set.feature_names.size(), 1.0);
+  for (const fis::System& system : tuned.systems) {
+    for (const fis::Variable& v : system.inputs) {
+      const int c = set.FindFeature(v.name);
+      if (c >= 0 && v.max > v.min) scale[c] = v.max - v.min;
+    }
+  }
+  std::vector<Suggestion> all;
+  for (std::size_t k = 0; k < unlabelled.size(); ++k) {
+    const Sample& sample = set.samples[unlabelled[k]];
+    Suggestion s;
+    s.id = sample.id;
+    s.rating = tuned_ratings[k];
+    std::vector<double> r;
+    for (const auto& ratings : fold_ratings) {
+      if (std::isfinite(ratings[k])) r.push_back(ratings[k]);
+    }
+    if (r.size() < 2) {
+      s.spread = kLabelMax - kLabelMin;
+    } else {
+      double mean = 0.0, sq = 0.0;
+      for (double x : r) mean += x;
+      mean /= static_cast<double>(r.size());
+      for (double x : r) sq += (x - mean) * (x - mean);
+      s.spread = std::sqrt(sq / static_cast<double>(r.size() - 1));
+    }
+    s.distance = std::numeric_limits<double>::infinity();
+    for (int l : labelled) {
+      double d2 = 0.0;
+      for (std::size_t c = 0; c < scale.size(); ++c) {
+        const double d = (sample.features[c] - set.samples[l].features[c]) / scale[c];
+        d2 += d * d;
+      }
+      s.distance = std::min(s.distance, std::sqrt(d2));
+    }
+    all.push_back(s);
+  }
+  std::stable_sort(all.begin(), all.end(), [](const Suggestion& a, const Suggestion& b) {
+    if (a.spread != b.spread) return a.spread > b.spread;
+    return a.distance > b.distance;
+  });
+  if (static_cast<int>(all.size()) > count) all.resize(static_cast<std::size_t>(count));
+  return all;
+}
+
 struct PhaseInputs {
   const fis::Model* start = nullptr;
   const LabeledSet* set = nullptr;
@@ -441,6 +533,7 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
   std::vector<double> fc_before, fc_after;
   out->initial_pi = objective.AtModel(*in.start, &fc_before);
   const std::vector<double> u0 = in.space->ToBox(*in.start);
+  objective.SetPrior(o.prior_weight, u0);
   if (o.sensitivity) out->sensitivity = ComputeSensitivity(*in.space, *in.start, objective);
 
   RunContext context;
@@ -499,6 +592,7 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
     order = Shuffled(order, o.seed);
     double held_sum = 0.0, train_sum = 0.0;
+    std::vector<fis::Model> fold_models;
     for (int f = 0; f < o.folds && !*interrupted; ++f) {
       std::vector<bool> held(rows.size(), false);
       for (std::size_t k = f; k < order.size(); k += o.folds) held[order[k]] = true;
@@ -512,6 +606,7 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
           (NeedsGradient(in.algorithm) && !training.EnableGradient(error))) {
         return false;
       }
+      training.SetPrior(o.prior_weight, u0);
       RunContext fold_context;
       fold_context.objective = &training;
       fold_context.options = &o;
@@ -529,6 +624,7 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
       result.held_out_pi = objective.PartialPi(fc, held);
       result.held_out_pi_nominal = objective.PartialPi(fc_before, held);
       out->evaluations += static_cast<int>(training.evaluations());
+      fold_models.push_back(std::move(fold_model));
       held_sum += result.held_out_pi;
       train_sum += result.training_pi;
       out->folds.push_back(result);
@@ -536,6 +632,9 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
     if (!out->folds.empty()) {
       out->mean_held_out_pi = held_sum / static_cast<double>(out->folds.size());
       out->mean_training_pi = train_sum / static_cast<double>(out->folds.size());
+    }
+    if (o.suggest > 0 && !*interrupted) {
+      out->suggestions = Suggest(*in.set, rows, fold_models, tuned, in.output, o.suggest);
     }
   }
   out->evaluations += static_cast<int>(objective.evaluations());
@@ -608,6 +707,15 @@ bool TunerOptions::IsValid(std::string* why) const {
   }
   if (restarts < 0) return fail("restarts must be >= 0");
   if (folds < 0 || folds == 1) return fail("folds must be 0 (none) or at least 2");
+  if (!(prior_weight >= 0.0) || !std::isfinite(prior_weight)) {
+    return fail("prior_weight must be a finite number >= 0");
+  }
+  if (suggest < 0) return fail("suggest must be >= 0");
+  if (suggest > 0 && folds < 2) {
+    return fail(
+        "suggest needs cross-validation (folds >= 2): the suggestions are where the "
+        "fold systems disagree");
+  }
   if (!(nan_penalty >= 0.0) || !std::isfinite(nan_penalty)) {
     return fail("nan_penalty must be a finite number >= 0");
   }
@@ -648,6 +756,53 @@ double PerformanceIndex(const fis::Model& model, const LabeledSet& set, Phase ph
     return kNaN;
   }
   return objective.AtModel(model);
+}
+
+PriorWeightChoice ChoosePriorWeight(const fis::Model& nominal, const LabeledSet& set,
+                                    TunerOptions options, const std::vector<double>& candidates) {
+  PriorWeightChoice choice;
+  if (candidates.empty()) {
+    choice.error = "no candidate prior weight";
+    return choice;
+  }
+  if (options.folds < 2) options.folds = 5;
+  if (options.phase == Phase::kBoth) options.phase = Phase::kRaw;
+  options.sensitivity = false;
+  options.suggest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (double weight : candidates) {
+    options.prior_weight = weight;
+    const Summary summary = Tune(nominal, set, options);
+    if (!summary.ok) {
+      choice.error = summary.error;
+      return choice;
+    }
+    if (summary.interrupted) {
+      choice.error = "interrupted";
+      return choice;
+    }
+    const PhaseSummary& p = summary.phases[0];
+    PriorWeightChoice::Row row;
+    row.weight = weight;
+    // Pooled over the folds, as the reports give it: every sample is held out once.
+    double held = 0.0, training = 0.0;
+    int held_samples = 0, training_samples = 0;
+    for (const FoldResult& f : p.folds) {
+      held += f.held_out_pi;
+      held_samples += f.samples;
+      training += f.training_pi;
+      training_samples += p.samples - f.samples;
+    }
+    row.mean_held_out_pi = held / std::max(1, held_samples);
+    row.mean_training_pi = training / std::max(1, training_samples);
+    choice.rows.push_back(row);
+    if (row.mean_held_out_pi < best || (row.mean_held_out_pi == best && weight < choice.weight)) {
+      best = row.mean_held_out_pi;
+      choice.weight = weight;
+    }
+  }
+  choice.ok = true;
+  return choice;
 }
 
 bool PerformanceIndexGradient(const fis::Model& model, const LabeledSet& set, Phase phase,
@@ -709,6 +864,7 @@ Summary Tune(const fis::Model& nominal, const LabeledSet& set, const TunerOption
                                "them to the nearest valid ones");
   }
   summary.output_name = options.output.empty() ? DefaultOutput(nominal) : options.output;
+  summary.prior_weight = options.prior_weight;
 
   PhaseInputs in;
   in.set = &set;

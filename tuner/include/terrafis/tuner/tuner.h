@@ -86,6 +86,16 @@ struct TunerOptions {
   // parts, and each part's PI is measured on a system tuned (from the nominal) on the others.
   int folds = 0;
 
+  // Regularisation toward the start: the optimiser minimises PI + prior_weight * |u - u0|^2, u the
+  // box point (parameter_space.h: each coordinate a fraction of its variable's range), u0 the
+  // phase's start. The reported PIs stay the plain sums of squared errors. Choose it by
+  // cross-validation: ChoosePriorWeight() below (`terrafis tune --prior-weight 0,1,10 --folds 5`).
+  double prior_weight = 0.0;
+
+  // With `folds` >= 2: the `suggest` samples without a label for the phase whose labels would help
+  // most, listed in PhaseSummary::suggestions (0 = none).
+  int suggest = 0;
+
   // A sample whose output is NaN (no rule fired and the output's default is NaN, or a NaN
   // feature) counts as this squared error: by default the largest error the 0..10 scale allows,
   // (10 - 0)^2, so that the optimiser is never rewarded for switching every rule off.
@@ -146,6 +156,15 @@ struct FoldResult {
   double held_out_pi_nominal = 0.0;  // on the held-out part, with the nominal system
 };
 
+// An unlabelled sample worth labelling next: the fold systems (each tuned without one fold)
+// disagree on it, or it lies far from every labelled sample.
+struct Suggestion {
+  std::string id;
+  double spread = 0.0;    // standard deviation of the fold systems' ratings (0..10 scale)
+  double distance = 0.0;  // to the nearest labelled sample, in the inputs' ranges (Euclidean)
+  double rating = 0.0;    // the tuned system's rating
+};
+
 struct PhaseSummary {
   Phase phase = Phase::kRaw;  // kRaw or kProcessed
   std::string label_column;
@@ -172,6 +191,8 @@ struct PhaseSummary {
   std::vector<FoldResult> folds;
   double mean_held_out_pi = 0.0;
   double mean_training_pi = 0.0;
+  // Most useful first: by spread, then by distance (TunerOptions::suggest).
+  std::vector<Suggestion> suggestions;
   fis::Model start_model;  // the system the phase started from
   fis::Model tuned_model;  // the phase's result (rounded as written)
 };
@@ -196,6 +217,7 @@ struct Summary {
   std::vector<std::string> tuned_parameter_names;
   std::string output_name;
   double output_min = 0.0, output_max = 10.0;
+  double prior_weight = 0.0;  // TunerOptions::prior_weight of the run
   std::vector<PhaseSummary> phases;
   Observability observability;
   fis::Model final_model;  // the last phase's result: what `--out` gets
@@ -225,6 +247,25 @@ double PerformanceIndex(const fis::Model& model, const LabeledSet& set, Phase ph
 bool PerformanceIndexGradient(const fis::Model& model, const LabeledSet& set, Phase phase,
                               const TunerOptions& options, const std::vector<double>& box_point,
                               double* pi, std::vector<double>* gradient, std::string* error);
+
+// Cross-validation of the regularisation (TunerOptions::prior_weight): each candidate weight is
+// tuned `options.folds` times (5 when fewer than 2), each time without one fold, on the first phase
+// of `options.phase`; the weight with the lowest mean held-out PI per sample wins (the smallest
+// weight on a tie).
+struct PriorWeightChoice {
+  bool ok = false;
+  std::string error;
+  double weight = 0.0;
+  struct Row {
+    double weight = 0.0;
+    double mean_training_pi = 0.0;  // per training sample, pooled over the folds
+    double mean_held_out_pi = 0.0;  // per sample, pooled over the folds (each held out once)
+  };
+  std::vector<Row> rows;  // one per candidate, in the given order
+  std::string Report() const;
+};
+PriorWeightChoice ChoosePriorWeight(const fis::Model& nominal, const LabeledSet& set,
+                                    TunerOptions options, const std::vector<double>& candidates);
 
 // The names of a model's external inputs (what a manifest's feature columns must be).
 std::vector<std::string> ExternalInputs(const fis::Model& model);
