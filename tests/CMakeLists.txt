@@ -22,6 +22,11 @@ function(terrafis_test_area name dir)
   # libraries (at -O3), and gtest-heavy test sources take a third longer to compile at -O3. No
   # floating-point result depends on the level (no -ffast-math, SSE2 arithmetic).
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  # In the sanitizer build the test code (not the libraries under test) compiles at -O0: a sixth
+  # faster to build, and the sanitizers check it the same.
+  if(TERRAFIS_SANITIZE)
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   # GoogleTest's header costs two seconds per test file: parsed once per area instead.
   target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <string> <vector>)
   set(excluded "")

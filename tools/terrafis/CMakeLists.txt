@@ -46,6 +46,10 @@ terrafis_warnings(terrafis_cli_common)
 set(TERRAFIS_CLI_PRECOMPILED <CLI/CLI.hpp> <fmt/format.h> <string> <vector>)
 target_precompile_headers(terrafis_cli_common PRIVATE ${TERRAFIS_CLI_PRECOMPILED})
 target_compile_options(terrafis_cli_common PRIVATE $<$<CONFIG:Release>:-O1>)
+# The sanitizer build runs the CLI only in the tune tests: there it compiles at -O0.
+if(TERRAFIS_SANITIZE)
+  target_compile_options(terrafis_cli_common PRIVATE -O0)
+endif()
 
 add_executable(terrafis_full_cli ${TERRAFIS_TERRAIN_ONLY_SOURCES} ${TERRAFIS_DEMO_CPP})
 set_target_properties(terrafis_full_cli PROPERTIES OUTPUT_NAME terrafis-terrain)
