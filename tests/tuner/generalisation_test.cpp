@@ -8,6 +8,7 @@
 #include <set>
 
 #include "terrafis/fis/program.h"
+#include "terrafis/fis/rules.h"
 #include "terrafis/tuner/parameter_space.h"
 #include "terrafis/tuner/tuner.h"
 #include "test_models.h"
@@ -77,6 +78,31 @@ double Moved(const fis::Model& start, const fis::Model& tuned) {
   double d2 = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i) d2 += (a[i] - b[i]) * (a[i] - b[i]);
   return std::sqrt(d2);
+}
+
+// Tuning never leaves a fold's training part worse than the start did, rounding included: on the
+// shipped set one fold's optimum reached a sample by a degree of 2e-5, which the rounding of the
+// written parameters took away (a NaN penalty of 100); such parameters keep full precision.
+TEST(Generalisation, NoFoldEndsWorseOnItsTrainingPartThanTheStart) {
+  const fis::RulesFile file =
+      fis::ReadRulesFile(std::string(TERRAFIS_SOURCE_DIR) + "/rules/traversability.rules");
+  ASSERT_TRUE(file.ok());
+  LabeledSet set;
+  std::vector<fis::Diagnostic> diagnostics;
+  ASSERT_TRUE(ReadLabeledSet(std::string(TERRAFIS_SOURCE_DIR) + "/labeled_sets/default",
+                             ExternalInputs(file.model()), &set, &diagnostics));
+  TunerOptions options;
+  options.folds = 5;
+  options.sensitivity = false;
+  const Summary summary = Tune(file.model(), set, options);
+  ASSERT_TRUE(summary.ok) << summary.error;
+  const PhaseSummary& p = summary.phases[0];
+  ASSERT_EQ(p.folds.size(), 5u);
+  for (const FoldResult& f : p.folds) {
+    // The start's PI on the fold's training part: all samples but the held-out ones.
+    const double start_training = p.initial_pi - f.held_out_pi_nominal;
+    EXPECT_LE(f.training_pi, start_training + 1e-9) << summary.FullReport();
+  }
 }
 
 TEST(Generalisation, ThePriorWeightHoldsTheParametersNearTheStart) {

@@ -6,6 +6,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <random>
 
@@ -68,11 +70,19 @@ std::string ClusterRules(const LearnData& data, int clusters) {
   return text + "  }\n";
 }
 
+// Six significant digits, so that the written file reads well (the RMSE reported is the written
+// file's).
+double Readable(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  return std::strtod(text, nullptr);
+}
+
 fis::Term Gaussian(int c, double mean, double sigma) {
   fis::Term t;
   t.name = ClusterName(c);
   t.type = fis::TermType::kGaussian;
-  t.params = {mean, sigma};
+  t.params = {Readable(mean), Readable(sigma)};
   return t;
 }
 
@@ -214,7 +224,7 @@ bool LearnSubtractiveClustering(const LearnData& data, const ClusterLearnOptions
     text += "    term " + ClusterName(c) + " linear";
     for (std::size_t v = 0; v <= k; ++v) {
       text += ' ';
-      text += Number(theta(c * static_cast<int>(k + 1) + static_cast<int>(v)));
+      text += Number(Readable(theta(c * static_cast<int>(k + 1) + static_cast<int>(v))));
     }
     text += "\n";
   }
@@ -335,7 +345,8 @@ bool LearnFuzzyCMeans(const LearnData& data, const ClusterLearnOptions& options,
     fis::Term t;
     t.name = ClusterName(c);
     t.type = fis::TermType::kTriangle;
-    t.params = {std::max(lo[k], centre - width), centre, std::min(hi[k], centre + width)};
+    t.params = {Readable(std::max(lo[k], centre - width)), Readable(centre),
+                Readable(std::min(hi[k], centre + width))};
     out_terms.push_back(t);
   }
   text += VariableText("output", data.output_name, lo[k], hi[k], out_terms);

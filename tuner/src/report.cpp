@@ -257,9 +257,9 @@ std::string Summary::JsonReport() const {
 std::string PriorWeightChoice::Report() const {
   if (!ok) return "the prior weight was not chosen: " + error + "\n";
   std::string out =
-      "prior weight by cross-validation (PI per sample):  weight  training  held-out\n";
+      "prior weight by cross-validation (PI per sample):\n    weight  training  held-out\n";
   for (const Row& r : rows) {
-    out += Printf("  %47.4g  %8.4g  %8.4g%s\n", r.weight, r.mean_training_pi, r.mean_held_out_pi,
+    out += Printf("  %8.4g  %8.4g  %8.4g%s\n", r.weight, r.mean_training_pi, r.mean_held_out_pi,
                   r.weight == weight ? "  <- chosen" : "");
   }
   return out;

@@ -485,6 +485,22 @@ std::vector<Suggestion> Suggest(const LabeledSet& set, const std::vector<int>& l
   return all;
 }
 
+// The system of box point `u`, its parameters rounded (RoundTuned) unless rounding raises the PI
+// on `objective`'s samples: a sample that an optimised term only just reaches (its degree a hair
+// above the firing threshold) can lose it to a rounding, and its NaN penalty with it. Then the
+// parameters keep full precision.
+fis::Model TunedModel(const ParameterSpace& space, const fis::Model& start, const double* u,
+                      double resolution, detail::Objective& objective) {
+  fis::Model exact = start;
+  space.Apply(u, &exact);
+  if (resolution <= 0.0) return exact;
+  fis::Model rounded = exact;
+  RoundTuned(space, resolution, &rounded);
+  const double pi_exact = objective.AtModel(exact);
+  const double pi_rounded = objective.AtModel(rounded);
+  return pi_rounded <= pi_exact + 1e-9 * (1.0 + pi_exact) ? rounded : exact;
+}
+
 struct PhaseInputs {
   const fis::Model* start = nullptr;
   const LabeledSet* set = nullptr;
@@ -551,9 +567,8 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
   out->stop_message = best.message;
   if (best.reason == StopReason::kInterrupted) *interrupted = true;
 
-  fis::Model tuned = *in.start;
-  in.space->Apply(best.best_u.data(), &tuned);
-  RoundTuned(*in.space, o.output_resolution, &tuned);
+  fis::Model tuned =
+      TunedModel(*in.space, *in.start, best.best_u.data(), o.output_resolution, objective);
   out->final_pi = objective.AtModel(tuned, &fc_after);
   if (!(out->final_pi <= out->initial_pi)) {
     // Nothing better than the start was found (or rounding undid a tiny gain): keep the start.
@@ -613,9 +628,8 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
       fold_context.phase = phase;
       RunResult fold_best = Optimize(fold_context, in.algorithm, u0, nullptr, nullptr);
       if (fold_best.reason == StopReason::kInterrupted) *interrupted = true;
-      fis::Model fold_model = *in.start;
-      in.space->Apply(fold_best.best_u.data(), &fold_model);
-      RoundTuned(*in.space, o.output_resolution, &fold_model);
+      fis::Model fold_model =
+          TunedModel(*in.space, *in.start, fold_best.best_u.data(), o.output_resolution, training);
       FoldResult result;
       result.samples = static_cast<int>(std::count(held.begin(), held.end(), true));
       result.training_pi = training.AtModel(fold_model);

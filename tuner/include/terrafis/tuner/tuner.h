@@ -103,7 +103,8 @@ struct TunerOptions {
 
   // Tuned parameters are rounded to this fraction of their variable's range (then clamped to
   // keep the order), so that the written file reads well; the final PI is measured on the
-  // rounded system. 0 keeps full precision.
+  // rounded system. Full precision is kept when rounding would raise the PI (a sample that a
+  // term only just reaches can lose it to the rounding). 0 keeps full precision.
   double output_resolution = 1e-6;
 
   // Compute the sensitivity table (a few evaluations per tuned parameter, twice).
