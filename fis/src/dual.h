@@ -37,7 +37,6 @@ inline Dual operator*(double a, const Dual& b) { return {a * b.v, a * b.d}; }
 inline Dual operator/(const Dual& a, double b) { return {a.v / b, a.d / b}; }
 inline Dual operator/(double a, const Dual& b) { return Dual(a) / b; }
 
-inline double ValueOf(double x) { return x; }
 inline double ValueOf(const Dual& x) { return x.v; }
 
 // Comparisons on values, for every mix of Dual and double.
@@ -61,9 +60,9 @@ inline bool IsGt(const Dual& a, const Dual& b) { return IsGt(a.v, b.v); }
 inline bool IsLE(const Dual& a, const Dual& b) { return IsLE(a.v, b.v); }
 inline bool IsGE(const Dual& a, const Dual& b) { return IsGE(a.v, b.v); }
 
-// The functions the shapes use, on both scalars (the double ones are the standard library's).
+// The functions the shapes use, on both scalars (the double ones are the standard library's; Sqrt
+// and ValueOf on double are in eval_internal.h).
 inline double Exp(double x) { return std::exp(x); }
-inline double Sqrt(double x) { return std::sqrt(x); }
 inline double Abs(double x) { return std::abs(x); }
 inline double Cos(double x) { return std::cos(x); }
 inline double Pow(double x, double y) { return std::pow(x, y); }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <vector>
 
 #include "terrafis/fis/model.h"
 #include "terrafis/fis/term_types.h"
@@ -16,6 +17,27 @@
 namespace terrafis::fis::detail {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Scratch room for n values, on the stack when there are few (no allocation on per-row paths).
+template <typename T, std::size_t kOnStack = 16>
+class SmallArray {
+ public:
+  explicit SmallArray(std::size_t n) {
+    if (n > kOnStack) {
+      heap_.resize(n);
+      data_ = heap_.data();
+    }
+  }
+  SmallArray(const SmallArray&) = delete;
+  SmallArray& operator=(const SmallArray&) = delete;
+  T* data() { return data_; }
+  T& operator[](std::size_t i) { return data_[i]; }
+
+ private:
+  T stack_[kOnStack];
+  std::vector<T> heap_;
+  T* data_ = stack_;
+};
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 // fuzzylite's machine epsilon for comparisons (fuzzylite::_macheps).
 inline constexpr double kMachEps = 1e-6;
@@ -96,22 +118,29 @@ inline double ApplySNorm(SNorm norm, double a, double b) {
   return kNaN;
 }
 
-inline double ApplyHedge(Hedge hedge, double x) {
+// The value of a scalar: itself for double; the value part of the derivative-carrying scalars
+// (dual.h, gradient.cpp), which overload it with Sqrt.
+inline double ValueOf(double x) { return x; }
+inline double Sqrt(double x) { return std::sqrt(x); }
+
+// A template over the scalar so that the derivatives (gradient.cpp) follow the same hedges.
+template <typename T>
+inline T ApplyHedge(Hedge hedge, const T& x) {
   switch (hedge) {
     case Hedge::kNot:
       return 1.0 - x;
     case Hedge::kVery:
       return x * x;
     case Hedge::kSomewhat:
-      return std::sqrt(x);
+      return Sqrt(x);
     case Hedge::kExtremely:
-      return IsLE(x, 0.5) ? 2.0 * x * x : 1.0 - 2.0 * (1.0 - x) * (1.0 - x);
+      return IsLE(ValueOf(x), 0.5) ? 2.0 * x * x : 1.0 - 2.0 * (1.0 - x) * (1.0 - x);
     case Hedge::kSeldom:
-      return IsLE(x, 0.5) ? std::sqrt(0.5 * x) : 1.0 - std::sqrt(0.5 * (1.0 - x));
+      return IsLE(ValueOf(x), 0.5) ? Sqrt(0.5 * x) : 1.0 - Sqrt(0.5 * (1.0 - x));
     case Hedge::kAny:
-      return 1.0;
+      return T(1.0);
   }
-  return kNaN;
+  return T(kNaN);
 }
 
 // fuzzylite's Trapezoid::membership (shoulders are trapezoids with infinite vertices), for x not

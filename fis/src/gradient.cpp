@@ -17,6 +17,7 @@
 namespace terrafis::fis {
 namespace {
 
+using detail::ApplyHedge;
 using detail::FlBound;
 using detail::IsLE;
 using detail::IsNaN;
@@ -29,13 +30,12 @@ constexpr int kChunk = 8;
 struct Jet {
   double v = 0.0;
   double d[kChunk] = {};
+  Jet() = default;
+  Jet(double value) : v(value) {}  // NOLINT: a constant mixes freely with jets
 };
 
-Jet Constant(double value) {
-  Jet j;
-  j.v = value;
-  return j;
-}
+Jet Constant(double value) { return Jet(value); }
+double ValueOf(const Jet& x) { return x.v; }
 
 Jet operator+(const Jet& a, const Jet& b) {
   Jet r;
@@ -98,26 +98,6 @@ struct Chunk {
     return parameter >= first && parameter < first + count ? parameter - first : -1;
   }
 };
-
-Jet ApplyHedge(Hedge hedge, const Jet& x) {
-  switch (hedge) {
-    case Hedge::kNot:
-      return 1.0 - x;
-    case Hedge::kVery:
-      return x * x;
-    case Hedge::kSomewhat:
-      return Sqrt(x);
-    case Hedge::kExtremely:
-      if (IsLE(x.v, 0.5)) return 2.0 * x * x;
-      return 1.0 - 2.0 * (1.0 - x) * (1.0 - x);
-    case Hedge::kSeldom:
-      if (IsLE(x.v, 0.5)) return Sqrt(0.5 * x);
-      return 1.0 - Sqrt(0.5 * (1.0 - x));
-    case Hedge::kAny:
-      return Constant(1.0);
-  }
-  return Constant(kNaN);
-}
 
 bool IsDifferentiableTNorm(TNorm norm) {
   return norm == TNorm::kMinimum || norm == TNorm::kAlgebraicProduct ||
@@ -498,16 +478,9 @@ Jet Differentiator::Impl::Membership(const Term& term, const std::vector<int>& r
   if (info.gradient == nullptr) {  // Build() made sure that no derivative is needed
     return Constant(info.membership(term.params.data(), n, term.height, x.v));
   }
-  constexpr std::size_t kOnStack = 16;
-  double on_stack[kOnStack];
-  std::vector<double> on_heap;
-  double* d_params = on_stack;
-  if (n > kOnStack) {
-    on_heap.resize(n);
-    d_params = on_heap.data();
-  }
+  detail::SmallArray<double> d_params(n);
   double d_x = 0.0;
-  Jet y = Constant(info.gradient(term.params.data(), n, term.height, x.v, d_params, &d_x));
+  Jet y = Constant(info.gradient(term.params.data(), n, term.height, x.v, d_params.data(), &d_x));
   for (int k = 0; k < kChunk; ++k) y.d[k] = d_x * x.d[k];
   for (std::size_t i = 0; i < n; ++i) {
     const int slot = chunk.Slot(refs[i]);

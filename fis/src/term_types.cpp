@@ -220,21 +220,14 @@ T SemiEllipse(const T* p, std::size_t, T h, T x) {
 // numbers once per parameter and once along x.
 template <Dual (*Shape)(const Dual*, std::size_t, Dual, Dual)>
 double Gradient(const double* p, std::size_t n, double h, double x, double* d_params, double* d_x) {
-  constexpr std::size_t kOnStack = 16;
-  Dual on_stack[kOnStack];
-  std::vector<Dual> on_heap;
-  Dual* q = on_stack;
-  if (n > kOnStack) {
-    on_heap.resize(n);
-    q = on_heap.data();
-  }
+  detail::SmallArray<Dual> q(n);
   for (std::size_t i = 0; i < n; ++i) q[i] = Dual(p[i]);
   for (std::size_t i = 0; i < n; ++i) {
     q[i].d = 1.0;
-    d_params[i] = Shape(q, n, Dual(h), Dual(x)).d;
+    d_params[i] = Shape(q.data(), n, Dual(h), Dual(x)).d;
     q[i].d = 0.0;
   }
-  const Dual y = Shape(q, n, Dual(h), Dual(x, 1.0));
+  const Dual y = Shape(q.data(), n, Dual(h), Dual(x, 1.0));
   *d_x = y.d;
   return y.v;
 }

@@ -15,18 +15,8 @@ namespace terrafis::tuner {
 namespace {
 
 using testing::Grid;
+using testing::LabelWith;
 using testing::TableTwo;
-
-void LabelWith(const fis::Model& truth, LabeledSet* set) {
-  fis::CompileResult compiled = fis::Compile(truth);
-  ASSERT_TRUE(compiled.ok);
-  fis::Scratch scratch(compiled.program);
-  for (Sample& s : set->samples) {
-    double out = 0.0;
-    fis::Evaluate(compiled.program, s.features.data(), &out, scratch);
-    s.label_raw = s.label_processed = out;
-  }
-}
 
 // The PI at box point u, as the tuner measures it.
 double PiAt(const fis::Model& model, const ParameterSpace& space, const LabeledSet& set,

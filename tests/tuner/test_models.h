@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "terrafis/fis/model.h"
+#include "terrafis/fis/program.h"
 #include "terrafis/tuner/labeled_set.h"
 
 namespace terrafis::tuner::testing {
@@ -99,6 +100,19 @@ inline LabeledSet Grid(int per_axis) {
     }
   }
   return set;
+}
+
+// Labels the set with `truth`'s output (its first), both phases; the features are in the order of
+// the compiled program's inputs.
+inline void LabelWith(const fis::Model& truth, LabeledSet* set) {
+  fis::CompileResult compiled = fis::Compile(truth);
+  if (!compiled.ok) return;
+  fis::Scratch scratch(compiled.program);
+  std::vector<double> out(compiled.program.num_outputs());
+  for (Sample& s : set->samples) {
+    fis::Evaluate(compiled.program, s.features.data(), out.data(), scratch);
+    s.label_raw = s.label_processed = out[0];
+  }
 }
 
 }  // namespace terrafis::tuner::testing

@@ -15,20 +15,8 @@ namespace terrafis::tuner {
 namespace {
 
 using testing::Grid;
+using testing::LabelWith;
 using testing::TableTwo;
-
-// Labels the set with `truth`'s output (on 0..10), both phases.
-void LabelWith(const fis::Model& truth, LabeledSet* set) {
-  fis::CompileResult compiled = fis::Compile(truth);
-  ASSERT_TRUE(compiled.ok);
-  fis::Scratch scratch(compiled.program);
-  for (Sample& s : set->samples) {
-    double in[2] = {s.features[0], s.features[1]};
-    double out = 0.0;
-    fis::Evaluate(compiled.program, in, &out, scratch);
-    s.label_raw = s.label_processed = out;
-  }
-}
 
 // Moves every free tuned parameter by +-5 % of its variable's range (random signs), then
 // restores the order; pinned sides (on the range bounds) stay.

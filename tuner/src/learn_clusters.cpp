@@ -86,6 +86,17 @@ fis::Term Gaussian(int c, double mean, double sigma) {
   return t;
 }
 
+// The options and the data checked, and the data's ranges (detail::CheckLearnData).
+bool Prepare(const LearnData& data, const ClusterLearnOptions& options, std::vector<double>* lo,
+             std::vector<double>* hi, std::string* error) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    if (error) *error = why;
+    return false;
+  }
+  return detail::CheckLearnData(data, 1, 1, "clusters", lo, hi, error);
+}
+
 }  // namespace
 
 bool ClusterLearnOptions::IsValid(std::string* why) const {
@@ -116,13 +127,8 @@ std::string ClusterLearnSummary::BriefReport() const {
 bool LearnSubtractiveClustering(const LearnData& data, const ClusterLearnOptions& options,
                                 std::string* rules_text, ClusterLearnSummary* summary,
                                 std::string* error) {
-  std::string why;
-  if (!options.IsValid(&why)) {
-    if (error) *error = why;
-    return false;
-  }
   std::vector<double> lo, hi;
-  if (!detail::CheckLearnData(data, 1, 1, "clusters", &lo, &hi, error)) return false;
+  if (!Prepare(data, options, &lo, &hi, error)) return false;
   const std::size_t k = data.input_names.size();
   const std::size_t n = data.inputs.size();
   const std::vector<std::vector<double>> z = Scaled(data, lo, hi);
@@ -242,13 +248,8 @@ bool LearnSubtractiveClustering(const LearnData& data, const ClusterLearnOptions
 
 bool LearnFuzzyCMeans(const LearnData& data, const ClusterLearnOptions& options,
                       std::string* rules_text, ClusterLearnSummary* summary, std::string* error) {
-  std::string why;
-  if (!options.IsValid(&why)) {
-    if (error) *error = why;
-    return false;
-  }
   std::vector<double> lo, hi;
-  if (!detail::CheckLearnData(data, 1, 1, "clusters", &lo, &hi, error)) return false;
+  if (!Prepare(data, options, &lo, &hi, error)) return false;
   const std::size_t k = data.input_names.size();
   const std::size_t n = data.inputs.size();
   const int clusters = options.clusters;
