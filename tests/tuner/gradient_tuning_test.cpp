@@ -8,6 +8,8 @@
 #include <random>
 
 #include "terrafis/fis/program.h"
+#include "terrafis/fis/rules.h"
+#include "terrafis/tuner/parameter_space.h"
 #include "terrafis/tuner/tuner.h"
 #include "test_models.h"
 
@@ -122,6 +124,88 @@ TEST(GradientTuning, EveryGradientAlgorithmLowersThePi) {
     EXPECT_LT(summary.phases[0].final_pi, summary.phases[0].initial_pi) << summary.BriefReport();
     EXPECT_NE(summary.phases[0].stop_reason, StopReason::kFailure) << summary.BriefReport();
   }
+}
+
+// A Takagi–Sugeno system whose consequents (constants, a linear term's coefficients and
+// intercept) are tuned: the gradient through their intervals, and L-BFGS recovering them.
+const char* kTakagiSugeno = R"(system s {
+  type tsk
+  and prod
+  defuzzifier weighted_average
+  input a [0, 1] {
+    term LOW  left_shoulder 0 1
+    term HIGH right_shoulder 0 1
+  }
+  input b [0, 2] {
+    term LOW  left_shoulder 0 2
+    term HIGH right_shoulder 0 2
+  }
+  output y [0, 10] {
+    term FLAT constant 2
+    term RISE linear 3 1 1
+    term TOP  constant 8
+  }
+  rules {
+    if a is LOW and b is LOW then y is FLAT
+    if a is HIGH and b is LOW then y is RISE
+    if b is HIGH then y is TOP
+  }
+}
+)";
+
+TEST(GradientTuning, TakagiSugenoConsequentsAreTunedOnTheirExactGradient) {
+  const fis::RulesFile file = fis::ParseRules(kTakagiSugeno, "tsk.rules");
+  ASSERT_TRUE(file.ok()) << fis::FormatAll(file.diagnostics());
+  fis::Model truth = file.model();
+  truth.systems[0].outputs[0].terms[0].params = {3.5};
+  truth.systems[0].outputs[0].terms[1].params = {5, -0.5, 0.25};
+  truth.systems[0].outputs[0].terms[2].params = {7};
+  LabeledSet set;
+  set.feature_names = {"a", "b"};
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      Sample sample;
+      sample.id = "g";
+      sample.id += std::to_string(i * 6 + j);
+      sample.features = {i / 5.0, 2.0 * j / 5.0};
+      set.samples.push_back(sample);
+    }
+  }
+  LabelWith(truth, &set);
+  TunerOptions options;
+  options.params = {"s.y.*"};
+  options.sensitivity = false;
+  options.output_resolution = 0;
+  ParameterSpace space;
+  std::string why;
+  ASSERT_TRUE(ParameterSpace::Build(file.model(), {options.params, true}, &space, &why)) << why;
+  ASSERT_EQ(space.dimension(), 5u);
+  EXPECT_EQ(space.CoordinateName(1), "s.y.RISE.c1");
+  EXPECT_EQ(space.CoordinateName(3), "s.y.RISE.k");
+  // The gradient through the consequents' intervals against central differences of the PI.
+  const std::vector<double> u = {0.3, 0.6, 0.45, 0.7, 0.2};
+  double pi = 0.0;
+  std::vector<double> gradient;
+  ASSERT_TRUE(
+      PerformanceIndexGradient(file.model(), set, Phase::kRaw, options, u, &pi, &gradient, &why))
+      << why;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    std::vector<double> up = u, down = u;
+    up[i] += 1e-6;
+    down[i] -= 1e-6;
+    const double fd =
+        (PiAt(file.model(), space, set, up) - PiAt(file.model(), space, set, down)) / 2e-6;
+    EXPECT_NEAR(gradient[i], fd, 1e-6 * std::max(1.0, std::abs(fd))) << space.CoordinateName(i);
+  }
+  options.algorithm = "lbfgs";
+  const Summary summary = Tune(file.model(), set, options);
+  ASSERT_TRUE(summary.ok) << summary.error;
+  EXPECT_GT(summary.phases[0].initial_pi, 10.0);
+  EXPECT_LT(summary.phases[0].final_pi, 1e-6) << summary.FullReport();
+  const std::vector<double>& rise = summary.final_model.systems[0].outputs[0].terms[1].params;
+  EXPECT_NEAR(rise[0], 5.0, 1e-3);
+  EXPECT_NEAR(rise[1], -0.5, 1e-3);
+  EXPECT_NEAR(rise[2], 0.25, 1e-3);
 }
 
 TEST(GradientTuning, ASystemWithoutDerivativesIsRefusedByName) {

@@ -106,8 +106,8 @@ TEST(ParameterSpace, UntunableType) {
   EXPECT_FALSE(ParameterSpace::Build(model, {}, &space, &error));
   EXPECT_EQ(error,
             "term 'roughness.ROUGH' is a sigmoid_difference: the tuner moves trapezoid, triangle, "
-            "left_shoulder, right_shoulder, rectangle, pi_shape, s_shape, z_shape, gaussian and "
-            "bell terms");
+            "left_shoulder, right_shoulder, rectangle, gaussian, bell, pi_shape, s_shape, z_shape, "
+            "constant, linear and semi_ellipse terms");
 }
 
 TEST(ParameterSpace, RoundTripOfValidParameters) {

@@ -171,6 +171,16 @@ double Objective::AtBoxWithGradient(const double* u, double* grad) {
         const bool inside = u[b] >= 0.0 && u[b] <= 1.0;
         grad[b] += inside ? dpi_dparameter_[first + k] * range : 0.0;
       }
+    } else if (!t.coefficient_min.empty()) {  // consequent numbers, each in its interval
+      int column = first;
+      for (std::size_t i = 0; i < t.box_index.size(); ++i) {
+        const int b = t.box_index[i];
+        if (b < 0) continue;
+        const bool inside = u[b] >= 0.0 && u[b] <= 1.0;
+        grad[b] +=
+            inside ? dpi_dparameter_[column] * (t.coefficient_max[i] - t.coefficient_min[i]) : 0.0;
+        ++column;
+      }
     } else {  // centre and spread
       int column = first;
       if (t.box_index[0] >= 0) grad[t.box_index[0]] += dpi_dparameter_[column++] * range;

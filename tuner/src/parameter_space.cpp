@@ -10,19 +10,36 @@
 namespace terrafis::tuner {
 namespace {
 
-enum class Shape { kOrdered, kSpread, kNone };
+enum class Shape { kOrdered, kSpread, kCoefficient, kNone };
 
 // Ordered points (fis/term_types.h) stay in order; a gaussian's and a bell's centre and spread
-// move apart.
+// move apart; the Takagi–Sugeno consequents' numbers move each in its own interval.
 Shape ShapeOf(fis::TermType type) {
   if (fis::TermTypeOf(type).ordered) return Shape::kOrdered;
   switch (type) {
     case fis::TermType::kGaussian:
     case fis::TermType::kBell:
       return Shape::kSpread;
+    case fis::TermType::kConstant:
+    case fis::TermType::kLinear:
+      return Shape::kCoefficient;
     default:
       return Shape::kNone;
   }
+}
+
+// "trapezoid, triangle, …, constant and linear": the types IsTunable() accepts, in table order.
+std::string TunableTypes() {
+  std::vector<std::string> names;
+  for (const fis::TermTypeInfo& info : fis::TermTypes()) {
+    if (ShapeOf(info.type) != Shape::kNone) names.push_back(info.name);
+  }
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out += i == 0 ? "" : i + 1 == names.size() ? " and " : ", ";
+    out += names[i];
+  }
+  return out;
 }
 
 // How many parameters the reparametrisation moves: a bell's slope stays as written.
@@ -54,10 +71,17 @@ bool Matches(const std::string& pattern, const std::vector<std::string>& names) 
   return false;
 }
 
-const char* ParameterLetter(fis::TermType type, int index) {
+std::string ParameterLetter(fis::TermType type, int index, int count) {
   static const char* kLetters[] = {"a", "b", "c", "d"};
   if (type == fis::TermType::kGaussian) return index == 0 ? "mean" : "sigma";
   if (type == fis::TermType::kBell) return index == 0 ? "center" : "width";
+  if (type == fis::TermType::kConstant) return "value";
+  if (type == fis::TermType::kLinear) {
+    if (index + 1 == count) return "k";
+    std::string name = "c";  // appended piecewise: `"c" + string&&` trips GCC 12's -Wrestrict
+    name += std::to_string(index + 1);
+    return name;
+  }
   return index < 4 ? kLetters[index] : "?";
 }
 
@@ -99,6 +123,13 @@ bool IsValidTerm(const fis::Term& term, double min, double max, std::string* why
         return fail("centre outside the range");
       if (!(term.params[1] > 0.0) || !std::isfinite(term.params[1])) {
         return fail("spread is not positive");
+      }
+      return true;
+    case Shape::kCoefficient:
+      for (std::size_t i = 0; i < term.params.size(); ++i) {
+        if (!std::isfinite(term.params[i])) {
+          return fail("parameter " + std::to_string(i + 1) + " is not a finite number");
+        }
       }
       return true;
     case Shape::kNone:
@@ -150,12 +181,11 @@ bool ParameterSpace::Build(const fis::Model& model, const ParameterSpaceOptions&
           tuned.max = variable.max;
           if (!IsTunable(term.type)) {
             *error = "term '" + tuned.name + "' is a " + fis::ToString(term.type) +
-                     ": the tuner moves trapezoid, triangle, left_shoulder, right_shoulder, "
-                     "rectangle, pi_shape, s_shape, z_shape, gaussian and bell terms";
+                     ": the tuner moves " + TunableTypes() + " terms";
             return false;
           }
           const int expected = fis::ParameterCount(term.type);
-          if (static_cast<int>(term.params.size()) != expected) {
+          if (expected >= 0 && static_cast<int>(term.params.size()) != expected) {
             *error = "term '" + tuned.name + "' has " + std::to_string(term.params.size()) +
                      " parameters, a " + fis::ToString(term.type) + " takes " +
                      std::to_string(expected);
@@ -190,6 +220,26 @@ bool ParameterSpace::Build(const fis::Model& model, const ParameterSpaceOptions&
                 pinned[i] = true;
                 tuned.pinned_value[i] = variable.max;
               }
+            }
+          }
+          if (ShapeOf(term.type) == Shape::kCoefficient) {
+            // Each number in an interval centred on its nominal value, as wide as the larger of
+            // twice its size and what moves the output across its range: R_out for a constant
+            // or an intercept, R_out / R_input for a coefficient of an input.
+            const double out_range = variable.max - variable.min;
+            const std::size_t inputs = system.inputs.size();
+            for (int i = 0; i < n; ++i) {
+              const double c = term.params[i];
+              double scale = out_range;
+              // A linear term's first parameters are the coefficients of the system's inputs,
+              // a last one past them the intercept.
+              if (term.type == fis::TermType::kLinear && static_cast<std::size_t>(i) < inputs) {
+                const fis::Variable& in = system.inputs[static_cast<std::size_t>(i)];
+                if (in.max > in.min) scale = out_range / (in.max - in.min);
+              }
+              const double half = std::max(std::abs(c), scale);
+              tuned.coefficient_min.push_back(c - half);
+              tuned.coefficient_max.push_back(c + half);
             }
           }
           if (ShapeOf(term.type) == Shape::kSpread) {
@@ -265,6 +315,14 @@ std::vector<double> ParameterSpace::ToBox(const fis::Model& model,
       for (int i = 0; i < n; ++i) {
         if (t.box_index[i] >= 0) u[t.box_index[i]] = (p[i] - t.min) / (t.max - t.min);
       }
+    } else if (ShapeOf(t.type) == Shape::kCoefficient) {
+      for (int i = 0; i < n; ++i) {
+        if (t.box_index[i] < 0) continue;
+        const double width = t.coefficient_max[i] - t.coefficient_min[i];
+        const double fraction = (term.params[i] - t.coefficient_min[i]) / width;
+        if (!(fraction >= 0.0 && fraction <= 1.0)) moved = true;
+        u[t.box_index[i]] = Clamp01(fraction);
+      }
     } else {  // spread: centre and width
       const double centre = term.params[0];
       if (t.box_index[0] >= 0) {
@@ -309,6 +367,12 @@ void ParameterSpace::Apply(const double* u, fis::Model* model) const {
       for (int i = 0; i < n; ++i) {
         term.params[i] = t.box_index[i] >= 0 ? free_values[k++] : t.pinned_value[i];
       }
+    } else if (ShapeOf(t.type) == Shape::kCoefficient) {
+      for (int i = 0; i < n; ++i) {
+        if (t.box_index[i] < 0) continue;
+        term.params[i] = t.coefficient_min[i] +
+                         Clamp01(u[t.box_index[i]]) * (t.coefficient_max[i] - t.coefficient_min[i]);
+      }
     } else {
       if (t.box_index[0] >= 0) {
         term.params[0] =
@@ -326,7 +390,7 @@ void ParameterSpace::Apply(const double* u, fis::Model* model) const {
 std::string ParameterSpace::CoordinateName(std::size_t i) const {
   const Coordinate& c = coordinates_[i];
   const TunedTerm& t = terms_[c.term];
-  return t.name + "." + ParameterLetter(t.type, c.parameter);
+  return t.name + "." + ParameterLetter(t.type, c.parameter, static_cast<int>(t.box_index.size()));
 }
 
 }  // namespace terrafis::tuner

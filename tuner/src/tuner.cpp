@@ -302,7 +302,11 @@ void RoundTuned(const ParameterSpace& space, double resolution, fis::Model* mode
   for (const auto& c : space.coordinates()) {
     const TunedTerm& t = space.terms()[c.term];
     fis::Term& term = VariableOf(model, t).terms[t.term];
-    const double step = (t.max - t.min) * resolution;
+    const bool coefficient = !t.coefficient_min.empty();
+    const double step =
+        (coefficient ? t.coefficient_max[c.parameter] - t.coefficient_min[c.parameter]
+                     : t.max - t.min) *
+        resolution;
     const double decimals = std::ceil(-std::log10(step));
     const double scale = std::pow(10.0, decimals);
     double& p = term.params[c.parameter];
@@ -312,7 +316,11 @@ void RoundTuned(const ParameterSpace& space, double resolution, fis::Model* mode
   // Restore the guarantees the rounding could touch.
   for (const TunedTerm& t : space.terms()) {
     fis::Term& term = VariableOf(model, t).terms[t.term];
-    if (t.type == fis::TermType::kGaussian || t.type == fis::TermType::kBell) {
+    if (!t.coefficient_min.empty()) {
+      for (std::size_t i = 0; i < term.params.size(); ++i) {
+        term.params[i] = std::clamp(term.params[i], t.coefficient_min[i], t.coefficient_max[i]);
+      }
+    } else if (t.type == fis::TermType::kGaussian || t.type == fis::TermType::kBell) {
       term.params[0] = std::clamp(term.params[0], t.min, t.max);
       term.params[1] = std::clamp(term.params[1], t.spread_min, t.spread_max);
     } else {
@@ -336,8 +344,12 @@ std::vector<Sensitivity> ComputeSensitivity(const ParameterSpace& space, const f
     const auto& c = space.coordinates()[i];
     const TunedTerm& t = space.terms()[c.term];
     const fis::Term& term = VariableOf(model, t).terms[t.term];
-    double lo, hi;
-    if (t.type == fis::TermType::kGaussian || t.type == fis::TermType::kBell) {
+    double lo, hi, h = 1e-3 * (t.max - t.min);
+    if (!t.coefficient_min.empty()) {
+      lo = t.coefficient_min[c.parameter];
+      hi = t.coefficient_max[c.parameter];
+      h = 1e-3 * (hi - lo);
+    } else if (t.type == fis::TermType::kGaussian || t.type == fis::TermType::kBell) {
       lo = c.parameter == 0 ? t.min : t.spread_min;
       hi = c.parameter == 0 ? t.max : t.spread_max;
     } else {
@@ -346,7 +358,6 @@ std::vector<Sensitivity> ComputeSensitivity(const ParameterSpace& space, const f
                                                                   : t.max;
     }
     const double p = term.params[c.parameter];
-    const double h = 1e-3 * (t.max - t.min);
     const double up = std::min(p + h, hi), down = std::max(p - h, lo);
     double derivative = 0.0;
     if (up > down) {

@@ -15,7 +15,11 @@
 // parameters, so the simplex sees each parameter as one coordinate. A side that stands vertically
 // on the range bound (a == b == min: a left shoulder; c == d == max: a right shoulder) stays there
 // when `pin_open_sides` is set, so that tuning cannot open a gap at the end of the range where the
-// nominal system had full membership.
+// nominal system had full membership. The numbers of Takagi–Sugeno consequents (a constant, a
+// linear term's coefficients and intercept) have no order: each moves in an interval centred on
+// its nominal value, half as wide as the larger of its size and what moves the output across its
+// range (the output's range for a constant or an intercept, divided by the input's range for a
+// coefficient).
 #pragma once
 
 #include <string>
@@ -40,6 +44,9 @@ struct TunedTerm {
   std::vector<double> pinned_value;
   // Width bounds of a spread parameter (gaussian sigma, bell width), in model units.
   double spread_min = 0.0, spread_max = 0.0;
+  // Takagi–Sugeno consequents (constant, linear): per parameter the interval its box coordinate
+  // spans, centred on the nominal value.
+  std::vector<double> coefficient_min, coefficient_max;
 };
 
 struct ParameterSpaceOptions {
