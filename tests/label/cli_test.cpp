@@ -125,6 +125,16 @@ TEST(LabelCli, RefusesAPortInUse) {
   EXPECT_EQ(first.Stop(), 0);
 }
 
+TEST(LabelCli, SuggestedOrderNeedsTheSuggestions) {
+  const std::string set = MakeSet(2);
+  const Result r = RunCli("label " + set + " --name alice --port 0 --order suggested");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find(set + "/suggested.csv: cannot read the suggestions (run `terrafis tune ... "
+                             "--suggest N` first)"),
+            std::string::npos)
+      << r.err;
+}
+
 TEST(LabelCli, NeedsARaterName) {
   const std::string set = MakeSet(1);
   const Result r = RunCli("label " + set);
