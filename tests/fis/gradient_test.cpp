@@ -202,9 +202,9 @@ const std::vector<TermType> kInputTypes = {
     TermType::kZShape,         TermType::kRamp,     TermType::kCosine,
     TermType::kConcave,        TermType::kSpike,    TermType::kDiscrete,
     TermType::kSemiEllipse};
-const std::vector<TermType> kOutputTypes = {TermType::kTrapezoid, TermType::kTriangle,
+const std::vector<TermType> kOutputTypes = {TermType::kTrapezoid,    TermType::kTriangle,
                                             TermType::kLeftShoulder, TermType::kRightShoulder,
-                                            TermType::kRamp};
+                                            TermType::kRamp,         TermType::kDiscrete};
 
 std::string Params(const std::vector<double>& p) {
   std::ostringstream out;
