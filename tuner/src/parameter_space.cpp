@@ -71,13 +71,13 @@ bool Matches(const std::string& pattern, const std::vector<std::string>& names) 
   return false;
 }
 
-std::string ParameterLetter(fis::TermType type, int index, int count) {
+std::string ParameterLetter(fis::TermType type, int index, int linear_inputs) {
   static const char* kLetters[] = {"a", "b", "c", "d"};
   if (type == fis::TermType::kGaussian) return index == 0 ? "mean" : "sigma";
   if (type == fis::TermType::kBell) return index == 0 ? "center" : "width";
   if (type == fis::TermType::kConstant) return "value";
   if (type == fis::TermType::kLinear) {
-    if (index + 1 == count) return "k";
+    if (index >= linear_inputs) return "k";
     std::string name = "c";  // appended piecewise: `"c" + string&&` trips GCC 12's -Wrestrict
     name += std::to_string(index + 1);
     return name;
@@ -228,6 +228,7 @@ bool ParameterSpace::Build(const fis::Model& model, const ParameterSpaceOptions&
             // or an intercept, R_out / R_input for a coefficient of an input.
             const double out_range = variable.max - variable.min;
             const std::size_t inputs = system.inputs.size();
+            tuned.linear_inputs = static_cast<int>(inputs);
             for (int i = 0; i < n; ++i) {
               const double c = term.params[i];
               double scale = out_range;
@@ -390,7 +391,7 @@ void ParameterSpace::Apply(const double* u, fis::Model* model) const {
 std::string ParameterSpace::CoordinateName(std::size_t i) const {
   const Coordinate& c = coordinates_[i];
   const TunedTerm& t = terms_[c.term];
-  return t.name + "." + ParameterLetter(t.type, c.parameter, static_cast<int>(t.box_index.size()));
+  return t.name + "." + ParameterLetter(t.type, c.parameter, t.linear_inputs);
 }
 
 }  // namespace terrafis::tuner

@@ -47,6 +47,8 @@ struct TunedTerm {
   // Takagi–Sugeno consequents (constant, linear): per parameter the interval its box coordinate
   // spans, centred on the nominal value.
   std::vector<double> coefficient_min, coefficient_max;
+  int linear_inputs =
+      0;  // a linear term's system inputs: its parameters past them are the intercept
 };
 
 struct ParameterSpaceOptions {
