@@ -363,8 +363,6 @@ class TuneCommand : public Command {
     plot::Series training{"training (tuned)", {}, {}, {}, false, 2.0, true};
     plot::Series held{"held out (tuned)", {}, {}, {}, false, 2.0, true};
     plot::Series nominal{"held out (nominal)", {}, {}, {}, true, 2.0, true};
-    double held_sum = 0.0, training_sum = 0.0;
-    int held_samples = 0, training_samples = 0;
     for (std::size_t f = 0; f < phase.folds.size(); ++f) {
       const tuner::FoldResult& r = phase.folds[f];
       const double x = static_cast<double>(f + 1);
@@ -375,17 +373,12 @@ class TuneCommand : public Command {
       held.y.push_back(r.samples > 0 ? r.held_out_pi / r.samples : 0.0);
       nominal.x.push_back(x);
       nominal.y.push_back(r.samples > 0 ? r.held_out_pi_nominal / r.samples : 0.0);
-      held_sum += r.held_out_pi;
-      held_samples += r.samples;
-      training_sum += r.training_pi;
-      training_samples += rest;
     }
     plot::ChartOptions chart;
     chart.title = fmt::format(
         "{}-fold cross-validation, phase {}: held-out {:.3g}, training {:.3g} per sample",
-        phase.folds.size(), tuner::ToString(phase.phase),
-        held_samples > 0 ? held_sum / held_samples : 0.0,
-        training_samples > 0 ? training_sum / training_samples : 0.0);
+        phase.folds.size(), tuner::ToString(phase.phase), phase.held_out_pi_per_sample,
+        phase.training_pi_per_sample);
     chart.x_label = "fold";
     chart.y_label = "PI per sample";
     chart.y_min = 0.0;

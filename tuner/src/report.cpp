@@ -34,36 +34,12 @@ std::string PhaseLine(const PhaseSummary& p) {
       p.iterations, p.seconds, p.stop_message.c_str());
 }
 
-// Cross-validation per sample, pooled over the folds: the held-out squared errors of every sample
-// (each held out once) over the samples, and the training PIs over the training samples.
-struct PerSample {
-  double training = 0.0, held_out = 0.0, held_out_nominal = 0.0;
-};
-PerSample FoldsPerSample(const PhaseSummary& p) {
-  PerSample r;
-  double held = 0.0, held_nominal = 0.0, training = 0.0;
-  int held_samples = 0, training_samples = 0;
-  for (const FoldResult& f : p.folds) {
-    held += f.held_out_pi;
-    held_nominal += f.held_out_pi_nominal;
-    held_samples += f.samples;
-    training += f.training_pi;
-    training_samples += p.samples - f.samples;
-  }
-  if (held_samples > 0) {
-    r.held_out = held / held_samples;
-    r.held_out_nominal = held_nominal / held_samples;
-  }
-  if (training_samples > 0) r.training = training / training_samples;
-  return r;
-}
-
 std::string FoldsLine(const PhaseSummary& p) {
-  const PerSample r = FoldsPerSample(p);
   return Printf(
       "  %zu-fold cross-validation, PI per sample: held-out %.4g (nominal system %.4g), "
       "training %.4g\n",
-      p.folds.size(), r.held_out, r.held_out_nominal, r.training);
+      p.folds.size(), p.held_out_pi_per_sample, p.held_out_pi_per_sample_nominal,
+      p.training_pi_per_sample);
 }
 
 }  // namespace
@@ -223,14 +199,13 @@ std::string Summary::JsonReport() const {
                          {"held_out_pi", Number(r.held_out_pi)},
                          {"held_out_pi_nominal", Number(r.held_out_pi_nominal)}});
       }
-      const PerSample per_sample = FoldsPerSample(p);
       jp["cross_validation"] = {
           {"folds", folds},
           {"mean_training_pi", Number(p.mean_training_pi)},
           {"mean_held_out_pi", Number(p.mean_held_out_pi)},
-          {"held_out_pi_per_sample", Number(per_sample.held_out)},
-          {"held_out_pi_per_sample_nominal", Number(per_sample.held_out_nominal)},
-          {"training_pi_per_sample", Number(per_sample.training)}};
+          {"held_out_pi_per_sample", Number(p.held_out_pi_per_sample)},
+          {"held_out_pi_per_sample_nominal", Number(p.held_out_pi_per_sample_nominal)},
+          {"training_pi_per_sample", Number(p.training_pi_per_sample)}};
     }
     if (!p.suggestions.empty()) {
       nlohmann::json suggestions = nlohmann::json::array();

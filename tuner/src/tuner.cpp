@@ -404,33 +404,6 @@ std::vector<int> Shuffled(std::vector<int> items, std::uint64_t seed) {
   return items;
 }
 
-// The ratings (0..10) of `model`'s output `output` for the samples `indices` of `set`.
-std::vector<double> Ratings(const fis::Model& model, const LabeledSet& set,
-                            const std::vector<int>& indices, const std::string& output) {
-  std::vector<double> ratings(indices.size(), kNaN);
-  fis::CompileResult compiled = fis::Compile(model);
-  if (!compiled.ok) return ratings;
-  const fis::Program& program = compiled.program;
-  const int o = program.FindOutput(output);
-  if (o < 0) return ratings;
-  std::vector<int> column(program.num_inputs());
-  for (std::size_t i = 0; i < column.size(); ++i) {
-    column[i] = set.FindFeature(program.inputs()[i].name);
-    if (column[i] < 0) return ratings;
-  }
-  fis::Scratch scratch(program);
-  std::vector<double> in(program.num_inputs()), out(program.num_outputs());
-  const double lo = program.outputs()[o].min, hi = program.outputs()[o].max;
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    for (std::size_t i = 0; i < column.size(); ++i) {
-      in[i] = set.samples[indices[k]].features[column[i]];
-    }
-    fis::Evaluate(program, in.data(), out.data(), scratch);
-    ratings[k] = kLabelMin + (out[o] - lo) * (kLabelMax - kLabelMin) / (hi - lo);
-  }
-  return ratings;
-}
-
 // The samples without a label for the phase (those not in `labelled`) ranked by how much the
 // fold systems disagree on them (the standard deviation of their ratings; a sample that fewer
 // than two fold systems rate counts as the largest spread, 10), then by their distance to the
@@ -445,11 +418,15 @@ std::vector<Suggestion> Suggest(const LabeledSet& set, const std::vector<int>& l
     if (!has_label[i]) unlabelled.push_back(static_cast<int>(i));
   }
   if (unlabelled.empty()) return {};
-  std::vector<std::vector<double>> fold_ratings;
-  for (const fis::Model& m : fold_models) {
-    fold_ratings.push_back(Ratings(m, set, unlabelled, output));
-  }
-  const std::vector<double> tuned_ratings = Ratings(tuned, set, unlabelled, output);
+  // The systems' ratings (0..10) of those samples, as the tuner rates the labelled ones.
+  detail::Objective rate;
+  std::string error;
+  if (!rate.Init(tuned, nullptr, set, unlabelled, true, output, 0.0, &error)) return {};
+  std::vector<std::vector<double>> fold_ratings(fold_models.size());
+  for (std::size_t f = 0; f < fold_models.size(); ++f)
+    rate.AtModel(fold_models[f], &fold_ratings[f]);
+  std::vector<double> tuned_ratings;
+  rate.AtModel(tuned, &tuned_ratings);
   // Feature scales: the model's input ranges by name (1 for a column it does not read).
   std::vector<double> scale(set.feature_names.size(), 1.0);
   for (const fis::System& system : tuned.systems) {
@@ -657,6 +634,16 @@ bool RunPhase(const PhaseInputs& in, Phase phase, PhaseSummary* out, bool* inter
     if (!out->folds.empty()) {
       out->mean_held_out_pi = held_sum / static_cast<double>(out->folds.size());
       out->mean_training_pi = train_sum / static_cast<double>(out->folds.size());
+      double held_nominal = 0.0;
+      int held_samples = 0, training_samples = 0;
+      for (const FoldResult& f : out->folds) {
+        held_nominal += f.held_out_pi_nominal;
+        held_samples += f.samples;
+        training_samples += out->samples - f.samples;
+      }
+      out->held_out_pi_per_sample = held_sum / std::max(1, held_samples);
+      out->held_out_pi_per_sample_nominal = held_nominal / std::max(1, held_samples);
+      out->training_pi_per_sample = train_sum / std::max(1, training_samples);
     }
     if (o.suggest > 0 && !*interrupted) {
       out->suggestions = Suggest(*in.set, rows, fold_models, tuned, in.output, o.suggest);
@@ -809,17 +796,8 @@ PriorWeightChoice ChoosePriorWeight(const fis::Model& nominal, const LabeledSet&
     const PhaseSummary& p = summary.phases[0];
     PriorWeightChoice::Row row;
     row.weight = weight;
-    // Pooled over the folds, as the reports give it: every sample is held out once.
-    double held = 0.0, training = 0.0;
-    int held_samples = 0, training_samples = 0;
-    for (const FoldResult& f : p.folds) {
-      held += f.held_out_pi;
-      held_samples += f.samples;
-      training += f.training_pi;
-      training_samples += p.samples - f.samples;
-    }
-    row.mean_held_out_pi = held / std::max(1, held_samples);
-    row.mean_training_pi = training / std::max(1, training_samples);
+    row.mean_held_out_pi = p.held_out_pi_per_sample;
+    row.mean_training_pi = p.training_pi_per_sample;
     choice.rows.push_back(row);
     if (row.mean_held_out_pi < best || (row.mean_held_out_pi == best && weight < choice.weight)) {
       best = row.mean_held_out_pi;

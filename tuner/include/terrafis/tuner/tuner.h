@@ -192,6 +192,12 @@ struct PhaseSummary {
   std::vector<FoldResult> folds;
   double mean_held_out_pi = 0.0;
   double mean_training_pi = 0.0;
+  // Pooled over the folds, per sample: the held-out squared errors of every sample (each held out
+  // once) over the samples, for the tuned and the nominal system, and the training PIs over the
+  // training samples.
+  double held_out_pi_per_sample = 0.0;
+  double held_out_pi_per_sample_nominal = 0.0;
+  double training_pi_per_sample = 0.0;
   // Most useful first: by spread, then by distance (TunerOptions::suggest).
   std::vector<Suggestion> suggestions;
   fis::Model start_model;  // the system the phase started from
